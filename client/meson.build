@@ -1,0 +1,22 @@
+# client/: command-line tools. Each program is built when its main source exists.
+fs = import('fs')
+client_progs = {
+  'mocap-clean' : ['clean.c', 'clean_out.c'],
+  'mocap-synth' : ['synth.c', 'synth_skel.c'],
+  'mocap-convert' : ['convert.c'],
+}
+client_exes = {}
+foreach name, srcs : client_progs
+  if fs.exists(srcs[0])
+    s = []
+    foreach f : srcs
+      if fs.exists(f)
+        s += files(f)
+      endif
+    endforeach
+    client_exes += {name : executable(name, s,
+      include_directories : [root_inc, build_inc],
+      dependencies : [proto_dep, formats_dep, dsp_dep, m_dep],
+      install : true)}
+  endif
+endforeach

@@ -1,0 +1,1 @@
+# daemon/: mocapd (issue 4)

@@ -1,0 +1,79 @@
+/* dsp/sdft.h — bank of sliding DFTs: C real channels sharing one window length N (any N >= 2).
+ *
+ * Algorithm: modulated sliding DFT. Per channel and tracked bin k the bank keeps the fixed-phase
+ * sum S[k] = sum_i x[i] e^{-j2*pi*k*i/N} over the newest N samples; a new sample costs one real x
+ * complex multiply-add per bin, with the twiddle row e^{-j2*pi*k*n/N} read from an exact table
+ * (shared by all channels, no recursive phasor, so no drift from the rotation itself). Rounding
+ * in the running sums is cleared by exact re-anchoring from the ring buffer with FFTW every
+ * `reanchor` samples per channel (staggered across channels), so the error stays bounded forever.
+ *
+ * Outputs follow DESIGN.md section 3 exactly: window ending at the newest sample, oldest sample
+ * m = 0, X[k] = sum_m w[m] x[m] e^{-j2*pi*k*m/N}; periodic Hann applied on bins as the 3-tap
+ * kernel 0.5 X[k] - 0.25 X[k-1] - 0.25 X[k+1] (conjugate symmetry at 0 and N/2), or rectangular;
+ * the window mean is removed as X[k] -= mean * W[k] (W = DFT of the window).
+ * Only bins 0..kmax are tracked per sample (plus one guard bin for the Hann kernel); band sums
+ * reaching above kmax use Parseval on the ring buffer; full spectra come from FFTW on the ring.
+ * The per-sample path (dsp_sdft_push) never allocates; FFTW plans are made at create time.
+ */
+#ifndef MOCAP_DSP_SDFT_H
+#define MOCAP_DSP_SDFT_H
+
+#include <complex.h>
+#include <stddef.h>
+#include <stdint.h>
+
+typedef enum dsp_window {
+	DSP_WINDOW_HANN = 0,
+	DSP_WINDOW_RECT = 1,
+} dsp_window;
+
+typedef struct dsp_sdft dsp_sdft;
+
+/* Create a bank. n: window length (>= 2); channels: >= 1; kmax: highest bin that must be tracked
+ * every sample (clamped to n/2); reanchor: samples between exact re-anchorings of one channel
+ * (0 = default 16*n; values above 64*n are clamped to 64*n).
+ * Returns NULL on invalid arguments or out of memory. Caller owns the result (dsp_sdft_destroy). */
+dsp_sdft *dsp_sdft_create(size_t n, size_t channels, size_t kmax, dsp_window window,
+			  uint64_t reanchor);
+
+/* Free the bank; accepts NULL and *s == NULL; sets *s to NULL. */
+void dsp_sdft_destroy(dsp_sdft **s);
+
+/* Push one new sample per channel: x[channels], all finite. O(kmax) per channel, no allocation. */
+void dsp_sdft_push(dsp_sdft *s, const double *x);
+
+/* Forget channel ch's history (after a long gap): ring and sums cleared, its count restarts at 0.
+ * Keep pushing values for it (zeros while it is absent) so all channels share the time base. */
+void dsp_sdft_reset_channel(dsp_sdft *s, size_t ch);
+
+/* Re-anchor channel ch now (exact recomputation of its sums from the ring with FFTW). */
+void dsp_sdft_reanchor(dsp_sdft *s, size_t ch);
+
+size_t dsp_sdft_n(const dsp_sdft *s);
+size_t dsp_sdft_kmax(const dsp_sdft *s);
+/* Samples pushed for channel ch since creation or its last reset (saturates, never wraps). */
+uint64_t dsp_sdft_count(const dsp_sdft *s, size_t ch);
+/* True once channel ch holds a full window (count >= n). */
+int dsp_sdft_ready(const dsp_sdft *s, size_t ch);
+
+/* Windowed, mean-removed bins X[0..kmax] of channel ch for the window ending at the newest sample
+ * (written into out[kmax+1]). */
+void dsp_sdft_bins(const dsp_sdft *s, size_t ch, double complex *out);
+
+/* Amplitude A[k] = c_k |X[k]| / sum(w) for one tracked bin k <= kmax (c_0 = c_{N/2} = 1, else 2). */
+double dsp_sdft_amplitude(const dsp_sdft *s, size_t ch, size_t k);
+
+/* Band RMS sqrt( sum_{k in K} c_k |X[k]|^2 / (N sum(w^2)) ) over
+ * K = {k >= 1 : lo_hz*N/fs + 1e-9 < k <= hi_hz*N/fs + 1e-9}, k <= N/2. The lower edge must be a
+ * tracked bin (lo_hz*N/fs <= kmax); the upper edge may exceed kmax (then the part above kmax comes
+ * from Parseval over the ring: O(N)). Returns NAN if the arguments are out of range. */
+double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_hz, double fs);
+
+/* Full amplitude spectrum A[0..N/2] of channel ch (exact, FFTW on the ring; O(N log N)).
+ * out must hold n/2+1 doubles. Uses an internal scratch buffer: not thread-safe per bank. */
+void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out);
+
+/* Index of the bin nearest to hz: round(hz * N / fs), clamped to [0, N/2]. */
+size_t dsp_sdft_bin_of(size_t n, double hz, double fs);
+
+#endif

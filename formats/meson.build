@@ -1,0 +1,14 @@
+# formats/: motion-capture file readers and writers.
+fs = import('fs')
+formats_sources = []
+foreach f : ['reader.c', 'csv.c', 'csv_write.c', 'htr.c', 'bvh.c', 'trc.c', 'c3d.c', 'kin.c',
+             'textio.c', 'elan.c', 'htr_write.c', 'bvh_write.c']
+  if fs.exists(f)
+    formats_sources += files(f)
+  endif
+endforeach
+formats_lib = static_library('mocap_formats', formats_sources,
+  include_directories : root_inc,
+  dependencies : [m_dep])
+formats_dep = declare_dependency(link_with : formats_lib, include_directories : root_inc,
+  dependencies : [m_dep])

@@ -1,0 +1,1 @@
+# systemd/: unit and default config (issue 4)

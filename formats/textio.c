@@ -1,0 +1,189 @@
+/* formats/textio.c — line reader, cell parser and error formatter shared by the text readers.
+ * Lines come from getline(3) (buffer reused, grows only for a longer line), CR before LF is
+ * stripped, embedded NULs are rejected because every parser downstream works on C strings.
+ */
+#include "formats/textio.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+void fmt_err_set(fmt_error *err, const char *fmt, ...)
+{
+	if (!err)
+		return;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(err->msg, sizeof(err->msg), fmt, ap);
+	va_end(ap);
+	for (char *c = err->msg; *c; c++)
+		if (*c == '\n' || *c == '\r')
+			*c = ' ';
+}
+
+int fmt_text_open(fmt_text *t, const char *path, fmt_error *err)
+{
+	memset(t, 0, sizeof(*t));
+	t->path = path;
+	t->f = fopen(path, "rb");
+	if (!t->f) {
+		int e = errno;
+		fmt_err_set(err, "%s: %s", path, strerror(e));
+		return -e;
+	}
+	return 0;
+}
+
+int fmt_text_next(fmt_text *t, fmt_error *err)
+{
+	errno = 0;
+	ssize_t n = getline(&t->line, &t->cap, t->f);
+	if (n < 0) {
+		if (ferror(t->f)) {
+			int e = errno ? errno : EIO;
+			fmt_err_set(err, "%s:%llu: read error: %s", t->path,
+				    (unsigned long long)t->lineno + 1, strerror(e));
+			return -e;
+		}
+		if (errno == ENOMEM) {
+			fmt_err_set(err, "%s:%llu: out of memory", t->path,
+				    (unsigned long long)t->lineno + 1);
+			return -ENOMEM;
+		}
+		t->len = 0;
+		return 0;
+	}
+	t->lineno++;
+	size_t len = (size_t)n;
+	if (len > FMT_TEXT_MAX_LINE) {
+		fmt_err_set(err, "%s:%llu: line longer than %zu bytes", t->path,
+			    (unsigned long long)t->lineno, FMT_TEXT_MAX_LINE);
+		return -E2BIG;
+	}
+	if (len && t->line[len - 1] == '\n')
+		len--;
+	if (len && t->line[len - 1] == '\r')
+		len--;
+	t->line[len] = '\0';
+	if (strlen(t->line) != len) {
+		fmt_err_set(err, "%s:%llu: NUL byte in a text line", t->path,
+			    (unsigned long long)t->lineno);
+		return -EINVAL;
+	}
+	t->len = len;
+	return 1;
+}
+
+off_t fmt_text_tell(const fmt_text *t)
+{
+	return ftello(t->f);
+}
+
+int fmt_text_seek(fmt_text *t, off_t off, uint64_t lineno_before, fmt_error *err)
+{
+	if (fseeko(t->f, off, SEEK_SET) != 0) {
+		int e = errno ? errno : EIO;
+		fmt_err_set(err, "%s: seek failed: %s", t->path, strerror(e));
+		return -e;
+	}
+	t->lineno = lineno_before;
+	return 0;
+}
+
+void fmt_text_close(fmt_text *t)
+{
+	if (t->f)
+		fclose(t->f);
+	t->f = NULL;
+	free(t->line);
+	t->line = NULL;
+	t->cap = t->len = 0;
+}
+
+static int is_blank(char c)
+{
+	return c == ' ' || c == '\t';
+}
+
+int fmt_parse_cell(const char *s, size_t n, double *out)
+{
+	while (n && is_blank(*s)) {
+		s++;
+		n--;
+	}
+	while (n && is_blank(s[n - 1]))
+		n--;
+	if (n == 0 || (n == 3 && strncasecmp(s, "nan", 3) == 0)) {
+		*out = NAN;
+		return 1;
+	}
+	char buf[64];
+	if (n >= sizeof(buf))
+		return -EINVAL; /* no honest number is this long */
+	memcpy(buf, s, n);
+	buf[n] = '\0';
+	/* strtod would also take "infinity", "nan(...)" and hex floats; only plain decimal
+	 * numbers (and hex, harmless) are real data, so reject a leading letter outright. */
+	const char *c = buf;
+	if (*c == '+' || *c == '-')
+		c++;
+	if (!(isdigit((unsigned char)*c) || *c == '.'))
+		return -EINVAL;
+	char *end;
+	errno = 0;
+	double v = strtod(buf, &end);
+	if (end == buf || *end != '\0')
+		return -EINVAL;
+	if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0))
+		return -ERANGE;
+	*out = v;
+	return 0;
+}
+
+int fmt_parse_number(const char *s, double *out)
+{
+	int rc = fmt_parse_cell(s, strlen(s), out);
+	return rc == 1 ? -EINVAL : rc;
+}
+
+const char *fmt_excerpt(char *buf, size_t max, const char *s, size_t n)
+{
+	size_t k = n < max ? n : max;
+	for (size_t i = 0; i < k; i++) {
+		unsigned char c = (unsigned char)s[i];
+		buf[i] = (c < 0x20 || c == 0x7f) ? '?' : (char)c;
+	}
+	if (n > max) {
+		memcpy(buf + k, "...", 3);
+		k += 3;
+	}
+	buf[k] = '\0';
+	return buf;
+}
+
+char *fmt_next_token(char **p)
+{
+	char *s = *p;
+	while (*s && (is_blank(*s) || *s == '\r' || *s == '\n'))
+		s++;
+	if (!*s) {
+		*p = s;
+		return NULL;
+	}
+	char *tok = s;
+	while (*s && !is_blank(*s) && *s != '\r' && *s != '\n')
+		s++;
+	if (*s)
+		*s++ = '\0';
+	*p = s;
+	return tok;
+}
+
+int fmt_streq_ci(const char *a, const char *b)
+{
+	return strcasecmp(a, b) == 0;
+}

@@ -1,0 +1,66 @@
+/* formats/textio.h — shared helpers for the text readers: a line reader over one FILE* that
+ * strips LF/CRLF and counts lines (getline, so no fixed line-length limit, but a hard cap so a
+ * file without newlines cannot make us allocate without bound), number parsing with a clear
+ * notion of "missing", and the one-line error formatter used by every reader. Internal to
+ * formats/ (not installed): nothing here prints.
+ */
+#ifndef MOCAP_FORMATS_TEXTIO_H
+#define MOCAP_FORMATS_TEXTIO_H
+
+#include <stdint.h>
+#include <stdio.h>
+#include <sys/types.h>
+#include "formats/reader.h"
+
+/* Longest accepted line (bytes). 64 MiB is ~2 million markers' worth of %.17g CSV cells. */
+#define FMT_TEXT_MAX_LINE ((size_t)64 << 20)
+
+typedef struct fmt_text {
+	FILE *f;            /* owned: closed by fmt_text_close */
+	const char *path;   /* borrowed: for error messages */
+	char *line;         /* current line, NUL-terminated, without "\n" / "\r\n"; owned */
+	size_t cap;         /* allocated size of line (getline) */
+	size_t len;         /* strlen(line) */
+	uint64_t lineno;    /* 1-based number of the current line; 0 before the first */
+} fmt_text;
+
+/* Format "msg" into err (NULL-safe). Always one line: newlines in the text become spaces. */
+void fmt_err_set(fmt_error *err, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* Open path for reading. Returns 0 or -errno (err: "path: strerror"). */
+int fmt_text_open(fmt_text *t, const char *path, fmt_error *err);
+
+/* Read the next line. Returns 1 (t->line valid), 0 at EOF, negative errno on a read error, an
+ * embedded NUL byte or a line longer than FMT_TEXT_MAX_LINE (err names path:line). */
+int fmt_text_next(fmt_text *t, fmt_error *err);
+
+/* Byte offset of the start of the next line (ftello), or -1. */
+off_t fmt_text_tell(const fmt_text *t);
+
+/* Seek so that the next fmt_text_next reads the line starting at off; lineno_before is the
+ * number of the line that precedes it (the next line read gets lineno_before + 1). */
+int fmt_text_seek(fmt_text *t, off_t off, uint64_t lineno_before, fmt_error *err);
+
+/* Close the file and free the line buffer; safe on a zeroed or already closed fmt_text. */
+void fmt_text_close(fmt_text *t);
+
+/* Parse one numeric cell s[0..n): surrounding blanks are ignored. Returns 0 and *out for a finite
+ * number, 1 for missing (empty, or "nan" in any case; *out = NaN), -EINVAL when the text is not
+ * a number and -ERANGE for infinities or overflow. */
+int fmt_parse_cell(const char *s, size_t n, double *out);
+
+/* Like fmt_parse_cell on a NUL-terminated token, but missing is an error (-EINVAL). */
+int fmt_parse_number(const char *s, double *out);
+
+/* Copy at most max bytes of s[0..n) into a printable excerpt for an error message ("..." when
+ * cut). buf must hold max + 4 bytes. Returns buf. */
+const char *fmt_excerpt(char *buf, size_t max, const char *s, size_t n);
+
+/* Split the next whitespace-separated token of *p (spaces, tabs). Returns the token start (NUL
+ * terminated in place, *p advanced past it) or NULL when no token remains. */
+char *fmt_next_token(char **p);
+
+/* Case-insensitive string compare helpers. */
+int fmt_streq_ci(const char *a, const char *b);
+
+#endif

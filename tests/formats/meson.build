@@ -1,0 +1,16 @@
+# tests/formats/: readers and writers of motion-capture files (suite 'formats').
+formats_tests = {
+  'formats_csv' : 'test_csv.c',
+}
+foreach name, src : formats_tests
+  exe = executable('test_' + name, src,
+    include_directories : [root_inc, build_inc],
+    dependencies : [formats_dep, m_dep])
+  test(name, exe, suite : ['formats'], env : test_env, timeout : 60)
+endforeach
+
+test_bad_exe = executable('test_formats_bad', 'test_bad.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_bad', test_bad_exe, args : [meson.current_source_dir() / 'bad'],
+  suite : ['formats'], env : test_env, timeout : 60)

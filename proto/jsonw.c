@@ -1,0 +1,515 @@
+/* proto/jsonw.c — append-only JSON writer (see jsonw.h): growable buffer, automatic commas,
+ * string escaping with UTF-8 validation, exact integers, and 12-significant-digit doubles by
+ * scaling with a table of powers of ten and printing the rounded 12-digit integer (no snprintf).
+ * Reference for the accepted syntax: RFC 8259; UTF-8 well-formedness: Unicode 15, table 3-7.
+ */
+#include "proto/jsonw.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* 10^k, k = 0..308, each the correctly rounded double of its literal (exact up to 1e22). */
+static const double pow10_tab[309] = {
+	1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+	1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22, 1e23,
+	1e24, 1e25, 1e26, 1e27, 1e28, 1e29, 1e30, 1e31, 1e32, 1e33, 1e34, 1e35,
+	1e36, 1e37, 1e38, 1e39, 1e40, 1e41, 1e42, 1e43, 1e44, 1e45, 1e46, 1e47,
+	1e48, 1e49, 1e50, 1e51, 1e52, 1e53, 1e54, 1e55, 1e56, 1e57, 1e58, 1e59,
+	1e60, 1e61, 1e62, 1e63, 1e64, 1e65, 1e66, 1e67, 1e68, 1e69, 1e70, 1e71,
+	1e72, 1e73, 1e74, 1e75, 1e76, 1e77, 1e78, 1e79, 1e80, 1e81, 1e82, 1e83,
+	1e84, 1e85, 1e86, 1e87, 1e88, 1e89, 1e90, 1e91, 1e92, 1e93, 1e94, 1e95,
+	1e96, 1e97, 1e98, 1e99, 1e100, 1e101, 1e102, 1e103, 1e104, 1e105, 1e106, 1e107,
+	1e108, 1e109, 1e110, 1e111, 1e112, 1e113, 1e114, 1e115, 1e116, 1e117, 1e118, 1e119,
+	1e120, 1e121, 1e122, 1e123, 1e124, 1e125, 1e126, 1e127, 1e128, 1e129, 1e130, 1e131,
+	1e132, 1e133, 1e134, 1e135, 1e136, 1e137, 1e138, 1e139, 1e140, 1e141, 1e142, 1e143,
+	1e144, 1e145, 1e146, 1e147, 1e148, 1e149, 1e150, 1e151, 1e152, 1e153, 1e154, 1e155,
+	1e156, 1e157, 1e158, 1e159, 1e160, 1e161, 1e162, 1e163, 1e164, 1e165, 1e166, 1e167,
+	1e168, 1e169, 1e170, 1e171, 1e172, 1e173, 1e174, 1e175, 1e176, 1e177, 1e178, 1e179,
+	1e180, 1e181, 1e182, 1e183, 1e184, 1e185, 1e186, 1e187, 1e188, 1e189, 1e190, 1e191,
+	1e192, 1e193, 1e194, 1e195, 1e196, 1e197, 1e198, 1e199, 1e200, 1e201, 1e202, 1e203,
+	1e204, 1e205, 1e206, 1e207, 1e208, 1e209, 1e210, 1e211, 1e212, 1e213, 1e214, 1e215,
+	1e216, 1e217, 1e218, 1e219, 1e220, 1e221, 1e222, 1e223, 1e224, 1e225, 1e226, 1e227,
+	1e228, 1e229, 1e230, 1e231, 1e232, 1e233, 1e234, 1e235, 1e236, 1e237, 1e238, 1e239,
+	1e240, 1e241, 1e242, 1e243, 1e244, 1e245, 1e246, 1e247, 1e248, 1e249, 1e250, 1e251,
+	1e252, 1e253, 1e254, 1e255, 1e256, 1e257, 1e258, 1e259, 1e260, 1e261, 1e262, 1e263,
+	1e264, 1e265, 1e266, 1e267, 1e268, 1e269, 1e270, 1e271, 1e272, 1e273, 1e274, 1e275,
+	1e276, 1e277, 1e278, 1e279, 1e280, 1e281, 1e282, 1e283, 1e284, 1e285, 1e286, 1e287,
+	1e288, 1e289, 1e290, 1e291, 1e292, 1e293, 1e294, 1e295, 1e296, 1e297, 1e298, 1e299,
+	1e300, 1e301, 1e302, 1e303, 1e304, 1e305, 1e306, 1e307, 1e308,
+};
+
+static const char digits2[201] =
+	"00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+	"40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+	"8081828384858687888990919293949596979899";
+
+proto_jsonw *proto_jsonw_create(size_t cap)
+{
+	proto_jsonw *w = calloc(1, sizeof *w);
+	if (!w)
+		return NULL;
+	w->cap = cap ? cap : 4096;
+	w->data = malloc(w->cap);
+	if (!w->data) {
+		free(w);
+		return NULL;
+	}
+	return w;
+}
+
+void proto_jsonw_destroy(proto_jsonw **w)
+{
+	if (!w || !*w)
+		return;
+	free((*w)->data);
+	free(*w);
+	*w = NULL;
+}
+
+void proto_jsonw_reset(proto_jsonw *w)
+{
+	w->len = 0;
+	w->err = 0;
+	w->comma = false;
+}
+
+static int jsonw_grow(proto_jsonw *w, size_t n)
+{
+	if (w->err)
+		return w->err;
+	if (n > SIZE_MAX / 2 - w->len) {
+		w->err = -ENOMEM;
+		return w->err;
+	}
+	size_t cap = w->cap ? w->cap : 256;
+	while (cap < w->len + n)
+		cap *= 2;
+	char *p = realloc(w->data, cap);
+	if (!p) {
+		w->err = -ENOMEM;
+		return w->err;
+	}
+	w->data = p;
+	w->cap = cap;
+	return 0;
+}
+
+int proto_jsonw_reserve(proto_jsonw *w, size_t n)
+{
+	if (w->err)
+		return w->err;
+	if (w->cap - w->len >= n)
+		return 0;
+	return jsonw_grow(w, n);
+}
+
+const char *proto_jsonw_cstr(proto_jsonw *w)
+{
+	if (proto_jsonw_reserve(w, 1))
+		return NULL;
+	w->data[w->len] = '\0';
+	return w->data;
+}
+
+int proto_jsonw_error(const proto_jsonw *w)
+{
+	return w->err;
+}
+
+/* Room for n bytes plus a possible comma; writes the comma. The caller then appends <= n bytes. */
+static inline int jsonw_value_start(proto_jsonw *w, size_t n)
+{
+	if (proto_jsonw_reserve(w, n + 1))
+		return w->err;
+	if (w->comma)
+		w->data[w->len++] = ',';
+	return 0;
+}
+
+int proto_jsonw_obj_begin(proto_jsonw *w)
+{
+	if (jsonw_value_start(w, 1))
+		return w->err;
+	w->data[w->len++] = '{';
+	w->comma = false;
+	return 0;
+}
+
+int proto_jsonw_arr_begin(proto_jsonw *w)
+{
+	if (jsonw_value_start(w, 1))
+		return w->err;
+	w->data[w->len++] = '[';
+	w->comma = false;
+	return 0;
+}
+
+static inline int jsonw_close(proto_jsonw *w, char c)
+{
+	if (proto_jsonw_reserve(w, 1))
+		return w->err;
+	w->data[w->len++] = c;
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_obj_end(proto_jsonw *w)
+{
+	return jsonw_close(w, '}');
+}
+
+int proto_jsonw_arr_end(proto_jsonw *w)
+{
+	return jsonw_close(w, ']');
+}
+
+/* Length of the valid UTF-8 sequence starting at s (n bytes available), or 0 if invalid. */
+static size_t utf8_seq_len(const unsigned char *s, size_t n)
+{
+	unsigned char c = s[0];
+	size_t need;
+	unsigned char lo = 0x80, hi = 0xBF; /* allowed range of the second byte */
+	if (c >= 0xC2 && c <= 0xDF) {
+		need = 2;
+	} else if (c >= 0xE0 && c <= 0xEF) {
+		need = 3;
+		if (c == 0xE0)
+			lo = 0xA0;      /* no overlongs */
+		else if (c == 0xED)
+			hi = 0x9F;      /* no surrogates */
+	} else if (c >= 0xF0 && c <= 0xF4) {
+		need = 4;
+		if (c == 0xF0)
+			lo = 0x90;
+		else if (c == 0xF4)
+			hi = 0x8F;      /* <= U+10FFFF */
+	} else {
+		return 0;
+	}
+	if (n < need || s[1] < lo || s[1] > hi)
+		return 0;
+	for (size_t i = 2; i < need; i++)
+		if ((s[i] & 0xC0) != 0x80)
+			return 0;
+	return need;
+}
+
+/* Append the quoted, escaped string. Caller has reserved 6*len + 2 bytes. */
+static void jsonw_put_string(proto_jsonw *w, const char *str, size_t len)
+{
+	static const char hex[] = "0123456789abcdef";
+	const unsigned char *s = (const unsigned char *)str;
+	char *o = w->data + w->len;
+	*o++ = '"';
+	size_t i = 0;
+	while (i < len) {
+		size_t run = i;
+		while (run < len && s[run] >= 0x20 && s[run] < 0x80 && s[run] != '"' && s[run] != '\\')
+			run++;
+		if (run > i) {
+			memcpy(o, s + i, run - i);
+			o += run - i;
+			i = run;
+			if (i == len)
+				break;
+		}
+		unsigned char c = s[i];
+		if (c >= 0x80) {
+			size_t k = utf8_seq_len(s + i, len - i);
+			if (k) {
+				memcpy(o, s + i, k);
+				o += k;
+				i += k;
+			} else {
+				/* U+FFFD REPLACEMENT CHARACTER for each invalid byte */
+				*o++ = (char)0xEF;
+				*o++ = (char)0xBF;
+				*o++ = (char)0xBD;
+				i++;
+			}
+			continue;
+		}
+		*o++ = '\\';
+		switch (c) {
+		case '"': *o++ = '"'; break;
+		case '\\': *o++ = '\\'; break;
+		case '\b': *o++ = 'b'; break;
+		case '\f': *o++ = 'f'; break;
+		case '\n': *o++ = 'n'; break;
+		case '\r': *o++ = 'r'; break;
+		case '\t': *o++ = 't'; break;
+		default:
+			*o++ = 'u';
+			*o++ = '0';
+			*o++ = '0';
+			*o++ = hex[c >> 4];
+			*o++ = hex[c & 15];
+			break;
+		}
+		i++;
+	}
+	*o++ = '"';
+	w->len = (size_t)(o - w->data);
+}
+
+int proto_jsonw_strn(proto_jsonw *w, const char *s, size_t len)
+{
+	if (len > (SIZE_MAX - 8) / 6) {
+		w->err = w->err ? w->err : -ENOMEM;
+		return w->err;
+	}
+	if (jsonw_value_start(w, 6 * len + 2))
+		return w->err;
+	jsonw_put_string(w, s, len);
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_str(proto_jsonw *w, const char *s)
+{
+	if (!s)
+		return proto_jsonw_null(w);
+	return proto_jsonw_strn(w, s, strlen(s));
+}
+
+int proto_jsonw_key(proto_jsonw *w, const char *key)
+{
+	size_t len = strlen(key);
+	if (len > (SIZE_MAX - 8) / 6) {
+		w->err = w->err ? w->err : -ENOMEM;
+		return w->err;
+	}
+	if (jsonw_value_start(w, 6 * len + 3))
+		return w->err;
+	jsonw_put_string(w, key, len);
+	w->data[w->len++] = ':';
+	w->comma = false;
+	return 0;
+}
+
+/* Decimal digits of v into the end of buf[20]; returns the first digit's position. */
+static size_t u64_digits(uint64_t v, char *buf)
+{
+	size_t p = 20;
+	while (v >= 100) {
+		unsigned d = (unsigned)(v % 100) * 2;
+		v /= 100;
+		buf[--p] = digits2[d + 1];
+		buf[--p] = digits2[d];
+	}
+	if (v >= 10) {
+		unsigned d = (unsigned)v * 2;
+		buf[--p] = digits2[d + 1];
+		buf[--p] = digits2[d];
+	} else {
+		buf[--p] = (char)('0' + v);
+	}
+	return p;
+}
+
+int proto_jsonw_u64(proto_jsonw *w, uint64_t v)
+{
+	if (jsonw_value_start(w, 20))
+		return w->err;
+	char buf[20];
+	size_t p = u64_digits(v, buf);
+	memcpy(w->data + w->len, buf + p, 20 - p);
+	w->len += 20 - p;
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_i64(proto_jsonw *w, int64_t v)
+{
+	if (jsonw_value_start(w, 21))
+		return w->err;
+	uint64_t u = (uint64_t)v;
+	if (v < 0) {
+		w->data[w->len++] = '-';
+		u = 0 - u;
+	}
+	char buf[20];
+	size_t p = u64_digits(u, buf);
+	memcpy(w->data + w->len, buf + p, 20 - p);
+	w->len += 20 - p;
+	w->comma = true;
+	return 0;
+}
+
+/* a * 10^s for a > 0 finite, s in [-297, 335] (the range the formatter needs). */
+static inline double scale10(double a, int s)
+{
+	if (s >= 0) {
+		if (s > 308) {
+			a *= 1e30; /* denormal inputs: lift first so 10^s stays in range */
+			s -= 30;
+		}
+		return a * pow10_tab[s];
+	}
+	return a / pow10_tab[-s]; /* one correctly rounded division: better than * 10^-k */
+}
+
+size_t proto_jsonw_fmt_double(double v, char *out)
+{
+	if (!isfinite(v)) {
+		memcpy(out, "null", 5);
+		return 4;
+	}
+	if (v == 0) {
+		out[0] = '0';
+		out[1] = '\0';
+		return 1;
+	}
+	char *o = out;
+	double a = v;
+	if (a < 0) {
+		*o++ = '-';
+		a = -a;
+	}
+	int e2;
+	frexp(a, &e2);
+	/* floor(log10(a)) is e or e + 1 */
+	int e = (int)floor((double)(e2 - 1) * 0.30102999566398120);
+	double m = scale10(a, 11 - e);
+	if (m >= 1e12) {
+		e++;
+		m = scale10(a, 11 - e);
+	}
+	uint64_t r = (uint64_t)(m + 0.5);
+	if (r >= UINT64_C(1000000000000)) { /* 999999999999.5 rounded up to the next decade */
+		r = UINT64_C(100000000000);
+		e++;
+	} else if (r < UINT64_C(100000000000)) { /* cannot happen for finite a; keep digits sane */
+		r = UINT64_C(100000000000);
+	}
+	char d[20];
+	size_t p = u64_digits(r, d); /* 12 digits: d[8..19] */
+	const char *dg = d + p;
+	size_t nd = 20 - p;
+	while (nd > 1 && dg[nd - 1] == '0')
+		nd--;
+	if (e < -5 || e >= 15) {
+		*o++ = dg[0];
+		if (nd > 1) {
+			*o++ = '.';
+			memcpy(o, dg + 1, nd - 1);
+			o += nd - 1;
+		}
+		*o++ = 'e';
+		unsigned ue;
+		if (e < 0) {
+			*o++ = '-';
+			ue = (unsigned)-e;
+		} else {
+			*o++ = '+';
+			ue = (unsigned)e;
+		}
+		if (ue >= 100)
+			*o++ = (char)('0' + ue / 100);
+		if (ue >= 10)
+			*o++ = (char)('0' + ue / 10 % 10);
+		*o++ = (char)('0' + ue % 10);
+	} else if (e >= 0) {
+		size_t ni = (size_t)e + 1; /* integer digits */
+		if (nd <= ni) {
+			memcpy(o, dg, nd);
+			o += nd;
+			memset(o, '0', ni - nd);
+			o += ni - nd;
+		} else {
+			memcpy(o, dg, ni);
+			o += ni;
+			*o++ = '.';
+			memcpy(o, dg + ni, nd - ni);
+			o += nd - ni;
+		}
+	} else {
+		size_t nz = (size_t)(-e - 1);
+		*o++ = '0';
+		*o++ = '.';
+		memset(o, '0', nz);
+		o += nz;
+		memcpy(o, dg, nd);
+		o += nd;
+	}
+	*o = '\0';
+	return (size_t)(o - out);
+}
+
+int proto_jsonw_double(proto_jsonw *w, double v)
+{
+	if (jsonw_value_start(w, PROTO_JSONW_DOUBLE_MAX))
+		return w->err;
+	char *o = w->data + w->len;
+	if (!isfinite(v)) {
+		memcpy(o, "null", 4);
+		w->len += 4;
+	} else {
+		/* formats straight into the buffer: room for the NUL was reserved */
+		w->len += proto_jsonw_fmt_double(v, o);
+	}
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_bool(proto_jsonw *w, bool v)
+{
+	if (jsonw_value_start(w, 5))
+		return w->err;
+	memcpy(w->data + w->len, v ? "true" : "false", v ? 4 : 5);
+	w->len += v ? 4 : 5;
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_null(proto_jsonw *w)
+{
+	if (jsonw_value_start(w, 4))
+		return w->err;
+	memcpy(w->data + w->len, "null", 4);
+	w->len += 4;
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_raw(proto_jsonw *w, const char *json, size_t len)
+{
+	if (jsonw_value_start(w, len))
+		return w->err;
+	memcpy(w->data + w->len, json, len);
+	w->len += len;
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_kv_str(proto_jsonw *w, const char *key, const char *s)
+{
+	proto_jsonw_key(w, key);
+	return proto_jsonw_str(w, s);
+}
+
+int proto_jsonw_kv_u64(proto_jsonw *w, const char *key, uint64_t v)
+{
+	proto_jsonw_key(w, key);
+	return proto_jsonw_u64(w, v);
+}
+
+int proto_jsonw_kv_i64(proto_jsonw *w, const char *key, int64_t v)
+{
+	proto_jsonw_key(w, key);
+	return proto_jsonw_i64(w, v);
+}
+
+int proto_jsonw_kv_double(proto_jsonw *w, const char *key, double v)
+{
+	proto_jsonw_key(w, key);
+	return proto_jsonw_double(w, v);
+}
+
+int proto_jsonw_kv_bool(proto_jsonw *w, const char *key, bool v)
+{
+	proto_jsonw_key(w, key);
+	return proto_jsonw_bool(w, v);
+}

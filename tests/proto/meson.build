@@ -1,0 +1,27 @@
+# tests/proto/: joint classes, JSON writer, message encoders (+ schemas), config loader.
+proto_tests = {
+  'proto_classes' : 'test_classes.c',
+  'proto_jsonw' : 'test_jsonw.c',
+  'proto_msg' : 'test_msg.c',
+  'proto_config' : 'test_config.c',
+}
+foreach name, src : proto_tests
+  if fs.exists(src)
+    exe = executable(name, src,
+      include_directories : [root_inc, build_inc, include_directories('..')],
+      dependencies : [proto_dep, dsp_dep, jansson_dep, m_dep])
+    test(name, exe, suite : ['proto'], env : test_env, timeout : 60,
+      args : name == 'proto_config' ? [meson.current_source_dir() / 'bad_config'] : [])
+  endif
+endforeach
+
+# Every encoder's output validated against proto/schema/*.json (python3-jsonschema).
+if fs.exists('msg_samples.c') and python3.found()
+  samples = executable('proto_msg_samples', 'msg_samples.c',
+    include_directories : [root_inc, build_inc],
+    dependencies : [proto_dep, dsp_dep, jansson_dep, m_dep])
+  test('proto_schema', python3,
+    args : [meson.current_source_dir() / 'check_schema.py', samples,
+            meson.project_source_root() / 'proto' / 'schema'],
+    suite : ['proto'], env : test_env, timeout : 60, depends : samples)
+endif

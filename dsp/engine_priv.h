@@ -1,0 +1,61 @@
+/* dsp/engine_priv.h — the engine's private state, shared by engine.c (set-up, control) and
+ * engine_run.c (the per-sample path). Not installed, not for callers.
+ */
+#ifndef MOCAP_DSP_ENGINE_PRIV_H
+#define MOCAP_DSP_ENGINE_PRIV_H
+
+#include "dsp/deriv.h"
+#include "dsp/engine.h"
+#include "dsp/gapfill.h"
+#include "dsp/sdft.h"
+#include "dsp/settle.h"
+#include "dsp/sos.h"
+
+struct dsp_engine {
+	dsp_engine_sink sink;
+	dsp_engine_config cfg;          /* copy; cfg.overrides is not used after create */
+	dsp_engine_info info;
+	double rate, dt;
+	size_t n, ch;                   /* markers, channels (3n) */
+	int nsec;                       /* sections per filter (all markers share the order) */
+	char **names;
+	const char **cls_names;         /* borrowed from cfg.classes */
+	int *cls;                       /* class index per marker */
+	unsigned char *unmatched;       /* 1 = name matched no pattern */
+	unsigned char *seen;            /* marker has had a measured sample */
+	double *cutoff, *delay;
+	dsp_sos *sos;                   /* n filters */
+	const dsp_sos **sosp;           /* n pointers (for the settled tier) */
+	double *fstate;                 /* ch * 2 * nsec forward states */
+	dsp_gapfill *gap;
+	dsp_settle *settle;
+	dsp_deriv *dlive, *draw, *dset;
+	dsp_sdft *sdft;
+	size_t N, kmax, bands_every, G, L, B;
+	size_t probe_bin[DSP_PROBES_MAX];
+	double probe_hz[DSP_PROBES_MAX];
+	/* scratch, sized at create */
+	double *fwd, *raw, *sdin, *lastraw;
+	unsigned char *flags, *isnull;
+	double *r1, *r2, *r3, *pamp, *spec;
+	unsigned char *want;
+	double *prof_sum;
+	uint64_t *prof_cnt;
+	/* stream position */
+	int started, finished, have_seq;
+	uint64_t last_seq;
+	double last_t;
+	uint64_t processed;             /* released samples since create */
+	dsp_engine_stats st;
+	char detail[256];
+	size_t bytes;
+};
+
+/* engine.c: redesign marker m's filter for cut-off fc (0 or negative errno). */
+int dsp_engine_design_marker(dsp_engine *e, size_t m, double fc);
+
+/* engine_run.c */
+void dsp_engine_emit_event(dsp_engine *e, dsp_event_kind kind, uint64_t seq, double t, int marker,
+			   const char *fmt, ...) __attribute__((format(printf, 6, 7)));
+
+#endif

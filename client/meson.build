@@ -2,7 +2,7 @@
 fs = import('fs')
 client_progs = {
   'mocap-clean' : ['clean.c', 'clean_out.c'],
-  'mocap-synth' : ['synth.c', 'synth_skel.c'],
+  'mocap-synth' : ['synth.c', 'synth_skel.c', 'synth_gen.c', 'synth_out.c'],
   'mocap-convert' : ['convert.c'],
 }
 client_exes = {}

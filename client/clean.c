@@ -1,0 +1,404 @@
+/* client/clean.c — mocap-clean: the mocapd engine offline, no network.
+ * Reads each input (marker CSV and the other formats/ readers), runs one engine per file with the
+ * shared config, and writes the daemon's messages as NDJSON, or one CSV row per frame of a tier.
+ * Inputs are validated completely before anything is written to stdout, and -o files are written
+ * to a temporary name and renamed at the end, so an error never leaves partial output behind.
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "client/clean_out.h"
+#include "config.h"
+#include "dsp/engine.h"
+#include "formats/reader.h"
+#include "proto/config.h"
+
+#define PROG "mocap-clean"
+
+typedef struct opts {
+	const char *config;
+	const char *out;
+	const char *stream;
+	clean_mode mode;
+	dsp_tier tier;
+	bool summary;
+	bool quiet;
+	fmt_format format;
+	double rate;
+	const char **spectrum;   /* marker names, or "all" */
+	size_t n_spectrum;
+} opts;
+
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"Usage: " PROG " FILE... [--config FILE] [--ndjson | --csv] [--tier live|settled]\n"
+		"                   [-o OUT] [--stream NAME] [--format F] [--rate HZ]\n"
+		"                   [--spectrum MARKER|all]... [--summary] [--quiet]\n"
+		"\n"
+		"Clean motion-capture recordings with the same engine as mocapd, offline.\n"
+		"\n"
+		"  --ndjson            the daemon's messages, one {\"topic\":..,\"msg\":..} per line (default)\n"
+		"  --csv               one row per frame: time, then per marker x,y,z,speed,accel\n"
+		"  --tier T            tier for --csv: settled (zero-phase, default) or live (causal)\n"
+		"  -o, --output OUT    output file (default stdout); with several inputs and --csv, a\n"
+		"                      directory that receives NAME.csv per input\n"
+		"  --config FILE       the mocapd config file (filters, classes, windows, gaps)\n"
+		"  --stream NAME       stream name (one input only; default: the file name)\n"
+		"  --format F          input format: csv, htr, bvh, trc, c3d (default: detect)\n"
+		"  --rate HZ           frame rate, overriding the file's\n"
+		"  --spectrum M        also emit spectrum rows of marker M (repeatable; 'all')\n"
+		"  --summary           print per-class RMS of the three regions and the deviation\n"
+		"                      of the cleaned positions on stderr\n"
+		"  -q, --quiet         no progress display\n"
+		"  -h, --help          this help;  -V, --version  the version\n"
+		"\n"
+		"Exit status: 0 ok, 1 bad input or runtime error, 2 usage error.\n");
+}
+
+static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int usage_error(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fprintf(stderr, PROG ": ");
+	vfprintf(stderr, fmt, ap);
+	fprintf(stderr, " (try --help)\n");
+	va_end(ap);
+	return 2;
+}
+
+/* Topic-safe stream name from a path: basename without extension, [A-Za-z0-9_-] only. */
+static void stream_name(const char *path, char *out, size_t len)
+{
+	const char *b = strrchr(path, '/');
+	b = b ? b + 1 : path;
+	size_t k = 0;
+	for (const char *p = b; *p && k + 1 < len; p++) {
+		if (*p == '.' && strchr(p + 1, '.') == NULL && p != b)
+			break;
+		char c = *p;
+		int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+			 c == '_' || c == '-';
+		out[k++] = ok ? c : '_';
+	}
+	if (k == 0)
+		out[k++] = 's';
+	out[k] = 0;
+}
+
+static int valid_stream(const char *s)
+{
+	if (!*s || strlen(s) > 100)
+		return 0;
+	for (const char *p = s; *p; p++) {
+		char c = *p;
+		if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+		      c == '_' || c == '-'))
+			return 0;
+	}
+	return 1;
+}
+
+static double now_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Read every frame once without processing: all errors surface before output starts. */
+static int validate(const char *path, const opts *o)
+{
+	fmt_error err = { "" };
+	fmt_options fo = { .rate = o->rate };
+	fmt_reader *r = fmt_reader_open(path, o->format, &fo, &err);
+	if (!r) {
+		fprintf(stderr, PROG ": %s\n", err.msg);
+		return 1;
+	}
+	const fmt_info *in = fmt_reader_info(r);
+	double *pos = malloc((in->n_markers ? in->n_markers : 1) * 3 * sizeof(double));
+	int rc = 0, k;
+	double t;
+	while (pos && (k = fmt_reader_next(r, pos, &t, &err)) > 0)
+		;
+	if (!pos) {
+		fprintf(stderr, PROG ": %s: out of memory\n", path);
+		rc = 1;
+	} else if (k < 0) {
+		fprintf(stderr, PROG ": %s\n", err.msg);
+		rc = 1;
+	}
+	free(pos);
+	fmt_reader_destroy(&r);
+	return rc;
+}
+
+static int clean_one(const char *path, const char *stream, const opts *o,
+		     const proto_config *cfg, FILE *out)
+{
+	fmt_error err = { "" };
+	fmt_options fo = { .rate = o->rate };
+	fmt_reader *r = fmt_reader_open(path, o->format, &fo, &err);
+	if (!r) {
+		fprintf(stderr, PROG ": %s\n", err.msg);
+		return 1;
+	}
+	const fmt_info *in = fmt_reader_info(r);
+	int rc = 1;
+	char eerr[512] = "";
+	clean_out *co = clean_out_create(out, o->mode, stream, o->tier, o->summary);
+	double *pos = malloc(in->n_markers * 3 * sizeof(double));
+	dsp_engine *e = NULL;
+	if (!co || !pos) {
+		fprintf(stderr, PROG ": %s: out of memory\n", path);
+		goto done;
+	}
+	dsp_engine_sink sink = clean_out_sink(co);
+	e = dsp_engine_create(in->rate, in->n_markers, in->names, NULL, &cfg->engine, &sink, eerr,
+			      sizeof(eerr));
+	if (!e) {
+		fprintf(stderr, PROG ": %s: %s\n", path, eerr);
+		goto done;
+	}
+	for (size_t i = 0; i < o->n_spectrum; i++) {
+		int all = strcmp(o->spectrum[i], "all") == 0, found = 0;
+		for (size_t m = 0; m < in->n_markers; m++)
+			if (all || strcmp(in->names[m], o->spectrum[i]) == 0) {
+				dsp_engine_want_spectrum(e, m, true);
+				found = 1;
+			}
+		if (!found) {
+			fprintf(stderr, PROG ": %s: --spectrum: no marker '%s'\n", path, o->spectrum[i]);
+			goto done;
+		}
+	}
+	if (clean_out_begin(co, e, "mm") < 0) {
+		fprintf(stderr, PROG ": %s: cannot write output\n", path);
+		goto done;
+	}
+	int progress = !o->quiet && isatty(2) && in->n_frames > 0;
+	double last = now_s();
+	uint64_t seq = 0;
+	double t;
+	int k;
+	while ((k = fmt_reader_next(r, pos, &t, &err)) > 0) {
+		int pr = dsp_engine_push(e, seq, t, pos);
+		if (pr < 0) {
+			fprintf(stderr, PROG ": %s: frame %llu rejected: %s\n", path,
+				(unsigned long long)seq, strerror(-pr));
+			goto done;
+		}
+		seq++;
+		if (progress && (seq & 255) == 0 && now_s() - last > 0.2) {
+			last = now_s();
+			fprintf(stderr, "\r%s: %3.0f%% (%llu/%llu frames)", path,
+				100.0 * (double)seq / (double)in->n_frames, (unsigned long long)seq,
+				(unsigned long long)in->n_frames);
+		}
+		if (clean_out_error(co) < 0)
+			break;
+	}
+	if (progress)
+		fprintf(stderr, "\r%*s\r", 60, "");
+	if (k < 0) {
+		fprintf(stderr, PROG ": %s\n", err.msg);
+		goto done;
+	}
+	dsp_engine_finish(e);
+	if (clean_out_error(co) < 0 || fflush(out) != 0) {
+		fprintf(stderr, PROG ": writing output: %s\n", strerror(errno ? errno : EIO));
+		goto done;
+	}
+	if (o->summary)
+		clean_out_summary(co, stderr);
+	rc = 0;
+done:
+	dsp_engine_destroy(&e);
+	clean_out_destroy(&co);
+	free(pos);
+	fmt_reader_destroy(&r);
+	return rc;
+}
+
+static int is_dir(const char *p)
+{
+	struct stat st;
+	return stat(p, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* Write path via path.tmp.PID, renamed on success. */
+static FILE *open_tmp(const char *path, char *tmp, size_t len)
+{
+	snprintf(tmp, len, "%s.tmp.%ld", path, (long)getpid());
+	FILE *f = fopen(tmp, "w");
+	if (!f)
+		fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
+	return f;
+}
+
+static int finish_tmp(FILE *f, const char *tmp, const char *path, int ok)
+{
+	int rc = ok ? 0 : 1;
+	if (fclose(f) != 0 && ok) {
+		fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
+		rc = 1;
+	}
+	if (rc == 0 && rename(tmp, path) != 0) {
+		fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
+		rc = 1;
+	}
+	if (rc != 0)
+		unlink(tmp);
+	return rc;
+}
+
+int main(int argc, char **argv)
+{
+	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO };
+	enum { O_CONFIG = 256, O_NDJSON, O_CSV, O_TIER, O_STREAM, O_FORMAT, O_RATE, O_SPECTRUM,
+	       O_SUMMARY };
+	static const struct option lo[] = {
+		{ "config", required_argument, 0, O_CONFIG },
+		{ "ndjson", no_argument, 0, O_NDJSON },
+		{ "csv", no_argument, 0, O_CSV },
+		{ "tier", required_argument, 0, O_TIER },
+		{ "output", required_argument, 0, 'o' },
+		{ "stream", required_argument, 0, O_STREAM },
+		{ "format", required_argument, 0, O_FORMAT },
+		{ "rate", required_argument, 0, O_RATE },
+		{ "spectrum", required_argument, 0, O_SPECTRUM },
+		{ "summary", no_argument, 0, O_SUMMARY },
+		{ "quiet", no_argument, 0, 'q' },
+		{ "help", no_argument, 0, 'h' },
+		{ "version", no_argument, 0, 'V' },
+		{ 0, 0, 0, 0 },
+	};
+	const char **spec = calloc((size_t)argc + 1, sizeof(char *));
+	if (!spec)
+		return 1;
+	o.spectrum = spec;
+	int c, modes = 0;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:qhV", lo, NULL)) != -1) {
+		switch (c) {
+		case O_CONFIG: o.config = optarg; break;
+		case O_NDJSON: o.mode = CLEAN_NDJSON; modes++; break;
+		case O_CSV: o.mode = CLEAN_CSV; modes++; break;
+		case O_TIER:
+			if (strcmp(optarg, "live") == 0)
+				o.tier = DSP_TIER_LIVE;
+			else if (strcmp(optarg, "settled") == 0)
+				o.tier = DSP_TIER_SETTLED;
+			else
+				return usage_error("--tier: expected live or settled, got '%s'", optarg);
+			break;
+		case 'o': o.out = optarg; break;
+		case O_STREAM:
+			if (!valid_stream(optarg))
+				return usage_error("--stream: '%s' is not a name of letters, digits, '_' or '-'", optarg);
+			o.stream = optarg;
+			break;
+		case O_FORMAT: {
+			int f = fmt_format_parse(optarg);
+			if (f < 0)
+				return usage_error("--format: unknown format '%s' (csv, htr, bvh, trc, c3d)", optarg);
+			o.format = (fmt_format)f;
+			break;
+		}
+		case O_RATE: {
+			char *end;
+			errno = 0;
+			o.rate = strtod(optarg, &end);
+			if (errno || *end || !(o.rate > 0) || !isfinite(o.rate))
+				return usage_error("--rate: expected a number > 0, got '%s'", optarg);
+			break;
+		}
+		case O_SPECTRUM: spec[o.n_spectrum++] = optarg; break;
+		case O_SUMMARY: o.summary = true; break;
+		case 'q': o.quiet = true; break;
+		case 'h': usage(stdout); return 0;
+		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
+		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
+		default: return usage_error("unknown option '%s'", argv[optind - 1]);
+		}
+	}
+	if (modes > 1)
+		return usage_error("%s", "choose one of --ndjson and --csv");
+	int nin = argc - optind;
+	if (nin < 1)
+		return usage_error("%s", "no input file");
+	if (o.stream && nin > 1)
+		return usage_error("%s", "--stream takes one input file only");
+	int multi_dir = nin > 1 && o.mode == CLEAN_CSV;
+	if (multi_dir && (!o.out || !is_dir(o.out)))
+		return usage_error("%s", "several inputs with --csv need -o DIRECTORY (an existing one)");
+
+	proto_config cfg;
+	proto_config_defaults(&cfg);
+	char cerr[512] = "";
+	if (o.config && proto_config_load_file(&cfg, o.config, cerr, sizeof(cerr)) < 0) {
+		fprintf(stderr, PROG ": %s\n", cerr);
+		proto_config_free(&cfg);
+		free(spec);
+		return 1;
+	}
+	/* Stream names: unique per input. */
+	char (*names)[128] = calloc((size_t)nin, sizeof(*names));
+	if (!names)
+		return 1;
+	for (int i = 0; i < nin; i++) {
+		if (o.stream)
+			snprintf(names[i], sizeof(names[i]), "%s", o.stream);
+		else
+			stream_name(argv[optind + i], names[i], sizeof(names[i]));
+		for (int k = 0, dup = 1; k < i; k++)
+			if (strcmp(names[k], names[i]) == 0) {
+				size_t l = strlen(names[i]);
+				snprintf(names[i] + (l > 100 ? 100 : l), 28, "_%d", ++dup);
+				k = -1;
+			}
+	}
+	int rc = 0;
+	if (!o.out) {
+		for (int i = 0; i < nin && rc == 0; i++)
+			rc = validate(argv[optind + i], &o);
+		for (int i = 0; i < nin && rc == 0; i++)
+			rc = clean_one(argv[optind + i], names[i], &o, &cfg, stdout);
+	} else if (multi_dir) {
+		for (int i = 0; i < nin && rc == 0; i++) {
+			char path[4096], tmp[4200];
+			snprintf(path, sizeof(path), "%s/%s.csv", o.out, names[i]);
+			FILE *f = open_tmp(path, tmp, sizeof(tmp));
+			if (!f) {
+				rc = 1;
+				break;
+			}
+			rc = clean_one(argv[optind + i], names[i], &o, &cfg, f);
+			rc = finish_tmp(f, tmp, path, rc == 0);
+		}
+	} else {
+		char tmp[4200];
+		FILE *f = open_tmp(o.out, tmp, sizeof(tmp));
+		if (!f) {
+			rc = 1;
+		} else {
+			for (int i = 0; i < nin && rc == 0; i++)
+				rc = clean_one(argv[optind + i], names[i], &o, &cfg, f);
+			rc = finish_tmp(f, tmp, o.out, rc == 0);
+		}
+	}
+	free(names);
+	free(spec);
+	proto_config_free(&cfg);
+	return rc;
+}

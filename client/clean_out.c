@@ -1,0 +1,329 @@
+/* client/clean_out.c — output sinks of mocap-clean (see clean_out.h).
+ * NDJSON lines are built with proto/msg.c exactly as mocapd publishes them; n counts messages per
+ * topic from 1. The summary keeps, per marker, the mean power of each region from the bands
+ * messages and the deviation of the settled positions from the raw input (matched by seq through
+ * a small ring, since settled frames come L..L+B-1 frames after their input).
+ */
+#include "client/clean_out.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "proto/jsonw.h"
+#include "proto/msg.h"
+
+enum { T_FRAME, T_SETTLED, T_BANDS, T_EVENT, T_STREAM, T_N };
+
+struct clean_out {
+	FILE *f;
+	clean_mode mode;
+	dsp_tier tier;
+	bool summary;
+	char stream[128];
+	char topic[T_N][PROTO_TOPIC_MAX];
+	uint64_t n[T_N];
+	uint64_t *spec_n;            /* per marker */
+	proto_jsonw *w;
+	const dsp_engine *e;
+	size_t nm;
+	const char *const *names;
+	int err;
+	char num[64];
+	/* summary */
+	double *pw[3];               /* per marker: summed region power (mean of axes) */
+	uint64_t *pcnt;
+	double *rawring;             /* ring of raw positions: slots * 3nm */
+	uint64_t *ringseq;
+	size_t slots;
+	double *maxdev;
+	uint64_t *under1, *devn;
+};
+
+clean_out *clean_out_create(FILE *f, clean_mode mode, const char *stream, dsp_tier tier,
+			    bool summary)
+{
+	clean_out *o = calloc(1, sizeof(*o));
+	if (!o)
+		return NULL;
+	o->f = f;
+	o->mode = mode;
+	o->tier = tier;
+	o->summary = summary;
+	snprintf(o->stream, sizeof(o->stream), "%s", stream);
+	o->w = proto_jsonw_create(1 << 16);
+	if (!o->w) {
+		free(o);
+		return NULL;
+	}
+	proto_topic(o->topic[T_FRAME], PROTO_TOPIC_MAX, PROTO_TOPIC_FRAME, stream, NULL);
+	proto_topic(o->topic[T_SETTLED], PROTO_TOPIC_MAX, PROTO_TOPIC_SETTLED, stream, NULL);
+	proto_topic(o->topic[T_BANDS], PROTO_TOPIC_MAX, PROTO_TOPIC_BANDS, stream, NULL);
+	proto_topic(o->topic[T_EVENT], PROTO_TOPIC_MAX, PROTO_TOPIC_EVENT, stream, NULL);
+	proto_topic(o->topic[T_STREAM], PROTO_TOPIC_MAX, PROTO_TOPIC_STREAM, stream, NULL);
+	return o;
+}
+
+void clean_out_destroy(clean_out **op)
+{
+	if (!op || !*op)
+		return;
+	clean_out *o = *op;
+	proto_jsonw_destroy(&o->w);
+	free(o->spec_n);
+	for (int r = 0; r < 3; r++)
+		free(o->pw[r]);
+	free(o->pcnt);
+	free(o->rawring);
+	free(o->ringseq);
+	free(o->maxdev);
+	free(o->under1);
+	free(o->devn);
+	free(o);
+	*op = NULL;
+}
+
+int clean_out_error(const clean_out *o)
+{
+	return o->err;
+}
+
+static void put(clean_out *o, const char *s, size_t len)
+{
+	if (o->err)
+		return;
+	if (len && fwrite(s, 1, len, o->f) != len)
+		o->err = -EIO;
+}
+
+static void flush_line(clean_out *o)
+{
+	if (proto_jsonw_error(o->w))
+		o->err = -ENOMEM;
+	put(o, o->w->data, o->w->len);
+	proto_jsonw_reset(o->w);
+}
+
+static void ndjson_begin(clean_out *o, int t)
+{
+	proto_jsonw_reset(o->w);
+	proto_msg_ndjson_begin(o->w, o->topic[t]);
+}
+
+static void ndjson_end(clean_out *o)
+{
+	proto_msg_ndjson_end(o->w);
+	flush_line(o);
+}
+
+int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units)
+{
+	const dsp_engine_info *in = dsp_engine_info_get(e);
+	o->e = e;
+	o->nm = in->n_markers;
+	o->names = in->markers;
+	o->spec_n = calloc(o->nm, sizeof(uint64_t));
+	if (!o->spec_n)
+		return -ENOMEM;
+	if (o->summary) {
+		const dsp_engine_info *i2 = in;
+		o->slots = i2->settle_frames + i2->block_frames + 8;
+		for (int r = 0; r < 3; r++)
+			o->pw[r] = calloc(o->nm, sizeof(double));
+		o->pcnt = calloc(o->nm, sizeof(uint64_t));
+		o->rawring = malloc(o->slots * 3 * o->nm * sizeof(double));
+		o->ringseq = malloc(o->slots * sizeof(uint64_t));
+		o->maxdev = calloc(o->nm, sizeof(double));
+		o->under1 = calloc(o->nm, sizeof(uint64_t));
+		o->devn = calloc(o->nm, sizeof(uint64_t));
+		if (!o->pw[0] || !o->pw[1] || !o->pw[2] || !o->pcnt || !o->rawring || !o->ringseq ||
+		    !o->maxdev || !o->under1 || !o->devn)
+			return -ENOMEM;
+		memset(o->ringseq, 0xff, o->slots * sizeof(uint64_t));
+	}
+	if (o->mode == CLEAN_NDJSON) {
+		ndjson_begin(o, T_STREAM);
+		proto_msg_stream(o->w, o->stream, in, units, ++o->n[T_STREAM]);
+		ndjson_end(o);
+	} else if (o->mode == CLEAN_CSV) {
+		put(o, "time", 4);
+		static const char *const sfx[5] = { "_x", "_y", "_z", "_speed", "_accel" };
+		for (size_t m = 0; m < o->nm; m++)
+			for (int k = 0; k < 5; k++) {
+				put(o, ",", 1);
+				put(o, o->names[m], strlen(o->names[m]));
+				put(o, sfx[k], strlen(sfx[k]));
+			}
+		put(o, "\n", 1);
+	}
+	return o->err;
+}
+
+static void csv_num(clean_out *o, double v)
+{
+	put(o, ",", 1);
+	if (isnan(v))
+		return;
+	size_t k = proto_jsonw_fmt_double(v, o->num);
+	put(o, o->num, k);
+}
+
+static void csv_row(clean_out *o, const dsp_frame_out *f)
+{
+	size_t k = proto_jsonw_fmt_double(f->t, o->num);
+	put(o, o->num, k);
+	for (size_t m = 0; m < o->nm; m++) {
+		const double *p = f->pos + 3 * m;
+		int null = isnan(p[0]) || isnan(p[1]) || isnan(p[2]);
+		for (int a = 0; a < 3; a++)
+			csv_num(o, null ? NAN : p[a]);
+		csv_num(o, f->speed[m]);
+		csv_num(o, f->accel[m]);
+	}
+	put(o, "\n", 1);
+}
+
+static void summary_frame(clean_out *o, const dsp_frame_out *f)
+{
+	if (f->tier == DSP_TIER_LIVE) {
+		if (!f->raw)
+			return;
+		size_t s = f->seq % o->slots;
+		o->ringseq[s] = f->seq;
+		memcpy(o->rawring + s * 3 * o->nm, f->raw, 3 * o->nm * sizeof(double));
+		return;
+	}
+	size_t s = f->seq % o->slots;
+	if (o->ringseq[s] != f->seq)
+		return;
+	const double *raw = o->rawring + s * 3 * o->nm;
+	for (size_t m = 0; m < o->nm; m++) {
+		const double *p = f->pos + 3 * m, *r = raw + 3 * m;
+		if (isnan(p[0]) || isnan(r[0]))
+			continue;
+		double d = sqrt((p[0] - r[0]) * (p[0] - r[0]) + (p[1] - r[1]) * (p[1] - r[1]) +
+				(p[2] - r[2]) * (p[2] - r[2]));
+		if (d > o->maxdev[m])
+			o->maxdev[m] = d;
+		o->under1[m] += d < 1.0;
+		o->devn[m]++;
+	}
+}
+
+static void on_frame(void *ud, const dsp_frame_out *f)
+{
+	clean_out *o = ud;
+	if (o->summary)
+		summary_frame(o, f);
+	if (o->mode == CLEAN_NDJSON) {
+		int t = f->tier == DSP_TIER_LIVE ? T_FRAME : T_SETTLED;
+		ndjson_begin(o, t);
+		proto_msg_frame(o->w, o->stream, ++o->n[t], f);
+		ndjson_end(o);
+	} else if (o->mode == CLEAN_CSV && f->tier == o->tier) {
+		csv_row(o, f);
+	}
+}
+
+static void on_bands(void *ud, const dsp_bands_out *b)
+{
+	clean_out *o = ud;
+	if (o->summary)
+		for (size_t m = 0; m < o->nm; m++) {
+			const double *rr[3] = { b->region1 + 3 * m, b->region2 + 3 * m, b->region3 + 3 * m };
+			if (isnan(rr[0][0]) || isnan(rr[0][1]) || isnan(rr[0][2]))
+				continue;
+			for (int r = 0; r < 3; r++)
+				o->pw[r][m] += (rr[r][0] * rr[r][0] + rr[r][1] * rr[r][1] + rr[r][2] * rr[r][2]) / 3.0;
+			o->pcnt[m]++;
+		}
+	if (o->mode != CLEAN_NDJSON)
+		return;
+	ndjson_begin(o, T_BANDS);
+	proto_msg_bands(o->w, o->stream, ++o->n[T_BANDS], b);
+	ndjson_end(o);
+}
+
+static void on_spectrum(void *ud, const dsp_spectrum_out *s)
+{
+	clean_out *o = ud;
+	if (o->mode != CLEAN_NDJSON)
+		return;
+	char topic[PROTO_TOPIC_MAX];
+	proto_topic(topic, sizeof(topic), PROTO_TOPIC_SPECTRUM, o->stream, o->names[s->marker]);
+	proto_jsonw_reset(o->w);
+	proto_msg_ndjson_begin(o->w, topic);
+	proto_msg_spectrum(o->w, o->stream, o->names[s->marker], ++o->spec_n[s->marker], s);
+	ndjson_end(o);
+}
+
+static void on_event(void *ud, const dsp_event_out *e)
+{
+	clean_out *o = ud;
+	if (o->mode != CLEAN_NDJSON)
+		return;
+	ndjson_begin(o, T_EVENT);
+	const char *marker = e->marker >= 0 && o->names ? o->names[e->marker] : NULL;
+	proto_msg_event(o->w, o->stream, ++o->n[T_EVENT], proto_event_kind_name(e->kind),
+			(int64_t)e->seq, marker, e->detail);
+	ndjson_end(o);
+}
+
+dsp_engine_sink clean_out_sink(clean_out *o)
+{
+	dsp_engine_sink s = { o, on_frame, on_bands, on_spectrum, on_event };
+	return s;
+}
+
+void clean_out_summary(const clean_out *o, FILE *f)
+{
+	if (!o->summary || !o->e)
+		return;
+	const dsp_engine_info *in = dsp_engine_info_get(o->e);
+	fprintf(f, "%s: %zu markers at %g Hz; settled tier %zu..%zu frames behind the input\n",
+		o->stream, o->nm, in->rate, in->settle_frames, in->settle_frames + in->block_frames - 1);
+	fprintf(f, "  %-12s %3s %7s  %12s %12s %12s  %10s %8s\n", "class", "n", "cut-off", "region1 kept",
+		"region2 rem.", "region3 rem.", "max |dev|", "<1 mm");
+	fprintf(f, "  %-12s %3s %7s  %12s %12s %12s  %10s %8s\n", "", "", "Hz", "RMS mm", "RMS mm",
+		"RMS mm", "mm", "");
+	/* Group by class name in first-seen order. */
+	for (size_t m = 0; m < o->nm; m++) {
+		int first = 1;
+		for (size_t k = 0; k < m; k++)
+			if (strcmp(in->classes[k], in->classes[m]) == 0)
+				first = 0;
+		if (!first)
+			continue;
+		double p[3] = { 0, 0, 0 }, dev = 0, cut = in->cutoff_hz[m];
+		uint64_t cnt = 0, und = 0, dn = 0;
+		size_t members = 0;
+		int mixed = 0;
+		for (size_t k = m; k < o->nm; k++) {
+			if (strcmp(in->classes[k], in->classes[m]) != 0)
+				continue;
+			members++;
+			if (in->cutoff_hz[k] != cut)
+				mixed = 1;
+			for (int r = 0; r < 3; r++)
+				p[r] += o->pw[r][k];
+			cnt += o->pcnt[k];
+			dev = fmax(dev, o->maxdev[k]);
+			und += o->under1[k];
+			dn += o->devn[k];
+		}
+		char cuts[16];
+		snprintf(cuts, sizeof(cuts), mixed ? "mixed" : "%g", cut);
+		if (cnt)
+			fprintf(f, "  %-12s %3zu %7s  %12.4g %12.4g %12.4g  %10.4g %7.2f%%\n", in->classes[m],
+				members, cuts, sqrt(p[0] / (double)cnt), sqrt(p[1] / (double)cnt),
+				sqrt(p[2] / (double)cnt), dev, dn ? 100.0 * (double)und / (double)dn : 0.0);
+		else
+			fprintf(f, "  %-12s %3zu %7s  %12s %12s %12s  %10.4g %7.2f%%\n", in->classes[m], members,
+				cuts, "-", "-", "-", dev, dn ? 100.0 * (double)und / (double)dn : 0.0);
+	}
+	fprintf(f, "  region 1 = 0..cut-off (kept), region 2 = cut-off..%g Hz (micro-motion, removed), "
+		   "region 3 = above %g Hz (noise, removed);\n  max |dev| and <1 mm compare settled "
+		   "positions with the raw input.\n",
+		in->noise_floor_hz, in->noise_floor_hz);
+}

@@ -1,0 +1,34 @@
+/* client/clean_out.h — mocap-clean's output sinks: NDJSON (the daemon's messages, one per line),
+ * CSV (one row per frame of one tier), and the per-class summary of what each region held.
+ * All write to a FILE the caller owns; they never close it.
+ */
+#ifndef MOCAP_CLIENT_CLEAN_OUT_H
+#define MOCAP_CLIENT_CLEAN_OUT_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "dsp/engine.h"
+
+typedef enum clean_mode { CLEAN_NDJSON = 0, CLEAN_CSV = 1, CLEAN_NONE = 2 } clean_mode;
+
+typedef struct clean_out clean_out;
+
+/* One output for one stream. stream: topic-safe name (copied). tier: CSV tier. summary: collect
+ * the per-class summary. Returns NULL on out of memory. */
+clean_out *clean_out_create(FILE *f, clean_mode mode, const char *stream, dsp_tier tier,
+			    bool summary);
+void clean_out_destroy(clean_out **o);
+
+/* The engine sink that feeds this output (ud = o). Call clean_out_begin once the engine exists
+ * (writes the stream message / CSV header). */
+dsp_engine_sink clean_out_sink(clean_out *o);
+int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units);
+
+/* 0, or -EIO once a write failed (sticky). */
+int clean_out_error(const clean_out *o);
+
+/* Print the summary table for this stream to f (human-readable, a few lines per class). */
+void clean_out_summary(const clean_out *o, FILE *f);
+
+#endif

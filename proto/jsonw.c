@@ -7,6 +7,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -450,6 +451,29 @@ int proto_jsonw_double(proto_jsonw *w, double v)
 		/* formats straight into the buffer: room for the NUL was reserved */
 		w->len += proto_jsonw_fmt_double(v, o);
 	}
+	w->comma = true;
+	return 0;
+}
+
+int proto_jsonw_double_exact(proto_jsonw *w, double v)
+{
+	if (!isfinite(v))
+		return proto_jsonw_null(w);
+	if (jsonw_value_start(w, PROTO_JSONW_DOUBLE_MAX))
+		return w->err;
+	char *o = w->data + w->len;
+	int n = 0;
+	if (v == 0) {
+		o[0] = '0'; /* -0 too, as everywhere in the protocol */
+		n = 1;
+	} else {
+		for (int prec = 15; prec <= 17; prec++) {
+			n = snprintf(o, PROTO_JSONW_DOUBLE_MAX, "%.*g", prec, v);
+			if (prec == 17 || strtod(o, NULL) == v)
+				break;
+		}
+	}
+	w->len += (size_t)n;
 	w->comma = true;
 	return 0;
 }

@@ -67,6 +67,11 @@ int proto_jsonw_double(proto_jsonw *w, double v);   /* 12 significant digits; Na
 int proto_jsonw_bool(proto_jsonw *w, bool v);
 int proto_jsonw_null(proto_jsonw *w);
 
+/* A double written losslessly (the shortest of %.15g/%.16g/%.17g that strtod reads back to the
+ * same value; NaN/Inf -> null). Uses snprintf: for the feeders' ingest messages, where exact
+ * replay matters more than speed (DESIGN.md section 4), not for published messages. */
+int proto_jsonw_double_exact(proto_jsonw *w, double v);
+
 /* An already-encoded JSON value (len bytes), copied verbatim as one value (comma handled). */
 int proto_jsonw_raw(proto_jsonw *w, const char *json, size_t len);
 

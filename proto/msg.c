@@ -257,6 +257,66 @@ int proto_msg_stats(proto_jsonw *w, uint64_t n, double t, const proto_stats_stre
 	return proto_jsonw_obj_end(w);
 }
 
+int proto_msg_ingest_stream(proto_jsonw *w, const char *stream, double rate, const char *units,
+			    size_t n_markers, const char *const *markers,
+			    const char *const *classes, const int *parents)
+{
+	msg_head(w, "stream", stream);
+	proto_jsonw_key(w, "rate");
+	proto_jsonw_double_exact(w, rate);
+	proto_jsonw_kv_str(w, "units", units ? units : "mm");
+	msg_strings(w, "markers", markers, n_markers);
+	if (classes) {
+		proto_jsonw_key(w, "classes");
+		proto_jsonw_obj_begin(w);
+		for (size_t i = 0; i < n_markers; i++)
+			if (classes[i])
+				proto_jsonw_kv_str(w, markers[i], classes[i]);
+		proto_jsonw_obj_end(w);
+	}
+	if (parents) {
+		proto_jsonw_key(w, "parents");
+		proto_jsonw_obj_begin(w);
+		for (size_t i = 0; i < n_markers; i++)
+			if (parents[i] >= 0 && (size_t)parents[i] < n_markers)
+				proto_jsonw_kv_str(w, markers[i], markers[parents[i]]);
+		proto_jsonw_obj_end(w);
+	}
+	return proto_jsonw_obj_end(w);
+}
+
+int proto_msg_ingest_frame(proto_jsonw *w, const char *stream, uint64_t seq, double t,
+			   size_t n_markers, const double *pos)
+{
+	msg_head(w, "frame", stream);
+	proto_jsonw_kv_u64(w, "seq", seq);
+	if (!isnan(t)) {
+		proto_jsonw_key(w, "t");
+		proto_jsonw_double_exact(w, t);
+	}
+	proto_jsonw_key(w, "pos");
+	proto_jsonw_arr_begin(w);
+	for (size_t i = 0; i < n_markers; i++) {
+		const double *p = pos + 3 * i;
+		if (isnan(p[0]) || isnan(p[1]) || isnan(p[2])) {
+			proto_jsonw_null(w);
+			continue;
+		}
+		proto_jsonw_arr_begin(w);
+		for (int c = 0; c < 3; c++)
+			proto_jsonw_double_exact(w, p[c]);
+		proto_jsonw_arr_end(w);
+	}
+	proto_jsonw_arr_end(w);
+	return proto_jsonw_obj_end(w);
+}
+
+int proto_msg_ingest_end(proto_jsonw *w, const char *stream)
+{
+	msg_head(w, "end", stream);
+	return proto_jsonw_obj_end(w);
+}
+
 int proto_msg_ndjson_begin(proto_jsonw *w, const char *topic)
 {
 	proto_jsonw_obj_begin(w);

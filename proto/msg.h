@@ -87,6 +87,22 @@ typedef struct proto_stats_stream {
 int proto_msg_stats(proto_jsonw *buf, uint64_t n, double t, const proto_stats_stream *st,
 		    size_t n_streams);
 
+/* Ingest messages (feeders -> daemon), numbers written losslessly (proto_jsonw_double_exact).
+ * "stream": v type stream rate units markers, plus "classes":{name:class} for the non-NULL
+ * entries of classes (classes may be NULL) and "parents":{name:parent name} for parents[i] >= 0
+ * (parents may be NULL). */
+int proto_msg_ingest_stream(proto_jsonw *buf, const char *stream, double rate, const char *units,
+			    size_t n_markers, const char *const *markers,
+			    const char *const *classes, const int *parents);
+
+/* Ingest "frame": v type stream seq t pos ([x,y,z] per marker, null if any coordinate is NaN).
+ * t NaN omits "t". pos: 3*n_markers mm. */
+int proto_msg_ingest_frame(proto_jsonw *buf, const char *stream, uint64_t seq, double t,
+			   size_t n_markers, const double *pos);
+
+/* Ingest "end": v type stream. */
+int proto_msg_ingest_end(proto_jsonw *buf, const char *stream);
+
 /* NDJSON: proto_msg_ndjson_begin writes {"topic":"<topic>","msg": and proto_msg_ndjson_end
  * writes }\n. Between them exactly one message encoder call. */
 int proto_msg_ndjson_begin(proto_jsonw *buf, const char *topic);

@@ -21,7 +21,7 @@ static const struct {
 	const fmt_backend *be;
 } formats[] = {
 	{ FMT_CSV, "csv", &fmt_csv_backend },
-	{ FMT_HTR, "htr", NULL }, /* TODO */
+	{ FMT_HTR, "htr", &fmt_htr_backend },
 	{ FMT_BVH, "bvh", NULL }, /* TODO */
 	{ FMT_TRC, "trc", NULL }, /* TODO */
 	{ FMT_C3D, "c3d", NULL }, /* TODO */

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
 void fmt_err_set(fmt_error *err, const char *fmt, ...)
 {
@@ -186,4 +187,97 @@ char *fmt_next_token(char **p)
 int fmt_streq_ci(const char *a, const char *b)
 {
 	return strcasecmp(a, b) == 0;
+}
+
+int fmt_cursor_init(fmt_cursor *c, int fd, off_t off, uint64_t lineno_before, size_t cap)
+{
+	memset(c, 0, sizeof(*c));
+	c->fd = fd;
+	c->off = off;
+	c->lineno = lineno_before;
+	c->cap = cap < 64 ? 64 : cap;
+	c->buf = malloc(c->cap);
+	return c->buf ? 0 : -ENOMEM;
+}
+
+int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err)
+{
+	for (;;) {
+		char *start = c->buf + c->pos;
+		char *nl = memchr(start, '\n', c->len - c->pos);
+		if (nl) {
+			size_t n = (size_t)(nl - start);
+			c->pos += n + 1;
+			if (n && start[n - 1] == '\r')
+				n--;
+			start[n] = '\0';
+			c->lineno++;
+			if (strlen(start) != n) {
+				fmt_err_set(err, "%s:%llu: NUL byte in a text line", path,
+					    (unsigned long long)c->lineno);
+				return -EINVAL;
+			}
+			*line = start;
+			return 1;
+		}
+		/* No full line buffered: slide the partial line to the front and read more. */
+		if (c->pos) {
+			memmove(c->buf, c->buf + c->pos, c->len - c->pos);
+			c->off += (off_t)c->pos;
+			c->len -= c->pos;
+			c->pos = 0;
+		}
+		if (c->len + 1 >= c->cap) {
+			if (c->cap >= FMT_TEXT_MAX_LINE) {
+				fmt_err_set(err, "%s:%llu: line longer than %zu bytes", path,
+					    (unsigned long long)c->lineno + 1, FMT_TEXT_MAX_LINE);
+				return -E2BIG;
+			}
+			char *nb = realloc(c->buf, c->cap * 2);
+			if (!nb) {
+				fmt_err_set(err, "%s: out of memory", path);
+				return -ENOMEM;
+			}
+			c->buf = nb;
+			c->cap *= 2;
+		}
+		ssize_t got = pread(c->fd, c->buf + c->len, c->cap - 1 - c->len,
+				    c->off + (off_t)c->len);
+		if (got < 0) {
+			if (errno == EINTR)
+				continue;
+			int e = errno;
+			fmt_err_set(err, "%s:%llu: read error: %s", path,
+				    (unsigned long long)c->lineno + 1, strerror(e));
+			return -e;
+		}
+		if (got == 0) {
+			if (c->len == 0)
+				return 0;
+			/* last line without a newline: terminate it artificially */
+			c->buf[c->len++] = '\n';
+			continue;
+		}
+		c->len += (size_t)got;
+	}
+}
+
+void fmt_cursor_free(fmt_cursor *c)
+{
+	free(c->buf);
+	c->buf = NULL;
+	c->cap = c->len = c->pos = 0;
+}
+
+char *fmt_strip_comment(char *s)
+{
+	char *h = strchr(s, '#');
+	if (h)
+		*h = '\0';
+	while (*s == ' ' || *s == '\t')
+		s++;
+	size_t n = strlen(s);
+	while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
+		s[--n] = '\0';
+	return s;
 }

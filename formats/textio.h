@@ -63,4 +63,33 @@ char *fmt_next_token(char **p);
 /* Case-insensitive string compare helpers. */
 int fmt_streq_ci(const char *a, const char *b);
 
+/* A line cursor over a file descriptor: reads with pread(2) through its own small buffer, so many
+ * cursors can walk different places of one file (HTR's segment sections) without seeking a
+ * shared FILE*. Memory per cursor: its buffer (grows only for a longer line, up to
+ * FMT_TEXT_MAX_LINE). */
+typedef struct fmt_cursor {
+	int fd;             /* borrowed */
+	off_t off;          /* file offset of buf[0] */
+	char *buf;          /* owned */
+	size_t cap;         /* allocated bytes */
+	size_t len;         /* valid bytes in buf */
+	size_t pos;         /* start of the next line in buf */
+	uint64_t lineno;    /* number of the line last returned */
+} fmt_cursor;
+
+/* Start at file offset off; lineno_before = number of the line that precedes off.
+ * Returns 0 or -ENOMEM. */
+int fmt_cursor_init(fmt_cursor *c, int fd, off_t off, uint64_t lineno_before, size_t cap);
+
+/* Next line (NUL-terminated, LF / CRLF stripped) in *line, valid until the next call.
+ * Returns 1, 0 at EOF, or negative errno with err filled ("path:line: ..."). */
+int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err);
+
+/* Free the buffer; safe on a zeroed cursor. */
+void fmt_cursor_free(fmt_cursor *c);
+
+/* Cut s at the first '#' (comment) and trim trailing blanks; returns s advanced past leading
+ * blanks. */
+char *fmt_strip_comment(char *s);
+
 #endif

@@ -1,6 +1,7 @@
 # tests/formats/: readers and writers of motion-capture files (suite 'formats').
 formats_tests = {
   'formats_csv' : 'test_csv.c',
+  'formats_htr' : 'test_htr.c',
 }
 foreach name, src : formats_tests
   exe = executable('test_' + name, src,
@@ -14,3 +15,9 @@ test_bad_exe = executable('test_formats_bad', 'test_bad.c',
   dependencies : [formats_dep, m_dep])
 test('formats_bad', test_bad_exe, args : [meson.current_source_dir() / 'bad'],
   suite : ['formats'], env : test_env, timeout : 60)
+
+test_real_exe = executable('test_formats_real', 'test_real.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_real', test_real_exe, args : [meson.current_source_dir() / 'ref'],
+  suite : ['formats'], env : test_env, timeout : 120)

@@ -1,0 +1,231 @@
+/* client/convert.c — mocap-convert: any supported motion-capture file to marker CSV, or a
+ * summary of it (--info: format, rate, frames, markers, units, gaps per marker). Streams frame
+ * by frame through fmt_reader, so memory does not grow with the recording's length.
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config.h"
+#include "formats/csv_write.h"
+#include "formats/reader.h"
+
+static const char USAGE[] =
+	"usage: mocap-convert FILE -o OUT.csv [--format F] [--rate HZ]\n"
+	"       mocap-convert FILE --info [--format F] [--rate HZ]\n"
+	"\n"
+	"Convert a motion-capture recording (HTR, BVH, TRC, C3D or marker CSV) to marker CSV\n"
+	"(time,<m>_x,<m>_y,<m>_z,... in millimetres, 17 significant digits, empty = missing).\n"
+	"\n"
+	"  -o, --output FILE   write the CSV to FILE ('-' = standard output)\n"
+	"  -f, --format F      input format: auto (default), csv, htr, bvh, trc, c3d\n"
+	"  -r, --rate HZ       override the file's frame rate (times become index / HZ\n"
+	"                      for formats without a time column)\n"
+	"  -i, --info          print format, rate, frames, markers, units and gaps per marker\n"
+	"  -h, --help          this help\n"
+	"  -V, --version       print the version\n"
+	"\n"
+	"Exit status: 0 ok, 1 runtime error, 2 usage error.\n";
+
+__attribute__((format(printf, 1, 2)))
+static int usage_error(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fputs("mocap-convert: ", stderr);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fputs(" (try --help)\n", stderr);
+	return 2;
+}
+
+/* Per-marker gap bookkeeping for --info. */
+typedef struct gap_count {
+	unsigned long long gaps;     /* runs of consecutive missing frames */
+	unsigned long long missing;  /* missing frames */
+	unsigned long long longest;  /* longest run */
+	unsigned long long run;      /* current run */
+} gap_count;
+
+static int do_info(fmt_reader *r, const char *path)
+{
+	const fmt_info *in = fmt_reader_info(r);
+	size_t n = in->n_markers;
+	double *pos = malloc((3 * n + 1) * sizeof(*pos));
+	gap_count *g = calloc(n + 1, sizeof(*g));
+	if (!pos || !g) {
+		fprintf(stderr, "mocap-convert: %s: out of memory\n", path);
+		free(pos);
+		free(g);
+		return 1;
+	}
+	fmt_error err;
+	unsigned long long frames = 0;
+	double t = 0, t0 = 0;
+	int rc;
+	while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
+		if (frames == 0)
+			t0 = t;
+		frames++;
+		for (size_t m = 0; m < n; m++) {
+			int miss = isnan(pos[3 * m]) || isnan(pos[3 * m + 1]) || isnan(pos[3 * m + 2]);
+			if (miss) {
+				if (g[m].run++ == 0)
+					g[m].gaps++;
+				g[m].missing++;
+				if (g[m].run > g[m].longest)
+					g[m].longest = g[m].run;
+			} else {
+				g[m].run = 0;
+			}
+		}
+	}
+	if (rc < 0) {
+		fprintf(stderr, "mocap-convert: %s\n", err.msg);
+		free(pos);
+		free(g);
+		return 1;
+	}
+	printf("file:     %s\n", path);
+	printf("format:   %s\n", fmt_format_name(in->format));
+	printf("rate:     %.17g Hz\n", in->rate);
+	printf("frames:   %llu", frames);
+	if (in->n_frames && in->n_frames != frames)
+		printf(" (header announces %llu)", (unsigned long long)in->n_frames);
+	printf("\n");
+	printf("duration: %.6f s (t %.6f .. %.6f)\n", frames ? t - t0 : 0.0, t0, t);
+	printf("markers:  %zu\n", n);
+	printf("units:    %s (written as mm)\n", in->units);
+	printf("%-32s %8s %10s %10s%s\n", "marker", "gaps", "missing", "longest",
+	       in->parents ? "  parent" : "");
+	for (size_t m = 0; m < n; m++) {
+		printf("%-32s %8llu %10llu %10llu", in->names[m], g[m].gaps, g[m].missing,
+		       g[m].longest);
+		if (in->parents)
+			printf("  %s", in->parents[m] < 0 ? "-" : in->names[in->parents[m]]);
+		printf("\n");
+	}
+	free(pos);
+	free(g);
+	return ferror(stdout) ? 1 : 0;
+}
+
+static int do_convert(fmt_reader *r, const char *path, const char *out)
+{
+	const fmt_info *in = fmt_reader_info(r);
+	FILE *f = strcmp(out, "-") == 0 ? stdout : fopen(out, "wb");
+	if (!f) {
+		fprintf(stderr, "mocap-convert: %s: %s\n", out, strerror(errno));
+		return 1;
+	}
+	int status = 1;
+	double *pos = malloc((3 * in->n_markers + 1) * sizeof(*pos));
+	fmt_csv_writer *w = fmt_csv_writer_create(f, in->names, in->n_markers);
+	if (!w || !pos) {
+		fprintf(stderr, "mocap-convert: %s: %s\n", out,
+			!pos ? "out of memory" :
+			errno == EINVAL ? "a marker name cannot be written to CSV (',' '\"' or newline)" :
+			strerror(errno));
+		goto out;
+	}
+	fmt_error err;
+	double t;
+	int rc;
+	while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
+		if ((rc = fmt_csv_writer_write(w, t, pos)) < 0) {
+			fprintf(stderr, "mocap-convert: %s: %s\n", out, strerror(-rc));
+			goto out;
+		}
+	}
+	if (rc < 0) {
+		fprintf(stderr, "mocap-convert: %s\n", err.msg);
+		goto out;
+	}
+	if (fmt_csv_writer_flush(w) < 0) {
+		fprintf(stderr, "mocap-convert: %s: write error\n", out);
+		goto out;
+	}
+	status = 0;
+out:
+	fmt_csv_writer_destroy(&w);
+	free(pos);
+	if (f != stdout && fclose(f) != 0 && status == 0) {
+		fprintf(stderr, "mocap-convert: %s: %s\n", out, strerror(errno));
+		status = 1;
+	}
+	(void)path;
+	return status;
+}
+
+int main(int argc, char **argv)
+{
+	static const struct option longopts[] = {
+		{ "output", required_argument, NULL, 'o' },
+		{ "format", required_argument, NULL, 'f' },
+		{ "rate", required_argument, NULL, 'r' },
+		{ "info", no_argument, NULL, 'i' },
+		{ "help", no_argument, NULL, 'h' },
+		{ "version", no_argument, NULL, 'V' },
+		{ NULL, 0, NULL, 0 },
+	};
+	const char *out = NULL;
+	fmt_format fmt = FMT_AUTO;
+	fmt_options opt = { 0 };
+	int info = 0, c;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:f:r:ihV", longopts, NULL)) != -1) {
+		switch (c) {
+		case 'o':
+			out = optarg;
+			break;
+		case 'f': {
+			int f = fmt_format_parse(optarg);
+			if (f < 0)
+				return usage_error("--format '%s': expected auto, csv, htr, bvh, trc or c3d",
+						   optarg);
+			fmt = (fmt_format)f;
+			break;
+		}
+		case 'r': {
+			char *end;
+			errno = 0;
+			opt.rate = strtod(optarg, &end);
+			if (end == optarg || *end || errno || !(opt.rate > 0) || !isfinite(opt.rate))
+				return usage_error("--rate '%s': expected a positive number of Hz",
+						   optarg);
+			break;
+		}
+		case 'i':
+			info = 1;
+			break;
+		case 'h':
+			fputs(USAGE, stdout);
+			return 0;
+		case 'V':
+			printf("mocap-convert %s\n", MOCAPD_VERSION);
+			return 0;
+		case ':':
+			return usage_error("option '%s' needs a value", argv[optind - 1]);
+		default:
+			return usage_error("unknown option '%s'", argv[optind - 1]);
+		}
+	}
+	if (optind != argc - 1)
+		return usage_error("%s", optind >= argc ? "no input FILE" : "more than one input FILE");
+	if (!info && !out)
+		return usage_error("%s", "no output: give -o OUT.csv (or --info)");
+	const char *path = argv[optind];
+	fmt_error err;
+	fmt_reader *r = fmt_reader_open(path, fmt, &opt, &err);
+	if (!r) {
+		fprintf(stderr, "mocap-convert: %s\n", err.msg);
+		return 1;
+	}
+	int status = info ? do_info(r, path) : do_convert(r, path, out);
+	fmt_reader_destroy(&r);
+	return status;
+}

@@ -1,0 +1,664 @@
+/* formats/htr.c — Motion Analysis HTR reader (Hierarchical Translation-Rotation).
+ * Open indexes the file once: [Header] keys, [SegmentNames&Hierarchy], [BasePosition], and for
+ * each segment section its file offset and row count; parsing stops at [EndOfFile] (junk may
+ * follow) or EOF. Frames are then produced by reading one row per segment through a pread
+ * cursor per section (bounded memory whatever the length) and forward kinematics:
+ * local = T(base_t + frame_t) * R(base_r) * R(frame_r), global = global(parent) * local; the
+ * marker is the segment origin. Reference: Motion Analysis HTR file description (HTR v1).
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <unistd.h>
+
+#include "formats/kin.h"
+#include "formats/reader_priv.h"
+#include "formats/textio.h"
+
+enum { SEC_NONE, SEC_HEADER, SEC_HIER, SEC_BASE, SEC_SEG, SEC_END };
+
+typedef struct htr_seg {
+	int parent;             /* segment index, -1 = GLOBAL */
+	char *parent_name;      /* while indexing; freed after resolution */
+	uint64_t hier_line;     /* line of its hierarchy row */
+	int have_base;
+	double base_t[3];       /* base translation, mm */
+	double base_a[3];       /* base angles as written (rotation units) */
+	double base_r[3][3];    /* base rotation */
+	int have_section;
+	uint64_t sec_line;      /* line of "[name]" */
+	off_t sec_off;          /* offset of the line after "[name]" */
+	uint64_t rows;          /* data rows in the section */
+	uint64_t last_line;     /* last line of the section (for "too few rows" errors) */
+	fmt_cursor cur;         /* frame cursor */
+	fmt_xform glob;         /* current frame's global transform */
+} htr_seg;
+
+typedef struct htr_state {
+	int fd;                 /* for the cursors */
+	size_t n;               /* segments */
+	size_t cap;             /* allocated htr_seg while indexing */
+	htr_seg *seg;
+	char **names;           /* segment names while indexing (moved to r->names) */
+	size_t *sorted;         /* indices sorted by name, for lookup */
+	size_t *order;          /* parents before children */
+	char euler[4];          /* EulerRotationOrder, upper case */
+	double ang;             /* radians per rotation unit */
+	double scale;           /* mm per calibration unit */
+	uint64_t n_frames;      /* NumFrames */
+	long long n_segments;   /* NumSegments, -1 if absent */
+	double rate;            /* DataFrameRate */
+	uint64_t frame;         /* next frame index */
+} htr_state;
+
+static const char *const ROW_FIELDS[] = { "frame", "Tx", "Ty", "Tz", "Rx", "Ry", "Rz", "SF" };
+
+static const char *path_of(const fmt_reader *r)
+{
+	return r->path;
+}
+
+static char **sort_names_base;
+static int cmp_idx(const void *a, const void *b)
+{
+	return strcmp(sort_names_base[*(const size_t *)a], sort_names_base[*(const size_t *)b]);
+}
+
+/* Segment index by name (exact, then case-insensitive), -1 if none. */
+static long find_seg(const htr_state *st, const char *name)
+{
+	size_t lo = 0, hi = st->n;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		int c = strcmp(st->names[st->sorted[mid]], name);
+		if (c == 0)
+			return (long)st->sorted[mid];
+		if (c < 0)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	for (size_t i = 0; i < st->n; i++)
+		if (strcasecmp(st->names[i], name) == 0)
+			return (long)i;
+	return -1;
+}
+
+static int add_segment(fmt_reader *r, htr_state *st, const char *name, const char *parent,
+		       uint64_t line, fmt_error *err)
+{
+	if (st->n == st->cap) {
+		size_t nc = st->cap ? 2 * st->cap : 64;
+		if (nc > FMT_MAX_MARKERS) {
+			if (st->n >= FMT_MAX_MARKERS) {
+				fmt_err_set(err, "%s:%llu: more than %d segments", path_of(r),
+					    (unsigned long long)line, FMT_MAX_MARKERS);
+				return -E2BIG;
+			}
+			nc = FMT_MAX_MARKERS;
+		}
+		htr_seg *ns = realloc(st->seg, nc * sizeof(*ns));
+		if (ns)
+			st->seg = ns;
+		char **nn = realloc(st->names, nc * sizeof(*nn));
+		if (nn)
+			st->names = nn;
+		if (!ns || !nn) {
+			fmt_err_set(err, "%s: out of memory", path_of(r));
+			return -ENOMEM;
+		}
+		st->cap = nc;
+	}
+	htr_seg *s = &st->seg[st->n];
+	memset(s, 0, sizeof(*s));
+	s->parent = -1;
+	s->hier_line = line;
+	st->names[st->n] = strdup(name);
+	s->parent_name = strdup(parent);
+	st->n++;
+	if (!st->names[st->n - 1] || !s->parent_name) {
+		fmt_err_set(err, "%s: out of memory", path_of(r));
+		return -ENOMEM;
+	}
+	return 0;
+}
+
+/* After the hierarchy: sort for lookup, check duplicates, resolve parents, detect cycles and
+ * compute a parents-first order. */
+static int finish_hierarchy(fmt_reader *r, htr_state *st, uint64_t line, fmt_error *err)
+{
+	if (st->n == 0) {
+		fmt_err_set(err, "%s:%llu: [SegmentNames&Hierarchy] lists no segments", path_of(r),
+			    (unsigned long long)line);
+		return -EINVAL;
+	}
+	if (st->n_segments >= 0 && (unsigned long long)st->n_segments != st->n) {
+		fmt_err_set(err, "%s:%llu: [SegmentNames&Hierarchy] lists %zu segments, NumSegments "
+			    "is %lld", path_of(r), (unsigned long long)line, st->n, st->n_segments);
+		return -EINVAL;
+	}
+	st->sorted = malloc(st->n * sizeof(size_t));
+	st->order = malloc(st->n * sizeof(size_t));
+	unsigned char *mark = calloc(st->n, 1);
+	size_t *stack = malloc(st->n * sizeof(size_t));
+	int rc = -ENOMEM;
+	if (!st->sorted || !st->order || !mark || !stack) {
+		fmt_err_set(err, "%s: out of memory", path_of(r));
+		goto out;
+	}
+	for (size_t i = 0; i < st->n; i++)
+		st->sorted[i] = i;
+	sort_names_base = st->names;
+	qsort(st->sorted, st->n, sizeof(size_t), cmp_idx);
+	rc = -EINVAL;
+	for (size_t i = 1; i < st->n; i++) {
+		size_t a = st->sorted[i - 1], b = st->sorted[i];
+		if (strcmp(st->names[a], st->names[b]) == 0) {
+			size_t later = a > b ? a : b;
+			fmt_err_set(err, "%s:%llu: segment '%s' is listed twice", path_of(r),
+				    (unsigned long long)st->seg[later].hier_line, st->names[b]);
+			goto out;
+		}
+	}
+	for (size_t i = 0; i < st->n; i++) {
+		htr_seg *s = &st->seg[i];
+		if (strcasecmp(s->parent_name, "GLOBAL") == 0) {
+			s->parent = -1;
+		} else {
+			long p = find_seg(st, s->parent_name);
+			if (p < 0) {
+				fmt_err_set(err, "%s:%llu: segment '%s': unknown parent '%s'",
+					    path_of(r), (unsigned long long)s->hier_line,
+					    st->names[i], s->parent_name);
+				goto out;
+			}
+			s->parent = (int)p;
+		}
+		free(s->parent_name);
+		s->parent_name = NULL;
+	}
+	/* mark: 0 = unvisited, 1 = on the chain being walked, 2 = placed in order. Walking up
+	 * from each segment to a root or to an already placed segment visits each once. */
+	size_t no = 0;
+	for (size_t i = 0; i < st->n; i++) {
+		size_t sp = 0, j = i;
+		for (;;) {
+			if (mark[j] == 2)
+				break;
+			if (mark[j] == 1) {
+				fmt_err_set(err, "%s:%llu: segment '%s': the hierarchy has a cycle",
+					    path_of(r), (unsigned long long)st->seg[j].hier_line,
+					    st->names[j]);
+				goto out;
+			}
+			mark[j] = 1;
+			stack[sp++] = j;
+			if (st->seg[j].parent < 0)
+				break;
+			j = (size_t)st->seg[j].parent;
+		}
+		while (sp) {
+			size_t k = stack[--sp];
+			mark[k] = 2;
+			st->order[no++] = k;
+		}
+	}
+	rc = 0;
+out:
+	free(mark);
+	free(stack);
+	return rc;
+}
+
+static int parse_count(const char *tok, unsigned long long max, unsigned long long *out)
+{
+	if (!tok || !*tok || *tok == '-' || *tok == '+')
+		return -EINVAL;
+	char *end;
+	errno = 0;
+	unsigned long long v = strtoull(tok, &end, 10);
+	if (*end || errno == ERANGE)
+		return *end ? -EINVAL : -ERANGE;
+	if (v > max)
+		return -ERANGE;
+	*out = v;
+	return 0;
+}
+
+static int header_line(fmt_reader *r, htr_state *st, char *l, uint64_t line, fmt_error *err)
+{
+	char *p = l;
+	char *key = fmt_next_token(&p);
+	char *val = fmt_next_token(&p);
+	unsigned long long u;
+	double d;
+	if (!val)
+		val = "";
+	if (fmt_streq_ci(key, "NumSegments")) {
+		int rc = parse_count(val, FMT_MAX_MARKERS, &u);
+		if (rc < 0 || u == 0) {
+			fmt_err_set(err, "%s:%llu: NumSegments '%s' is not a count in 1..%d",
+				    path_of(r), (unsigned long long)line, val, FMT_MAX_MARKERS);
+			return -EINVAL;
+		}
+		st->n_segments = (long long)u;
+	} else if (fmt_streq_ci(key, "NumFrames")) {
+		int rc = parse_count(val, FMT_MAX_FRAMES, &u);
+		if (rc < 0 || u == 0) {
+			fmt_err_set(err, "%s:%llu: NumFrames '%s' is not a count in 1..%llu",
+				    path_of(r), (unsigned long long)line, val,
+				    (unsigned long long)FMT_MAX_FRAMES);
+			return -EINVAL;
+		}
+		st->n_frames = u;
+	} else if (fmt_streq_ci(key, "DataFrameRate")) {
+		if (fmt_parse_number(val, &d) < 0 || !(d > 0)) {
+			fmt_err_set(err, "%s:%llu: DataFrameRate '%s' is not a positive number",
+				    path_of(r), (unsigned long long)line, val);
+			return -EINVAL;
+		}
+		st->rate = d;
+	} else if (fmt_streq_ci(key, "EulerRotationOrder")) {
+		if (fmt_kin_order_check(val) < 0) {
+			fmt_err_set(err, "%s:%llu: EulerRotationOrder '%s' is not a permutation of XYZ",
+				    path_of(r), (unsigned long long)line, val);
+			return -EINVAL;
+		}
+		for (int i = 0; i < 3; i++)
+			st->euler[i] = (char)(val[i] & ~0x20);
+		st->euler[3] = '\0';
+	} else if (fmt_streq_ci(key, "CalibrationUnits")) {
+		double s = fmt_units_scale(val);
+		if (s == 0) {
+			fmt_err_set(err, "%s:%llu: CalibrationUnits '%s': expected mm, cm or m",
+				    path_of(r), (unsigned long long)line, val);
+			return -EINVAL;
+		}
+		st->scale = s;
+		fmt_reader_set_units(r, val);
+	} else if (fmt_streq_ci(key, "RotationUnits")) {
+		if (fmt_streq_ci(val, "Degrees")) {
+			st->ang = M_PI / 180.0;
+		} else if (fmt_streq_ci(val, "Radians")) {
+			st->ang = 1.0;
+		} else {
+			fmt_err_set(err, "%s:%llu: RotationUnits '%s': expected Degrees or Radians",
+				    path_of(r), (unsigned long long)line, val);
+			return -EINVAL;
+		}
+	}
+	/* FileType, DataType, FileVersion, GlobalAxisofGravity, BoneLengthAxis, ScaleFactor and
+	 * unknown keys do not change marker positions: ignored. */
+	return 0;
+}
+
+static int hier_line(fmt_reader *r, htr_state *st, char *l, uint64_t line, fmt_error *err)
+{
+	char *p = l;
+	char *child = fmt_next_token(&p);
+	char *parent = fmt_next_token(&p);
+	char *extra = fmt_next_token(&p);
+	if (!parent || extra) {
+		fmt_err_set(err, "%s:%llu: [SegmentNames&Hierarchy]: expected 'name parent', got "
+			    "%s values", path_of(r), (unsigned long long)line, parent ? "3+" : "1");
+		return -EINVAL;
+	}
+	return add_segment(r, st, child, parent, line, err);
+}
+
+/* Parse count numbers from tokens of p into v; names[] label them for errors. */
+static int parse_numbers(fmt_reader *r, char **p, double *v, int count, const char *const *names,
+			 const char *where, uint64_t line, fmt_error *err)
+{
+	for (int i = 0; i < count; i++) {
+		char *tok = fmt_next_token(p);
+		if (!tok) {
+			fmt_err_set(err, "%s:%llu: %s: %d values, expected %d", path_of(r),
+				    (unsigned long long)line, where, i, count);
+			return -EINVAL;
+		}
+		if (fmt_parse_number(tok, &v[i]) < 0) {
+			char ex[64];
+			fmt_err_set(err, "%s:%llu: %s: %s: not a number: '%s'", path_of(r),
+				    (unsigned long long)line, where, names[i],
+				    fmt_excerpt(ex, 40, tok, strlen(tok)));
+			return -EINVAL;
+		}
+	}
+	return 0;
+}
+
+static int base_line(fmt_reader *r, htr_state *st, char *l, uint64_t line, fmt_error *err)
+{
+	char *p = l;
+	char *name = fmt_next_token(&p);
+	long s = find_seg(st, name);
+	if (s < 0) {
+		fmt_err_set(err, "%s:%llu: [BasePosition]: unknown segment '%s'", path_of(r),
+			    (unsigned long long)line, name);
+		return -EINVAL;
+	}
+	htr_seg *g = &st->seg[s];
+	if (g->have_base) {
+		fmt_err_set(err, "%s:%llu: [BasePosition]: segment '%s' given twice", path_of(r),
+			    (unsigned long long)line, name);
+		return -EINVAL;
+	}
+	double v[6];
+	int rc = parse_numbers(r, &p, v, 6, ROW_FIELDS + 1, "[BasePosition]", line, err);
+	if (rc < 0)
+		return rc;
+	/* BoneLength (7th value) is optional and does not move the segment's origin. */
+	memcpy(g->base_t, v, sizeof(g->base_t));
+	memcpy(g->base_a, v + 3, sizeof(g->base_a)); /* converted once the units are known */
+	g->have_base = 1;
+	return 0;
+}
+
+static int section_start(fmt_reader *r, htr_state *st, const char *name, fmt_text *tx,
+			 fmt_error *err)
+{
+	long s = find_seg(st, name);
+	if (s < 0) {
+		fmt_err_set(err, "%s:%llu: section [%s] is not a segment of "
+			    "[SegmentNames&Hierarchy]", path_of(r), (unsigned long long)tx->lineno,
+			    name);
+		return -EINVAL;
+	}
+	htr_seg *g = &st->seg[s];
+	if (g->have_section) {
+		fmt_err_set(err, "%s:%llu: section [%s] appears twice (first at line %llu)",
+			    path_of(r), (unsigned long long)tx->lineno, name,
+			    (unsigned long long)g->sec_line);
+		return -EINVAL;
+	}
+	g->have_section = 1;
+	g->sec_line = g->last_line = tx->lineno;
+	g->sec_off = fmt_text_tell(tx);
+	if (g->sec_off < 0) {
+		fmt_err_set(err, "%s: cannot tell the file position", path_of(r));
+		return -ESPIPE;
+	}
+	return (int)s;
+}
+
+static int index_file(fmt_reader *r, htr_state *st, fmt_error *err)
+{
+	fmt_text tx;
+	int rc = fmt_text_open(&tx, r->path, err);
+	if (rc < 0)
+		return rc;
+	int sec = SEC_NONE, have_hier = 0, have_header = 0, have_base = 0;
+	uint64_t header_at = 0;
+	long cur = -1;
+	while ((rc = fmt_text_next(&tx, err)) > 0) {
+		char *l = fmt_strip_comment(tx.line);
+		if (tx.lineno == 1 && (unsigned char)l[0] == 0xef && (unsigned char)l[1] == 0xbb &&
+		    (unsigned char)l[2] == 0xbf)
+			l += 3;
+		if (!*l)
+			continue;
+		if (*l == '[') {
+			char *e = strchr(l, ']');
+			if (!e) {
+				fmt_err_set(err, "%s:%llu: section name without ']'", path_of(r),
+					    (unsigned long long)tx.lineno);
+				rc = -EINVAL;
+				break;
+			}
+			*e = '\0';
+			const char *name = l + 1;
+			if (sec == SEC_HIER && (rc = finish_hierarchy(r, st, tx.lineno, err)) < 0)
+				break;
+			int want_hier = 0;
+			if (fmt_streq_ci(name, "EndOfFile")) {
+				sec = SEC_END;
+				break;
+			} else if (fmt_streq_ci(name, "Header")) {
+				sec = SEC_HEADER;
+				have_header = 1;
+				header_at = tx.lineno;
+			} else if (fmt_streq_ci(name, "SegmentNames&Hierarchy")) {
+				if (have_hier) {
+					fmt_err_set(err, "%s:%llu: second [SegmentNames&Hierarchy]",
+						    path_of(r), (unsigned long long)tx.lineno);
+					rc = -EINVAL;
+					break;
+				}
+				sec = SEC_HIER;
+				have_hier = 1;
+			} else if (fmt_streq_ci(name, "BasePosition")) {
+				sec = SEC_BASE;
+				want_hier = have_base = 1;
+			} else {
+				sec = SEC_SEG;
+				want_hier = 1;
+			}
+			if (want_hier && !have_hier) {
+				fmt_err_set(err, "%s:%llu: [%s] before [SegmentNames&Hierarchy]",
+					    path_of(r), (unsigned long long)tx.lineno, name);
+				rc = -EINVAL;
+				break;
+			}
+			if (sec == SEC_SEG && (rc = section_start(r, st, name, &tx, err)) < 0)
+				break;
+			cur = sec == SEC_SEG ? rc : -1;
+			rc = 0;
+			continue;
+		}
+		switch (sec) {
+		case SEC_NONE:
+			fmt_err_set(err, "%s:%llu: expected a section such as [Header]", path_of(r),
+				    (unsigned long long)tx.lineno);
+			rc = -EINVAL;
+			break;
+		case SEC_HEADER:
+			rc = header_line(r, st, l, tx.lineno, err);
+			break;
+		case SEC_HIER:
+			rc = hier_line(r, st, l, tx.lineno, err);
+			break;
+		case SEC_BASE:
+			rc = base_line(r, st, l, tx.lineno, err);
+			break;
+		case SEC_SEG:
+			st->seg[cur].rows++;
+			st->seg[cur].last_line = tx.lineno;
+			break;
+		}
+		if (rc < 0)
+			break;
+	}
+	uint64_t last = tx.lineno;
+	fmt_text_close(&tx);
+	if (rc < 0)
+		return rc;
+	if (sec == SEC_HIER && (rc = finish_hierarchy(r, st, last, err)) < 0)
+		return rc;
+	if (!have_header || !st->n_frames || !(st->rate > 0)) {
+		fmt_err_set(err, "%s:%llu: %s", path_of(r),
+			    (unsigned long long)(have_header ? header_at : last),
+			    !have_header ? "no [Header] section" :
+			    !st->n_frames ? "[Header] has no NumFrames" :
+			    "[Header] has no DataFrameRate");
+		return -EINVAL;
+	}
+	if (!have_hier) {
+		fmt_err_set(err, "%s:%llu: no [SegmentNames&Hierarchy] section", path_of(r),
+			    (unsigned long long)last);
+		return -EINVAL;
+	}
+	if (!have_base) {
+		fmt_err_set(err, "%s:%llu: no [BasePosition] section", path_of(r),
+			    (unsigned long long)last);
+		return -EINVAL;
+	}
+	for (size_t i = 0; i < st->n; i++) {
+		htr_seg *g = &st->seg[i];
+		if (!g->have_base) {
+			fmt_err_set(err, "%s:%llu: segment '%s' has no [BasePosition] row",
+				    path_of(r), (unsigned long long)g->hier_line, st->names[i]);
+			return -EINVAL;
+		}
+		if (!g->have_section) {
+			fmt_err_set(err, "%s:%llu: no [%s] section (file ends here)", path_of(r),
+				    (unsigned long long)last, st->names[i]);
+			return -EINVAL;
+		}
+		if (g->rows < st->n_frames) {
+			fmt_err_set(err, "%s:%llu: [%s] has %llu frame row%s, NumFrames is %llu",
+				    path_of(r), (unsigned long long)g->last_line, st->names[i],
+				    (unsigned long long)g->rows, g->rows == 1 ? "" : "s",
+				    (unsigned long long)st->n_frames);
+			return -EINVAL;
+		}
+	}
+	return 0;
+}
+
+static void htr_close(fmt_reader *r)
+{
+	htr_state *st = r->state;
+	if (!st)
+		return;
+	for (size_t i = 0; i < st->n; i++) {
+		free(st->seg[i].parent_name);
+		fmt_cursor_free(&st->seg[i].cur);
+		if (st->names && (!r->names || r->names[i] != st->names[i]))
+			free(st->names[i]);
+	}
+	free(st->seg);
+	free(st->names);
+	free(st->sorted);
+	free(st->order);
+	if (st->fd >= 0)
+		close(st->fd);
+	free(st);
+	r->state = NULL;
+}
+
+static int htr_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
+{
+	htr_state *st = calloc(1, sizeof(*st));
+	if (!st) {
+		fmt_err_set(err, "%s: out of memory", path_of(r));
+		return -ENOMEM;
+	}
+	r->state = st;
+	st->fd = -1;
+	st->n_segments = -1;
+	strcpy(st->euler, "ZYX");
+	st->ang = M_PI / 180.0;
+	st->scale = 1.0;
+	int rc = index_file(r, st, err);
+	if (rc < 0)
+		return rc;
+	/* Hand the names and parents over to the common reader. */
+	if ((rc = fmt_reader_alloc_markers(r, st->n, 1, err)) < 0)
+		return rc;
+	for (size_t i = 0; i < st->n; i++) {
+		r->names[i] = st->names[i];
+		r->parents[i] = st->seg[i].parent;
+	}
+	/* Base transforms in mm and radians. */
+	for (size_t i = 0; i < st->n; i++) {
+		htr_seg *g = &st->seg[i];
+		double a[3] = { g->base_a[0] * st->ang, g->base_a[1] * st->ang,
+				g->base_a[2] * st->ang };
+		fmt_kin_euler(st->euler, a, g->base_r);
+		for (int k = 0; k < 3; k++)
+			g->base_t[k] *= st->scale;
+	}
+	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
+	if (st->fd < 0) {
+		int e = errno;
+		fmt_err_set(err, "%s: %s", path_of(r), strerror(e));
+		return -e;
+	}
+	for (size_t i = 0; i < st->n; i++) {
+		htr_seg *g = &st->seg[i];
+		if (fmt_cursor_init(&g->cur, st->fd, g->sec_off, g->sec_line, 4096) < 0) {
+			fmt_err_set(err, "%s: out of memory", path_of(r));
+			return -ENOMEM;
+		}
+	}
+	r->info.rate = st->rate;
+	r->info.n_frames = st->n_frames;
+	(void)opt;
+	return 0;
+}
+
+static int read_row(fmt_reader *r, htr_state *st, size_t i, double v[6], fmt_error *err)
+{
+	htr_seg *g = &st->seg[i];
+	char *line;
+	for (;;) {
+		int rc = fmt_cursor_next(&g->cur, &line, path_of(r), err);
+		if (rc < 0)
+			return rc;
+		char *l = rc ? fmt_strip_comment(line) : NULL;
+		if (l && !*l)
+			continue;
+		if (!l || *l == '[') {
+			/* indexing counted enough rows: the file changed under us */
+			fmt_err_set(err, "%s:%llu: [%s]: frame %llu missing", path_of(r),
+				    (unsigned long long)g->cur.lineno, r->names[i],
+				    (unsigned long long)st->frame + 1);
+			return -EINVAL;
+		}
+		char where[160];
+		snprintf(where, sizeof(where), "[%s]", r->names[i]);
+		char *p = l;
+		fmt_next_token(&p); /* frame number: ignored, rows are indexed by position */
+		int rc2 = parse_numbers(r, &p, v, 6, ROW_FIELDS + 1, where, g->cur.lineno, err);
+		if (rc2 < 0)
+			return rc2;
+		fmt_next_token(&p); /* SF: ignored (some writers put 0) */
+		if (fmt_next_token(&p)) {
+			fmt_err_set(err, "%s:%llu: %s: more than 8 values", path_of(r),
+				    (unsigned long long)g->cur.lineno, where);
+			return -EINVAL;
+		}
+		return 0;
+	}
+}
+
+static int htr_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
+{
+	htr_state *st = r->state;
+	if (st->frame >= st->n_frames)
+		return 0;
+	for (size_t k = 0; k < st->n; k++) {
+		size_t i = st->order[k];
+		htr_seg *g = &st->seg[i];
+		double v[6];
+		int rc = read_row(r, st, i, v, err);
+		if (rc < 0)
+			return rc;
+		fmt_xform local;
+		double a[3] = { v[3] * st->ang, v[4] * st->ang, v[5] * st->ang };
+		double rf[3][3];
+		fmt_kin_euler(st->euler, a, rf);
+		fmt_kin_mat_mul(&g->base_r[0][0], &rf[0][0], &local.r[0][0]);
+		for (int c = 0; c < 3; c++)
+			local.t[c] = g->base_t[c] + v[c] * st->scale;
+		if (g->parent < 0)
+			g->glob = local;
+		else
+			fmt_kin_compose(&st->seg[g->parent].glob, &local, &g->glob);
+		memcpy(pos + 3 * i, g->glob.t, sizeof(g->glob.t));
+	}
+	*t = (double)st->frame / r->info.rate;
+	st->frame++;
+	return 1;
+}
+
+const fmt_backend fmt_htr_backend = {
+	.format = FMT_HTR,
+	.open = htr_open,
+	.next = htr_next,
+	.close = htr_close,
+};

@@ -1,0 +1,179 @@
+#!/usr/bin/python3
+"""tests/formats/fk_ref.py — independent reference positions for the real files in
+$MOCAP_SHARED/data (or ../shared/data): a separate, minimal HTR / BVH parser in Python with
+forward kinematics built on scipy.spatial.transform.Rotation (intrinsic Euler = the order string
+read left to right as a matrix product), written without looking at the C readers' code paths.
+Output: ref/<file>.txt with "# frames rate markers" then "frame marker x y z" rows (mm) for the
+first, middle and last frame. Run with Debian's /usr/bin/python3 (scipy 1.10, numpy 1.24).
+"""
+import math
+import os
+import sys
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+UNITS = {"mm": 1.0, "cm": 10.0, "m": 1000.0}
+
+
+def rot(order, angles_by_axis, degrees):
+    """R = R_{order[0]} R_{order[1]} R_{order[2]} (scipy: upper case = intrinsic)."""
+    a = [angles_by_axis["XYZ".index(c)] for c in order.upper()]
+    return Rotation.from_euler(order.upper(), a, degrees=degrees).as_matrix()
+
+
+def htr_positions(path):
+    lines = open(path, "rb").read().decode("latin-1").splitlines()
+    sec, hdr, hier, base, rows = None, {}, [], {}, {}
+    for raw in lines:
+        l = raw.split("#", 1)[0].strip()
+        if not l:
+            continue
+        if l.startswith("["):
+            sec = l[1:l.index("]")]
+            if sec.lower() == "endoffile":
+                break
+            if sec.lower() not in ("header", "segmentnames&hierarchy", "baseposition"):
+                rows[sec] = []
+            continue
+        f = l.split()
+        s = sec.lower()
+        if s == "header":
+            hdr[f[0].lower()] = f[1]
+        elif s == "segmentnames&hierarchy":
+            hier.append((f[0], f[1]))
+        elif s == "baseposition":
+            base[f[0]] = [float(x) for x in f[1:7]]
+        else:
+            rows[sec].append([float(x) for x in f[1:7]])
+    nf = int(hdr["numframes"])
+    rate = float(hdr["dataframerate"])
+    order = hdr.get("eulerrotationorder", "ZYX")
+    deg = hdr.get("rotationunits", "Degrees").lower() == "degrees"
+    sc = UNITS[hdr.get("calibrationunits", "mm").lower()]
+    names = [h[0] for h in hier]
+    parent = {h[0]: h[1] for h in hier}
+    out = np.zeros((nf, len(names), 3))
+    for fr in range(nf):
+        g = {}
+
+        def glob(n):
+            if n in g:
+                return g[n]
+            b, v = base[n], rows[n][fr]
+            m = np.eye(4)
+            m[:3, :3] = rot(order, b[3:6], deg) @ rot(order, v[3:6], deg)
+            m[:3, 3] = [(b[i] + v[i]) * sc for i in range(3)]
+            p = parent[n]
+            g[n] = m if p.upper() == "GLOBAL" else glob(p) @ m
+            return g[n]
+
+        for i, n in enumerate(names):
+            out[fr, i] = glob(n)[:3, 3]
+    return names, [parent[n] for n in names], rate, out
+
+
+def bvh_positions(path):
+    toks = open(path, "rb").read().decode("latin-1").split()
+    i = 0
+    names, parents, offsets, chans = [], [], [], []
+    stack = []
+    last = -1
+    while True:
+        t = toks[i]
+        if t in ("ROOT", "JOINT"):
+            names.append(toks[i + 1])
+            parents.append(stack[-1] if stack else -1)
+            offsets.append(None)
+            chans.append([])
+            last = len(names) - 1
+            i += 2
+        elif t == "End":
+            names.append(names[stack[-1]] + "_End")
+            parents.append(stack[-1])
+            offsets.append(None)
+            chans.append([])
+            last = len(names) - 1
+            i += 2
+        elif t == "{":
+            stack.append(last)
+            i += 1
+        elif t == "}":
+            stack.pop()
+            i += 1
+        elif t == "OFFSET":
+            offsets[stack[-1]] = [float(x) for x in toks[i + 1:i + 4]]
+            i += 4
+        elif t == "CHANNELS":
+            n = int(toks[i + 1])
+            chans[stack[-1]] = toks[i + 2:i + 2 + n]
+            i += 2 + n
+        elif t == "MOTION":
+            i += 1
+            break
+        else:
+            i += 1
+    assert toks[i] == "Frames:"
+    nf = int(toks[i + 1])
+    assert toks[i + 2] == "Frame" and toks[i + 3] == "Time:"
+    ft = float(toks[i + 4])
+    vals = np.array([float(x) for x in toks[i + 5:]])
+    nch = sum(len(c) for c in chans)
+    assert len(vals) == nf * nch, (len(vals), nf, nch)
+    vals = vals.reshape(nf, nch)
+    out = np.zeros((nf, len(names), 3))
+    for fr in range(nf):
+        k = 0
+        g = []
+        for j in range(len(names)):
+            m = np.eye(4)
+            t = np.array(offsets[j])
+            r = np.eye(3)
+            for c in chans[j]:
+                v = vals[fr, k]
+                k += 1
+                if c.endswith("position"):
+                    t["XYZ".index(c[0])] += v
+                else:
+                    r = r @ Rotation.from_euler(c[0], v, degrees=True).as_matrix()
+            m[:3, :3] = r
+            m[:3, 3] = t
+            g.append(m if parents[j] < 0 else g[parents[j]] @ m)
+            out[fr, j] = g[j][:3, 3]
+    return names, parents, 1.0 / ft, out
+
+
+def write_ref(name, rate, pos):
+    nf, nm = pos.shape[0], pos.shape[1]
+    with open(os.path.join(HERE, "ref", name + ".txt"), "w") as f:
+        f.write("# frames rate markers (reference positions by fk_ref.py)\n")
+        f.write("%d %.17g %d\n" % (nf, rate, nm))
+        for fr in sorted({0, nf // 2, nf - 1}):
+            for m in range(nm):
+                f.write("%d %d %.17g %.17g %.17g\n" % (fr, m, *pos[fr, m]))
+
+
+def main():
+    shared = os.environ.get("MOCAP_SHARED", os.path.join(HERE, "..", "..", "..", "shared"))
+    data = os.path.join(shared, "data")
+    os.makedirs(os.path.join(HERE, "ref"), exist_ok=True)
+    for fn in sorted(os.listdir(os.path.join(data, "htr"))):
+        names, parents, rate, pos = htr_positions(os.path.join(data, "htr", fn))
+        write_ref("htr_" + fn, rate, pos)
+        # bone-length spread over frames (for the test's stated tolerance)
+        idx = {n: i for i, n in enumerate(names)}
+        spread = 0.0
+        for i, p in enumerate(parents):
+            if p.upper() != "GLOBAL":
+                d = np.linalg.norm(pos[:, i] - pos[:, idx[p]], axis=1)
+                spread = max(spread, d.max() - d.min())
+        print("htr", fn, len(names), pos.shape[0], rate, "bone length spread %.3g mm" % spread)
+    for fn in sorted(os.listdir(os.path.join(data, "bvh"))):
+        names, parents, rate, pos = bvh_positions(os.path.join(data, "bvh", fn))
+        write_ref("bvh_" + fn, rate, pos)
+        print("bvh", fn, len(names), pos.shape[0], rate)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,141 @@
+#!/usr/bin/python3
+"""mocap-clean end to end on a mocap-synth recording (with occlusion holes):
+every NDJSON message validates against proto/schema/<type>.json, topics match the message,
+counts per topic are as the engine promises (one frame and one settled message per input frame,
+one bands message every 12 frames at 120 Hz, spectrum rows of the requested marker once its window
+is full), n counts 1, 2, 3 ... per topic, seq runs 0..F-1 in order per tier, start first and end
+last; --csv gives one row per frame with the same numbers as the NDJSON of its tier; two inputs
+become two streams. Usage: check_clean.py MOCAP_SYNTH MOCAP_CLEAN SCHEMA_DIR
+"""
+import collections
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+try:
+    import jsonschema
+except ImportError:
+    print("python3-jsonschema missing: skip")
+    sys.exit(77)
+
+synth, clean, schema_dir = sys.argv[1:4]
+failures = 0
+checks = 0
+
+
+def check(cond, what):
+    global failures, checks
+    checks += 1
+    if not cond:
+        failures += 1
+        print("FAIL", what)
+
+
+validators = {}
+
+
+def validate(msg):
+    kind = msg.get("type")
+    if kind not in validators:
+        with open(os.path.join(schema_dir, kind + ".json")) as f:
+            validators[kind] = jsonschema.Draft202012Validator(json.load(f))
+    errs = list(validators[kind].iter_errors(msg))
+    return errs[0].message if errs else None
+
+
+RATE, SECONDS = 120, 12
+F = RATE * SECONDS
+with tempfile.TemporaryDirectory() as tmp:
+    rec = os.path.join(tmp, "signer.csv")
+    subprocess.run([synth, "--duration", str(SECONDS), "--gaps", "--seed", "7", "-o", rec], check=True)
+    out = subprocess.run([clean, rec, "--ndjson", "--spectrum", "Hips", "-q"], check=True,
+                         capture_output=True, text=True).stdout
+    lines = out.splitlines()
+    by_topic = collections.defaultdict(list)
+    bad_schema = 0
+    for ln in lines:
+        d = json.loads(ln)
+        topic, msg = d["topic"], d["msg"]
+        e = validate(msg)
+        if e:
+            bad_schema += 1
+            if bad_schema < 5:
+                print("schema:", topic, e)
+        by_topic[topic].append(msg)
+        t = msg["type"]
+        want = {"frame": ("settled" if msg.get("tier") == "settled" else "frame") + ".signer",
+                "stream": "stream.signer", "bands": "bands.signer", "event": "event.signer",
+                "spectrum": "spectrum.signer." + str(msg.get("marker"))}.get(t)
+        if want != topic:
+            bad_schema += 1
+            print("topic", topic, "for", t)
+    check(bad_schema == 0, "%d messages fail their schema or topic (of %d)" % (bad_schema, len(lines)))
+    print("validated %d messages against their schemas" % len(lines))
+    check(len(by_topic["stream.signer"]) == 1, "one stream message")
+    check(json.loads(lines[0])["topic"] == "stream.signer", "stream message first")
+    for tier in ("frame.signer", "settled.signer"):
+        msgs = by_topic[tier]
+        check(len(msgs) == F, "%s: %d messages, want %d" % (tier, len(msgs), F))
+        check([m["seq"] for m in msgs] == list(range(F)), "%s: seq 0..F-1 in order" % tier)
+    bands = by_topic["bands.signer"]
+    check(len(bands) == F // 12, "bands: %d, want %d" % (len(bands), F // 12))
+    check(all(b["seq"] == 12 * i + 11 for i, b in enumerate(bands)), "bands every 12 frames")
+    full = [b for b in bands if b["seq"] + 1 >= 480]
+    check(all(b["region1"][0] is not None for b in full), "Hips bands once the window is full")
+    check(all(b["region1"][0] is None for b in bands if b["seq"] + 1 < 480), "bands null before")
+    spec = by_topic["spectrum.signer.Hips"]
+    check(len(spec) == len(full), "spectrum rows %d, want %d" % (len(spec), len(full)))
+    check(all(len(s["amp"]["x"]) == 241 for s in spec), "241 bins per axis")
+    for topic, msgs in by_topic.items():
+        check([m["n"] for m in msgs] == list(range(1, len(msgs) + 1)), "%s: n counts 1.." % topic)
+    ev = by_topic["event.signer"]
+    kinds = collections.Counter(e["kind"] for e in ev)
+    check(ev[0]["kind"] == "start" and ev[-1]["kind"] == "end", "start first, end last")
+    check(kinds["filled"] >= 1 and kinds["gap"] >= 1 and kinds["reset"] >= 1,
+          "synth --gaps gives filled, gap and reset events: %s" % dict(kinds))
+    filled = sum(sum(1 for f in m["filled"] if f) for m in by_topic["frame.signer"])
+    check(filled > 0, "some samples flagged filled (%d)" % filled)
+    nulls = sum(sum(1 for p in m["pos"] if p is None) for m in by_topic["frame.signer"])
+    check(nulls >= 120 - 30, "the 1 s hole publishes null (%d null samples)" % nulls)
+    check(all("raw" in m and "raw_speed" in m for m in by_topic["frame.signer"]), "live frames carry raw")
+
+    # CSV of each tier carries the same numbers as the NDJSON of that tier.
+    stream = by_topic["stream.signer"][0]
+    nm = len(stream["markers"])
+    for tier, topic in (("settled", "settled.signer"), ("live", "frame.signer")):
+        csv = subprocess.run([clean, rec, "--csv", "--tier", tier, "-q"], check=True,
+                             capture_output=True, text=True).stdout.splitlines()
+        check(len(csv) == F + 1, "csv %s rows %d, want %d" % (tier, len(csv) - 1, F))
+        hdr = csv[0].split(",")
+        check(len(hdr) == 1 + 5 * nm and hdr[1] == stream["markers"][0] + "_x"
+              and hdr[5] == stream["markers"][0] + "_accel", "csv header layout")
+        worst = 0.0
+        for row, m in zip(csv[1:], by_topic[topic]):
+            cells = row.split(",")
+            for k in range(nm):
+                p = m["pos"][k]
+                got = cells[1 + 5 * k: 4 + 5 * k]
+                if p is None:
+                    if any(got):
+                        worst = math.inf
+                    continue
+                for a in range(3):
+                    worst = max(worst, abs(float(got[a]) - p[a]))
+                sp = m["speed"][k]
+                if sp is not None:
+                    worst = max(worst, abs(float(cells[4 + 5 * k]) - sp) / max(1.0, abs(sp)))
+        check(worst <= 1e-9, "csv %s equals ndjson %s (max diff %.3g)" % (tier, topic, worst))
+
+    # Two inputs: two streams with distinct names, in one output.
+    rec2 = os.path.join(tmp, "other.csv")
+    subprocess.run([synth, "--duration", "5", "--markers", "22", "-o", rec2], check=True)
+    two = subprocess.run([clean, rec, rec2, "-q"], check=True, capture_output=True, text=True).stdout
+    topics = collections.Counter(json.loads(ln)["topic"].split(".")[0] + "." +
+                                 json.loads(ln)["topic"].split(".")[1] for ln in two.splitlines())
+    check(topics["frame.signer"] == F and topics["frame.other"] == 600, "two streams: %s" % dict(topics))
+
+print("%d passed, %d failed" % (checks - failures, failures))
+sys.exit(1 if failures else 0)

@@ -1,0 +1,25 @@
+# tests/cli/synth/: mocap-synth (the synthetic-recording generator). Owner: synth.
+src_root = meson.project_source_root()
+synth_lib_srcs = files(src_root / 'client' / 'synth_skel.c', src_root / 'client' / 'synth_gen.c',
+                       src_root / 'client' / 'synth_out.c')
+synth_test_args = fs.exists(src_root / 'dsp' / 'classes.c') ? ['-DHAVE_DSP_CLASSES'] : []
+synth_inc = [root_inc, build_inc, include_directories('../..')]
+
+exe = executable('test_synth_fmt', ['test_synth_fmt.c'] + synth_lib_srcs,
+  include_directories : synth_inc, dependencies : [m_dep])
+test('synth_fmt', exe, suite : ['cli', 'synth'], env : test_env, timeout : 60)
+
+exe = executable('test_synth_truth', ['test_synth_truth.c'] + synth_lib_srcs,
+  c_args : synth_test_args, include_directories : synth_inc,
+  dependencies : [dsp_dep, fftw_dep, m_dep])
+test('synth_truth', exe, suite : ['cli', 'synth'], env : test_env, timeout : 120)
+
+if 'mocap-synth' in client_exes and python3.found()
+  synth_exe = client_exes['mocap-synth']
+  test('synth_cli', python3, args : [files('test_synth_cli.py'), synth_exe, meson.project_version()],
+    depends : synth_exe, suite : ['cli', 'synth'], env : test_env, timeout : 120)
+  test('synth_htr', python3, args : [files('test_synth_htr.py'), synth_exe],
+    depends : synth_exe, suite : ['cli', 'synth'], env : test_env, timeout : 120)
+  test('synth_htr_surface', python3, args : [files('test_synth_htr.py'), synth_exe, '--markers', '70'],
+    depends : synth_exe, suite : ['cli', 'synth'], env : test_env, timeout : 120)
+endif

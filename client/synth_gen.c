@@ -90,7 +90,7 @@ static size_t add_tremor(synth_gen *g, size_t at, const synth_marker *m, synth_r
 	return use;
 }
 
-/* Region-3 terms: SYNTH_NOISE_TERMS at uniform random frequencies in (r3_lo, r3_hi). */
+/* Region-3 terms: SYNTH_NOISE_TERMS at random frequencies in (r3_lo, r3_hi), equal amplitudes. */
 static size_t add_noise(synth_gen *g, size_t at, synth_rng *r, double *rms)
 {
 	if (!(g->r3_hi_hz > g->r3_lo_hz)) {
@@ -101,7 +101,11 @@ static size_t add_noise(synth_gen *g, size_t at, synth_rng *r, double *rms)
 	for (size_t i = 0; i < SYNTH_NOISE_TERMS; i++) {
 		osc *o = &g->o[at + i];
 		o->amp = a;
-		o->nu = synth_rng_uniform(r, g->r3_lo_hz, g->r3_hi_hz) / g->opt.rate;
+		/* stratified: one term in the middle half of each of SYNTH_NOISE_TERMS equal strata, so
+		 * neighbours stay half a stratum apart (fewer beats inside one SDFT window) */
+		double width = (g->r3_hi_hz - g->r3_lo_hz) / SYNTH_NOISE_TERMS;
+		double f = g->r3_lo_hz + width * ((double)i + synth_rng_uniform(r, 0.25, 0.75));
+		o->nu = f / g->opt.rate;
 		o->ph = synth_rng_uniform(r, 0, 2 * M_PI);
 	}
 	*rms = SYNTH_NOISE_RMS_MM;

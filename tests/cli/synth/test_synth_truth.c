@@ -2,9 +2,9 @@
  *
  * (a) --still: per marker and axis, region-2 and region-3 RMS measured as DESIGN section 3 defines
  *     them (4-s periodic-Hann windows, mean removed, naive DFT), power-averaged over 15 windows,
- *     against the generator's exact values: region 2 within 2 %, region 3 within 5 %, region 1 below
+ *     against the generator's exact values: region 2 within 0.5 %, region 3 within 2 %, region 1 below
  *     1e-3 mm (the rest pose is constant). (b) Gestures: the clean FK positions (pos - disp) carry
- *     less than 2e-3 mm RMS in (fc + 0.25 Hz, 12 Hz] over one 60-s Hann window (FFTW), i.e. the
+ *     less than 5e-4 mm RMS in (fc + 0.25 Hz, 12 Hz] over one 60-s Hann window (FFTW), i.e. the
  *     gestures stay in region 1. (c) Determinism: same seed, same numbers; a different seed differs;
  *     the first n markers do not depend on how many follow. (d) Holes: lengths and placement.
  *     (e) Classes agree with dsp_class_table_match on the default table (when dsp/classes.c exists).
@@ -112,13 +112,13 @@ static void test_still(double fs)
 		worst3 = fmax(worst3, e3);
 		char what[96];
 		snprintf(what, sizeof what, "fs %g %s axis %zu region-2 RMS / truth", fs, m->name, c % 3);
-		CHECK_NEAR(r2 / sigma2(m), 1.0, 0.02, what);
+		CHECK_NEAR(r2 / sigma2(m), 1.0, 0.005, what);
 		snprintf(what, sizeof what, "fs %g %s axis %zu region-3 RMS / truth", fs, m->name, c % 3);
-		CHECK_NEAR(r3 / SYNTH_NOISE_RMS_MM, 1.0, 0.05, what);
+		CHECK_NEAR(r3 / SYNTH_NOISE_RMS_MM, 1.0, 0.02, what);
 		snprintf(what, sizeof what, "fs %g %s axis %zu region-1 RMS (mm)", fs, m->name, c % 3);
 		CHECK_NEAR(r1, 0.0, 1e-3, what);
 	}
-	fprintf(stderr, "still fs %g: worst rel. error region 2 %.3g (tol 0.02), region 3 %.3g (tol 0.05),"
+	fprintf(stderr, "still fs %g: worst rel. error region 2 %.3g (tol 0.005), region 3 %.3g (tol 0.02),"
 		" worst region 1 %.3g mm (tol 1e-3)\n", fs, worst2, worst3, worst1);
 	free(x);
 	free(cosq);
@@ -167,9 +167,9 @@ static void test_gesture_band(void)
 		char what[96];
 		snprintf(what, sizeof what, "gesture-only RMS in (fc+0.25, 12] Hz, %s axis %zu (mm)", m->name,
 			 c % 3);
-		CHECK_NEAR(r, 0.0, 2e-3, what);
+		CHECK_NEAR(r, 0.0, 5e-4, what);
 	}
-	fprintf(stderr, "gestures: worst clean RMS in (fc+0.25, 12] Hz %.3g mm (%s; tol 2e-3)\n", worst,
+	fprintf(stderr, "gestures: worst clean RMS in (fc+0.25, 12] Hz %.3g mm (%s; tol 5e-4)\n", worst,
 		wname);
 	fftw_destroy_plan(p);
 	fftw_free(in);

@@ -11,3 +11,8 @@ if python3.found() and client_exes.has_key('mocap-clean')
       depends : [client_exes['mocap-clean'], client_exes['mocap-synth']])
   endif
 endif
+
+# mocap-synth's own tests live in tests/cli/synth/ (owner: synth). Keep this block.
+if fs.exists('synth' / 'meson.build')
+  subdir('synth')
+endif

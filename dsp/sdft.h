@@ -76,4 +76,27 @@ void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out);
 /* Index of the bin nearest to hz: round(hz * N / fs), clamped to [0, N/2]. */
 size_t dsp_sdft_bin_of(size_t n, double hz, double fs);
 
+/* Added by the sdft implementation (no existing signature changed): */
+
+/* Number of channels C the bank was created with. */
+size_t dsp_sdft_channels(const dsp_sdft *s);
+
+/* Samples between two exact re-anchorings of one channel, after defaulting and clamping
+ * (reanchor 0 -> 16*n, above 64*n -> 64*n). */
+uint64_t dsp_sdft_reanchor_every(const dsp_sdft *s);
+
+/* Notes on the functions above:
+ * - dsp_sdft_create makes an FFTW plan: FFTW's planner is not thread-safe, so create (and
+ *   destroy) banks from one thread at a time; push and the readers only execute the plan.
+ * - dsp_sdft_band_rms: a band that starts at or above N/2 is empty and reads 0 (not NAN); hi_hz
+ *   above fs/2 is clamped to N/2; the Parseval path (band reaching past kmax) costs O(N) plus
+ *   O(N) per untracked bin it must take away, whichever side has fewer bins.
+ * - dsp_sdft_amplitude returns NAN for k > kmax; dsp_sdft_bin_of returns 0 for hz <= 0.
+ * - Besides every `reanchor` samples, a channel is re-anchored when its window first fills
+ *   (count reaches n, after creation or a reset), so the first full window is exact too; at
+ *   stream start that is one FFT per channel in the same push.
+ * - A non-finite sample poisons the channel's sums until it has left the ring and the next
+ *   re-anchoring ran (at most n + reanchor samples).
+ */
+
 #endif

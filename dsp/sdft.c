@@ -1,0 +1,467 @@
+/* dsp/sdft.c — bank of modulated sliding DFTs (see dsp/sdft.h for the contract).
+ * Algorithm: per channel and tracked bin the fixed-phase sum S[k] = sum_i x[i] e^{-j2pi k i/N}
+ * is updated by S[k] += (x_new - x_old) tw[k], with the twiddle row read once per push from an
+ * exact cos/sin table (Duda, "Accurate, guaranteed stable, sliding discrete Fourier transform",
+ * IEEE SP Magazine 2010: the mSDFT). Window-ordered bins are S rotated on read; FFTW re-anchors S
+ * from the ring. Outputs follow DESIGN.md section 3 literally.
+ */
+#include "dsp/sdft.h"
+
+#include <complex.h>
+#include <errno.h>
+#include <fftw3.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Doubles per 64-byte line: S rows and the twiddle row are padded to a multiple of this, so the
+ * bin loop has no remainder and every row starts on a cache line. */
+#define SDFT_LANE 8
+#define SDFT_ALIGN 64
+/* Largest window accepted: keeps k*q (k, q < N) inside 64 bits with a wide margin. */
+#define SDFT_MAX_N ((size_t)1 << 30)
+
+struct dsp_sdft {
+	size_t n;               /* window length N */
+	size_t channels;        /* number of channels C */
+	size_t kmax;            /* highest output bin, <= N/2 */
+	size_t nb;              /* raw bins tracked per channel: 0..nb-1 (kmax, + Hann guard) */
+	size_t stride;          /* nb rounded up to SDFT_LANE: row length of s_re/s_im/tw_* */
+	dsp_window window;      /* DSP_WINDOW_HANN or DSP_WINDOW_RECT */
+	uint64_t reanchor;      /* samples between two exact re-anchorings of one channel */
+	size_t pos;             /* ring slot of the next sample = oldest sample of the window */
+	double sum_w;           /* sum of the window, N (rect) or N/2 (Hann) */
+	double sum_w2;          /* sum of the squared window, N (rect) or 3N/8 (Hann, N >= 3) */
+	double *cos_t;          /* [N] cos(2 pi j/N), exact to libm accuracy at a small argument */
+	double *sin_t;          /* [N] sin(2 pi j/N) */
+	double *win;            /* [N] time-domain window w[m] (direct paths and spectrum) */
+	double *tw_re;          /* [stride] twiddle row of the current push, zero padding */
+	double *tw_im;          /* [stride] */
+	double *ring;           /* [N][C] time-major ring: slot r holds samples i with i mod N == r */
+	double *s_re;           /* [C][stride] fixed-phase sums, real part */
+	double *s_im;           /* [C][stride] imaginary part */
+	uint64_t *count;        /* [C] samples since creation or reset (saturating) */
+	uint64_t *until;        /* [C] pushes left before the channel's next re-anchoring */
+	double *fft_in;         /* [N] FFTW input buffer (fftw_malloc) */
+	fftw_complex *fft_out;  /* [N/2+1] FFTW output buffer (fftw_malloc) */
+	fftw_plan plan;         /* r2c of size N on fft_in -> fft_out, FFTW_ESTIMATE */
+};
+
+static void *alloc_aligned(size_t count, size_t size)
+{
+	if (count && size > SIZE_MAX / count)
+		return NULL;
+	size_t bytes = count * size;
+	if (bytes > SIZE_MAX - SDFT_ALIGN)
+		return NULL;
+	bytes = (bytes + SDFT_ALIGN - 1) / SDFT_ALIGN * SDFT_ALIGN;
+	if (bytes == 0)
+		bytes = SDFT_ALIGN;
+	void *p = aligned_alloc(SDFT_ALIGN, bytes);
+	if (p)
+		memset(p, 0, bytes);
+	return p;
+}
+
+/* cos and sin of 2 pi j / n. The angle pi*a/b (a = 2j, b = n) is reduced with integer
+ * arithmetic to [0, pi/4] before calling libm, so the table is exactly symmetric (cos(2pi(N-j)/N)
+ * == cos(2pi j/N) bit for bit), exact at multiples of pi/2, and accurate to about one ulp. */
+static void trig_exact(size_t j, size_t n, double *c, double *s)
+{
+	const uint64_t b = n;
+	uint64_t a = (2 * (uint64_t)j) % (2 * b);
+	double sc = 1.0, ss = 1.0;
+	if (a > b) {            /* theta in (pi, 2pi): 2pi - theta, sine flips */
+		a = 2 * b - a;
+		ss = -1.0;
+	}
+	if (2 * a > b) {        /* theta in (pi/2, pi]: pi - theta, cosine flips */
+		a = b - a;
+		sc = -1.0;
+	}
+	double cv, sv;
+	if (4 * a > b) {        /* theta in (pi/4, pi/2]: use the complement pi/2 - theta */
+		const double t = M_PI * ((double)(b - 2 * a) / (double)(2 * b));
+		cv = sin(t);
+		sv = cos(t);
+	} else {
+		const double t = M_PI * ((double)a / (double)b);
+		cv = cos(t);
+		sv = sin(t);
+	}
+	*c = sc * cv;
+	*s = ss * sv;
+}
+
+dsp_sdft *dsp_sdft_create(size_t n, size_t channels, size_t kmax, dsp_window window,
+			  uint64_t reanchor)
+{
+	if (n < 2 || n > SDFT_MAX_N || channels == 0)
+		return NULL;
+	if (window != DSP_WINDOW_HANN && window != DSP_WINDOW_RECT)
+		return NULL;
+	if (channels > SIZE_MAX / n / sizeof(double))
+		return NULL;
+
+	dsp_sdft *s = calloc(1, sizeof(*s));
+	if (!s)
+		return NULL;
+	s->n = n;
+	s->channels = channels;
+	s->kmax = kmax > n / 2 ? n / 2 : kmax;
+	s->window = window;
+	/* Hann reads raw bins kmax - 1 .. kmax + 1; beyond N/2 they come from conjugate symmetry. */
+	const size_t top = window == DSP_WINDOW_HANN && s->kmax < n / 2 ? s->kmax + 1 : s->kmax;
+	s->nb = top + 1;
+	s->stride = (s->nb + SDFT_LANE - 1) / SDFT_LANE * SDFT_LANE;
+	if (reanchor == 0)
+		reanchor = 16 * (uint64_t)n;
+	if (reanchor > 64 * (uint64_t)n)
+		reanchor = 64 * (uint64_t)n;
+	s->reanchor = reanchor;
+	if (window == DSP_WINDOW_RECT) {
+		s->sum_w = (double)n;
+		s->sum_w2 = (double)n;
+	} else {
+		s->sum_w = 0.5 * (double)n;
+		/* sum (1/2 - cos/2)^2 = N/4 + (1/4) sum cos^2 = N/4 + N/8, except N = 2 (w = 0, 1). */
+		s->sum_w2 = n == 2 ? 1.0 : 0.375 * (double)n;
+	}
+
+	s->cos_t = alloc_aligned(n, sizeof(double));
+	s->sin_t = alloc_aligned(n, sizeof(double));
+	s->win = alloc_aligned(n, sizeof(double));
+	s->tw_re = alloc_aligned(s->stride, sizeof(double));
+	s->tw_im = alloc_aligned(s->stride, sizeof(double));
+	s->ring = alloc_aligned(n * channels, sizeof(double));
+	s->s_re = channels <= SIZE_MAX / s->stride ?
+		  alloc_aligned(channels * s->stride, sizeof(double)) : NULL;
+	s->s_im = s->s_re ? alloc_aligned(channels * s->stride, sizeof(double)) : NULL;
+	s->count = calloc(channels, sizeof(uint64_t));
+	s->until = calloc(channels, sizeof(uint64_t));
+	s->fft_in = fftw_malloc(n * sizeof(double));
+	s->fft_out = fftw_malloc((n / 2 + 1) * sizeof(fftw_complex));
+	if (!s->cos_t || !s->sin_t || !s->win || !s->tw_re || !s->tw_im || !s->ring || !s->s_re ||
+	    !s->s_im || !s->count || !s->until || !s->fft_in || !s->fft_out)
+		goto err;
+	s->plan = fftw_plan_dft_r2c_1d((int)n, s->fft_in, s->fft_out, FFTW_ESTIMATE);
+	if (!s->plan)
+		goto err;
+
+	for (size_t j = 0; j < n; j++) {
+		trig_exact(j, n, &s->cos_t[j], &s->sin_t[j]);
+		s->win[j] = window == DSP_WINDOW_HANN ? 0.5 - 0.5 * s->cos_t[j] : 1.0;
+	}
+	/* Stagger the re-anchorings: channel c is due after 1 + floor(c R / C) pushes, so about
+	 * C/R channels are re-anchored per push instead of all at once. */
+	for (size_t c = 0; c < channels; c++)
+		s->until[c] = 1 + (reanchor / channels) * c + (reanchor % channels) * c / channels;
+	return s;
+err:
+	dsp_sdft_destroy(&s);
+	return NULL;
+}
+
+void dsp_sdft_destroy(dsp_sdft **sp)
+{
+	if (!sp || !*sp)
+		return;
+	dsp_sdft *s = *sp;
+	if (s->plan)
+		fftw_destroy_plan(s->plan);
+	fftw_free(s->fft_in);
+	fftw_free(s->fft_out);
+	free(s->cos_t);
+	free(s->sin_t);
+	free(s->win);
+	free(s->tw_re);
+	free(s->tw_im);
+	free(s->ring);
+	free(s->s_re);
+	free(s->s_im);
+	free(s->count);
+	free(s->until);
+	free(s);
+	*sp = NULL;
+}
+
+/* S[k] += d * tw[k] over one padded row. len is a multiple of SDFT_LANE and every pointer is
+ * 64-byte aligned, which lets gcc -O2 (very-cheap cost model) vectorise it without a scalar
+ * epilogue or alias checks. noinline: once inlined into the channel loop gcc 12 loses the
+ * restrict information and leaves the loop scalar (checked with -fopt-info-vec). */
+__attribute__((noinline)) static void sums_update(double *restrict re, double *restrict im,
+			       const double *restrict twr, const double *restrict twi, double d,
+			       size_t len)
+{
+	double *restrict r = __builtin_assume_aligned(re, SDFT_ALIGN);
+	double *restrict i = __builtin_assume_aligned(im, SDFT_ALIGN);
+	const double *restrict tr = __builtin_assume_aligned(twr, SDFT_ALIGN);
+	const double *restrict ti = __builtin_assume_aligned(twi, SDFT_ALIGN);
+	len &= ~(size_t)(SDFT_LANE - 1);
+	for (size_t k = 0; k < len; k++) {
+		r[k] += d * tr[k];
+		i[k] += d * ti[k];
+	}
+}
+
+/* S of channel c recomputed exactly: the ring in slot order is x[i] at slot i mod N, so the
+ * plain DFT of the ring is S itself (no rotation needed). */
+static void reanchor_now(dsp_sdft *s, size_t c)
+{
+	const size_t n = s->n, C = s->channels;
+	for (size_t m = 0; m < n; m++)
+		s->fft_in[m] = s->ring[m * C + c];
+	fftw_execute(s->plan);
+	double *re = s->s_re + c * s->stride, *im = s->s_im + c * s->stride;
+	for (size_t k = 0; k < s->nb; k++) {
+		re[k] = creal(s->fft_out[k]);
+		im[k] = cimag(s->fft_out[k]);
+	}
+}
+
+void dsp_sdft_push(dsp_sdft *s, const double *x)
+{
+	const size_t n = s->n, C = s->channels, p = s->pos, stride = s->stride;
+	/* Twiddle row e^{-j2pi k p/N}: table index (k p) mod N kept incrementally. */
+	size_t idx = 0;
+	for (size_t k = 0; k < s->nb; k++) {
+		s->tw_re[k] = s->cos_t[idx];
+		s->tw_im[k] = -s->sin_t[idx];
+		idx += p;
+		if (idx >= n)
+			idx -= n;
+	}
+	double *row = s->ring + p * C;
+	for (size_t c = 0; c < C; c++) {
+		const double d = x[c] - row[c];
+		row[c] = x[c];
+		sums_update(s->s_re + c * stride, s->s_im + c * stride, s->tw_re, s->tw_im, d,
+			    stride);
+	}
+	s->pos = p + 1 == n ? 0 : p + 1;
+	for (size_t c = 0; c < C; c++) {
+		if (s->count[c] != UINT64_MAX)
+			s->count[c]++;
+		/* Also re-anchor when the window first fills: while filling from zeros the
+		 * running sums are as large as N * offset (a marker at 1 m), and their rounding
+		 * would otherwise linger for up to `reanchor` samples. */
+		if (--s->until[c] == 0 || s->count[c] == n) {
+			reanchor_now(s, c);
+			if (s->until[c] == 0)
+				s->until[c] = s->reanchor;
+		}
+	}
+}
+
+void dsp_sdft_reset_channel(dsp_sdft *s, size_t ch)
+{
+	if (!s || ch >= s->channels)
+		return;
+	for (size_t m = 0; m < s->n; m++)
+		s->ring[m * s->channels + ch] = 0.0;
+	memset(s->s_re + ch * s->stride, 0, s->stride * sizeof(double));
+	memset(s->s_im + ch * s->stride, 0, s->stride * sizeof(double));
+	s->count[ch] = 0;
+}
+
+void dsp_sdft_reanchor(dsp_sdft *s, size_t ch)
+{
+	if (!s || ch >= s->channels)
+		return;
+	reanchor_now(s, ch);
+}
+
+size_t dsp_sdft_n(const dsp_sdft *s)
+{
+	return s->n;
+}
+
+size_t dsp_sdft_kmax(const dsp_sdft *s)
+{
+	return s->kmax;
+}
+
+size_t dsp_sdft_channels(const dsp_sdft *s)
+{
+	return s->channels;
+}
+
+uint64_t dsp_sdft_reanchor_every(const dsp_sdft *s)
+{
+	return s->reanchor;
+}
+
+uint64_t dsp_sdft_count(const dsp_sdft *s, size_t ch)
+{
+	return ch < s->channels ? s->count[ch] : 0;
+}
+
+int dsp_sdft_ready(const dsp_sdft *s, size_t ch)
+{
+	return ch < s->channels && s->count[ch] >= s->n;
+}
+
+/* Raw (rectangular) mean-removed bin k of the window, -1 <= k <= N/2 + 1: S[k] rotated by
+ * e^{+j2pi k q/N} (q = slot of the oldest sample), conjugate symmetry outside 0..N/2.
+ * Removing the mean zeroes bin 0 exactly (X[0] = sum x = N mean) and touches no other bin. */
+static double complex raw_bin(const dsp_sdft *s, size_t ch, long k)
+{
+	if (k < 0)
+		return conj(raw_bin(s, ch, -k));
+	const size_t n = s->n;
+	size_t ku = (size_t)k;
+	if (ku > n / 2)
+		return conj(raw_bin(s, ch, (long)(n - ku)));
+	if (ku == 0)
+		return 0.0;
+	const size_t idx = (size_t)(((uint64_t)ku * s->pos) % n);
+	const double sr = s->s_re[ch * s->stride + ku], si = s->s_im[ch * s->stride + ku];
+	const double c = s->cos_t[idx], sn = s->sin_t[idx];
+	return CMPLX(sr * c - si * sn, sr * sn + si * c);
+}
+
+/* Windowed mean-removed bin k (0 <= k <= kmax). Hann: the 3-tap kernel on mean-removed raw
+ * bins equals X_hann[k] - mean W_hann[k] (W = N/2, -N/4, -N/4 at 0, +-1; also for N = 2). */
+static double complex win_bin(const dsp_sdft *s, size_t ch, size_t k)
+{
+	const long kl = (long)k;
+	if (s->window == DSP_WINDOW_RECT)
+		return raw_bin(s, ch, kl);
+	return 0.5 * raw_bin(s, ch, kl) - 0.25 * (raw_bin(s, ch, kl - 1) + raw_bin(s, ch, kl + 1));
+}
+
+static double coef(size_t n, size_t k)
+{
+	return k == 0 || 2 * k == n ? 1.0 : 2.0;
+}
+
+void dsp_sdft_bins(const dsp_sdft *s, size_t ch, double complex *out)
+{
+	if (!s || ch >= s->channels || !out)
+		return;
+	for (size_t k = 0; k <= s->kmax; k++)
+		out[k] = win_bin(s, ch, k);
+}
+
+double dsp_sdft_amplitude(const dsp_sdft *s, size_t ch, size_t k)
+{
+	if (!s || ch >= s->channels || k > s->kmax)
+		return NAN;
+	return coef(s->n, k) * cabs(win_bin(s, ch, k)) / s->sum_w;
+}
+
+/* Mean of channel ch's window, straight from the ring. */
+static double ring_mean(const dsp_sdft *s, size_t ch)
+{
+	double acc = 0.0;
+	for (size_t m = 0; m < s->n; m++)
+		acc += s->ring[m * s->channels + ch];
+	return acc / (double)s->n;
+}
+
+/* y[m] = w[m] (x[m] - mean), window order (m = 0 oldest). */
+static inline double ring_y(const dsp_sdft *s, size_t ch, size_t m, double mean)
+{
+	size_t r = s->pos + m;
+	if (r >= s->n)
+		r -= s->n;
+	return s->win[m] * (s->ring[r * s->channels + ch] - mean);
+}
+
+/* c_k |X[k]|^2 summed over bins k0..k1 computed directly from the ring: O(N) per bin. */
+static double direct_power(const dsp_sdft *s, size_t ch, double mean, size_t k0, size_t k1)
+{
+	const size_t n = s->n;
+	double acc = 0.0;
+	for (size_t k = k0; k <= k1; k++) {
+		double re = 0.0, im = 0.0;
+		size_t idx = 0;
+		for (size_t m = 0; m < n; m++) {
+			const double y = ring_y(s, ch, m, mean);
+			re += y * s->cos_t[idx];
+			im -= y * s->sin_t[idx];
+			idx += k;
+			if (idx >= n)
+				idx -= n;
+		}
+		acc += coef(n, k) * (re * re + im * im);
+	}
+	return acc;
+}
+
+static double tracked_power(const dsp_sdft *s, size_t ch, size_t k0, size_t k1)
+{
+	double acc = 0.0;
+	for (size_t k = k0; k <= k1; k++) {
+		const double complex X = win_bin(s, ch, k);
+		acc += coef(s->n, k) * (creal(X) * creal(X) + cimag(X) * cimag(X));
+	}
+	return acc;
+}
+
+double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_hz, double fs)
+{
+	if (!s || ch >= s->channels || !(fs > 0.0) || !isfinite(fs) || !(lo_hz >= 0.0) ||
+	    !isfinite(lo_hz) || !(hi_hz >= lo_hz))
+		return NAN;
+	const size_t n = s->n, half = n / 2;
+	const double el = lo_hz * (double)n / fs + 1e-9, eh = hi_hz * (double)n / fs + 1e-9;
+	/* K = {k >= 1 : el < k <= eh, k <= N/2}: klo = floor(el) + 1, khi = floor(eh). */
+	if (el >= (double)half)
+		return 0.0;    /* band starts at or above Nyquist: empty */
+	const size_t klo = (size_t)floor(el) + 1;
+	if (klo - 1 > s->kmax)
+		return NAN;    /* lower edge not tracked */
+	const size_t khi = eh >= (double)half ? half : (size_t)floor(eh);
+	if (khi < klo)
+		return 0.0;
+
+	double acc;
+	if (khi <= s->kmax) {
+		acc = tracked_power(s, ch, klo, khi);
+	} else {
+		const double mean = ring_mean(s, ch);
+		const size_t above = khi - s->kmax, rest = half - khi;
+		if (rest < above) {
+			/* Parseval: sum_{k=0}^{N/2} c_k |X_k|^2 = N sum y^2; take away the tracked
+			 * bins below the band and the (fewer) bins above it. */
+			double e = 0.0;
+			for (size_t m = 0; m < n; m++) {
+				const double y = ring_y(s, ch, m, mean);
+				e += y * y;
+			}
+			acc = (double)n * e - tracked_power(s, ch, 0, klo - 1);
+			if (rest)
+				acc -= direct_power(s, ch, mean, khi + 1, half);
+		} else {
+			acc = tracked_power(s, ch, klo, s->kmax) +
+			      direct_power(s, ch, mean, s->kmax + 1, khi);
+		}
+	}
+	if (acc < 0.0)
+		acc = 0.0;     /* cancellation in the Parseval path on a near-empty band */
+	return sqrt(acc / ((double)n * s->sum_w2));
+}
+
+void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out)
+{
+	if (!s || ch >= s->channels || !out)
+		return;
+	const size_t n = s->n;
+	const double mean = ring_mean(s, ch);
+	for (size_t m = 0; m < n; m++)
+		s->fft_in[m] = ring_y(s, ch, m, mean);
+	fftw_execute(s->plan);
+	for (size_t k = 0; k <= n / 2; k++)
+		out[k] = coef(n, k) * cabs(s->fft_out[k]) / s->sum_w;
+}
+
+size_t dsp_sdft_bin_of(size_t n, double hz, double fs)
+{
+	if (!(fs > 0.0) || isnan(hz) || hz <= 0.0)
+		return 0;
+	const double b = round(hz * (double)n / fs);
+	if (!(b < (double)(n / 2)))
+		return n / 2;
+	return (size_t)b;
+}

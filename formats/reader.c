@@ -22,7 +22,7 @@ static const struct {
 } formats[] = {
 	{ FMT_CSV, "csv", &fmt_csv_backend },
 	{ FMT_HTR, "htr", &fmt_htr_backend },
-	{ FMT_BVH, "bvh", NULL }, /* TODO */
+	{ FMT_BVH, "bvh", &fmt_bvh_backend },
 	{ FMT_TRC, "trc", NULL }, /* TODO */
 	{ FMT_C3D, "c3d", NULL }, /* TODO */
 };

@@ -125,7 +125,7 @@ static void check_file(const char *shared, const char *refdir, const char *refna
 	CHECK(worst <= POS_TOL, "%s: worst position difference %.3g mm > %.3g mm", file, worst,
 	      POS_TOL);
 	double spread = 0;
-	if (in->parents && strcmp(kind, "htr") == 0) {
+	if (in->parents) {
 		for (size_t m = 0; m < nm; m++)
 			if (in->parents[m] >= 0)
 				spread = fmax(spread, hi[m] - lo[m]);

@@ -1,0 +1,453 @@
+/* formats/bvh.c — Biovision BVH reader: HIERARCHY (ROOT / JOINT / End Site blocks with OFFSET
+ * and CHANNELS), then MOTION with "Frames:" and "Frame Time:" (rate = 1 / frame time) and one
+ * line of channel values per frame, streamed. Joint positions by forward kinematics:
+ * local = T(OFFSET + position channels) * R(rotation channels multiplied in listed order),
+ * global = global(parent) * local. End Sites are markers named "<parent>_End". BVH states no
+ * units: values are taken as millimetres as written (info.units "mm").
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "formats/kin.h"
+#include "formats/reader_priv.h"
+#include "formats/textio.h"
+
+/* Upper bound on channel values per frame line. */
+#define BVH_MAX_CHANNELS (6 * FMT_MAX_MARKERS)
+
+enum { CH_XPOS, CH_YPOS, CH_ZPOS, CH_XROT, CH_YROT, CH_ZROT };
+static const char *const CH_NAMES[6] = { "Xposition", "Yposition", "Zposition",
+					 "Xrotation", "Yrotation", "Zrotation" };
+
+typedef struct bvh_joint {
+	int parent;             /* joint index, -1 for a ROOT */
+	int is_end;             /* End Site */
+	int have_offset;
+	uint64_t line;          /* line of its ROOT/JOINT/End keyword */
+	double offset[3];
+	int nch;                /* channels, 0..6 */
+	unsigned char ch[6];    /* CH_* in listed order */
+	fmt_xform glob;         /* current frame */
+} bvh_joint;
+
+typedef struct bvh_state {
+	fmt_text tx;            /* the file, positioned in MOTION after the header */
+	char *p;                /* rest of the current line for the tokenizer */
+	size_t n, cap;          /* joints */
+	bvh_joint *j;
+	char **names;           /* joint names while parsing (moved to r->names) */
+	size_t nch;             /* channels per frame */
+	double *vals;           /* nch values of the current frame */
+	uint64_t n_frames;      /* Frames: */
+	uint64_t frame;         /* frames returned */
+} bvh_state;
+
+/* Next whitespace token across lines, or NULL at EOF (*rc = 0) or on error (*rc < 0). */
+static char *tok(bvh_state *st, int *rc, fmt_error *err)
+{
+	for (;;) {
+		if (st->p) {
+			char *t = fmt_next_token(&st->p);
+			if (t) {
+				*rc = 1;
+				return t;
+			}
+		}
+		*rc = fmt_text_next(&st->tx, err);
+		if (*rc <= 0)
+			return NULL;
+		st->p = st->tx.line;
+	}
+}
+
+static int add_joint(fmt_reader *r, bvh_state *st, const char *name, int parent, int is_end,
+		     fmt_error *err)
+{
+	if (st->n == st->cap) {
+		if (st->n >= FMT_MAX_MARKERS) {
+			fmt_err_set(err, "%s:%llu: more than %d joints", r->path,
+				    (unsigned long long)st->tx.lineno, FMT_MAX_MARKERS);
+			return -E2BIG;
+		}
+		size_t nc = st->cap ? 2 * st->cap : 64;
+		bvh_joint *nj = realloc(st->j, nc * sizeof(*nj));
+		if (nj)
+			st->j = nj;
+		char **nn = realloc(st->names, nc * sizeof(*nn));
+		if (nn)
+			st->names = nn;
+		if (!nj || !nn) {
+			fmt_err_set(err, "%s: out of memory", r->path);
+			return -ENOMEM;
+		}
+		st->cap = nc;
+	}
+	bvh_joint *j = &st->j[st->n];
+	memset(j, 0, sizeof(*j));
+	j->parent = parent;
+	j->is_end = is_end;
+	j->line = st->tx.lineno;
+	if (is_end) {
+		size_t len = strlen(name) + 5;
+		st->names[st->n] = malloc(len);
+		if (st->names[st->n])
+			snprintf(st->names[st->n], len, "%s_End", name);
+	} else {
+		st->names[st->n] = strdup(name);
+	}
+	st->n++;
+	if (!st->names[st->n - 1]) {
+		fmt_err_set(err, "%s: out of memory", r->path);
+		return -ENOMEM;
+	}
+	return (int)st->n - 1;
+}
+
+static int syntax(fmt_reader *r, bvh_state *st, fmt_error *err, const char *what,
+		  const char *got)
+{
+	char ex[64];
+	if (got)
+		fmt_err_set(err, "%s:%llu: %s, got '%s'", r->path, (unsigned long long)st->tx.lineno,
+			    what, fmt_excerpt(ex, 40, got, strlen(got)));
+	else
+		fmt_err_set(err, "%s:%llu: %s, got the end of the file", r->path,
+			    (unsigned long long)st->tx.lineno, what);
+	return -EINVAL;
+}
+
+static int expect(fmt_reader *r, bvh_state *st, const char *word, fmt_error *err)
+{
+	int rc;
+	char *t = tok(st, &rc, err);
+	if (rc < 0)
+		return rc;
+	if (!t || strcmp(t, word) != 0) {
+		char what[64];
+		snprintf(what, sizeof(what), "expected '%s'", word);
+		return syntax(r, st, err, what, t);
+	}
+	return 0;
+}
+
+static int number_tok(fmt_reader *r, bvh_state *st, const char *what, double *v,
+		      fmt_error *err)
+{
+	int rc;
+	char *t = tok(st, &rc, err);
+	if (rc < 0)
+		return rc;
+	if (!t || fmt_parse_number(t, v) < 0)
+		return syntax(r, st, err, what, t);
+	return 0;
+}
+
+static int parse_hierarchy(fmt_reader *r, bvh_state *st, fmt_error *err)
+{
+	int rc;
+	if ((rc = expect(r, st, "HIERARCHY", err)) < 0)
+		return rc;
+	int *stack = NULL;
+	size_t sp = 0, scap = 0;
+	for (;;) {
+		char *t = tok(st, &rc, err);
+		if (rc < 0)
+			goto out;
+		if (!t) {
+			rc = syntax(r, st, err, "expected 'MOTION'", NULL);
+			goto out;
+		}
+		int top = sp ? stack[sp - 1] : -1;
+		if (strcmp(t, "ROOT") == 0 || strcmp(t, "JOINT") == 0 || strcmp(t, "End") == 0) {
+			int is_end = t[0] == 'E', is_root = t[0] == 'R';
+			if (is_root && sp) {
+				rc = syntax(r, st, err, "ROOT inside a joint", t);
+				goto out;
+			}
+			if (!is_root && (top < 0 || st->j[top].is_end)) {
+				rc = syntax(r, st, err, top < 0 ? "JOINT / End Site outside a ROOT" :
+					    "a joint inside an End Site", t);
+				goto out;
+			}
+			char *name = tok(st, &rc, err);
+			if (rc < 0)
+				goto out;
+			if (!name || (is_end && strcmp(name, "Site") != 0)) {
+				rc = syntax(r, st, err, is_end ? "expected 'Site'" : "expected a name",
+					    name);
+				goto out;
+			}
+			rc = add_joint(r, st, is_end ? st->names[top] : name, top, is_end, err);
+			if (rc < 0)
+				goto out;
+			int idx = rc;
+			if ((rc = expect(r, st, "{", err)) < 0)
+				goto out;
+			if (sp == scap) {
+				scap = scap ? 2 * scap : 32;
+				int *ns = realloc(stack, scap * sizeof(*ns));
+				if (!ns) {
+					fmt_err_set(err, "%s: out of memory", r->path);
+					rc = -ENOMEM;
+					goto out;
+				}
+				stack = ns;
+			}
+			stack[sp++] = idx;
+		} else if (strcmp(t, "OFFSET") == 0) {
+			if (top < 0 || st->j[top].have_offset) {
+				rc = syntax(r, st, err, top < 0 ? "OFFSET outside a joint" :
+					    "second OFFSET for a joint", t);
+				goto out;
+			}
+			for (int k = 0; k < 3; k++)
+				if ((rc = number_tok(r, st, "OFFSET: expected a number",
+						     &st->j[top].offset[k], err)) < 0)
+					goto out;
+			st->j[top].have_offset = 1;
+		} else if (strcmp(t, "CHANNELS") == 0) {
+			if (top < 0 || st->j[top].is_end || st->j[top].nch) {
+				rc = syntax(r, st, err, top < 0 ? "CHANNELS outside a joint" :
+					    st->j[top].is_end ? "CHANNELS in an End Site" :
+					    "second CHANNELS for a joint", t);
+				goto out;
+			}
+			double n;
+			if ((rc = number_tok(r, st, "CHANNELS: expected a count", &n, err)) < 0)
+				goto out;
+			if (n != floor(n) || n < 0 || n > 6) {
+				fmt_err_set(err, "%s:%llu: CHANNELS %g: expected 0..6", r->path,
+					    (unsigned long long)st->tx.lineno, n);
+				rc = -EINVAL;
+				goto out;
+			}
+			for (int k = 0; k < (int)n; k++) {
+				char *c = tok(st, &rc, err);
+				if (rc < 0)
+					goto out;
+				int found = -1;
+				for (int q = 0; c && q < 6; q++)
+					if (strcasecmp(c, CH_NAMES[q]) == 0)
+						found = q;
+				if (found < 0) {
+					rc = syntax(r, st, err, "expected a channel name such as "
+						    "Xposition or Zrotation", c);
+					goto out;
+				}
+				st->j[top].ch[k] = (unsigned char)found;
+			}
+			st->j[top].nch = (int)n;
+			st->nch += (size_t)n;
+		} else if (strcmp(t, "}") == 0) {
+			if (!sp) {
+				rc = syntax(r, st, err, "unbalanced '}'", t);
+				goto out;
+			}
+			if (!st->j[top].have_offset) {
+				fmt_err_set(err, "%s:%llu: joint '%s' has no OFFSET", r->path,
+					    (unsigned long long)st->j[top].line, st->names[top]);
+				rc = -EINVAL;
+				goto out;
+			}
+			sp--;
+		} else if (strcmp(t, "MOTION") == 0) {
+			if (sp || st->n == 0) {
+				rc = syntax(r, st, err, sp ? "MOTION inside an open joint ('}' missing)" :
+					    "MOTION before any ROOT", t);
+				goto out;
+			}
+			rc = 0;
+			goto out;
+		} else {
+			rc = syntax(r, st, err, "expected ROOT, JOINT, End Site, OFFSET, CHANNELS, "
+				    "'}' or MOTION", t);
+			goto out;
+		}
+	}
+out:
+	free(stack);
+	return rc;
+}
+
+static int parse_motion_header(fmt_reader *r, bvh_state *st, fmt_error *err)
+{
+	int rc;
+	char *t = tok(st, &rc, err);
+	if (rc < 0)
+		return rc;
+	double n;
+	if (t && strncmp(t, "Frames:", 7) == 0 && t[7]) {
+		if (fmt_parse_number(t + 7, &n) < 0)
+			return syntax(r, st, err, "Frames: expected a count", t + 7);
+	} else {
+		if (!t || strcmp(t, "Frames:") != 0)
+			return syntax(r, st, err, "expected 'Frames:'", t);
+		if ((rc = number_tok(r, st, "Frames: expected a count", &n, err)) < 0)
+			return rc;
+	}
+	if (n != floor(n) || n < 1 || n > (double)FMT_MAX_FRAMES) {
+		fmt_err_set(err, "%s:%llu: Frames: %g is not a count in 1..%llu", r->path,
+			    (unsigned long long)st->tx.lineno, n, (unsigned long long)FMT_MAX_FRAMES);
+		return -EINVAL;
+	}
+	st->n_frames = (uint64_t)n;
+	if ((rc = expect(r, st, "Frame", err)) < 0 || (rc = expect(r, st, "Time:", err)) < 0)
+		return rc;
+	double dt;
+	if ((rc = number_tok(r, st, "Frame Time: expected a number", &dt, err)) < 0)
+		return rc;
+	if (!(dt > 0)) {
+		fmt_err_set(err, "%s:%llu: Frame Time: %g is not positive", r->path,
+			    (unsigned long long)st->tx.lineno, dt);
+		return -EINVAL;
+	}
+	r->info.rate = 1.0 / dt;
+	r->info.n_frames = st->n_frames;
+	char *rest = st->p ? fmt_next_token(&st->p) : NULL;
+	if (rest)
+		return syntax(r, st, err, "expected the end of the line after Frame Time", rest);
+	st->p = NULL;
+	return 0;
+}
+
+static void bvh_close(fmt_reader *r)
+{
+	bvh_state *st = r->state;
+	if (!st)
+		return;
+	fmt_text_close(&st->tx);
+	for (size_t i = 0; i < st->n; i++)
+		if (!r->names || r->names[i] != st->names[i])
+			free(st->names[i]);
+	free(st->names);
+	free(st->j);
+	free(st->vals);
+	free(st);
+	r->state = NULL;
+}
+
+static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
+{
+	bvh_state *st = calloc(1, sizeof(*st));
+	if (!st) {
+		fmt_err_set(err, "%s: out of memory", r->path);
+		return -ENOMEM;
+	}
+	r->state = st;
+	int rc = fmt_text_open(&st->tx, r->path, err);
+	if (rc < 0)
+		return rc;
+	if ((rc = parse_hierarchy(r, st, err)) < 0 || (rc = parse_motion_header(r, st, err)) < 0)
+		return rc;
+	st->vals = malloc((st->nch ? st->nch : 1) * sizeof(double));
+	if (!st->vals) {
+		fmt_err_set(err, "%s: out of memory", r->path);
+		return -ENOMEM;
+	}
+	if ((rc = fmt_reader_alloc_markers(r, st->n, 1, err)) < 0)
+		return rc;
+	for (size_t i = 0; i < st->n; i++) {
+		r->names[i] = st->names[i];
+		r->parents[i] = st->j[i].parent;
+	}
+	/* Marker names must be unique (an End Site may clash with a joint called "<x>_End"). */
+	for (size_t i = 0; i < st->n; i++) {
+		for (size_t k = i + 1; k < st->n && st->n <= 4096; k++) {
+			if (strcmp(r->names[i], r->names[k]) == 0) {
+				fmt_err_set(err, "%s:%llu: joint name '%s' used twice (first at line "
+					    "%llu)", r->path, (unsigned long long)st->j[k].line,
+					    r->names[k], (unsigned long long)st->j[i].line);
+				return -EINVAL;
+			}
+		}
+	}
+	fmt_reader_set_units(r, "mm");
+	(void)opt;
+	return 0;
+}
+
+static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
+{
+	bvh_state *st = r->state;
+	if (st->frame >= st->n_frames)
+		return 0; /* lines after the announced frames are ignored */
+	int rc;
+	char *p;
+	do {
+		rc = fmt_text_next(&st->tx, err);
+		if (rc < 0)
+			return rc;
+		if (rc == 0) {
+			fmt_err_set(err, "%s:%llu: the file ends after %llu frames; Frames: says %llu",
+				    r->path, (unsigned long long)st->tx.lineno,
+				    (unsigned long long)st->frame, (unsigned long long)st->n_frames);
+			return -EINVAL;
+		}
+		p = st->tx.line;
+		while (*p == ' ' || *p == '\t')
+			p++;
+	} while (!*p);
+	size_t k = 0;
+	char *v;
+	while ((v = fmt_next_token(&p))) {
+		if (k == st->nch) {
+			size_t more = 1;
+			while (fmt_next_token(&p))
+				more++;
+			fmt_err_set(err, "%s:%llu: frame %llu has %zu values, the hierarchy has %zu "
+				    "channels", r->path, (unsigned long long)st->tx.lineno,
+				    (unsigned long long)st->frame + 1, st->nch + more, st->nch);
+			return -EINVAL;
+		}
+		if (fmt_parse_number(v, &st->vals[k]) < 0) {
+			char ex[64];
+			fmt_err_set(err, "%s:%llu: value %zu: not a number: '%s'", r->path,
+				    (unsigned long long)st->tx.lineno, k + 1,
+				    fmt_excerpt(ex, 40, v, strlen(v)));
+			return -EINVAL;
+		}
+		k++;
+	}
+	if (k != st->nch) {
+		fmt_err_set(err, "%s:%llu: frame %llu has %zu values, the hierarchy has %zu channels",
+			    r->path, (unsigned long long)st->tx.lineno,
+			    (unsigned long long)st->frame + 1, k, st->nch);
+		return -EINVAL;
+	}
+	const double *c = st->vals;
+	for (size_t i = 0; i < st->n; i++) {
+		bvh_joint *j = &st->j[i];
+		fmt_xform local;
+		fmt_kin_identity(&local);
+		memcpy(local.t, j->offset, sizeof(local.t));
+		for (int q = 0; q < j->nch; q++) {
+			double x = *c++;
+			int ch = j->ch[q];
+			if (ch <= CH_ZPOS) {
+				local.t[ch] += x;
+			} else {
+				double m[3][3];
+				fmt_kin_axis_rotation((char)('X' + ch - CH_XROT), x * (M_PI / 180.0), m);
+				fmt_kin_mat_mul(&local.r[0][0], &m[0][0], &local.r[0][0]);
+			}
+		}
+		if (j->parent < 0)
+			j->glob = local;
+		else
+			fmt_kin_compose(&st->j[j->parent].glob, &local, &j->glob);
+		memcpy(pos + 3 * i, j->glob.t, sizeof(j->glob.t));
+	}
+	*t = (double)st->frame / r->info.rate;
+	st->frame++;
+	return 1;
+}
+
+const fmt_backend fmt_bvh_backend = {
+	.format = FMT_BVH,
+	.open = bvh_open,
+	.next = bvh_next,
+	.close = bvh_close,
+};

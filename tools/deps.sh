@@ -1,0 +1,20 @@
+#!/bin/sh
+# tools/deps.sh — install the Debian packages mocapd needs to build and test, if any is missing.
+# Safe to run again: it only calls apt-get when something is absent.
+set -eu
+PKGS="gcc libc6-dev pkg-config meson ninja-build libzmq3-dev libfftw3-dev libjansson-dev
+libsystemd-dev scdoc python3 python3-numpy python3-scipy python3-jsonschema python3-zmq"
+missing=""
+for p in $PKGS; do
+	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+		missing="$missing $p"
+	fi
+done
+[ -z "$missing" ] && exit 0
+echo "mocapd: installing:$missing" >&2
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q >&2
+# shellcheck disable=SC2086
+$SUDO apt-get install -y -q --no-install-recommends $missing >&2

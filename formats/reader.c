@@ -23,7 +23,7 @@ static const struct {
 	{ FMT_CSV, "csv", &fmt_csv_backend },
 	{ FMT_HTR, "htr", &fmt_htr_backend },
 	{ FMT_BVH, "bvh", &fmt_bvh_backend },
-	{ FMT_TRC, "trc", NULL }, /* TODO */
+	{ FMT_TRC, "trc", &fmt_trc_backend },
 	{ FMT_C3D, "c3d", NULL }, /* TODO */
 };
 #define N_FORMATS (sizeof(formats) / sizeof(formats[0]))

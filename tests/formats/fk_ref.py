@@ -144,6 +144,25 @@ def bvh_positions(path):
     return names, parents, 1.0 / ft, out
 
 
+def trc_positions(path):
+    """TRC: positions as written (tab-separated), scaled by Units; empty = NaN."""
+    lines = open(path, "rb").read().decode("latin-1").splitlines()
+    keys = [k.strip() for k in lines[1].split("\t")]
+    vals = [v.strip() for v in lines[2].split("\t")]
+    hdr = dict(zip(keys, vals))
+    nm, nf = int(hdr["NumMarkers"]), int(hdr["NumFrames"])
+    sc = UNITS[hdr["Units"].lower()]
+    rows = [l.split("\t") for l in lines[5:] if l.strip()]
+    out = np.full((nf, nm, 3), np.nan)
+    for fr in range(nf):
+        cells = rows[fr][2:2 + 3 * nm]
+        for m in range(nm):
+            xyz = cells[3 * m:3 * m + 3]
+            if len(xyz) == 3 and all(c.strip() for c in xyz):
+                out[fr, m] = [float(c) * sc for c in xyz]
+    return float(hdr["DataRate"]), out
+
+
 def write_ref(name, rate, pos):
     nf, nm = pos.shape[0], pos.shape[1]
     with open(os.path.join(HERE, "ref", name + ".txt"), "w") as f:
@@ -173,6 +192,10 @@ def main():
         names, parents, rate, pos = bvh_positions(os.path.join(data, "bvh", fn))
         write_ref("bvh_" + fn, rate, pos)
         print("bvh", fn, len(names), pos.shape[0], rate)
+    for fn in sorted(os.listdir(os.path.join(data, "trc"))):
+        rate, pos = trc_positions(os.path.join(data, "trc", fn))
+        write_ref("trc_" + fn, rate, pos)
+        print("trc", fn, pos.shape[1], pos.shape[0], rate)
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@ formats_tests = {
   'formats_csv' : 'test_csv.c',
   'formats_htr' : 'test_htr.c',
   'formats_bvh' : 'test_bvh.c',
+  'formats_trc' : 'test_trc.c',
 }
 foreach name, src : formats_tests
   exe = executable('test_' + name, src,

@@ -369,16 +369,23 @@ size_t proto_jsonw_fmt_double(double v, char *out)
 		*o++ = '-';
 		a = -a;
 	}
-	int e2;
-	frexp(a, &e2);
-	/* floor(log10(a)) is e or e + 1 */
-	int e = (int)floor((double)(e2 - 1) * 0.30102999566398120);
+	/* binary exponent: a = f * 2^e2, f in [0.5, 1) (as frexp), read from the bits */
+	uint64_t bits;
+	memcpy(&bits, &a, sizeof bits);
+	int e2 = (int)((bits >> 52) & 0x7FF) - 1022;
+	if (e2 == -1022) /* denormal */
+		frexp(a, &e2);
+	/* floor(log10(a)) is e or e + 1; floor((e2 - 1) * log10(2)) by the integer identity
+	 * floor(x * 78913 / 2^18), exact for |x| <= 1650 (written as a floor division so it does
+	 * not rely on the right shift of a negative number) */
+	int x = (e2 - 1) * 78913;
+	int e = x >= 0 ? x / 262144 : -((-x + 262143) / 262144);
 	double m = scale10(a, 11 - e);
 	if (m >= 1e12) {
 		e++;
 		m = scale10(a, 11 - e);
 	}
-	uint64_t r = (uint64_t)(m + 0.5);
+	uint64_t r = (uint64_t)(int64_t)(m + 0.5); /* m < 1e13: the signed conversion is cheaper */
 	if (r >= UINT64_C(1000000000000)) { /* 999999999999.5 rounded up to the next decade */
 		r = UINT64_C(100000000000);
 		e++;

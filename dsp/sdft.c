@@ -1,9 +1,9 @@
 /* dsp/sdft.c — bank of modulated sliding DFTs (see dsp/sdft.h for the contract).
  * Algorithm: per channel and tracked bin the fixed-phase sum S[k] = sum_i x[i] e^{-j2pi k i/N}
- * is updated by S[k] += (x_new - x_old) tw[k], with the twiddle row read once per push from an
+ * is updated by S[k] += (x_new - x_old) tw[k] (4 samples at a time), twiddle rows read from an
  * exact cos/sin table (Duda, "Accurate, guaranteed stable, sliding discrete Fourier transform",
- * IEEE SP Magazine 2010: the mSDFT). Window-ordered bins are S rotated on read; FFTW re-anchors S
- * from the ring. Outputs follow DESIGN.md section 3 literally.
+ * IEEE Signal Processing Magazine 2010: the mSDFT). Window-ordered bins are S rotated on read;
+ * FFTW re-anchors S from the ring. Outputs follow DESIGN.md section 3 literally.
  */
 #include "dsp/sdft.h"
 
@@ -17,6 +17,9 @@
 /* Doubles per 64-byte line: S rows and the twiddle row are padded to a multiple of this, so the
  * bin loop has no remainder and every row starts on a cache line. */
 #define SDFT_LANE 8
+/* Samples applied to the sums together: S[k] += sum_b d_b tw_b[k] loads and stores each sum
+ * once per SDFT_BLOCK samples (the update is bound by that traffic, not by arithmetic). */
+#define SDFT_BLOCK 4 /* sums_update() is written out for exactly 4 */
 #define SDFT_ALIGN 64
 /* Largest window accepted: keeps k*q (k, q < N) inside 64 bits with a wide margin. */
 #define SDFT_MAX_N ((size_t)1 << 30)
@@ -35,8 +38,11 @@ struct dsp_sdft {
 	double *cos_t;          /* [N] cos(2 pi j/N), exact to libm accuracy at a small argument */
 	double *sin_t;          /* [N] sin(2 pi j/N) */
 	double *win;            /* [N] time-domain window w[m] (direct paths and spectrum) */
-	double *tw_re;          /* [stride] twiddle row of the current push, zero padding */
-	double *tw_im;          /* [stride] */
+	double *tw_re;          /* [SDFT_BLOCK][stride] twiddle rows of the pending samples, zero pad */
+	double *tw_im;          /* [SDFT_BLOCK][stride] */
+	double *pend_d;         /* [SDFT_BLOCK][C] x_new - x_old of samples not yet in the sums */
+	size_t pend_p[SDFT_BLOCK]; /* ring slot (n mod N) of each pending sample */
+	size_t npend;           /* pending samples, < SDFT_BLOCK between pushes */
 	double *ring;           /* [N][C] time-major ring: slot r holds samples i with i mod N == r */
 	double *s_re;           /* [C][stride] fixed-phase sums, real part */
 	double *s_im;           /* [C][stride] imaginary part */
@@ -131,8 +137,9 @@ dsp_sdft *dsp_sdft_create(size_t n, size_t channels, size_t kmax, dsp_window win
 	s->cos_t = alloc_aligned(n, sizeof(double));
 	s->sin_t = alloc_aligned(n, sizeof(double));
 	s->win = alloc_aligned(n, sizeof(double));
-	s->tw_re = alloc_aligned(s->stride, sizeof(double));
-	s->tw_im = alloc_aligned(s->stride, sizeof(double));
+	s->tw_re = alloc_aligned(SDFT_BLOCK * s->stride, sizeof(double));
+	s->tw_im = alloc_aligned(SDFT_BLOCK * s->stride, sizeof(double));
+	s->pend_d = alloc_aligned(SDFT_BLOCK * channels, sizeof(double));
 	s->ring = alloc_aligned(n * channels, sizeof(double));
 	s->s_re = channels <= SIZE_MAX / s->stride ?
 		  alloc_aligned(channels * s->stride, sizeof(double)) : NULL;
@@ -141,7 +148,7 @@ dsp_sdft *dsp_sdft_create(size_t n, size_t channels, size_t kmax, dsp_window win
 	s->until = calloc(channels, sizeof(uint64_t));
 	s->fft_in = fftw_malloc(n * sizeof(double));
 	s->fft_out = fftw_malloc((n / 2 + 1) * sizeof(fftw_complex));
-	if (!s->cos_t || !s->sin_t || !s->win || !s->tw_re || !s->tw_im || !s->ring || !s->s_re ||
+	if (!s->cos_t || !s->sin_t || !s->win || !s->tw_re || !s->tw_im || !s->pend_d || !s->ring || !s->s_re ||
 	    !s->s_im || !s->count || !s->until || !s->fft_in || !s->fft_out)
 		goto err;
 	s->plan = fftw_plan_dft_r2c_1d((int)n, s->fft_in, s->fft_out, FFTW_ESTIMATE);
@@ -176,6 +183,7 @@ void dsp_sdft_destroy(dsp_sdft **sp)
 	free(s->win);
 	free(s->tw_re);
 	free(s->tw_im);
+	free(s->pend_d);
 	free(s->ring);
 	free(s->s_re);
 	free(s->s_im);
@@ -185,22 +193,27 @@ void dsp_sdft_destroy(dsp_sdft **sp)
 	*sp = NULL;
 }
 
-/* S[k] += d * tw[k] over one padded row. len is a multiple of SDFT_LANE and every pointer is
- * 64-byte aligned, which lets gcc -O2 (very-cheap cost model) vectorise it without a scalar
- * epilogue or alias checks. noinline: once inlined into the channel loop gcc 12 loses the
- * restrict information and leaves the loop scalar (checked with -fopt-info-vec). */
+/* S[k] += d0 tw0[k] + d1 tw1[k] + d2 tw2[k] + d3 tw3[k] over one padded row (tw rows `stride`
+ * apart). len is a multiple of SDFT_LANE and every pointer is 64-byte aligned, which lets gcc -O2
+ * (very-cheap cost model) vectorise it with no scalar epilogue or alias check. noinline: inlined
+ * into the channel loop, gcc 12 loses the restrict information and leaves it scalar (checked
+ * with -fopt-info-vec). */
 __attribute__((noinline)) static void sums_update(double *restrict re, double *restrict im,
-			       const double *restrict twr, const double *restrict twi, double d,
-			       size_t len)
+						  const double *restrict twr,
+						  const double *restrict twi, size_t stride,
+						  const double d[SDFT_BLOCK])
 {
 	double *restrict r = __builtin_assume_aligned(re, SDFT_ALIGN);
 	double *restrict i = __builtin_assume_aligned(im, SDFT_ALIGN);
-	const double *restrict tr = __builtin_assume_aligned(twr, SDFT_ALIGN);
-	const double *restrict ti = __builtin_assume_aligned(twi, SDFT_ALIGN);
-	len &= ~(size_t)(SDFT_LANE - 1);
+	const double *restrict r0 = __builtin_assume_aligned(twr, SDFT_ALIGN);
+	const double *restrict i0 = __builtin_assume_aligned(twi, SDFT_ALIGN);
+	const double *restrict r1 = r0 + stride, *restrict r2 = r1 + stride, *restrict r3 = r2 + stride;
+	const double *restrict i1 = i0 + stride, *restrict i2 = i1 + stride, *restrict i3 = i2 + stride;
+	const double d0 = d[0], d1 = d[1], d2 = d[2], d3 = d[3];
+	const size_t len = stride & ~(size_t)(SDFT_LANE - 1);
 	for (size_t k = 0; k < len; k++) {
-		r[k] += d * tr[k];
-		i[k] += d * ti[k];
+		r[k] += (d0 * r0[k] + d1 * r1[k]) + (d2 * r2[k] + d3 * r3[k]);
+		i[k] += (d0 * i0[k] + d1 * i1[k]) + (d2 * i2[k] + d3 * i3[k]);
 	}
 }
 
@@ -217,27 +230,53 @@ static void reanchor_now(dsp_sdft *s, size_t c)
 		re[k] = creal(s->fft_out[k]);
 		im[k] = cimag(s->fft_out[k]);
 	}
+	/* The ring already holds the pending samples: they are in S now. */
+	for (size_t b = 0; b < s->npend; b++)
+		s->pend_d[b * C + c] = 0.0;
+}
+
+/* Apply the SDFT_BLOCK pending samples to every channel's sums. Twiddle rows e^{-j2pi k p/N}
+ * are built once for all channels, table index (k p) mod N kept incrementally. */
+static void flush_block(dsp_sdft *s)
+{
+	const size_t n = s->n, C = s->channels, stride = s->stride;
+	for (size_t b = 0; b < SDFT_BLOCK; b++) {
+		double *tr = s->tw_re + b * stride, *ti = s->tw_im + b * stride;
+		const size_t p = s->pend_p[b];
+		size_t idx = 0;
+		for (size_t k = 0; k < s->nb; k++) {
+			tr[k] = s->cos_t[idx];
+			ti[k] = -s->sin_t[idx];
+			idx += p;
+			if (idx >= n)
+				idx -= n;
+		}
+	}
+	for (size_t c = 0; c < C; c++) {
+		double d[SDFT_BLOCK];
+		int any = 0;
+		for (size_t b = 0; b < SDFT_BLOCK; b++) {
+			d[b] = s->pend_d[b * C + c];
+			any |= d[b] != 0.0;
+		}
+		if (any) /* an absent marker pushing zeros costs nothing */
+			sums_update(s->s_re + c * stride, s->s_im + c * stride, s->tw_re, s->tw_im,
+				    stride, d);
+	}
+	s->npend = 0;
 }
 
 void dsp_sdft_push(dsp_sdft *s, const double *x)
 {
-	const size_t n = s->n, C = s->channels, p = s->pos, stride = s->stride;
-	/* Twiddle row e^{-j2pi k p/N}: table index (k p) mod N kept incrementally. */
-	size_t idx = 0;
-	for (size_t k = 0; k < s->nb; k++) {
-		s->tw_re[k] = s->cos_t[idx];
-		s->tw_im[k] = -s->sin_t[idx];
-		idx += p;
-		if (idx >= n)
-			idx -= n;
-	}
-	double *row = s->ring + p * C;
+	const size_t n = s->n, C = s->channels, p = s->pos;
+	double *row = s->ring + p * C, *d = s->pend_d + s->npend * C;
 	for (size_t c = 0; c < C; c++) {
-		const double d = x[c] - row[c];
+		d[c] = x[c] - row[c];
 		row[c] = x[c];
-		sums_update(s->s_re + c * stride, s->s_im + c * stride, s->tw_re, s->tw_im, d,
-			    stride);
 	}
+	s->pend_p[s->npend++] = p;
+	if (s->npend == SDFT_BLOCK)
+		flush_block(s);
 	s->pos = p + 1 == n ? 0 : p + 1;
 	for (size_t c = 0; c < C; c++) {
 		if (s->count[c] != UINT64_MAX)
@@ -259,6 +298,8 @@ void dsp_sdft_reset_channel(dsp_sdft *s, size_t ch)
 		return;
 	for (size_t m = 0; m < s->n; m++)
 		s->ring[m * s->channels + ch] = 0.0;
+	for (size_t b = 0; b < s->npend; b++)
+		s->pend_d[b * s->channels + ch] = 0.0;
 	memset(s->s_re + ch * s->stride, 0, s->stride * sizeof(double));
 	memset(s->s_im + ch * s->stride, 0, s->stride * sizeof(double));
 	s->count[ch] = 0;
@@ -314,8 +355,14 @@ static double complex raw_bin(const dsp_sdft *s, size_t ch, long k)
 		return conj(raw_bin(s, ch, (long)(n - ku)));
 	if (ku == 0)
 		return 0.0;
+	double sr = s->s_re[ch * s->stride + ku], si = s->s_im[ch * s->stride + ku];
+	for (size_t b = 0; b < s->npend; b++) { /* samples not yet flushed into S */
+		const double d = s->pend_d[b * s->channels + ch];
+		const size_t j = (size_t)(((uint64_t)ku * s->pend_p[b]) % n);
+		sr += d * s->cos_t[j];
+		si -= d * s->sin_t[j];
+	}
 	const size_t idx = (size_t)(((uint64_t)ku * s->pos) % n);
-	const double sr = s->s_re[ch * s->stride + ku], si = s->s_im[ch * s->stride + ku];
 	const double c = s->cos_t[idx], sn = s->sin_t[idx];
 	return CMPLX(sr * c - si * sn, sr * sn + si * c);
 }

@@ -38,12 +38,14 @@ static inline void ref_bins(const double *x, size_t n, dsp_window win, size_t km
 	mean /= n;
 	for (size_t k = 0; k <= kmax; k++) {
 		long double xr = 0, xi = 0, wr = 0, wi = 0;
-		for (size_t m = 0; m < n; m++) {
-			const size_t j = (size_t)(((uint64_t)k * m) % n);
+		for (size_t m = 0, j = 0; m < n; m++) { /* j = (k m) mod n */
 			xr += w[m] * x[m] * ct[j];
 			xi -= w[m] * x[m] * st[j];
 			wr += w[m] * ct[j];
 			wi -= w[m] * st[j];
+			j += k % n;
+			if (j >= n)
+				j -= n;
 		}
 		out[k] = CMPLX((double)(xr - mean * wr), (double)(xi - mean * wi));
 	}

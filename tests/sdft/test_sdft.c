@@ -234,7 +234,8 @@ static void test_tone(void)
 /* count/ready; reset_channel forgets one channel only; explicit re-anchoring; bin_of. */
 static void test_reset_count(void)
 {
-	const size_t n = 100;
+	const size_t n = 101; /* not a multiple of the 4-sample update block: resets and
+			       * re-anchorings happen with samples pending */
 	dsp_sdft *s = dsp_sdft_create(n, 2, 20, DSP_WINDOW_HANN, 0);
 	CHECK(s != NULL, "create");
 	if (!s)
@@ -288,9 +289,16 @@ static void test_reset_count(void)
 	}
 	CHECK(dsp_sdft_ready(s, 1), "full window after reset");
 	dsp_sdft_reanchor(s, 1);
-	for (size_t c = 0; c < 2; c++) {
-		e = bins_vs_direct(s, c, &h[c], DSP_WINDOW_HANN);
-		CHECK(e <= TOL_DIRECT, "after reset + reanchor ch %zu: %.3g > %.0e", c, e, TOL_DIRECT);
+	for (int more = 0; more < 3; more++) {
+		for (size_t c = 0; c < 2; c++) {
+			e = bins_vs_direct(s, c, &h[c], DSP_WINDOW_HANN);
+			CHECK(e <= TOL_DIRECT, "after reset + reanchor (+%d) ch %zu: %.3g > %.0e", more,
+			      c, e, TOL_DIRECT);
+		}
+		double y[2] = { ref_rng_normal(&r), 40.0 + 3.0 * ref_rng_normal(&r) };
+		hist_push(&h[0], y[0]);
+		hist_push(&h[1], y[1]);
+		dsp_sdft_push(s, y);
 	}
 	free(h[0].x);
 	free(h[1].x);

@@ -37,8 +37,7 @@ static const struct class_default class_defaults[] = {
 	    "*arm[0-9_.]*", "*armroll*", "*uparm*", "*upperarm*", "?sho", "?upa", NULL } },
 	/* Neck and head (the head rides on the neck's band). */
 	{ "neck", 1.0, 2.39e-3,
-	  { "*neck*", "*head*", "*skull*", "*jaw*", "?fhd", "?bhd", "lfhd", "rfhd", "lbhd", "rbhd",
-	    "c[1-6]", NULL } },
+	  { "*neck*", "*head*", "*skull*", "*jaw*", "?fhd", "?bhd", "c[1-6]", NULL } },
 	{ "upper_spine", 0.5, 4.78e-3,
 	  { "*spine[1-9]*", "*spine_0[2-9]*", "*chest*", "*thorax*", "*torso*", "*upperback*",
 	    "*sternum*", "c7", "t[0-9]", "t1[0-2]", "clav", "strn", "?bak", NULL } },
@@ -47,7 +46,8 @@ static const struct class_default class_defaults[] = {
 	    "*belly*", "l[1-5]", NULL } },
 	/* Vicon pelvis markers: ?ASI (anterior), ?PSI (posterior superior iliac spine), SACR. */
 	{ "hips", 0.25, 6.37e-3,
-	  { "*hips", "*hipcenter*", "*hip_center*", "*pelvis*", "*root*", "?asi", "?psi", "sacr", "sacrum", NULL } },
+	  { "*hips", "*hipcenter*", "*hip_center*", "*pelvis*", "*root*", "?asi", "?psi", "sacr",
+	    "sacrum", NULL } },
 	{ "other", 2.0, 2.39e-3, { NULL } },
 };
 

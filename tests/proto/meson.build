@@ -25,3 +25,12 @@ if fs.exists('msg_samples.c') and python3.found()
             meson.project_source_root() / 'proto' / 'schema'],
     suite : ['proto'], env : test_env, timeout : 60, depends : samples)
 endif
+
+# PROTOCOL.md: the class table matches dsp/classes.c, the examples validate.
+if fs.exists('check_doc.py') and fs.exists('msg_samples.c') and python3.found()
+  test('proto_doc', python3,
+    args : [meson.current_source_dir() / 'check_doc.py', samples,
+            meson.project_source_root() / 'proto' / 'PROTOCOL.md',
+            meson.project_source_root() / 'proto' / 'schema'],
+    suite : ['proto'], env : test_env, timeout : 60, depends : samples)
+endif

@@ -31,7 +31,8 @@ size_t synth_fmt_g17(char *buf, double x)
 	memcpy(&bits, &x, sizeof bits);
 	uint64_t m = (bits & ((1ULL << 52) - 1)) | (1ULL << 52);
 	int sh = 1075 - (int)((bits >> 52) & 0x7ff); /* x = m / 2^sh; sh >= 3 in this range */
-	int X = (int)floor(log10(ax));
+	/* decimal exponent estimate from the binary one (may be 1 low; the loop corrects it) */
+	int X = (int)floor((double)(52 - sh) * 0.30102999566398120);
 	const uint64_t lo = 10000000000000000ULL, hi = 100000000000000000ULL; /* 1e16, 1e17 */
 	uint64_t q = 0;
 	for (int iter = 0; iter < 4; iter++) {

@@ -39,7 +39,8 @@ int proto_topic(char *out, size_t outlen, proto_topic_kind kind, const char *str
 /* The topic of a frame message of this tier ("frame" for live, "settled" for settled). */
 proto_topic_kind proto_topic_of_tier(dsp_tier tier);
 
-/* "stream" message. units: e.g. "mm" (NULL -> "mm"). n: the topic's message counter.
+/* "stream" message. units: e.g. "mm" (NULL -> "mm"). n: the topic's message counter (1 for the
+ * first message of a topic; every encoder's n is that topic's counter, see PROTOCOL.md).
  * Fields: v type stream n rate units markers classes cutoff_hz order delay_s settle_frames
  * block_frames latency_frames:[L, L+B-1] window:{n,kind} noise_floor_hz bands_every probes_hz
  * max_gap_frames. */

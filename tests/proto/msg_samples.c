@@ -42,11 +42,11 @@ int main(void)
 		.max_gap_frames = 30,
 	};
 	proto_topic(topic, sizeof topic, PROTO_TOPIC_STREAM, "s1", NULL);
-	proto_msg_stream(w, "s1", &info, "mm", 0);
+	proto_msg_stream(w, "s1", &info, "mm", 1);
 	emit("stream", topic);
 	info.window = DSP_WINDOW_RECT;
 	info.n_probes = 0;
-	proto_msg_stream(w, "s1", &info, NULL, 1);
+	proto_msg_stream(w, "s1", &info, NULL, 2);
 	emit("stream", topic);
 
 	const double pos[9] = { 1.5, -2.25, 1000.125, 3, 4, 5, NAN, 1, 2 };
@@ -86,12 +86,12 @@ int main(void)
 	dsp_spectrum_out s = { .seq = 479, .t = 3.99, .marker = 1, .n_bins = 5, .df = 0.25,
 			       .amp = spec };
 	proto_topic(topic, sizeof topic, PROTO_TOPIC_SPECTRUM, "s1", markers[1]);
-	proto_msg_spectrum(w, "s1", markers[1], 0, &s);
+	proto_msg_spectrum(w, "s1", markers[1], 1, &s);
 	emit("spectrum", topic);
 
 	proto_topic(topic, sizeof topic, PROTO_TOPIC_EVENT, "s1", NULL);
 	for (int k = DSP_EVENT_START; k <= DSP_EVENT_UNKNOWN_CLASS; k++) {
-		proto_msg_event(w, "s1", (uint64_t)k, proto_event_kind_name((dsp_event_kind)k),
+		proto_msg_event(w, "s1", (uint64_t)k + 1, proto_event_kind_name((dsp_event_kind)k),
 				k == DSP_EVENT_START ? -1 : 40 + k, k == DSP_EVENT_GAP ? "M3" : NULL,
 				k == DSP_EVENT_END ? NULL : "detail \"quoted\"\n");
 		emit("event", topic);

@@ -24,7 +24,7 @@ static const struct {
 	{ FMT_HTR, "htr", &fmt_htr_backend },
 	{ FMT_BVH, "bvh", &fmt_bvh_backend },
 	{ FMT_TRC, "trc", &fmt_trc_backend },
-	{ FMT_C3D, "c3d", NULL }, /* TODO */
+	{ FMT_C3D, "c3d", &fmt_c3d_backend },
 };
 #define N_FORMATS (sizeof(formats) / sizeof(formats[0]))
 

@@ -3,11 +3,13 @@
 $MOCAP_SHARED/data (or ../shared/data): a separate, minimal HTR / BVH parser in Python with
 forward kinematics built on scipy.spatial.transform.Rotation (intrinsic Euler = the order string
 read left to right as a matrix product), written without looking at the C readers' code paths.
+TRC and C3D (Intel) are parsed with plain Python / struct.
 Output: ref/<file>.txt with "# frames rate markers" then "frame marker x y z" rows (mm) for the
 first, middle and last frame. Run with Debian's /usr/bin/python3 (scipy 1.10, numpy 1.24).
 """
 import math
 import os
+import struct
 import sys
 
 import numpy as np
@@ -163,6 +165,64 @@ def trc_positions(path):
     return float(hdr["DataRate"]), out
 
 
+def c3d_positions(path):
+    """C3D (Intel files only, as in the shared data): header + parameter walk with struct."""
+    d = open(path, "rb").read()
+    ps = (d[0] - 1) * 512
+    assert d[ps + 3] == 84, "only Intel files in the shared data"
+    npts, nan_w, first, last = struct.unpack_from("<HHHH", d, 2)
+    scale, = struct.unpack_from("<f", d, 12)
+    dstart, = struct.unpack_from("<H", d, 16)
+    rate, = struct.unpack_from("<f", d, 20)
+    groups, params = {}, {}
+    pos = ps + 4
+    while True:
+        nlen, gid = struct.unpack_from("<bb", d, pos)
+        if nlen == 0:
+            break
+        name = d[pos + 2:pos + 2 + abs(nlen)].decode("latin-1").upper()
+        op = pos + 2 + abs(nlen)
+        nxt, = struct.unpack_from("<h", d, op)
+        if gid < 0:
+            groups[-gid] = name
+        else:
+            t, nd = struct.unpack_from("<bB", d, op + 2)
+            dims = list(d[op + 4:op + 4 + nd])
+            params[(gid, name)] = (t, dims, op + 4 + nd)
+        if nxt == 0:
+            break
+        pos = op + nxt
+
+    def get(g, n):
+        for (gid, name), v in params.items():
+            if name == n and groups.get(gid) == g:
+                return v
+        return None
+
+    v = get("POINT", "SCALE")
+    if v:
+        scale, = struct.unpack_from("<f", d, v[2])
+    v = get("POINT", "RATE")
+    if v:
+        rate, = struct.unpack_from("<f", d, v[2])
+    nf = last - first + 1
+    isf = scale < 0
+    out = np.full((nf, npts, 3), np.nan)
+    fb = (4 * npts + nan_w) * (4 if isf else 2)
+    for f in range(nf):
+        o = (dstart - 1) * 512 + f * fb
+        for m in range(npts):
+            if isf:
+                x, y, z, r = struct.unpack_from("<ffff", d, o + 16 * m)
+                k = 1.0
+            else:
+                x, y, z, r = struct.unpack_from("<hhhh", d, o + 8 * m)
+                k = abs(scale)
+            if r >= 0:
+                out[f, m] = [x * k, y * k, z * k]
+    return rate, out
+
+
 def write_ref(name, rate, pos):
     nf, nm = pos.shape[0], pos.shape[1]
     with open(os.path.join(HERE, "ref", name + ".txt"), "w") as f:
@@ -196,6 +256,11 @@ def main():
         rate, pos = trc_positions(os.path.join(data, "trc", fn))
         write_ref("trc_" + fn, rate, pos)
         print("trc", fn, pos.shape[1], pos.shape[0], rate)
+    for fn in sorted(os.listdir(os.path.join(data, "c3d"))):
+        rate, pos = c3d_positions(os.path.join(data, "c3d", fn))
+        write_ref("c3d_" + fn, rate, pos)
+        print("c3d", fn, pos.shape[1], pos.shape[0], rate, "missing",
+              int(np.isnan(pos[:, :, 0]).sum()))
 
 
 if __name__ == "__main__":

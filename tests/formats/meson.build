@@ -23,3 +23,9 @@ test_real_exe = executable('test_formats_real', 'test_real.c',
   dependencies : [formats_dep, m_dep])
 test('formats_real', test_real_exe, args : [meson.current_source_dir() / 'ref'],
   suite : ['formats'], env : test_env, timeout : 120)
+
+test_c3d_exe = executable('test_formats_c3d', 'test_c3d.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_c3d', test_c3d_exe, args : [meson.current_source_dir() / 'c3d'],
+  suite : ['formats'], env : test_env, timeout : 60)

@@ -4,6 +4,7 @@ proto_tests = {
   'proto_jsonw' : 'test_jsonw.c',
   'proto_msg' : 'test_msg.c',
   'proto_config' : 'test_config.c',
+  'proto_decode' : 'test_decode.c',
 }
 foreach name, src : proto_tests
   if fs.exists(src)

@@ -1,0 +1,59 @@
+/* proto/decode.h — strict decoding of ingest messages (feeder -> daemon, PROTOCOL.md "Ingest"):
+ * parse with jansson, check "v", "type" and "stream", then decode a stream description or a
+ * frame into caller-visible structs. Every error is one line naming the field at fault
+ * ("pos[2]: expected [x,y,z] or null"), ready for a "rejected" event; nothing is logged.
+ * Frames decode into a caller-provided array (no allocation besides jansson's own parse).
+ */
+#ifndef MOCAP_PROTO_DECODE_H
+#define MOCAP_PROTO_DECODE_H
+
+#include <jansson.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define PROTO_STREAM_NAME_MAX 64 /* bytes incl. NUL */
+#define PROTO_RATE_MAX 100000.0  /* Hz: a larger "rate" is rejected */
+
+typedef enum proto_ingest_type {
+	PROTO_INGEST_STREAM = 0,
+	PROTO_INGEST_FRAME,
+	PROTO_INGEST_END,
+} proto_ingest_type;
+
+/* Parse one ingest message of len bytes (need not be NUL-terminated). Rejects messages longer
+ * than max_bytes (0 = no limit), invalid JSON (with line:column), a top level that is not an
+ * object, "v" other than 1, an unknown "type", and a "stream" that is not a string of 1..63
+ * bytes without control characters. On success returns a new reference (caller json_decref's
+ * it), sets *type and copies the stream name into stream[PROTO_STREAM_NAME_MAX].
+ * On error returns NULL with err (errlen bytes, may be NULL) set. */
+json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
+			   proto_ingest_type *type, char *stream, char *err, size_t errlen);
+
+/* A decoded "stream" message. Owned by the caller (proto_stream_desc_destroy); the name arrays
+ * and their strings belong to the struct. */
+typedef struct proto_stream_desc {
+	double rate;          /* Hz, finite, (0, PROTO_RATE_MAX] */
+	size_t n_markers;     /* 1..max_markers */
+	char **markers;       /* n_markers unique names, 1..63 bytes each */
+	char **classes;       /* n_markers entries, NULL where the message gives no class */
+	int *parents;         /* n_markers parent indices, -1 for none/unknown */
+} proto_stream_desc;
+
+/* Decode a parsed "stream" message (from proto_ingest_parse). "units" must be "mm" when present;
+ * "classes" and "parents" must map marker names (present in "markers") to strings ("parents":
+ * to marker names). Unknown fields are ignored (forward compatibility). Returns NULL with err
+ * set on bad content (-EINVAL-like) or out of memory. */
+proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_markers, char *err,
+					    size_t errlen);
+
+/* Accepts NULL and *d == NULL; sets *d to NULL. */
+void proto_stream_desc_destroy(proto_stream_desc **d);
+
+/* Decode a parsed "frame" message for a stream of n_markers markers: *seq (a non-negative
+ * integer), *t ("t" if present, else NAN), pos[3*n_markers] mm with NaN for a null marker.
+ * "pos" must hold exactly n_markers entries, each null or an array of three finite numbers.
+ * Returns 0, or -EINVAL with err naming the field; pos may be partly written on error. */
+int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, uint64_t *seq, double *t,
+			      double *pos, char *err, size_t errlen);
+
+#endif

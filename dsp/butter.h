@@ -24,7 +24,12 @@ typedef enum dsp_butter_type {
  * sos: caller-owned array of max_sections rows [b0 b1 b2 a0 a1 a2] (a0 == 1).
  * On success writes *nsec (low/high-pass: ceil(order/2); band-pass: order) and returns 0.
  * Errors (nothing written): -EINVAL bad type/order/fs or NULL pointers; -EDOM a cut-off <= 0 or
- * >= fs/2, or f1 >= f2 for band-pass (never clamped); -ENOSPC max_sections too small. */
+ * >= fs/2, or f1 >= f2 for band-pass (never clamped); -ENOSPC max_sections too small.
+ * (A NaN or infinite cut-off is -EDOM, a NaN or infinite fs -EINVAL; -ERANGE would mean an
+ * internal pairing failure and does not happen for valid arguments.)
+ * Band-pass edges placed symmetrically about fs/4 in the pre-warped sense (tan(pi*f1/fs) *
+ * tan(pi*f2/fs) == 1) give exactly mirror-symmetric poles: then scipy's section order depends on
+ * 1-ulp differences of numpy's SIMD tan/abs, and may differ from this one (same filter). */
 int dsp_butter_design(dsp_butter_type type, int order, double f1, double f2, double fs,
 		      double sos[][6], int max_sections, int *nsec);
 

@@ -3,6 +3,8 @@
 
 Run with Debian's interpreter (it has scipy 1.10 / numpy 1.24):
     /usr/bin/python3 tests/filter/gen_filter_vectors.py
+    /usr/bin/python3 tests/filter/gen_filter_vectors.py --check DIR   (regenerate into DIR and
+                                           compare with the checked-in files; exit 1 if stale)
 Writes, as text with %.17g numbers, into tests/filter/vectors/:
   butter_sos.txt  scipy.signal.butter(N, Wn, btype, output='sos', fs=fs) for the design grid
   sosfilt.txt     sosfilt_zi(sos) and sosfilt(sos, x, zi=sosfilt_zi(sos)*x[0]) on white noise and
@@ -21,6 +23,12 @@ OUT = os.path.join(HERE, "vectors")
 RATES = [60.0, 100.0, 120.0, 240.0]
 CUTOFFS = [0.25, 0.5, 1.0, 2.0, 4.0, 12.0, 20.0]
 BANDS = [(2.0, 12.0), (0.5, 4.0), (1.0, 20.0)]
+# Off-grid designs whose poles sit left of the imaginary axis or near Nyquist, where the
+# "nearest zero" choice of zpk2sos matters (none is symmetric about fs/4: see dsp/butter.h).
+EXTRA = [("bp", 10.0, 25.0, 60.0), ("bp", 20.0, 45.0, 100.0), ("bp", 30.0, 55.0, 120.0),
+         ("bp", 60.0, 110.0, 240.0), ("bp", 3.3, 17.7, 120.0), ("lp", 24.0, 0.0, 60.0),
+         ("hp", 24.0, 0.0, 60.0), ("lp", 45.0, 0.0, 100.0), ("hp", 45.0, 0.0, 100.0),
+         ("lp", 7.77, 0.0, 240.0), ("hp", 0.123, 0.0, 60.0)]
 BTYPE = {"lp": "lowpass", "hp": "highpass", "bp": "bandpass"}
 
 LCG_MUL = 6364136223846793005
@@ -68,6 +76,12 @@ def write_designs(path):
                 lines.append("design bp %d %s %s %s %d" % (order, g(f1), g(f2), g(fs), len(sos)))
                 lines += [" ".join(g(v) for v in row) for row in sos]
                 count += 1
+    for kind, f1, f2, fs in EXTRA:
+        for order in range(1, 9):
+            sos = design(kind, order, f1, f2, fs)
+            lines.append("design %s %d %s %s %s %d" % (kind, order, g(f1), g(f2), g(fs), len(sos)))
+            lines += [" ".join(g(v) for v in row) for row in sos]
+            count += 1
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
     return count
@@ -113,13 +127,28 @@ def write_filtered(path):
     return len(FILT_CASES)
 
 
-def main():
-    os.makedirs(OUT, exist_ok=True)
-    nd = write_designs(os.path.join(OUT, "butter_sos.txt"))
-    nf = write_filtered(os.path.join(OUT, "sosfilt.txt"))
-    print("wrote %d designs, %d filter cases into %s" % (nd, nf, OUT))
-    return 0
+FILES = ("butter_sos.txt", "sosfilt.txt")
+
+
+def main(argv):
+    out = OUT
+    if len(argv) == 3 and argv[1] == "--check":
+        out = argv[2]
+    elif len(argv) != 1:
+        print("usage: gen_filter_vectors.py [--check DIR]", file=sys.stderr)
+        return 2
+    os.makedirs(out, exist_ok=True)
+    nd = write_designs(os.path.join(out, FILES[0]))
+    nf = write_filtered(os.path.join(out, FILES[1]))
+    print("wrote %d designs, %d filter cases into %s" % (nd, nf, out))
+    if out == OUT:
+        return 0
+    stale = [f for f in FILES
+             if open(os.path.join(out, f)).read() != open(os.path.join(OUT, f)).read()]
+    for f in stale:
+        print("stale: tests/filter/vectors/%s differs from this scipy's output" % f)
+    return 1 if stale else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv))

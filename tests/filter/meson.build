@@ -10,3 +10,12 @@ foreach name, src : filter_tests
     dependencies : [dsp_dep, m_dep])
   test('filter_' + name, exe, suite : ['filter'], env : test_env, timeout : 60)
 endforeach
+
+# Regenerating the vectors needs scipy (Debian's /usr/bin/python3), so it sits in the 'slow'
+# suite only (not 'filter'), which the default setup leaves out: `meson test --suite slow`.
+if python3.found()
+  test('filter_vectors_fresh', python3,
+    args : [files('gen_filter_vectors.py'), '--check',
+            meson.current_build_dir() / 'vectors-fresh'],
+    suite : ['slow'], env : test_env, timeout : 120)
+endif

@@ -1,8 +1,9 @@
 /* tests/filter/test_butter.c — dsp_butter_design against scipy.signal.butter(output='sos').
  * Reads tests/filter/vectors/butter_sos.txt (made by gen_filter_vectors.py): low/high-pass orders
- * 1-8 at 7 cut-offs x 4 rates and band-pass orders 1-8 for 3 bands x 4 rates. Checks the number
- * of sections, every coefficient row in scipy's order (|diff| <= 1e-13), the group delay formula
- * and every documented rejection (error code, nothing written).
+ * 1-8 at 7 cut-offs x 4 rates, band-pass orders 1-8 for 3 bands x 4 rates, and 88 off-grid designs
+ * where the zero pairing matters. Checks the number of sections, every coefficient row in scipy's
+ * order (|diff| <= 1e-13), the group delay formula and every documented rejection (error code,
+ * nothing written).
  */
 #include <errno.h>
 #include <math.h>
@@ -98,8 +99,8 @@ static void test_against_scipy(void)
 		nrows += nsec;
 	}
 	fclose(fp);
-	/* The generator writes 544 designs; fewer means the file was truncated or misparsed. */
-	CHECK(ndesign == 544, "%d designs read, expected 544", ndesign);
+	/* The generator writes 544 grid + 88 extra designs; fewer means a truncated file. */
+	CHECK(ndesign == 632, "%d designs read, expected 632", ndesign);
 	printf("scipy butter: %d designs, %d sections; worst |coef diff| %.3g (%s), tol %.0e\n",
 	       ndesign, nrows, worst, worst_what, COEF_TOL);
 }

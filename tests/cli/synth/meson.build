@@ -22,4 +22,20 @@ if 'mocap-synth' in client_exes and python3.found()
     depends : synth_exe, suite : ['cli', 'synth'], env : test_env, timeout : 120)
   test('synth_htr_surface', python3, args : [files('test_synth_htr.py'), synth_exe, '--markers', '70'],
     depends : synth_exe, suite : ['cli', 'synth'], env : test_env, timeout : 120)
+  if 'mocap-convert' in client_exes
+    test('synth_htr_reader', python3,
+      args : [files('test_synth_htr.py'), synth_exe, '--convert', client_exes['mocap-convert'],
+              '--markers', '44'],
+      depends : [synth_exe, client_exes['mocap-convert']], suite : ['cli', 'synth'], env : test_env,
+      timeout : 120)
+  endif
+endif
+
+# The benchmark baseline bench/reference_clean.py must compute what mocap-clean computes.
+if 'mocap-synth' in client_exes and 'mocap-clean' in client_exes and python3.found()
+  test('synth_reference', python3,
+    args : [files('test_synth_reference.py'), client_exes['mocap-synth'], client_exes['mocap-clean'],
+            src_root / 'bench' / 'reference_clean.py'],
+    depends : [client_exes['mocap-synth'], client_exes['mocap-clean']],
+    suite : ['cli', 'synth'], env : test_env, timeout : 300)
 endif

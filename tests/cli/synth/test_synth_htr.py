@@ -5,7 +5,9 @@ Parses the HTR text (DESIGN section 5 layout) with plain Python, applies
 global = global(parent) * T(base_t + frame_t) * R(base_r) * R(frame_r), R = Rz*Ry*Rx (column vectors,
 degrees), and compares every segment origin with the CSV of the same seed. Tolerance: 1e-9 mm
 (both files carry 17 significant digits; the difference is rounding in two FK evaluations).
-Usage: test_synth_htr.py MOCAP_SYNTH [extra synth args...]  (numpy only, no scipy).
+With --convert MOCAP_CONVERT it also reads the HTR through the project's own reader (formats/htr.c)
+and compares that CSV with the synth CSV (same tolerance).
+Usage: test_synth_htr.py MOCAP_SYNTH [--convert MOCAP_CONVERT] [extra synth args...]  (numpy only).
 """
 import os
 import subprocess
@@ -53,6 +55,9 @@ def read_htr(path):
 def main():
     synth = sys.argv[1]
     extra = sys.argv[2:]
+    convert = None
+    if extra[:1] == ['--convert']:
+        convert, extra = extra[1], extra[2:]
     fails = 0
     with tempfile.TemporaryDirectory() as d:
         csv, htr = os.path.join(d, 's.csv'), os.path.join(d, 's.htr')
@@ -90,6 +95,18 @@ def main():
         if not worst <= TOL_MM:
             print('FAIL HTR positions differ from the CSV')
             fails += 1
+        if convert:
+            conv = os.path.join(d, 'conv.csv')
+            subprocess.run([convert, htr, '-o', conv], check=True)
+            c = np.genfromtxt(conv, delimiter=',', names=True)
+            names = [n for n, _ in hier]
+            ok = len(c) == len(data) and list(c.dtype.names) == ['time'] + [
+                n + s for n in names for s in ('_x', '_y', '_z')]
+            cw = max(float(np.max(np.abs(c[k] - data[k]))) for k in c.dtype.names) if ok else float('inf')
+            print('mocap-convert of the HTR vs CSV: max |diff| %.3g mm (tol %.1g)' % (cw, TOL_MM))
+            if not cw <= TOL_MM:
+                print('FAIL mocap-convert (formats/htr.c) disagrees with the synth CSV')
+                fails += 1
     print('test_synth_htr: %d failed' % fails)
     return 1 if fails else 0
 

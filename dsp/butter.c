@@ -1,4 +1,4 @@
-/* dsp/butter.c — digital Butterworth design, step for step as scipy 1.10 signal.butter(output='sos').
+/* dsp/butter.c — digital Butterworth design, step for step as scipy 1.10 butter(output='sos').
  * Algorithm: analog prototype (buttap) -> pre-warped lp2lp / lp2hp / lp2bp -> bilinear transform
  * (fs = 2) -> zpk2sos(pairing='nearest'). Every step repeats scipy's operations in the same order
  * (numpy's Smith complex division, stable sorts, first-of-ties argmin), so the pairing and the

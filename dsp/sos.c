@@ -1,4 +1,4 @@
-/* dsp/sos.c — second-order-section cascade (TDF-II, as scipy.signal.sosfilt) and its steady state.
+/* dsp/sos.c — second-order-section cascade (TDF-II, as scipy.signal.sosfilt) and steady state.
  * zi follows scipy.signal.sosfilt_zi: per section the lfilter_zi of the row (solved in closed form
  * for a 2nd-order TDF-II: with H = sum(b)/sum(a), z1 = H - b0 and z2 = b2 - a2*H), scaled by the
  * running product of the DC gains of the sections before it. The per-sample step is inline in

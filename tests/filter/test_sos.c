@@ -199,7 +199,11 @@ static void test_constant(void)
 						nstrict++;
 						nstrict_ok += rel <= CONST_RTOL;
 					}
-					nover += rel > CONST_RTOL;
+					if (rel > CONST_RTOL) {
+						nover++;
+						printf("constant above %.0e: %s: %.3g (eps*kappa "
+						       "tol %.3g)\n", CONST_RTOL, what, rel, tol);
+					}
 					worst = fmax(worst, rel);
 					worst_kappa = fmax(worst_kappa, rel / (0x1p-52 * kappa));
 					ndesign++;

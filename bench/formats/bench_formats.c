@@ -1,0 +1,303 @@
+/* bench/formats/bench_formats.c — parse speed of every reader (MB/s, frames/s).
+ * Generates one synthetic file per format in a temporary directory (default 58 markers x
+ * 100,000 frames; argv[1] = frames, argv[2] = markers), then times fmt_reader_open + reading
+ * every frame (which includes the CSV time-column pre-pass and the HTR index pass). Values are
+ * smooth sinusoids written as the usual writers do (CSV "%.17g", HTR/TRC "%f"-style, BVH "%.4f",
+ * C3D Intel floats). Not a test: run with `meson test --benchmark`.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "formats/csv_write.h"
+#include "formats/reader.h"
+
+static long nf = 100000;
+static int nm = 58;
+static char dir[256];
+
+static double now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static double val(int m, long f, int k)
+{
+	return 300.0 * sin(0.01 * f + m * 0.7 + k) + 50.0 * m + 10.0 * k;
+}
+
+static int parent_of(int i)
+{
+	return i == 0 ? -1 : (i - 1) / 2;
+}
+
+static void gen_csv(const char *path)
+{
+	FILE *f = fopen(path, "w");
+	char **names = malloc(nm * sizeof(*names));
+	for (int m = 0; m < nm; m++) {
+		names[m] = malloc(16);
+		snprintf(names[m], 16, "M%02d", m);
+	}
+	fmt_csv_writer *w = fmt_csv_writer_create(f, (const char *const *)names, (size_t)nm);
+	double *pos = malloc(3 * nm * sizeof(double));
+	for (long i = 0; i < nf; i++) {
+		for (int m = 0; m < nm; m++)
+			for (int k = 0; k < 3; k++)
+				pos[3 * m + k] = val(m, i, k);
+		fmt_csv_writer_write(w, i / 120.0, pos);
+	}
+	fmt_csv_writer_destroy(&w);
+	fclose(f);
+	for (int m = 0; m < nm; m++)
+		free(names[m]);
+	free(names);
+	free(pos);
+}
+
+static void gen_htr(const char *path)
+{
+	FILE *f = fopen(path, "w");
+	fprintf(f, "# synthetic\n[Header]\nFileType htr\nDataType HTRS\nFileVersion 1\n"
+		"NumSegments %d\nNumFrames %ld\nDataFrameRate 120\nEulerRotationOrder ZYX\n"
+		"CalibrationUnits mm\nRotationUnits Degrees\nGlobalAxisofGravity Y\n"
+		"BoneLengthAxis Y\nScaleFactor 1.00\n[SegmentNames&Hierarchy]\n", nm, nf);
+	for (int m = 0; m < nm; m++) {
+		if (m == 0)
+			fprintf(f, "S%02d\tGLOBAL\n", m);
+		else
+			fprintf(f, "S%02d\tS%02d\n", m, parent_of(m));
+	}
+	fprintf(f, "[BasePosition]\n");
+	for (int m = 0; m < nm; m++)
+		fprintf(f, "S%02d\t%f\t%f\t%f\t0.000000\t0.000000\t0.000000\t100.0\n", m,
+			m ? 10.0 : 0.0, 100.0, 0.0);
+	for (int m = 0; m < nm; m++) {
+		fprintf(f, "[S%02d]\n", m);
+		for (long i = 0; i < nf; i++)
+			fprintf(f, "%ld\t%f\t%f\t%f\t%f\t%f\t%f\t1.000000\n", i + 1,
+				m ? 0.0 : val(m, i, 0), m ? 0.0 : val(m, i, 1), m ? 0.0 : val(m, i, 2),
+				0.1 * val(m, i, 0), 0.05 * val(m, i, 1), 0.02 * val(m, i, 2));
+	}
+	fprintf(f, "[EndOfFile]\n");
+	fclose(f);
+}
+
+static void bvh_joint(FILE *f, int j, int depth)
+{
+	char ind[128];
+	memset(ind, '\t', (size_t)depth);
+	ind[depth] = '\0';
+	fprintf(f, "%s%s J%02d\n%s{\n", ind, j ? "JOINT" : "ROOT", j, ind);
+	fprintf(f, "%s\tOFFSET %f 100.0 0.0\n", ind, j ? 10.0 : 0.0);
+	if (j == 0)
+		fprintf(f, "%s\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+			"Yrotation\n", ind);
+	else
+		fprintf(f, "%s\tCHANNELS 3 Zrotation Xrotation Yrotation\n", ind);
+	int kids = 0;
+	for (int c = 2 * j + 1; c <= 2 * j + 2; c++)
+		if (c < nm) {
+			bvh_joint(f, c, depth + 1);
+			kids++;
+		}
+	if (!kids)
+		fprintf(f, "%s\tEnd Site\n%s\t{\n%s\t\tOFFSET 0 50 0\n%s\t}\n", ind, ind, ind, ind);
+	fprintf(f, "%s}\n", ind);
+}
+
+static void gen_bvh(const char *path)
+{
+	FILE *f = fopen(path, "w");
+	fprintf(f, "HIERARCHY\n");
+	bvh_joint(f, 0, 0);
+	fprintf(f, "MOTION\nFrames: %ld\nFrame Time: 0.008333\n", nf);
+	for (long i = 0; i < nf; i++) {
+		fprintf(f, "%.4f %.4f %.4f", val(0, i, 0), val(0, i, 1), val(0, i, 2));
+		for (int m = 0; m < nm; m++)
+			fprintf(f, " %.4f %.4f %.4f", 0.1 * val(m, i, 0), 0.05 * val(m, i, 1),
+				0.02 * val(m, i, 2));
+		fputc('\n', f);
+	}
+	fclose(f);
+}
+
+static void gen_trc(const char *path)
+{
+	FILE *f = fopen(path, "w");
+	fprintf(f, "PathFileType\t4\t(X/Y/Z)\tbench.trc\n"
+		"DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+		"OrigDataStartFrame\tOrigNumFrames\n120\t120\t%ld\t%d\tmm\t120\t1\t%ld\n"
+		"Frame#\tTime", nf, nm, nf);
+	for (int m = 0; m < nm; m++)
+		fprintf(f, "\tM%02d\t\t", m);
+	fprintf(f, "\n\t");
+	for (int m = 0; m < nm; m++)
+		fprintf(f, "\tX%d\tY%d\tZ%d", m + 1, m + 1, m + 1);
+	fprintf(f, "\n\n");
+	for (long i = 0; i < nf; i++) {
+		fprintf(f, "%ld\t%.5f", i + 1, i / 120.0);
+		for (int m = 0; m < nm; m++)
+			fprintf(f, "\t%.5f\t%.5f\t%.5f", val(m, i, 0), val(m, i, 1), val(m, i, 2));
+		fputc('\n', f);
+	}
+	fclose(f);
+}
+
+static void put16(unsigned char *p, int v)
+{
+	p[0] = (unsigned char)(v & 0xff);
+	p[1] = (unsigned char)((v >> 8) & 0xff);
+}
+
+static void putf(unsigned char *p, float v)
+{
+	memcpy(p, &v, 4); /* x86 / little-endian host: Intel layout */
+}
+
+static void gen_c3d(const char *path)
+{
+	unsigned char hdr[512] = { 0 }, par[2048] = { 0 };
+	size_t o = 4;
+	par[0] = 1;
+	par[1] = 0x50;
+	par[3] = 84;
+	/* group POINT (id 1) */
+	par[o++] = 5;
+	par[o++] = (unsigned char)-1;
+	memcpy(par + o, "POINT", 5);
+	o += 5;
+	put16(par + o, 3);
+	o += 2;
+	par[o++] = 0;
+	/* POINT:SCALE float -1, POINT:RATE float 120, POINT:FRAMES float (the >65535-frame
+	 * convention: the header word saturates), POINT:LABELS char[4][nm] (last) */
+	const char *pn[4] = { "SCALE", "RATE", "FRAMES", "LABELS" };
+	const float pv[3] = { -1.0f, 120.0f, (float)nf };
+	for (int k = 0; k < 4; k++) {
+		size_t nl = strlen(pn[k]);
+		par[o++] = (unsigned char)nl;
+		par[o++] = 1;
+		memcpy(par + o, pn[k], nl);
+		o += nl;
+		size_t at = o;
+		o += 2;
+		if (k < 3) {
+			par[o++] = 4;
+			par[o++] = 0;
+			putf(par + o, pv[k]);
+			o += 4;
+		} else {
+			par[o++] = (unsigned char)-1;
+			par[o++] = 2;
+			par[o++] = 4;
+			par[o++] = (unsigned char)nm;
+			for (int m = 0; m < nm; m++) {
+				char lab[16];
+				snprintf(lab, sizeof(lab), "M%02d ", m);
+				memcpy(par + o, lab, 4);
+				o += 4;
+			}
+		}
+		par[o++] = 0;
+		put16(par + at, k < 3 ? (int)(o - at) : 0);
+	}
+	int pblocks = (int)((o + 511) / 512);
+	par[2] = (unsigned char)pblocks;
+	hdr[0] = 2;
+	hdr[1] = 0x50;
+	put16(hdr + 2, nm);
+	put16(hdr + 4, 0);
+	put16(hdr + 6, 1);
+	put16(hdr + 8, nf > 65535 ? 65535 : (int)nf);
+	putf(hdr + 12, -1.0f);
+	put16(hdr + 16, 2 + pblocks);
+	put16(hdr + 18, 0);
+	putf(hdr + 20, 120.0f);
+	FILE *f = fopen(path, "wb");
+	fwrite(hdr, 1, 512, f);
+	fwrite(par, 1, (size_t)pblocks * 512, f);
+	float *fr = malloc((size_t)nm * 16);
+	for (long i = 0; i < nf; i++) {
+		for (int m = 0; m < nm; m++) {
+			fr[4 * m] = (float)val(m, i, 0);
+			fr[4 * m + 1] = (float)val(m, i, 1);
+			fr[4 * m + 2] = (float)val(m, i, 2);
+			fr[4 * m + 3] = 1.0f;
+		}
+		fwrite(fr, 16, (size_t)nm, f);
+	}
+	free(fr);
+	fclose(f);
+}
+
+static void run(const char *name, void (*gen)(const char *))
+{
+	char path[512];
+	snprintf(path, sizeof(path), "%s/bench.%s", dir, name);
+	double t0 = now();
+	gen(path);
+	double tgen = now() - t0;
+	struct stat sb;
+	stat(path, &sb);
+	double mb = sb.st_size / 1e6;
+	t0 = now();
+	fmt_error err;
+	fmt_reader *r = fmt_reader_open(path, FMT_AUTO, NULL, &err);
+	if (!r) {
+		printf("%-4s open failed: %s\n", name, err.msg);
+		unlink(path);
+		return;
+	}
+	size_t n = fmt_reader_info(r)->n_markers;
+	double *pos = malloc(3 * n * sizeof(double)), t, sum = 0;
+	long frames = 0;
+	int rc;
+	while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
+		sum += pos[0] + pos[3 * n - 1];
+		frames++;
+	}
+	double dt = now() - t0;
+	if (rc < 0)
+		printf("%-4s read error: %s\n", name, err.msg);
+	printf("%-4s %8.1f MB %7ld frames x %3zu markers: read %7.3f s = %7.1f MB/s %9.0f "
+	       "frames/s (generate %.2f s; checksum %.6g)\n", name, mb, frames, n, dt, mb / dt,
+	       frames / dt, tgen, sum);
+	fflush(stdout);
+	free(pos);
+	fmt_reader_destroy(&r);
+	unlink(path);
+}
+
+int main(int argc, char **argv)
+{
+	if (argc > 1)
+		nf = atol(argv[1]);
+	if (argc > 2)
+		nm = atoi(argv[2]);
+	if (nf < 2 || nm < 1 || nm > 255) {
+		fprintf(stderr, "usage: bench_formats [FRAMES>=2 [MARKERS 1..255]]\n");
+		return 2;
+	}
+	const char *base = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
+	snprintf(dir, sizeof(dir), "%s/mocap-bench-XXXXXX", base);
+	if (!mkdtemp(dir)) {
+		perror("mkdtemp");
+		return 1;
+	}
+	printf("formats benchmark: %d markers x %ld frames per file (temp dir %s)\n", nm, nf, dir);
+	run("csv", gen_csv);
+	run("htr", gen_htr);
+	run("bvh", gen_bvh);
+	run("trc", gen_trc);
+	run("c3d", gen_c3d);
+	rmdir(dir);
+	return 0;
+}

@@ -196,9 +196,75 @@ static void test_rejections(void)
 	      "bp order 4 in exactly 4 sections");
 }
 
+/* |H(e^{j 2 pi f / fs})| of a cascade, each section evaluated as B(z^-1) / A(z^-1). */
+static double gain_at(const double sos[][6], int nsec, double f, double fs)
+{
+	double w = 2.0 * M_PI * f / fs, c1 = cos(w), s1 = sin(w), c2 = cos(2 * w), s2 = sin(2 * w);
+	double g = 1.0;
+	for (int r = 0; r < nsec; r++) {
+		const double *q = sos[r];
+		double br = q[0] + q[1] * c1 + q[2] * c2, bi = -(q[1] * s1 + q[2] * s2);
+		double ar = q[3] + q[4] * c1 + q[5] * c2, ai = -(q[4] * s1 + q[5] * s2);
+		g *= hypot(br, bi) / hypot(ar, ai);
+	}
+	return g;
+}
+
+/* Analytic, independent of scipy: a Butterworth is -3.01 dB (1/sqrt 2) at its cut-off(s), 1 in
+ * the pass band centre (DC for low-pass, Nyquist for high-pass, the pre-warped geometric centre
+ * for band-pass). Tolerance 1e-10 (seen: 6e-12): near z = 1 each section's A(z) = 1 + a1/z + a2/z^2
+ * cancels terms of size 2 down to ~1e-5 (0.25 Hz at 240 Hz), losing ~5 digits to rounding. */
+static void test_response(void)
+{
+	static const double rates[] = { 60.0, 100.0, 120.0, 240.0 };
+	static const double cut[] = { 0.25, 0.5, 1.0, 2.0, 4.0, 12.0, 20.0 };
+	static const double band[][2] = { { 2.0, 12.0 }, { 0.5, 4.0 }, { 1.0, 20.0 } };
+	const double tol = 1e-10, h = sqrt(0.5);
+	double worst = 0.0, sos[DSP_SOS_MAX_SECTIONS][6];
+	int n = 0, nsec;
+
+	for (int r = 0; r < 4; r++)
+		for (int order = 1; order <= DSP_BUTTER_MAX_ORDER; order++) {
+			double fs = rates[r];
+			for (int c = 0; c < 7; c++) {
+				if (cut[c] >= fs / 2)
+					continue;
+				dsp_butter_design(DSP_BUTTER_LOWPASS, order, cut[c], 0, fs, sos, 8, &nsec);
+				double e1 = fabs(gain_at((const double(*)[6])sos, nsec, cut[c], fs) - h);
+				double e2 = fabs(gain_at((const double(*)[6])sos, nsec, 0.0, fs) - 1.0);
+				dsp_butter_design(DSP_BUTTER_HIGHPASS, order, cut[c], 0, fs, sos, 8, &nsec);
+				double e3 = fabs(gain_at((const double(*)[6])sos, nsec, cut[c], fs) - h);
+				double e4 = fabs(gain_at((const double(*)[6])sos, nsec, fs / 2, fs) - 1.0);
+				double e = fmax(fmax(e1, e2), fmax(e3, e4));
+				CHECK(e <= tol, "order %d fc %g fs %g: |H| off by %.3g (lp %.3g %.3g, hp "
+				      "%.3g %.3g)", order, cut[c], fs, e, e1, e2, e3, e4);
+				worst = fmax(worst, e);
+				n++;
+			}
+			for (int b = 0; b < 3; b++) {
+				double f1 = band[b][0], f2 = band[b][1];
+				if (f2 >= fs / 2)
+					continue;
+				double t = sqrt(tan(M_PI * f1 / fs) * tan(M_PI * f2 / fs));
+				double fc = fs / M_PI * atan(t);
+				dsp_butter_design(DSP_BUTTER_BANDPASS, order, f1, f2, fs, sos, 8, &nsec);
+				double e = fmax(fabs(gain_at((const double(*)[6])sos, nsec, f1, fs) - h),
+						fabs(gain_at((const double(*)[6])sos, nsec, f2, fs) - h));
+				e = fmax(e, fabs(gain_at((const double(*)[6])sos, nsec, fc, fs) - 1.0));
+				CHECK(e <= tol, "bp order %d %g-%g fs %g: |H| off by %.3g", order, f1, f2,
+				      fs, e);
+				worst = fmax(worst, e);
+				n++;
+			}
+		}
+	printf("frequency response: %d designs, worst | |H| - ideal | at cut-offs/centre %.3g "
+	       "(tol %.0e)\n", n, worst, tol);
+}
+
 int main(void)
 {
 	test_against_scipy();
+	test_response();
 	test_group_delay();
 	test_rejections();
 	return test_done("test_butter");

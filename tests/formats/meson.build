@@ -29,3 +29,10 @@ test_c3d_exe = executable('test_formats_c3d', 'test_c3d.c',
   dependencies : [formats_dep, m_dep])
 test('formats_c3d', test_c3d_exe, args : [meson.current_source_dir() / 'c3d'],
   suite : ['formats'], env : test_env, timeout : 60)
+
+if client_exes.has_key('mocap-convert')
+  test('formats_convert', find_program('sh'),
+    args : [meson.current_source_dir() / 'test_convert.sh', client_exes['mocap-convert'],
+            meson.current_source_dir()],
+    suite : ['formats'], env : test_env, timeout : 60)
+endif

@@ -5,8 +5,8 @@
  * automatically (one flag, no nesting stack: after a value or a closing bracket a comma is due,
  * after an opening bracket or a key it is not). Nesting is not checked: the caller writes a
  * well-formed sequence (begin/end pairs, a key before every value inside an object).
- * Numbers: doubles with 12 significant digits by a table-driven routine (see proto_jsonw_fmt_double),
- * NaN and +-Inf as null, -0 as 0; 64-bit integers exactly.
+ * Numbers: doubles with 12 significant digits by a table-driven routine
+ * (proto_jsonw_fmt_double), NaN and +-Inf as null, -0 as 0; 64-bit integers exactly.
  * Strings: '"', '\\' and control characters escaped; valid UTF-8 passes through unchanged; every
  * byte of an invalid UTF-8 sequence becomes U+FFFD (so the output always parses).
  * Errors are sticky: after an allocation failure every call returns -ENOMEM and writes nothing.
@@ -83,11 +83,12 @@ int proto_jsonw_kv_double(proto_jsonw *w, const char *key, double v);
 int proto_jsonw_kv_bool(proto_jsonw *w, const char *key, bool v);
 
 /* Format v with 12 significant digits into out[PROTO_JSONW_DOUBLE_MAX] (NUL-terminated); returns
- * the length. Algorithm: decimal exponent from frexp (corrected by one comparison), scale by a
- * power-of-ten table to [1e11, 1e12), round to a 12-digit integer, print its digits, trim
- * trailing zeros. Fixed notation for 1e-5 <= |v| < 1e15 after rounding ("0.125", "120",
- * "-0.00001"), exponent notation otherwise, without leading zeros in the exponent ("1.5e-7",
- * "2.5e+20"). -0 and 0 -> "0"; NaN/Inf -> "null". strtod of the text is within one unit of the 12th digit of v (relative <= 5e-12). */
+ * the length. Algorithm: decimal exponent estimated from the binary exponent (corrected by one
+ * comparison), scale by a power-of-ten table to [1e11, 1e12), round to a 12-digit integer, print
+ * its digits, trim trailing zeros. Fixed notation for 1e-5 <= |v| < 1e15 after rounding
+ * ("0.125", "120", "-0.00001"), exponent notation otherwise, without leading zeros in the
+ * exponent ("1.5e-7", "2.5e+20"). -0 and 0 -> "0"; NaN/Inf -> "null". strtod of the text is
+ * within one unit of the 12th digit of v (relative error <= 5e-12). */
 size_t proto_jsonw_fmt_double(double v, char *out);
 
 #endif

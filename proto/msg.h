@@ -2,8 +2,9 @@
  * proto/PROTOCOL.md), their topics, and the NDJSON line form used by recorders and mocap-clean.
  *
  * Every encoder APPENDS one JSON object to buf (it does not reset it), so a caller can build an
- * NDJSON line in place: proto_jsonw_reset; proto_msg_ndjson_begin; proto_msg_frame; proto_msg_ndjson_end.
- * For a bare ZeroMQ message: proto_jsonw_reset; proto_msg_frame; send buf->data, buf->len.
+ * NDJSON line in place: proto_jsonw_reset; proto_msg_ndjson_begin; proto_msg_frame;
+ * proto_msg_ndjson_end. For a bare ZeroMQ message: proto_jsonw_reset; proto_msg_frame; send
+ * buf->data, buf->len. (Reset between bare messages: the writer would otherwise insert a comma.)
  * Numbers carry 12 significant digits; NaN/Inf values become null; a marker whose position has
  * any NaN component is null as a whole ([x,y,z] -> null). Every message has "v":1 and "type".
  * Returns 0 or the writer's sticky error (-ENOMEM). No allocation once buf is warm.

@@ -4,6 +4,7 @@
  * digit of snprintf("%.12g")), string escaping and UTF-8 handling (checked through jansson),
  * structure/commas, exact 64-bit integers, and no reallocation once the buffer is warm.
  */
+#include <errno.h>
 #include <float.h>
 #include <jansson.h>
 #include <stdint.h>
@@ -279,8 +280,28 @@ static void test_strings(void)
 	proto_jsonw_destroy(&w);
 }
 
+/* Allocation failure is sticky: nothing more is written, every call reports it. (Provoked by a
+ * size the writer refuses before calling realloc, so it also runs under ASan.) */
+static void test_oom(void)
+{
+	proto_jsonw *w = proto_jsonw_create(8);
+	proto_jsonw_arr_begin(w);
+	size_t len = w->len;
+	CHECK(proto_jsonw_reserve(w, SIZE_MAX - 4) == -ENOMEM, "huge reserve -> -ENOMEM");
+	CHECK(proto_jsonw_u64(w, 1) == -ENOMEM && proto_jsonw_str(w, "x") == -ENOMEM &&
+	      proto_jsonw_double(w, 1.5) == -ENOMEM && proto_jsonw_arr_end(w) == -ENOMEM,
+	      "calls after the failure report it");
+	CHECK(w->len == len, "nothing written after the failure");
+	CHECK(proto_jsonw_cstr(w) == NULL && proto_jsonw_error(w) == -ENOMEM, "cstr NULL");
+	proto_jsonw_reset(w);
+	CHECK(proto_jsonw_error(w) == 0 && proto_jsonw_u64(w, 7) == 0 &&
+	      strcmp(proto_jsonw_cstr(w), "7") == 0, "reset clears the error");
+	proto_jsonw_destroy(&w);
+}
+
 int main(void)
 {
+	test_oom();
 	test_fixed_numbers();
 	test_random_numbers();
 	test_structure();

@@ -1,0 +1,659 @@
+/* daemon/server.c — the I/O thread (see server.h): sockets, the poll loop, ingest routing,
+ * publishing of worker output, idle timeouts, signals (signalfd), shutdown.
+ * Backpressure without loss: an item a worker's queue refuses is kept aside and ingest is not read
+ * until it is taken, so feeders' PUSH sockets block instead of anything being dropped; the worker
+ * output queue is drained on every turn, so workers never wait on us for long.
+ */
+#include "daemon/server.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+
+#include "config.h"
+#include "daemon/log.h"
+#include "daemon/notify.h"
+#include "daemon/server_priv.h"
+#include "proto/msg.h"
+
+static int bind_sock(void *s, const char *ep, const char *what)
+{
+	if (zmq_bind(s, ep) < 0) {
+		daemon_log(LOG_ERR, "%s: cannot bind %s: %s", what, ep, zmq_strerror(zmq_errno()));
+		return -1;
+	}
+	return 0;
+}
+
+dstream *server_find(server *sv, const char *name)
+{
+	for (size_t i = 0; i < sv->n_streams; i++)
+		if (!sv->streams[i]->closing && strcmp(sv->streams[i]->name, name) == 0)
+			return sv->streams[i];
+	return NULL;
+}
+
+int server_send_item(server *sv, int w, witem *it)
+{
+	if (sv->pending[w]) {
+		/* Order matters: queue behind the pending one by waiting for it. */
+		while (sv->pending[w]) {
+			void *p = sv->pending[w];
+			if (zmq_send(sv->work[w], &p, sizeof(p), 0) == sizeof(p))
+				sv->pending[w] = NULL;
+			else if (zmq_errno() != EINTR)
+				break;
+		}
+	}
+	if (zmq_send(sv->work[w], &it, sizeof(it), ZMQ_DONTWAIT) == sizeof(it))
+		return 0;
+	if (zmq_errno() == EAGAIN) {
+		sv->pending[w] = it;
+		return 0;
+	}
+	daemon_log(LOG_ERR, "worker %d: queue: %s", w, zmq_strerror(zmq_errno()));
+	witem_free(&it);
+	return -1;
+}
+
+static witem *item_new(witem_kind kind, dstream *s, double t)
+{
+	witem *it = calloc(1, sizeof(*it));
+	if (it) {
+		it->kind = kind;
+		it->s = s;
+		it->t_ingest = t;
+	}
+	return it;
+}
+
+void server_publish_event(server *sv, const char *stream, const char *kind, const char *detail)
+{
+	/* Events about streams that have no worker: counters kept here. */
+	char topic[PROTO_TOPIC_MAX];
+	proto_topic(topic, sizeof(topic), PROTO_TOPIC_EVENT, stream && *stream ? stream : "_", NULL);
+	size_t i = 0;
+	while (i < sv->n_evt && strcmp(sv->evt[i].topic, topic) != 0)
+		i++;
+	if (i == sv->n_evt) {
+		if (sv->n_evt == SERVER_EVTOPICS_MAX)
+			sv->n_evt = 0; /* forget old ones; counters restart */
+		i = sv->n_evt++;
+		size_t tl = strlen(topic);
+		if (tl >= sizeof(sv->evt[i].topic))
+			tl = sizeof(sv->evt[i].topic) - 1;
+		memcpy(sv->evt[i].topic, topic, tl);
+		sv->evt[i].topic[tl] = 0;
+		sv->evt[i].n = 0;
+	}
+	proto_jsonw_reset(sv->buf);
+	proto_msg_event(sv->buf, stream && *stream ? stream : "_", ++sv->evt[i].n, kind, -1, NULL,
+			detail);
+	zmq_send(sv->pub, topic, strlen(topic), ZMQ_SNDMORE);
+	zmq_send(sv->pub, sv->buf->data, sv->buf->len, 0);
+}
+
+int server_reject(server *sv, const char *stream, const char *detail)
+{
+	dstream *s = stream && *stream ? server_find(sv, stream) : NULL;
+	daemon_log(LOG_DEBUG, "rejected (%s): %s", stream && *stream ? stream : "-", detail);
+	if (s) {
+		atomic_fetch_add(&s->rejected, 1);
+		witem *it = item_new(W_REJECT, s, daemon_now());
+		if (!it)
+			return -ENOMEM;
+		snprintf(it->detail, sizeof(it->detail), "%s", detail);
+		return server_send_item(sv, s->worker, it);
+	}
+	sv->rejected_unrouted++;
+	server_publish_event(sv, stream, "rejected", detail);
+	return 0;
+}
+
+static void stream_free(dstream *s)
+{
+	if (!s)
+		return;
+	if (s->markers)
+		for (size_t i = 0; i < s->n_markers; i++)
+			free(s->markers[i]);
+	free(s->markers);
+	free(s->want);
+	free(s);
+}
+
+static void registry_remove(server *sv, dstream *s)
+{
+	for (size_t i = 0; i < sv->n_streams; i++)
+		if (sv->streams[i] == s) {
+			memmove(&sv->streams[i], &sv->streams[i + 1],
+				(sv->n_streams - i - 1) * sizeof(dstream *));
+			sv->n_streams--;
+			break;
+		}
+	stream_free(s);
+}
+
+static int least_loaded(server *sv)
+{
+	int best = 0;
+	size_t load[SERVER_WORKERS_MAX] = { 0 };
+	for (size_t i = 0; i < sv->n_streams; i++)
+		load[sv->streams[i]->worker] += sv->streams[i]->n_markers;
+	for (int w = 1; w < sv->n_workers; w++)
+		if (load[w] < load[best])
+			best = w;
+	return best;
+}
+
+static void end_stream(server *sv, dstream *s, const char *why)
+{
+	witem *it = item_new(W_END, s, daemon_now());
+	s->closing = 1;
+	if (!it)
+		return;
+	if (why)
+		snprintf(it->detail, sizeof(it->detail), "%s", why);
+	server_send_item(sv, s->worker, it);
+}
+
+static void open_stream(server *sv, ingest_msg *m, double now)
+{
+	dstream *old = server_find(sv, m->stream);
+	if (old)
+		end_stream(sv, old, "a new stream message restarts the stream");
+	size_t open = 0;
+	for (size_t i = 0; i < sv->n_streams; i++)
+		open += !sv->streams[i]->closing;
+	if (open >= sv->cfg->cfg.max_streams) {
+		char d[200];
+		snprintf(d, sizeof(d), "stream: %zu streams are open, the limit is %zu", open,
+			 sv->cfg->cfg.max_streams);
+		server_reject(sv, m->stream, d);
+		return;
+	}
+	dstream *s = calloc(1, sizeof(*s));
+	witem *it = item_new(W_OPEN, s, now);
+	if (!s || !it || (sv->n_streams == sv->cap_streams &&
+			  !(sv->streams = realloc(sv->streams, (sv->cap_streams = sv->cap_streams * 2 + 8) *
+								     sizeof(dstream *))))) {
+		daemon_log(LOG_ERR, "stream %s: out of memory", m->stream);
+		free(s);
+		free(it);
+		return;
+	}
+	snprintf(s->name, sizeof(s->name), "%s", m->stream);
+	s->rate = m->rate;
+	s->scale = m->scale;
+	s->n_markers = m->n_markers;
+	s->markers = calloc(m->n_markers, sizeof(char *));
+	s->want = calloc(m->n_markers, 1);
+	for (size_t i = 0; s->markers && i < m->n_markers; i++)
+		s->markers[i] = strdup(m->markers[i]);
+	s->last_input = now;
+	s->worker = least_loaded(sv);
+	sv->streams[sv->n_streams++] = s;
+	it->msg = *m; /* moved */
+	memset(m, 0, sizeof(*m));
+	it->cfg = cfgref_get(sv->cfg);
+	daemon_log(LOG_INFO, "stream %s: %zu markers at %g Hz on worker %d", s->name, s->n_markers,
+		   s->rate, s->worker);
+	server_send_item(sv, s->worker, it);
+	server_spectrum_refresh(sv, s);
+}
+
+static void on_ingest(server *sv, const char *data, size_t len, double now)
+{
+	char reason[512];
+	if (len > sv->cfg->cfg.max_message_bytes) {
+		snprintf(reason, sizeof(reason), "message: %zu bytes, the limit is %zu", len,
+			 sv->cfg->cfg.max_message_bytes);
+		/* Name the stream if it can be found cheaply near the start. */
+		char name[INGEST_STREAM_MAX] = "";
+		const char *p = memmem(data, len < 4096 ? len : 4096, "\"stream\":\"", 10);
+		if (p) {
+			p += 10;
+			size_t k = 0;
+			while (k + 1 < sizeof(name) && p + k < data + len && p[k] != '"')
+				k++;
+			memcpy(name, p, k);
+			name[k] = 0;
+			if (!ingest_stream_name_ok(name))
+				name[0] = 0;
+		}
+		server_reject(sv, name, reason);
+		return;
+	}
+	ingest_limits lim = { sv->cfg->cfg.max_markers };
+	ingest_msg m;
+	if (ingest_decode(data, len, &lim, &m, reason, sizeof(reason)) < 0) {
+		server_reject(sv, m.stream, reason);
+		return;
+	}
+	if (m.kind == INGEST_STREAM) {
+		open_stream(sv, &m, now);
+		ingest_msg_clear(&m);
+		return;
+	}
+	dstream *s = server_find(sv, m.stream);
+	if (!s) {
+		snprintf(reason, sizeof(reason), "stream: unknown stream '%s' (no stream message, or it ended)",
+			 m.stream);
+		server_reject(sv, m.stream, reason);
+		ingest_msg_clear(&m);
+		return;
+	}
+	s->last_input = now;
+	if (m.kind == INGEST_END) {
+		end_stream(sv, s, NULL);
+		ingest_msg_clear(&m);
+		return;
+	}
+	if (m.n_pos != s->n_markers) {
+		snprintf(reason, sizeof(reason), "pos: %zu entries, stream '%s' has %zu markers", m.n_pos,
+			 s->name, s->n_markers);
+		server_reject(sv, s->name, reason);
+		ingest_msg_clear(&m);
+		return;
+	}
+	if (s->have_seq && m.seq <= s->last_seq) {
+		snprintf(reason, sizeof(reason), "seq: %llu is not after the previous frame's %llu",
+			 (unsigned long long)m.seq, (unsigned long long)s->last_seq);
+		server_reject(sv, s->name, reason);
+		ingest_msg_clear(&m);
+		return;
+	}
+	s->have_seq = 1;
+	s->last_seq = m.seq;
+	if (s->scale != 1.0)
+		for (size_t i = 0; i < 3 * m.n_pos; i++)
+			m.pos[i] *= s->scale;
+	witem *it = item_new(W_FRAME, s, now);
+	if (!it) {
+		ingest_msg_clear(&m);
+		return;
+	}
+	it->msg = m;
+	server_send_item(sv, s->worker, it);
+}
+
+/* Read one (possibly multi-part) message; the last part is the payload. */
+static void read_ingest(server *sv, void *sock)
+{
+	for (int k = 0; k < 256; k++) {
+		zmq_msg_t msg;
+		zmq_msg_init(&msg);
+		if (zmq_msg_recv(&msg, sock, ZMQ_DONTWAIT) < 0) {
+			zmq_msg_close(&msg);
+			return;
+		}
+		while (zmq_msg_more(&msg)) {
+			zmq_msg_close(&msg);
+			zmq_msg_init(&msg);
+			if (zmq_msg_recv(&msg, sock, 0) < 0)
+				break;
+		}
+		on_ingest(sv, zmq_msg_data(&msg), zmq_msg_size(&msg), daemon_now());
+		zmq_msg_close(&msg);
+		for (int w = 0; w < sv->n_workers; w++)
+			if (sv->pending[w])
+				return; /* backpressure: stop reading until the worker catches up */
+	}
+}
+
+static void record_latency(dstream *s, double lat)
+{
+	s->lat[s->lat_seen % LAT_KEEP] = lat;
+	s->lat_seen++;
+	if (s->lat_n < LAT_KEEP)
+		s->lat_n++;
+}
+
+static void read_out(server *sv)
+{
+	for (int k = 0; k < 1024; k++) {
+		zmq_msg_t topic, body, meta;
+		zmq_msg_init(&topic);
+		if (zmq_msg_recv(&topic, sv->out, ZMQ_DONTWAIT) < 0) {
+			zmq_msg_close(&topic);
+			return;
+		}
+		zmq_msg_init(&body);
+		zmq_msg_init(&meta);
+		zmq_msg_recv(&body, sv->out, 0);
+		zmq_msg_recv(&meta, sv->out, 0);
+		wout_meta wm;
+		memset(&wm, 0, sizeof(wm));
+		if (zmq_msg_size(&meta) == sizeof(wm))
+			memcpy(&wm, zmq_msg_data(&meta), sizeof(wm));
+		switch (wm.kind) {
+		case WO_PUBLISH:
+		case WO_PUBLISH_LIVE:
+			if (zmq_msg_send(&topic, sv->pub, ZMQ_SNDMORE) < 0 ||
+			    zmq_msg_send(&body, sv->pub, 0) < 0) {
+				sv->pub_failed++;
+				if (wm.s)
+					atomic_fetch_add(&wm.s->dropped, 1);
+			} else {
+				sv->published++;
+			}
+			if (wm.kind == WO_PUBLISH_LIVE && wm.s)
+				record_latency(wm.s, daemon_now() - wm.t_ingest);
+			break;
+		case WO_CTL_REPLY:
+			server_ctl_reply(sv, zmq_msg_data(&body), zmq_msg_size(&body));
+			break;
+		case WO_OPEN_FAILED:
+		case WO_CLOSED:
+			if (wm.s) {
+				daemon_log(LOG_INFO, "stream %s: %s", wm.s->name,
+					   wm.kind == WO_CLOSED ? "closed" : "not opened");
+				registry_remove(sv, wm.s);
+			}
+			break;
+		case WO_QUIT:
+			sv->workers_done++;
+			break;
+		}
+		zmq_msg_close(&topic);
+		zmq_msg_close(&body);
+		zmq_msg_close(&meta);
+	}
+}
+
+static int load_config(server *sv, cfgref **out)
+{
+	cfgref *c = cfgref_new();
+	if (!c)
+		return -ENOMEM;
+	char err[600] = "";
+	if (sv->opts->config_path &&
+	    proto_config_load_file(&c->cfg, sv->opts->config_path, err, sizeof(err)) < 0) {
+		daemon_log(LOG_ERR, "%s", err);
+		cfgref_put(&c);
+		return -EINVAL;
+	}
+	if (sv->opts->ingest) {
+		c->cfg.n_ingest = 1;
+		snprintf(c->cfg.ingest[0], PROTO_ENDPOINT_MAX, "%s", sv->opts->ingest);
+	}
+	if (sv->opts->publish)
+		snprintf(c->cfg.publish, PROTO_ENDPOINT_MAX, "%s", sv->opts->publish);
+	if (sv->opts->control)
+		snprintf(c->cfg.control, PROTO_ENDPOINT_MAX, "%s", sv->opts->control);
+	*out = c;
+	return 0;
+}
+
+static void reload(server *sv)
+{
+	cfgref *c = NULL;
+	if (load_config(sv, &c) < 0) {
+		daemon_log(LOG_WARNING, "SIGHUP: config not reloaded, keeping the current one");
+		return;
+	}
+	if (strcmp(c->cfg.publish, sv->cfg->cfg.publish) || strcmp(c->cfg.control, sv->cfg->cfg.control))
+		daemon_log(LOG_WARNING, "SIGHUP: endpoint changes need a restart; kept the bound ones");
+	cfgref_put(&sv->cfg);
+	sv->cfg = c;
+	daemon_log(LOG_NOTICE, "SIGHUP: config reloaded; new streams use it");
+	notify_status("reloaded");
+}
+
+static int setup(server *sv)
+{
+	const proto_config *cfg = &sv->cfg->cfg;
+	sv->ctx = zmq_ctx_new();
+	if (!sv->ctx)
+		return -1;
+	int zero = 0;
+	int one = 1;
+	int64_t maxmsg = (int64_t)(cfg->max_message_bytes * 4 > (64u << 20) ? cfg->max_message_bytes * 4
+									     : (64u << 20));
+	for (size_t i = 0; i < cfg->n_ingest; i++) {
+		sv->ingest[i] = zmq_socket(sv->ctx, ZMQ_PULL);
+		zmq_setsockopt(sv->ingest[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
+		zmq_setsockopt(sv->ingest[i], ZMQ_LINGER, &zero, sizeof(zero));
+		if (bind_sock(sv->ingest[i], cfg->ingest[i], "ingest") < 0)
+			return -1;
+		sv->n_ingest++;
+	}
+	for (size_t i = 0; i < cfg->n_subscribe; i++) {
+		sv->subs[i] = zmq_socket(sv->ctx, ZMQ_SUB);
+		zmq_setsockopt(sv->subs[i], ZMQ_SUBSCRIBE, "", 0);
+		zmq_setsockopt(sv->subs[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
+		zmq_setsockopt(sv->subs[i], ZMQ_LINGER, &zero, sizeof(zero));
+		if (zmq_connect(sv->subs[i], cfg->subscribe[i]) < 0) {
+			daemon_log(LOG_ERR, "subscribe: cannot connect %s: %s", cfg->subscribe[i],
+				   zmq_strerror(zmq_errno()));
+			return -1;
+		}
+		sv->n_subs++;
+	}
+	sv->pub = zmq_socket(sv->ctx, ZMQ_XPUB);
+	zmq_setsockopt(sv->pub, ZMQ_XPUB_VERBOSER, &one, sizeof(one));
+	int hwm = 100000;
+	zmq_setsockopt(sv->pub, ZMQ_SNDHWM, &hwm, sizeof(hwm));
+	zmq_setsockopt(sv->pub, ZMQ_LINGER, &zero, sizeof(zero));
+	if (bind_sock(sv->pub, cfg->publish, "publish") < 0)
+		return -1;
+	sv->ctl = zmq_socket(sv->ctx, ZMQ_REP);
+	zmq_setsockopt(sv->ctl, ZMQ_LINGER, &zero, sizeof(zero));
+	int64_t ctlmax = 1 << 20;
+	zmq_setsockopt(sv->ctl, ZMQ_MAXMSGSIZE, &ctlmax, sizeof(ctlmax));
+	if (bind_sock(sv->ctl, cfg->control, "control") < 0)
+		return -1;
+	sv->out = zmq_socket(sv->ctx, ZMQ_PULL);
+	zmq_setsockopt(sv->out, ZMQ_RCVHWM, &zero, sizeof(zero));
+	if (bind_sock(sv->out, "inproc://mocapd-out", "internal") < 0)
+		return -1;
+	for (int w = 0; w < sv->n_workers; w++) {
+		char ep[64];
+		snprintf(ep, sizeof(ep), "inproc://mocapd-work-%d", w);
+		sv->work[w] = zmq_socket(sv->ctx, ZMQ_PUSH);
+		int qh = 4096;
+		zmq_setsockopt(sv->work[w], ZMQ_SNDHWM, &qh, sizeof(qh));
+		zmq_setsockopt(sv->work[w], ZMQ_LINGER, &zero, sizeof(zero));
+		if (bind_sock(sv->work[w], ep, "internal") < 0 ||
+		    worker_start(&sv->workers[w], sv->ctx, w) < 0)
+			return -1;
+	}
+	return 0;
+}
+
+static void check_idle(server *sv, double now)
+{
+	double to = sv->cfg->cfg.idle_timeout_s;
+	if (!(to > 0))
+		return;
+	for (size_t i = 0; i < sv->n_streams; i++) {
+		dstream *s = sv->streams[i];
+		if (!s->closing && now - s->last_input > to) {
+			char d[160];
+			snprintf(d, sizeof(d), "idle timeout: no input for %g s; stream ended", to);
+			daemon_log(LOG_NOTICE, "stream %s: %s", s->name, d);
+			end_stream(sv, s, d);
+		}
+	}
+}
+
+static void shutdown_all(server *sv)
+{
+	for (size_t i = 0; i < sv->n_streams; i++)
+		if (!sv->streams[i]->closing)
+			end_stream(sv, sv->streams[i], "daemon stopping: stream flushed");
+	for (int w = 0; w < sv->n_workers; w++)
+		server_send_item(sv, w, item_new(W_QUIT, NULL, daemon_now()));
+	double deadline = daemon_now() + 1.5;
+	while (sv->workers_done < sv->n_workers && daemon_now() < deadline) {
+		for (int w = 0; w < sv->n_workers; w++)
+			if (sv->pending[w]) {
+				void *p = sv->pending[w];
+				if (zmq_send(sv->work[w], &p, sizeof(p), ZMQ_DONTWAIT) == sizeof(p))
+					sv->pending[w] = NULL;
+			}
+		zmq_pollitem_t it = { sv->out, 0, ZMQ_POLLIN, 0 };
+		zmq_poll(&it, 1, 20);
+		read_out(sv);
+	}
+	if (sv->workers_done < sv->n_workers)
+		daemon_log(LOG_WARNING, "stopping: %d worker(s) did not finish in time",
+			   sv->n_workers - sv->workers_done);
+}
+
+int server_run(const server_opts *o)
+{
+	server sv_, *sv = &sv_;
+	memset(sv, 0, sizeof(*sv));
+	sv->opts = o;
+	sv->sigfd = -1;
+	int rc = 1;
+	if (load_config(sv, &sv->cfg) < 0)
+		return 1;
+	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+	sv->n_workers = o->workers > 0 ? o->workers : (int)(ncpu > 0 ? ncpu : 1);
+	if (sv->n_workers > SERVER_WORKERS_MAX)
+		sv->n_workers = SERVER_WORKERS_MAX;
+	sv->buf = proto_jsonw_create(1 << 14);
+	sigset_t mask;
+	sigemptyset(&mask);
+	sigaddset(&mask, SIGTERM);
+	sigaddset(&mask, SIGINT);
+	sigaddset(&mask, SIGHUP);
+	/* Block before threads start so only the signalfd sees them. */
+	pthread_sigmask(SIG_BLOCK, &mask, NULL);
+	signal(SIGPIPE, SIG_IGN);
+	sv->sigfd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
+	if (sv->sigfd < 0 || !sv->buf || setup(sv) < 0)
+		goto out;
+	sv->started = daemon_now();
+	sv->next_stats = sv->started + 1.0;
+	sv->watchdog_usec = notify_watchdog_usec();
+	sv->next_watchdog = sv->started;
+	daemon_log(LOG_NOTICE, "mocapd " MOCAPD_VERSION " ready: ingest %s, publish %s, control %s, %d worker(s)",
+		   sv->cfg->cfg.ingest[0], sv->cfg->cfg.publish, sv->cfg->cfg.control, sv->n_workers);
+	notify_ready();
+	while (!sv->quitting) {
+		zmq_pollitem_t items[4 + PROTO_INGEST_MAX + PROTO_SUBSCRIBE_MAX];
+		int n = 0;
+		items[n++] = (zmq_pollitem_t){ sv->out, 0, ZMQ_POLLIN, 0 };
+		items[n++] = (zmq_pollitem_t){ sv->pub, 0, ZMQ_POLLIN, 0 };
+		items[n++] = (zmq_pollitem_t){ NULL, sv->sigfd, ZMQ_POLLIN, 0 };
+		int ctl_i = -1, ing0 = -1;
+		if (!sv->ctl_waiting) {
+			ctl_i = n;
+			items[n++] = (zmq_pollitem_t){ sv->ctl, 0, ZMQ_POLLIN, 0 };
+		}
+		int blocked = 0;
+		for (int w = 0; w < sv->n_workers; w++)
+			if (sv->pending[w]) {
+				void *p = sv->pending[w];
+				if (zmq_send(sv->work[w], &p, sizeof(p), ZMQ_DONTWAIT) == sizeof(p))
+					sv->pending[w] = NULL;
+				else
+					blocked = 1;
+			}
+		if (!blocked) {
+			ing0 = n;
+			for (size_t i = 0; i < sv->n_ingest; i++)
+				items[n++] = (zmq_pollitem_t){ sv->ingest[i], 0, ZMQ_POLLIN, 0 };
+			for (size_t i = 0; i < sv->n_subs; i++)
+				items[n++] = (zmq_pollitem_t){ sv->subs[i], 0, ZMQ_POLLIN, 0 };
+		}
+		double now = daemon_now();
+		long timeout = blocked ? 1 : (long)fmax(0.0, 1000.0 * (sv->next_stats - now)) + 1;
+		if (timeout > 200)
+			timeout = 200;
+		if (zmq_poll(items, n, timeout) < 0 && zmq_errno() != EINTR) {
+			daemon_log(LOG_ERR, "poll: %s", zmq_strerror(zmq_errno()));
+			break;
+		}
+		if (items[0].revents & ZMQ_POLLIN)
+			read_out(sv);
+		if (items[1].revents & ZMQ_POLLIN)
+			for (int k = 0; k < 256; k++) {
+				zmq_msg_t m;
+				zmq_msg_init(&m);
+				if (zmq_msg_recv(&m, sv->pub, ZMQ_DONTWAIT) < 0) {
+					zmq_msg_close(&m);
+					break;
+				}
+				server_sub_message(sv, zmq_msg_data(&m), zmq_msg_size(&m));
+				zmq_msg_close(&m);
+			}
+		if (items[2].revents & ZMQ_POLLIN) {
+			struct signalfd_siginfo si;
+			while (read(sv->sigfd, &si, sizeof(si)) == (ssize_t)sizeof(si)) {
+				if (si.ssi_signo == SIGHUP)
+					reload(sv);
+				else
+					sv->quitting = 1;
+			}
+		}
+		if (ctl_i >= 0 && (items[ctl_i].revents & ZMQ_POLLIN))
+			server_ctl_request(sv);
+		if (ing0 >= 0)
+			for (int i = ing0; i < n; i++)
+				if (items[i].revents & ZMQ_POLLIN)
+					read_ingest(sv, items[i].socket);
+		now = daemon_now();
+		if (now >= sv->next_stats) {
+			server_stats(sv, now);
+			check_idle(sv, now);
+			sv->next_stats = now + 1.0;
+		}
+		if (sv->watchdog_usec && now >= sv->next_watchdog) {
+			notify_watchdog();
+			sv->next_watchdog = now + (double)sv->watchdog_usec / 2e6;
+		}
+	}
+	notify_stopping();
+	daemon_log(LOG_NOTICE, "stopping: flushing %zu stream(s)", sv->n_streams);
+	shutdown_all(sv);
+	rc = 0;
+out:
+	for (int w = 0; w < sv->n_workers; w++) {
+		if (sv->workers_done < sv->n_workers && sv->workers[w].started) {
+			/* Workers still running: the context shutdown below unblocks them. */
+		}
+	}
+	for (int w = 0; w < sv->n_workers; w++)
+		if (sv->work[w])
+			zmq_close(sv->work[w]);
+	if (sv->ctx)
+		zmq_ctx_shutdown(sv->ctx);
+	for (int w = 0; w < sv->n_workers; w++)
+		worker_join(&sv->workers[w]);
+	for (int w = 0; w < sv->n_workers; w++)
+		witem_free(&sv->pending[w]);
+	/* Drain what is left so nothing leaks. */
+	for (size_t i = 0; i < sv->n_ingest; i++)
+		zmq_close(sv->ingest[i]);
+	for (size_t i = 0; i < sv->n_subs; i++)
+		zmq_close(sv->subs[i]);
+	if (sv->pub)
+		zmq_close(sv->pub);
+	if (sv->ctl)
+		zmq_close(sv->ctl);
+	if (sv->out)
+		zmq_close(sv->out);
+	if (sv->ctx)
+		zmq_ctx_term(sv->ctx);
+	while (sv->n_streams)
+		registry_remove(sv, sv->streams[sv->n_streams - 1]);
+	free(sv->streams);
+	for (size_t i = 0; i < sv->n_subtab; i++)
+		free(sv->subs_tab[i].prefix);
+	proto_jsonw_destroy(&sv->buf);
+	cfgref_put(&sv->cfg);
+	if (sv->sigfd >= 0)
+		close(sv->sigfd);
+	if (rc != 0)
+		daemon_log(LOG_ERR, "mocapd could not start");
+	return rc;
+}

@@ -1,0 +1,70 @@
+/* daemon/server_priv.h — the I/O thread's state, shared by server.c (loop, ingest) and
+ * server_ctl.c (control requests, subscriptions, stats). Only the I/O thread touches it. */
+#ifndef MOCAP_DAEMON_SERVER_PRIV_H
+#define MOCAP_DAEMON_SERVER_PRIV_H
+
+#include <stdint.h>
+#include <zmq.h>
+
+#include "daemon/server.h"
+#include "daemon/stream.h"
+#include "daemon/worker.h"
+#include "proto/jsonw.h"
+
+#define SERVER_WORKERS_MAX 8
+#define SERVER_SUBS_MAX 4096          /* distinct subscription prefixes tracked */
+#define SERVER_EVTOPICS_MAX 256       /* counters of events about unknown streams */
+
+typedef struct sub_entry {
+	char *prefix;
+	size_t len;
+	uint64_t count;
+} sub_entry;
+
+typedef struct server {
+	const server_opts *opts;
+	void *ctx;
+	void *ingest[PROTO_INGEST_MAX];
+	size_t n_ingest;
+	void *subs[PROTO_SUBSCRIBE_MAX];
+	size_t n_subs;
+	void *pub, *ctl, *out;
+	void *work[SERVER_WORKERS_MAX];
+	worker workers[SERVER_WORKERS_MAX];
+	int n_workers;
+	witem *pending[SERVER_WORKERS_MAX]; /* item a full worker queue refused: sent first */
+	int sigfd;
+	cfgref *cfg;                  /* current config; streams hold their own refs */
+	dstream **streams;            /* open or closing */
+	size_t n_streams, cap_streams;
+	sub_entry subs_tab[SERVER_SUBS_MAX];
+	size_t n_subtab;
+	struct {
+		char topic[INGEST_STREAM_MAX + 8];
+		uint64_t n;
+	} evt[SERVER_EVTOPICS_MAX];
+	size_t n_evt;
+	uint64_t stats_n;
+	uint64_t rejected_unrouted;   /* rejected messages that named no known stream */
+	uint64_t published, pub_failed;
+	double started, next_stats, next_watchdog;
+	int ctl_waiting;              /* a control request is with a worker */
+	int quitting, workers_done;
+	proto_jsonw *buf;
+	uint64_t watchdog_usec;
+} server;
+
+/* server_ctl.c */
+void server_ctl_request(server *sv);                       /* control socket readable */
+void server_ctl_reply(server *sv, const char *json, size_t len);
+void server_sub_message(server *sv, const unsigned char *data, size_t len);
+void server_spectrum_refresh(server *sv, dstream *only);    /* NULL = every stream */
+void server_stats(server *sv, double now);
+
+/* server.c */
+int server_send_item(server *sv, int w, witem *it);        /* takes ownership */
+dstream *server_find(server *sv, const char *name);        /* open (not closing) stream */
+void server_publish_event(server *sv, const char *stream, const char *kind, const char *detail);
+int server_reject(server *sv, const char *stream, const char *detail);
+
+#endif

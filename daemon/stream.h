@@ -1,0 +1,93 @@
+/* daemon/stream.h — what the I/O thread and the engine workers share about one stream, and the
+ * messages between them. Ownership: the I/O thread creates and frees a dstream; the worker that
+ * runs it owns `wpriv` (engine, encoders) from OPEN until it answers CLOSED. Counters the worker
+ * writes and the I/O thread reads are atomics.
+ */
+#ifndef MOCAP_DAEMON_STREAM_H
+#define MOCAP_DAEMON_STREAM_H
+
+#include <jansson.h>
+#include <stdatomic.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "daemon/ingest.h"
+#include "proto/config.h"
+
+/* A reference-counted config snapshot: SIGHUP makes a new one; streams keep theirs. */
+typedef struct cfgref {
+	atomic_int refs;
+	proto_config cfg;
+} cfgref;
+
+cfgref *cfgref_new(void);            /* refs = 1, defaults */
+cfgref *cfgref_get(cfgref *c);
+void cfgref_put(cfgref **c);
+
+#define LAT_KEEP 4096                 /* latencies kept per stats interval */
+
+typedef struct dstream {
+	char name[INGEST_STREAM_MAX];
+	int worker;
+	double rate;
+	double scale;                 /* units -> mm for frames */
+	size_t n_markers;
+	char **markers;               /* I/O thread's copy (spectrum matching, control) */
+	/* I/O thread only */
+	int have_seq;
+	uint64_t last_seq;
+	double last_input;            /* monotonic seconds of the last accepted message */
+	int closing;                  /* END sent to the worker */
+	double lat[LAT_KEEP];          /* seconds, ingest -> publish of live frames, this interval */
+	size_t lat_n;                  /* how many of lat[] are used (the newest LAT_KEEP) */
+	uint64_t lat_seen;             /* latencies seen this interval */
+	unsigned char *want;          /* spectrum wanted per marker, as last sent */
+	/* written by the worker (or I/O for rejected), read by I/O for stats */
+	atomic_ullong frames_in, frames_out, settled_out, filled, missing_seq, rejected, dropped;
+	/* the worker's */
+	void *wpriv;
+} dstream;
+
+typedef enum witem_kind {
+	W_OPEN = 1,     /* msg: the stream message; cfg: the config snapshot */
+	W_FRAME,        /* msg: a frame (positions already in mm) */
+	W_END,          /* end of stream (detail: why) */
+	W_REJECT,       /* publish a "rejected" event with detail */
+	W_STREAMMSG,    /* publish stream.<s> again (a subscriber joined) */
+	W_SPECTRUM,     /* want: new per-marker spectrum wishes (owned by the item) */
+	W_CTL,          /* ctl: a control request for this stream (owned) */
+	W_QUIT,         /* the worker exits after answering */
+} witem_kind;
+
+typedef struct witem {
+	witem_kind kind;
+	dstream *s;
+	double t_ingest;              /* monotonic seconds when the input arrived */
+	ingest_msg msg;
+	cfgref *cfg;
+	char detail[256];
+	unsigned char *want;
+	json_t *ctl;
+} witem;
+
+void witem_free(witem **it);
+
+/* Third frame of every worker -> I/O message. */
+typedef enum wout_kind {
+	WO_PUBLISH = 0,     /* parts 1, 2 are topic and JSON */
+	WO_PUBLISH_LIVE,    /* the same, a live frame: record latency from t_ingest */
+	WO_CTL_REPLY,       /* part 2 is the control reply JSON */
+	WO_OPEN_FAILED,     /* the engine could not be made; the stream is gone */
+	WO_CLOSED,          /* the worker let go of s */
+	WO_QUIT,            /* the worker has exited its loop */
+} wout_kind;
+
+typedef struct wout_meta {
+	wout_kind kind;
+	dstream *s;
+	double t_ingest;
+} wout_meta;
+
+double daemon_now(void);
+
+#endif

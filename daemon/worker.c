@@ -1,0 +1,355 @@
+/* daemon/worker.c — engine worker thread (see worker.h). One wstream per stream it runs: the
+ * engine, its encoder buffer, topic strings and the per-topic message counters `n` (from 1).
+ */
+#include "daemon/worker.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zmq.h>
+
+#include "daemon/log.h"
+#include "daemon/stream.h"
+#include "dsp/engine.h"
+#include "proto/jsonw.h"
+#include "proto/msg.h"
+
+enum { T_FRAME, T_SETTLED, T_BANDS, T_EVENT, T_STREAM, T_N };
+
+typedef struct wstream {
+	dstream *s;
+	dsp_engine *e;
+	char units[8];
+	char topic[T_N][PROTO_TOPIC_MAX];
+	uint64_t n[T_N];
+	uint64_t *spec_n;
+	double t_ingest;
+} wstream;
+
+typedef struct wctx {
+	worker *w;
+	void *in, *out;
+	proto_jsonw *buf;
+	wstream *cur;
+} wctx;
+
+static void send_out(wctx *c, wout_kind kind, dstream *s, double t_ingest, const char *topic,
+		     const char *json, size_t len)
+{
+	wout_meta meta = { kind, s, t_ingest };
+	size_t tl = topic ? strlen(topic) : 0;
+	if (zmq_send(c->out, topic ? topic : "", tl, ZMQ_SNDMORE) < 0 ||
+	    zmq_send(c->out, json ? json : "", json ? len : 0, ZMQ_SNDMORE) < 0 ||
+	    zmq_send(c->out, &meta, sizeof(meta), 0) < 0)
+		daemon_log(LOG_ERR, "worker %d: internal send failed: %s", c->w->index,
+			   zmq_strerror(zmq_errno()));
+}
+
+static void publish(wctx *c, wstream *ws, const char *topic, wout_kind kind)
+{
+	if (proto_jsonw_error(c->buf)) {
+		daemon_log(LOG_ERR, "stream %s: out of memory encoding %s", ws->s->name, topic);
+		atomic_fetch_add(&ws->s->dropped, 1);
+		proto_jsonw_reset(c->buf);
+		return;
+	}
+	send_out(c, kind, ws->s, ws->t_ingest, topic, c->buf->data, c->buf->len);
+	proto_jsonw_reset(c->buf);
+}
+
+static void on_frame(void *ud, const dsp_frame_out *f)
+{
+	wctx *c = ud;
+	wstream *ws = c->cur;
+	int t = f->tier == DSP_TIER_LIVE ? T_FRAME : T_SETTLED;
+	proto_msg_frame(c->buf, ws->s->name, ++ws->n[t], f);
+	publish(c, ws, ws->topic[t], t == T_FRAME ? WO_PUBLISH_LIVE : WO_PUBLISH);
+}
+
+static void on_bands(void *ud, const dsp_bands_out *b)
+{
+	wctx *c = ud;
+	wstream *ws = c->cur;
+	proto_msg_bands(c->buf, ws->s->name, ++ws->n[T_BANDS], b);
+	publish(c, ws, ws->topic[T_BANDS], WO_PUBLISH);
+}
+
+static void on_spectrum(void *ud, const dsp_spectrum_out *sp)
+{
+	wctx *c = ud;
+	wstream *ws = c->cur;
+	char topic[PROTO_TOPIC_MAX];
+	const char *marker = ws->s->markers[sp->marker];
+	proto_topic(topic, sizeof(topic), PROTO_TOPIC_SPECTRUM, ws->s->name, marker);
+	proto_msg_spectrum(c->buf, ws->s->name, marker, ++ws->spec_n[sp->marker], sp);
+	publish(c, ws, topic, WO_PUBLISH);
+}
+
+static void event(wctx *c, wstream *ws, const char *kind, int64_t seq, const char *marker,
+		  const char *detail)
+{
+	proto_msg_event(c->buf, ws->s->name, ++ws->n[T_EVENT], kind, seq, marker, detail);
+	publish(c, ws, ws->topic[T_EVENT], WO_PUBLISH);
+}
+
+static void on_event(void *ud, const dsp_event_out *e)
+{
+	wctx *c = ud;
+	wstream *ws = c->cur;
+	event(c, ws, proto_event_kind_name(e->kind), (int64_t)e->seq,
+	      e->marker >= 0 ? ws->s->markers[e->marker] : NULL, e->detail);
+}
+
+static void stream_msg(wctx *c, wstream *ws)
+{
+	proto_msg_stream(c->buf, ws->s->name, dsp_engine_info_get(ws->e), ws->units, ++ws->n[T_STREAM]);
+	publish(c, ws, ws->topic[T_STREAM], WO_PUBLISH);
+}
+
+static void sync_counters(wstream *ws)
+{
+	dsp_engine_stats st;
+	dsp_engine_stats_get(ws->e, &st);
+	atomic_store(&ws->s->frames_in, st.frames_in);
+	atomic_store(&ws->s->frames_out, st.frames_out);
+	atomic_store(&ws->s->settled_out, st.settled_out);
+	atomic_store(&ws->s->filled, st.filled);
+	atomic_store(&ws->s->missing_seq, st.missing_seq);
+}
+
+static void wstream_free(wstream **p)
+{
+	if (!*p)
+		return;
+	dsp_engine_destroy(&(*p)->e);
+	free((*p)->spec_n);
+	free(*p);
+	*p = NULL;
+}
+
+static void do_open(wctx *c, witem *it)
+{
+	dstream *s = it->s;
+	wstream *ws = calloc(1, sizeof(*ws));
+	if (!ws || !(ws->spec_n = calloc(it->msg.n_markers, sizeof(uint64_t)))) {
+		free(ws);
+		send_out(c, WO_OPEN_FAILED, s, it->t_ingest, NULL, NULL, 0);
+		return;
+	}
+	ws->s = s;
+	ws->t_ingest = it->t_ingest;
+	snprintf(ws->units, sizeof(ws->units), "mm");
+	proto_topic(ws->topic[T_FRAME], PROTO_TOPIC_MAX, PROTO_TOPIC_FRAME, s->name, NULL);
+	proto_topic(ws->topic[T_SETTLED], PROTO_TOPIC_MAX, PROTO_TOPIC_SETTLED, s->name, NULL);
+	proto_topic(ws->topic[T_BANDS], PROTO_TOPIC_MAX, PROTO_TOPIC_BANDS, s->name, NULL);
+	proto_topic(ws->topic[T_EVENT], PROTO_TOPIC_MAX, PROTO_TOPIC_EVENT, s->name, NULL);
+	proto_topic(ws->topic[T_STREAM], PROTO_TOPIC_MAX, PROTO_TOPIC_STREAM, s->name, NULL);
+	dsp_engine_sink sink = { c, on_frame, on_bands, on_spectrum, on_event };
+	char err[512] = "";
+	c->cur = ws;
+	ws->e = dsp_engine_create(it->msg.rate, it->msg.n_markers, (const char *const *)it->msg.markers,
+				  (const char *const *)it->msg.classes, &it->cfg->cfg.engine, &sink, err,
+				  sizeof(err));
+	if (!ws->e) {
+		char d[600];
+		snprintf(d, sizeof(d), "stream message rejected: %s", err);
+		event(c, ws, "rejected", -1, NULL, d);
+		daemon_log(LOG_WARNING, "stream %s: %s", s->name, d);
+		wstream_free(&ws);
+		atomic_fetch_add(&s->rejected, 1);
+		send_out(c, WO_OPEN_FAILED, s, it->t_ingest, NULL, NULL, 0);
+		return;
+	}
+	s->wpriv = ws;
+	stream_msg(c, ws);
+}
+
+static json_t *ctl_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static json_t *ctl_error(const char *fmt, ...)
+{
+	char b[300];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(b, sizeof(b), fmt, ap);
+	va_end(ap);
+	return json_pack("{s:b,s:s}", "ok", 0, "error", b);
+}
+
+static json_t *do_ctl(wctx *c, wstream *ws, json_t *req)
+{
+	const char *cmd = json_string_value(json_object_get(req, "cmd"));
+	const dsp_engine_info *in = dsp_engine_info_get(ws->e);
+	if (strcmp(cmd, "reset") == 0) {
+		dsp_engine_reset(ws->e);
+		sync_counters(ws);
+		return json_pack("{s:b,s:s}", "ok", 1, "stream", ws->s->name);
+	}
+	if (strcmp(cmd, "profile") == 0) {
+		double *p = calloc(in->n_markers, sizeof(double));
+		json_t *arr = json_array();
+		if (!p || !arr) {
+			free(p);
+			json_decref(arr);
+			return ctl_error("%s", "out of memory");
+		}
+		dsp_engine_profile(ws->e, p);
+		for (size_t m = 0; m < in->n_markers; m++)
+			json_array_append_new(arr, json_pack("{s:s,s:s,s:f,s:o}", "marker", in->markers[m],
+							     "class", in->classes[m], "cutoff_hz",
+							     in->cutoff_hz[m], "region2_rms_mm",
+							     isnan(p[m]) ? json_null() : json_real(p[m])));
+		free(p);
+		return json_pack("{s:b,s:s,s:[f,f],s:o}", "ok", 1, "stream", ws->s->name, "band_hz", 0.0,
+				 in->noise_floor_hz, "markers", arr);
+	}
+	/* config get / set on one marker */
+	const char *marker = json_string_value(json_object_get(req, "marker"));
+	size_t m = 0;
+	if (!marker)
+		return ctl_error("%s", "marker: missing");
+	while (m < in->n_markers && strcmp(in->markers[m], marker) != 0)
+		m++;
+	if (m == in->n_markers)
+		return ctl_error("marker: no marker '%s' in this stream", marker);
+	json_t *jc = json_object_get(req, "cutoff_hz");
+	json_t *jk = json_object_get(req, "class");
+	if (jc || jk) {
+		double fc = jc ? json_number_value(jc) : 0;
+		if (jc && (!json_is_number(jc) || !(fc > 0)))
+			return ctl_error("%s", "cutoff_hz: must be a number > 0");
+		if (jk && !json_is_string(jk))
+			return ctl_error("%s", "class: must be a string");
+		int r = dsp_engine_set_marker(ws->e, m, jk ? json_string_value(jk) : NULL, fc);
+		if (r == -ENOENT)
+			return ctl_error("class: unknown class '%s'", json_string_value(jk));
+		if (r < 0)
+			return ctl_error("%s", "cutoff_hz: must be above 0, below half the rate and not above the noise floor");
+		stream_msg(c, ws);
+	}
+	return json_pack("{s:b,s:s,s:s,s:s,s:f,s:f}", "ok", 1, "stream", ws->s->name, "marker",
+			 in->markers[m], "class", in->classes[m], "cutoff_hz", in->cutoff_hz[m],
+			 "delay_s", in->delay_s[m]);
+}
+
+static void handle(wctx *c, witem *it)
+{
+	dstream *s = it->s;
+	wstream *ws = s ? s->wpriv : NULL;
+	c->cur = ws;
+	if (ws)
+		ws->t_ingest = it->t_ingest;
+	switch (it->kind) {
+	case W_OPEN:
+		do_open(c, it);
+		break;
+	case W_FRAME:
+		if (!ws)
+			break;
+		if (dsp_engine_push(ws->e, it->msg.seq, it->msg.t, it->msg.pos) < 0) {
+			atomic_fetch_add(&s->rejected, 1);
+			event(c, ws, "rejected", (int64_t)it->msg.seq, NULL, "seq: not after the previous frame");
+		}
+		sync_counters(ws);
+		break;
+	case W_END:
+		if (ws) {
+			if (it->detail[0])
+				event(c, ws, "end", -1, NULL, it->detail);
+			dsp_engine_finish(ws->e);
+			sync_counters(ws);
+			wstream_free(&ws);
+			s->wpriv = NULL;
+		}
+		c->cur = NULL;
+		send_out(c, WO_CLOSED, s, it->t_ingest, NULL, NULL, 0);
+		break;
+	case W_REJECT:
+		if (ws)
+			event(c, ws, "rejected", -1, NULL, it->detail);
+		break;
+	case W_STREAMMSG:
+		if (ws)
+			stream_msg(c, ws);
+		break;
+	case W_SPECTRUM:
+		if (ws)
+			for (size_t m = 0; m < s->n_markers; m++)
+				dsp_engine_want_spectrum(ws->e, m, it->want[m] != 0);
+		break;
+	case W_CTL: {
+		json_t *rep = ws ? do_ctl(c, ws, it->ctl)
+				 : json_pack("{s:b,s:s}", "ok", 0, "error", "stream: not running");
+		char *txt = rep ? json_dumps(rep, JSON_COMPACT) : NULL;
+		send_out(c, WO_CTL_REPLY, s, it->t_ingest, NULL, txt ? txt : "{\"ok\":false}",
+			 txt ? strlen(txt) : 11);
+		free(txt);
+		json_decref(rep);
+		break;
+	}
+	case W_QUIT:
+		break;
+	}
+	c->cur = NULL;
+}
+
+static void *worker_main(void *arg)
+{
+	worker *w = arg;
+	wctx c = { .w = w };
+	char ep[64];
+	c.in = zmq_socket(w->ctx, ZMQ_PULL);
+	c.out = zmq_socket(w->ctx, ZMQ_PUSH);
+	c.buf = proto_jsonw_create(1 << 16);
+	int hwm = 0; /* the I/O thread always drains outputs: never drop them */
+	zmq_setsockopt(c.out, ZMQ_SNDHWM, &hwm, sizeof(hwm));
+	snprintf(ep, sizeof(ep), "inproc://mocapd-work-%d", w->index);
+	if (!c.in || !c.out || !c.buf || zmq_connect(c.in, ep) < 0 ||
+	    zmq_connect(c.out, "inproc://mocapd-out") < 0) {
+		daemon_log(LOG_CRIT, "worker %d: cannot start: %s", w->index, zmq_strerror(zmq_errno()));
+		return NULL;
+	}
+	for (;;) {
+		witem *it = NULL;
+		int r = zmq_recv(c.in, &it, sizeof(it), 0);
+		if (r < 0) {
+			if (zmq_errno() == EINTR)
+				continue;
+			break;
+		}
+		if (r != sizeof(it) || !it)
+			continue;
+		int quit = it->kind == W_QUIT;
+		handle(&c, it);
+		witem_free(&it);
+		if (quit)
+			break;
+	}
+	send_out(&c, WO_QUIT, NULL, 0, NULL, NULL, 0);
+	proto_jsonw_destroy(&c.buf);
+	int linger = 1000;
+	zmq_setsockopt(c.out, ZMQ_LINGER, &linger, sizeof(linger));
+	zmq_close(c.in);
+	zmq_close(c.out);
+	return NULL;
+}
+
+int worker_start(worker *w, void *ctx, int index)
+{
+	w->ctx = ctx;
+	w->index = index;
+	int r = pthread_create(&w->thread, NULL, worker_main, w);
+	if (r)
+		return -r;
+	w->started = 1;
+	return 0;
+}
+
+void worker_join(worker *w)
+{
+	if (w->started)
+		pthread_join(w->thread, NULL);
+	w->started = 0;
+}

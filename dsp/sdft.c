@@ -148,8 +148,9 @@ dsp_sdft *dsp_sdft_create(size_t n, size_t channels, size_t kmax, dsp_window win
 	s->until = calloc(channels, sizeof(uint64_t));
 	s->fft_in = fftw_malloc(n * sizeof(double));
 	s->fft_out = fftw_malloc((n / 2 + 1) * sizeof(fftw_complex));
-	if (!s->cos_t || !s->sin_t || !s->win || !s->tw_re || !s->tw_im || !s->pend_d || !s->ring || !s->s_re ||
-	    !s->s_im || !s->count || !s->until || !s->fft_in || !s->fft_out)
+	if (!s->cos_t || !s->sin_t || !s->win || !s->tw_re || !s->tw_im || !s->pend_d ||
+	    !s->ring || !s->s_re || !s->s_im || !s->count || !s->until || !s->fft_in ||
+	    !s->fft_out)
 		goto err;
 	s->plan = fftw_plan_dft_r2c_1d((int)n, s->fft_in, s->fft_out, FFTW_ESTIMATE);
 	if (!s->plan)

@@ -95,6 +95,10 @@ uint64_t dsp_sdft_reanchor_every(const dsp_sdft *s);
  * - Besides every `reanchor` samples, a channel is re-anchored when its window first fills
  *   (count reaches n, after creation or a reset), so the first full window is exact too; at
  *   stream start that is one FFT per channel in the same push.
+ * - dsp_sdft_push applies samples to the running sums 4 at a time (each sum is loaded and
+ *   stored once per 4 samples); the readers add the up to 3 pending samples on the fly, so every
+ *   output always describes the window ending at the newest sample. Cost per push is O(kmax)
+ *   per channel amortised: every 4th push does the block (4x), the others only O(C).
  * - A non-finite sample poisons the channel's sums until it has left the ring and the next
  *   re-anchoring ran (at most n + reanchor samples).
  */

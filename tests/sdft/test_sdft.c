@@ -256,13 +256,19 @@ static void test_reset_count(void)
 	CHECK(dsp_sdft_count(s, 1) == n && dsp_sdft_ready(s, 1), "n samples: ready");
 	CHECK(!dsp_sdft_ready(s, 2) && dsp_sdft_count(s, 2) == 0, "missing channel: not ready");
 
+	for (int i = 0; i < 2; i++) { /* leave samples pending in the update block */
+		double y[2] = { ref_rng_normal(&r), 9.0 + ref_rng_normal(&r) };
+		hist_push(&h[0], y[0]);
+		hist_push(&h[1], y[1]);
+		dsp_sdft_push(s, y);
+	}
 	double complex before[21], after[21];
 	dsp_sdft_bins(s, 0, before);
 	dsp_sdft_reset_channel(s, 1);
 	dsp_sdft_bins(s, 0, after);
 	CHECK(memcmp(before, after, sizeof(before)) == 0, "reset of ch 1 leaves ch 0 bit-identical");
 	CHECK(dsp_sdft_count(s, 1) == 0 && !dsp_sdft_ready(s, 1), "reset: count 0, not ready");
-	CHECK(dsp_sdft_count(s, 0) == n, "reset: other channel keeps its count");
+	CHECK(dsp_sdft_count(s, 0) == n + 2, "reset: other channel keeps its count");
 	dsp_sdft_bins(s, 1, after);
 	double zmax = 0.0;
 	for (int k = 0; k <= 20; k++)

@@ -125,9 +125,19 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 		dec_err(err, errlen, "rate: expected a number in (0, %g] Hz", PROTO_RATE_MAX);
 		return NULL;
 	}
-	if (units && (!json_is_string(units) || strcmp(json_string_value(units), "mm") != 0)) {
-		dec_err(err, errlen, "units: expected \"mm\" (feeders convert positions to mm)");
-		return NULL;
+	double scale = 1.0;
+	if (units) {
+		const char *u = json_is_string(units) ? json_string_value(units) : "";
+		if (strcmp(u, "mm") == 0)
+			scale = 1.0;
+		else if (strcmp(u, "cm") == 0)
+			scale = 10.0;
+		else if (strcmp(u, "m") == 0)
+			scale = 1000.0;
+		else {
+			dec_err(err, errlen, "units: expected \"mm\", \"cm\" or \"m\"");
+			return NULL;
+		}
 	}
 	if (!json_is_array(mk) || json_array_size(mk) == 0) {
 		dec_err(err, errlen, "markers: expected a non-empty array of names");
@@ -150,6 +160,7 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 	if (!d)
 		goto oom;
 	d->rate = json_number_value(rate);
+	d->scale = scale;
 	d->markers = calloc(n, sizeof *d->markers);
 	d->classes = calloc(n, sizeof *d->classes);
 	d->parents = malloc(n * sizeof *d->parents);
@@ -211,8 +222,8 @@ fail:
 	return NULL;
 }
 
-int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, uint64_t *seq, double *t,
-			      double *pos, char *err, size_t errlen)
+int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, double scale, uint64_t *seq,
+			      double *t, double *pos, char *err, size_t errlen)
 {
 	json_t *s = json_object_get(msg, "seq");
 	if (!json_is_integer(s) || json_integer_value(s) < 0) {
@@ -251,7 +262,7 @@ int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, uint64_t *seq
 				dec_err(err, errlen, "pos[%zu][%zu]: expected a finite number (mm)", i, c);
 				return -EINVAL;
 			}
-			o[c] = json_number_value(x);
+			o[c] = json_number_value(x) * scale;
 		}
 	}
 	*seq = (uint64_t)json_integer_value(s);

@@ -12,7 +12,7 @@
 #include <stdint.h>
 
 #define PROTO_STREAM_NAME_MAX 64 /* bytes incl. NUL */
-#define PROTO_RATE_MAX 100000.0  /* Hz: a larger "rate" is rejected */
+#define PROTO_RATE_MAX 1e6       /* Hz: a larger "rate" is rejected (as daemon/ingest.c) */
 
 typedef enum proto_ingest_type {
 	PROTO_INGEST_STREAM = 0,
@@ -33,13 +33,15 @@ json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
  * and their strings belong to the struct. */
 typedef struct proto_stream_desc {
 	double rate;          /* Hz, finite, (0, PROTO_RATE_MAX] */
+	double scale;         /* factor from the message's "units" to mm: mm 1, cm 10, m 1000 */
 	size_t n_markers;     /* 1..max_markers */
 	char **markers;       /* n_markers unique names, 1..63 bytes each */
 	char **classes;       /* n_markers entries, NULL where the message gives no class */
 	int *parents;         /* n_markers parent indices, -1 for none/unknown */
 } proto_stream_desc;
 
-/* Decode a parsed "stream" message (from proto_ingest_parse). "units" must be "mm" when present;
+/* Decode a parsed "stream" message (from proto_ingest_parse). "units" must be "mm" (default),
+ * "cm" or "m" (frames are then scaled to mm by proto_ingest_frame_decode's scale);
  * "classes" and "parents" must map marker names (present in "markers") to strings ("parents":
  * to marker names). Unknown fields are ignored (forward compatibility). Returns NULL with err
  * set on bad content (-EINVAL-like) or out of memory. */
@@ -50,10 +52,11 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 void proto_stream_desc_destroy(proto_stream_desc **d);
 
 /* Decode a parsed "frame" message for a stream of n_markers markers: *seq (a non-negative
- * integer), *t ("t" if present, else NAN), pos[3*n_markers] mm with NaN for a null marker.
+ * integer), *t ("t" if present, else NAN), pos[3*n_markers] = coordinates * scale (the stream's
+ * proto_stream_desc.scale, so mm) with NaN for a null marker.
  * "pos" must hold exactly n_markers entries, each null or an array of three finite numbers.
  * Returns 0, or -EINVAL with err naming the field; pos may be partly written on error. */
-int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, uint64_t *seq, double *t,
-			      double *pos, char *err, size_t errlen);
+int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, double scale, uint64_t *seq,
+			      double *t, double *pos, char *err, size_t errlen);
 
 #endif

@@ -23,7 +23,7 @@ static void test_roundtrip(void)
 	proto_stream_desc *d = j ? proto_stream_desc_decode(j, 1024, err, sizeof err) : NULL;
 	CHECK(d != NULL, "stream decode: %s", err);
 	if (d) {
-		CHECK(d->rate == 119.88, "rate %.17g", d->rate);
+		CHECK(d->rate == 119.88 && d->scale == 1.0, "rate %.17g scale %g", d->rate, d->scale);
 		CHECK(d->n_markers == 3 && strcmp(d->markers[1], "RightHand") == 0, "markers");
 		CHECK(d->classes[0] == NULL && strcmp(d->classes[1], "wrist") == 0 &&
 		      d->classes[2] == NULL, "classes");
@@ -42,7 +42,7 @@ static void test_roundtrip(void)
 	CHECK(j && ty == PROTO_INGEST_FRAME, "frame parse: %s", err);
 	uint64_t seq = 0;
 	double t = 0, got[9];
-	int r = j ? proto_ingest_frame_decode(j, 3, &seq, &t, got, err, sizeof err) : -1;
+	int r = j ? proto_ingest_frame_decode(j, 3, 1.0, &seq, &t, got, err, sizeof err) : -1;
 	CHECK(r == 0, "frame decode: %s", err);
 	CHECK(seq == 12345 && t == 102.975, "seq %llu t %.17g", (unsigned long long)seq, t);
 	int exact = 1;
@@ -55,7 +55,7 @@ static void test_roundtrip(void)
 	proto_jsonw_reset(w);
 	proto_msg_ingest_frame(w, "s", 0, NAN, 3, pos);
 	j = proto_ingest_parse(w->data, w->len, 0, &ty, stream, err, sizeof err);
-	r = j ? proto_ingest_frame_decode(j, 3, &seq, &t, got, err, sizeof err) : -1;
+	r = j ? proto_ingest_frame_decode(j, 3, 1.0, &seq, &t, got, err, sizeof err) : -1;
 	CHECK(r == 0 && isnan(t) && seq == 0, "frame without t: %s", err);
 	json_decref(j);
 	proto_jsonw_reset(w);
@@ -63,6 +63,20 @@ static void test_roundtrip(void)
 	j = proto_ingest_parse(w->data, w->len, 0, &ty, stream, err, sizeof err);
 	CHECK(j && ty == PROTO_INGEST_END && strcmp(stream, "s") == 0, "end: %s", err);
 	json_decref(j);
+	/* units cm: scaled to mm */
+	const char *cm = "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":60,\"units\":\"cm\","
+			 "\"markers\":[\"a\"]}";
+	const char *fr = "{\"v\":1,\"type\":\"frame\",\"stream\":\"s\",\"seq\":2,\"pos\":[[1.5,-2,0.25]]}";
+	j = proto_ingest_parse(cm, strlen(cm), 0, &ty, stream, err, sizeof err);
+	d = j ? proto_stream_desc_decode(j, 0, err, sizeof err) : NULL;
+	CHECK(d && d->scale == 10.0, "cm scale: %s", err);
+	json_t *jf = proto_ingest_parse(fr, strlen(fr), 0, &ty, stream, err, sizeof err);
+	r = jf && d ? proto_ingest_frame_decode(jf, 1, d->scale, &seq, &t, got, err, sizeof err) : -1;
+	CHECK(r == 0 && got[0] == 15 && got[1] == -20 && got[2] == 2.5, "cm -> mm: %g %g %g",
+	      got[0], got[1], got[2]);
+	json_decref(jf);
+	json_decref(j);
+	proto_stream_desc_destroy(&d);
 	proto_jsonw_destroy(&w);
 }
 
@@ -84,8 +98,8 @@ static const struct {
 	/* stream */
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"markers\":[\"a\"]}", "rate: expected" },
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":0,\"markers\":[\"a\"]}", "rate: expected" },
-	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":1e9,\"markers\":[\"a\"]}", "rate: expected" },
-	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"units\":\"m\",\"markers\":[\"a\"]}", "units: expected \"mm\"" },
+	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":1e7,\"markers\":[\"a\"]}", "rate: expected" },
+	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"units\":\"inch\",\"markers\":[\"a\"]}", "units: expected \"mm\", \"cm\" or \"m\"" },
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120}", "markers: expected a non-empty array" },
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"markers\":[]}", "markers: expected a non-empty array" },
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"markers\":[\"a\",3]}", "markers[1]: expected a name" },
@@ -123,7 +137,7 @@ static void test_bad(void)
 		} else if (j && ty == PROTO_INGEST_FRAME) {
 			uint64_t seq;
 			double t, pos[6];
-			rejected = proto_ingest_frame_decode(j, 2, &seq, &t, pos, err, sizeof err) < 0;
+			rejected = proto_ingest_frame_decode(j, 2, 1.0, &seq, &t, pos, err, sizeof err) < 0;
 		}
 		json_decref(j);
 		CHECK(rejected, "accepted: %s", bad[i].msg);

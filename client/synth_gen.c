@@ -39,16 +39,12 @@ struct synth_gen {
 	double *pos, *disp, *ang, *rot, root_t[3];
 };
 
+/* Exact values at frame n and n - 1 (phase 2*pi*frac(n*nu) + ph keeps long recordings exact). */
 static void osc_anchor(osc *o, uint64_t n)
 {
-	double x = (double)n * o->nu;
-	x -= floor(x);
-	double xp = (double)(n - 1) * o->nu; /* n >= 0; n - 1 wraps only at n == 0, handled below */
-	if (n == 0)
-		xp = -o->nu;
-	xp -= floor(xp);
-	o->s_cur = sin(2 * M_PI * x + o->ph);
-	o->s_prev = sin(2 * M_PI * xp + o->ph);
+	double x = (double)n * o->nu, xp = ((double)n - 1.0) * o->nu;
+	o->s_cur = sin(2 * M_PI * (x - floor(x)) + o->ph);
+	o->s_prev = sin(2 * M_PI * (xp - floor(xp)) + o->ph);
 }
 
 /* Region-2 terms of one channel: bins k of the 4-s window with kfc + 2 <= k <= khi - 1, on a

@@ -136,7 +136,8 @@ int synth_write_htr(synth_gen *g, FILE *out)
 	const synth_skel *s = synth_gen_skel(g);
 	const synth_options *o = synth_gen_options(g);
 	size_t nseg = s->n_joints;
-	if (o->frames > SIZE_MAX / 48 / (nseg ? nseg : 1) || o->frames * nseg > ((size_t)1 << 31))
+	/* at most 2^26 segment-frames (3 GiB of rows); beyond that, write CSV instead */
+	if (o->frames > ((uint64_t)1 << 26) / (nseg ? nseg : 1))
 		return -ENOMEM;
 	size_t *seg = malloc(nseg * sizeof *seg);
 	double *rows = malloc(o->frames * nseg * 6 * sizeof *rows);

@@ -36,3 +36,9 @@ if client_exes.has_key('mocap-convert')
             meson.current_source_dir()],
     suite : ['formats'], env : test_env, timeout : 60)
 endif
+
+test_mutate_exe = executable('test_formats_mutate', 'test_mutate.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_mutate', test_mutate_exe, args : [meson.current_source_dir()],
+  suite : ['formats'], env : test_env, timeout : 300)

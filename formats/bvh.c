@@ -354,15 +354,15 @@ static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		r->parents[i] = st->j[i].parent;
 	}
 	/* Marker names must be unique (an End Site may clash with a joint called "<x>_End"). */
-	for (size_t i = 0; i < st->n; i++) {
-		for (size_t k = i + 1; k < st->n && st->n <= 4096; k++) {
-			if (strcmp(r->names[i], r->names[k]) == 0) {
-				fmt_err_set(err, "%s:%llu: joint name '%s' used twice (first at line "
-					    "%llu)", r->path, (unsigned long long)st->j[k].line,
-					    r->names[k], (unsigned long long)st->j[i].line);
-				return -EINVAL;
-			}
-		}
+	size_t a, b;
+	if ((rc = fmt_reader_find_duplicate(r, &a, &b)) < 0) {
+		if (rc == -ENOMEM)
+			fmt_err_set(err, "%s: out of memory", r->path);
+		else
+			fmt_err_set(err, "%s:%llu: joint name '%s' used twice (first at line %llu)",
+				    r->path, (unsigned long long)st->j[b].line, r->names[b],
+				    (unsigned long long)st->j[a].line);
+		return rc == -EEXIST ? -EINVAL : rc;
 	}
 	fmt_reader_set_units(r, "mm");
 	(void)opt;

@@ -394,6 +394,14 @@ static int c3d_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		return rc;
 	if ((rc = set_labels(r, st, err)) < 0)
 		return rc;
+	size_t a, b;
+	if ((rc = fmt_reader_find_duplicate(r, &a, &b)) < 0) {
+		snprintf(msg, sizeof(msg), "POINT:LABELS: label '%s' is used by points %zu and %zu",
+			 r->names[b], a + 1, b + 1);
+		return err_off(r, err, find_param(st, "POINT", "LABELS") ?
+			       find_param(st, "POINT", "LABELS")->off : 0,
+			       rc == -EEXIST ? -EINVAL : rc, rc == -ENOMEM ? "out of memory" : msg);
+	}
 	st->buf = malloc(st->frame_bytes);
 	if (!st->buf)
 		return err_off(r, err, st->data_off, -ENOMEM, "out of memory for one frame");

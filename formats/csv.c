@@ -125,6 +125,17 @@ static int parse_header(fmt_reader *r, csv_state *st, fmt_error *err)
 			goto out;
 		rc = -EINVAL;
 	}
+	size_t a, b;
+	if ((rc = fmt_reader_find_duplicate(r, &a, &b)) < 0) {
+		if (rc == -ENOMEM)
+			fmt_err_set(err, "%s:1: out of memory", r->path);
+		else
+			fmt_err_set(err, "%s:1: column %zu '%s_x': marker '%s' appears twice (first at "
+				    "column %zu)", r->path, 2 + 3 * b, r->names[b], r->names[b],
+				    2 + 3 * a);
+		rc = rc == -EEXIST ? -EINVAL : rc;
+		goto out;
+	}
 	st->ncols = ncols;
 	rc = 0;
 out:

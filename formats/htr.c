@@ -61,10 +61,10 @@ static const char *path_of(const fmt_reader *r)
 	return r->path;
 }
 
-static char **sort_names_base;
-static int cmp_idx(const void *a, const void *b)
+static int cmp_idx(const void *a, const void *b, void *names)
 {
-	return strcmp(sort_names_base[*(const size_t *)a], sort_names_base[*(const size_t *)b]);
+	char *const *n = names;
+	return strcmp(n[*(const size_t *)a], n[*(const size_t *)b]);
 }
 
 /* Segment index by name (exact, then case-insensitive), -1 if none. */
@@ -151,8 +151,7 @@ static int finish_hierarchy(fmt_reader *r, htr_state *st, uint64_t line, fmt_err
 	}
 	for (size_t i = 0; i < st->n; i++)
 		st->sorted[i] = i;
-	sort_names_base = st->names;
-	qsort(st->sorted, st->n, sizeof(size_t), cmp_idx);
+	qsort_r(st->sorted, st->n, sizeof(size_t), cmp_idx, st->names);
 	rc = -EINVAL;
 	for (size_t i = 1; i < st->n; i++) {
 		size_t a = st->sorted[i - 1], b = st->sorted[i];

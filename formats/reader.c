@@ -285,3 +285,35 @@ double fmt_units_scale(const char *units)
 		return 1000.0;
 	return 0.0;
 }
+
+static int cmp_name_idx(const void *a, const void *b, void *names)
+{
+	char *const *n = names;
+	size_t i = *(const size_t *)a, j = *(const size_t *)b;
+	int c = strcmp(n[i], n[j]);
+	return c ? c : (i > j) - (i < j);
+}
+
+int fmt_reader_find_duplicate(const fmt_reader *r, size_t *first, size_t *second)
+{
+	size_t n = r->info.n_markers;
+	if (n < 2)
+		return 0;
+	size_t *idx = malloc(n * sizeof(*idx));
+	if (!idx)
+		return -ENOMEM;
+	for (size_t i = 0; i < n; i++)
+		idx[i] = i;
+	qsort_r(idx, n, sizeof(*idx), cmp_name_idx, r->names);
+	int rc = 0;
+	for (size_t i = 1; i < n; i++) {
+		if (strcmp(r->names[idx[i - 1]], r->names[idx[i]]) == 0) {
+			*first = idx[i - 1];
+			*second = idx[i];
+			rc = -EEXIST;
+			break;
+		}
+	}
+	free(idx);
+	return rc;
+}

@@ -40,6 +40,10 @@ int fmt_reader_alloc_markers(fmt_reader *r, size_t n, int with_parents, fmt_erro
 /* r->names[i] = copy of s[0..len). Returns 0 or -ENOMEM (err filled). */
 int fmt_reader_set_name(fmt_reader *r, size_t i, const char *s, size_t len, fmt_error *err);
 
+/* Check that r->names[0..n_markers) are unique. Returns 0, or -EEXIST with *first < *second
+ * the indices of one duplicated pair, or -ENOMEM. O(n log n). */
+int fmt_reader_find_duplicate(const fmt_reader *r, size_t *first, size_t *second);
+
 /* Set r->units (truncated to fit). */
 void fmt_reader_set_units(fmt_reader *r, const char *units);
 

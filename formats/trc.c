@@ -176,6 +176,15 @@ static int trc_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		}
 	}
 	free(f);
+	size_t a, b;
+	if ((rc = fmt_reader_find_duplicate(r, &a, &b)) < 0) {
+		if (rc == -ENOMEM)
+			fmt_err_set(err, "%s:4: out of memory", r->path);
+		else
+			fmt_err_set(err, "%s:4: column %zu: marker '%s' appears twice (first at column "
+				    "%zu)", r->path, 3 + 3 * b, r->names[b], 3 + 3 * a);
+		return rc == -EEXIST ? -EINVAL : rc;
+	}
 	/* Line 5: X1 Y1 Z1 ... (not needed: the column order is fixed). */
 	if ((rc = need_line(r, st, "the coordinate labels (line 5)", err)) < 0)
 		return rc;

@@ -149,6 +149,8 @@ def main():
     d = bytearray(good)
     d[16:18] = e.u16(300)  # data start block far past EOF
     open(os.path.join(bad, "c3d_data_start_past_eof.c3d"), "wb").write(bytes(d))
+    open(os.path.join(bad, "c3d_duplicate_label.c3d"), "wb").write(
+        build(84, True, labels=("RWRA", "C7", "RWRA")))
     d = bytearray(good)
     d[2:4] = e.u16(0)
     open(os.path.join(bad, "c3d_no_points.c3d"), "wb").write(bytes(d))

@@ -5,6 +5,7 @@ proto_tests = {
   'proto_msg' : 'test_msg.c',
   'proto_config' : 'test_config.c',
   'proto_decode' : 'test_decode.c',
+  'proto_fuzz' : 'test_fuzz.c',
 }
 foreach name, src : proto_tests
   if fs.exists(src)

@@ -20,7 +20,11 @@ fmt_csv_writer *fmt_csv_writer_create(FILE *f, const char *const *names, size_t 
 		return NULL;
 	}
 	for (size_t i = 0; i < n; i++) {
-		if (!names[i] || !names[i][0] || strpbrk(names[i], ",\"\r\n")) {
+		const char *nm = names[i];
+		size_t len = nm ? strlen(nm) : 0;
+		/* the reader trims blanks around header cells: such names would not round-trip */
+		if (!len || strpbrk(nm, ",\"\r\n") || nm[0] == ' ' || nm[0] == '\t' ||
+		    nm[len - 1] == ' ' || nm[len - 1] == '\t') {
 			errno = EINVAL;
 			return NULL;
 		}

@@ -11,7 +11,8 @@
 typedef struct fmt_csv_writer fmt_csv_writer;
 
 /* Write the header for n markers to f (borrowed: the caller keeps and closes it; it must stay
- * open until destroy). names: n non-empty names without ',', '"', CR or LF (copied; not kept).
+ * open until destroy). names: n non-empty names without ',', '"', CR or LF and without leading or
+ * trailing blanks (read, not kept).
  * Returns NULL with errno = EINVAL (bad name, n == 0, NULL), ENOMEM, or EIO (write failed). */
 fmt_csv_writer *fmt_csv_writer_create(FILE *f, const char *const *names, size_t n);
 

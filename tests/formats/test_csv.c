@@ -201,6 +201,8 @@ static void test_quirks(void)
 	errno = 0;
 	CHECK(fmt_csv_writer_create(stdout, badn, 1) == NULL && errno == EINVAL, "bad name");
 	CHECK(fmt_csv_writer_create(stdout, badn, 0) == NULL, "n == 0");
+	const char *blank[1] = { " a" };
+	CHECK(fmt_csv_writer_create(stdout, blank, 1) == NULL && errno == EINVAL, "leading blank");
 
 	/* Forced format and names */
 	CHECK(fmt_format_parse("CSV") == FMT_CSV && fmt_format_parse("htr") == FMT_HTR &&

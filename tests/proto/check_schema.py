@@ -4,7 +4,9 @@ against proto/schema/<kind>.json (JSON Schema draft 2020-12, python3-jsonschema)
 of each sample, and check that each schema is not vacuous: a copy of a sample with a required
 field removed, or "v" changed to 2, must be rejected.
 
-usage: check_schema.py SAMPLES_EXE SCHEMA_DIR   (exit 0 ok, 1 failures, 77 skip)
+usage: check_schema.py SAMPLES_EXE SCHEMA_DIR [--engine]   (exit 0 ok, 1 failures, 77 skip)
+--engine: the samples come from the real engine (engine_samples.c): only published kinds are
+expected, and the null rules and counters are checked on real data.
 """
 import json
 import os
@@ -18,9 +20,12 @@ except ImportError:
     sys.exit(77)
 
 exe, schema_dir = sys.argv[1], sys.argv[2]
+engine = "--engine" in sys.argv[3:]
 out = subprocess.run([exe], check=True, capture_output=True, text=True).stdout
 failures = 0
 checked = {}
+counters = {}
+frames = {}
 validators = {}
 
 
@@ -64,6 +69,14 @@ for line in out.splitlines():
             want = t + "." + msg["stream"]
         if topic != want:
             fail(f"{kind}: topic {topic!r}, want {want!r}")
+    if engine:
+        # counters: n grows by one per topic, from 1
+        last = counters.get(topic, 0)
+        if msg.get("n") is not None and msg["n"] != last + 1:
+            fail(f"{topic}: n {msg['n']} after {last}")
+        counters[topic] = msg.get("n", 0)
+        if kind == "frame":
+            frames.setdefault(msg["tier"], {})[msg["seq"]] = msg
     # the schema must reject a broken copy
     if kind != "config":
         required = v.schema.get("required", [])
@@ -84,9 +97,31 @@ for line in out.splitlines():
 
 want_kinds = ["stream", "frame", "bands", "spectrum", "event", "stats",
               "ingest_stream", "ingest_frame", "ingest_end", "config"]
+if engine:
+    want_kinds = ["stream", "frame", "bands", "spectrum", "event"]
 for k in want_kinds:
     if k not in checked:
         fail(f"no sample of {k}")
+if engine:
+    # engine_samples.c: 600 frames; marker 3 misses 100..109 (filled) and 300..399 (null);
+    # marker 1 misses one coordinate at 200 (filled)
+    for tier in ("live", "settled"):
+        fr = frames.get(tier, {})
+        if sorted(fr) != list(range(600)):
+            fail(f"{tier}: seqs are not 0..599 exactly once ({len(fr)} frames)")
+            continue
+        want_raw = tier == "live"  # output.raw defaults to true; raw is live-tier only
+        if ("raw" in fr[0]) != want_raw:
+            fail(f"{tier}: raw fields {'missing' if want_raw else 'present'}")
+        if not all(fr[i]["filled"][3] for i in range(100, 110)):
+            fail(f"{tier}: marker 3 not flagged filled over 100..109")
+        if not fr[200]["filled"][1] or fr[200]["pos"][1] is None:
+            fail(f"{tier}: marker 1 at seq 200 should be filled, not null")
+        if not all(fr[i]["pos"][3] is None for i in range(300, 400)):
+            fail(f"{tier}: marker 3 not null over the long gap 300..399")
+        if any(fr[i]["pos"][0] is None for i in range(600)):
+            fail(f"{tier}: marker 0 has a null position")
+    print("engine checks: tiers, seqs, filled and null flags")
 print("validated:", ", ".join(f"{k} x{n}" for k, n in sorted(checked.items())))
 print("failures:", failures)
 sys.exit(1 if failures else 0)

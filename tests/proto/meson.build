@@ -28,6 +28,17 @@ if fs.exists('msg_samples.c') and python3.found()
     suite : ['proto'], env : test_env, timeout : 60, depends : samples)
 endif
 
+# Real engine output (dsp/engine.c) through the encoders, validated the same way.
+if fs.exists('engine_samples.c') and fs.exists('../../dsp/engine.c') and python3.found()
+  engine_samples = executable('proto_engine_samples', 'engine_samples.c',
+    include_directories : [root_inc, build_inc],
+    dependencies : [proto_dep, dsp_dep, jansson_dep, m_dep])
+  test('proto_schema_engine', python3,
+    args : [meson.current_source_dir() / 'check_schema.py', engine_samples,
+            meson.project_source_root() / 'proto' / 'schema', '--engine'],
+    suite : ['proto'], env : test_env, timeout : 120, depends : engine_samples)
+endif
+
 # PROTOCOL.md: the class table matches dsp/classes.c, the examples validate.
 if fs.exists('check_doc.py') and fs.exists('msg_samples.c') and python3.found()
   test('proto_doc', python3,

@@ -1,12 +1,9 @@
-/* formats/c3d.c — C3D reader (binary, 512-byte blocks): header block, parameter section
- * (groups and parameters; POINT:USED/SCALE/RATE/DATA_START/FRAMES/LABELS/LABELS2/UNITS,
- * TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD), then fixed-size frames of 3D points (x, y, z,
- * residual word) followed by analog samples (skipped). Processor types 84 Intel (little-endian
- * IEEE), 85 DEC (little-endian words, VAX F floats), 86 MIPS (big-endian IEEE). Float data when
- * the scale is negative, else int16 * scale. A negative residual marks a missing point. Every
- * offset and size is checked against the file size before it is read (pread per frame).
- * Reference: C3D.org, "The C3D File Format User Guide" (header words, parameter records).
- */
+/* formats/c3d.c — C3D reader (C3D.org "The C3D File Format User Guide"): 512-byte header block,
+ * parameter section (groups, parameters), then fixed-size frames of points (x, y, z, residual)
+ * followed by analog samples (skipped). Processors 84 Intel (LE IEEE), 85 DEC (LE words, VAX F
+ * floats), 86 MIPS (BE IEEE); float data when the scale is negative, else int16 * scale; a
+ * negative residual = missing. Every offset and size is checked against the file size before
+ * it is read; frames are read with pread. */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>

@@ -1,11 +1,9 @@
-/* formats/htr.c — Motion Analysis HTR reader (Hierarchical Translation-Rotation).
- * Open indexes the file once: [Header] keys, [SegmentNames&Hierarchy], [BasePosition], and for
- * each segment section its file offset and row count; parsing stops at [EndOfFile] (junk may
- * follow) or EOF. Frames are then produced by reading one row per segment through a pread
- * cursor per section (bounded memory whatever the length) and forward kinematics:
- * local = T(base_t + frame_t) * R(base_r) * R(frame_r), global = global(parent) * local; the
- * marker is the segment origin. Reference: Motion Analysis HTR file description (HTR v1).
- */
+/* formats/htr.c — Motion Analysis HTR reader (Hierarchical Translation-Rotation, HTR v1).
+ * Open indexes the file once ([Header], [SegmentNames&Hierarchy], [BasePosition], offset and
+ * row count of each segment section; stop at [EndOfFile] or EOF). Frames then read one row per
+ * segment through a pread cursor per section (bounded memory) and forward kinematics:
+ * local = T(base_t + frame_t) R(base_r) R(frame_r), global = global(parent) local; marker =
+ * segment origin. */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>

@@ -1,11 +1,9 @@
 /* formats/trc.c — Motion Analysis TRC (Track Row Column) marker file reader.
- * Lines 1-5 are the header: PathFileType; the key row (DataRate CameraRate NumFrames
- * NumMarkers Units OrigDataRate ...) and its value row, matched by key name; marker names on
- * line 4 in every third column from the third; X1 Y1 Z1 ... on line 5. Data rows follow (blank
- * lines skipped): Frame#, Time, then x y z per marker, tab-separated; cells may be padded with
- * blanks, rows may end with tabs, an empty cell is missing, and a row may stop early (the
- * markers it leaves out are missing). Positions are scaled from Units (mm, cm, m) to mm.
- */
+ * Header lines 1-5: PathFileType; key row and value row (DataRate, NumFrames, NumMarkers,
+ * Units matched by name); marker names on line 4 every third column from the third; X1 Y1 Z1
+ * on line 5. Data rows (blank lines skipped): Frame#, Time, x y z per marker, tab-separated;
+ * padded cells, trailing tabs, empty = missing, a short row leaves its last markers missing.
+ * Positions are scaled from Units (mm, cm, m) to mm. */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>

@@ -1,11 +1,9 @@
 #!/usr/bin/python3
-"""tests/formats/fk_ref.py — independent reference positions for the real files in
-$MOCAP_SHARED/data (or ../shared/data): a separate, minimal HTR / BVH parser in Python with
-forward kinematics built on scipy.spatial.transform.Rotation (intrinsic Euler = the order string
-read left to right as a matrix product), written without looking at the C readers' code paths.
-TRC and C3D (Intel) are parsed with plain Python / struct.
-Output: ref/<file>.txt with "# frames rate markers" then "frame marker x y z" rows (mm) for the
-first, middle and last frame. Run with Debian's /usr/bin/python3 (scipy 1.10, numpy 1.24).
+"""tests/formats/fk_ref.py — independent reference positions for the files in $MOCAP_SHARED/data:
+a separate minimal HTR/BVH parser with forward kinematics on scipy Rotation (intrinsic Euler =
+order string read left to right as a matrix product), TRC and C3D (Intel) parsed with plain
+Python/struct. Writes ref/<kind>_<file>.txt: "frames rate markers", then "frame marker x y z"
+(mm) for the first, middle and last frame. Run with /usr/bin/python3 (scipy 1.10, numpy 1.24).
 """
 import math
 import os

@@ -1,11 +1,9 @@
 #!/usr/bin/python3
-"""tests/formats/gen_c3d.py — writes tiny synthetic C3D files for the C3D reader tests:
-c3d/<proc>_<int|float>.c3d for Intel (84), DEC (85) and MIPS (86), each with 3 points x 4
-frames of known values (see expected()), a missing point (residual -1), 2 analog words per
-frame to skip, plus c3d/*70000_head.c3d (header and parameters only, frame count saturated at
-65535 in the header, 70000 in TRIAL:ACTUAL_END_FIELD or in POINT:FRAMES as a float: the
->65535 convention; the test appends the frames) and the malformed files in bad/. Encoders are written from the C3D format description, independently
-of the C reader. Run with /usr/bin/python3; the outputs are checked in.
+"""tests/formats/gen_c3d.py — tiny synthetic C3D files: c3d/{intel,dec,mips}_{int,float}.c3d
+(3 points x 4 frames of expected() values, point 1 missing at frame 2, 2 analog words/frame),
+c3d/*70000_head.c3d (header + parameters for the >65535-frame conventions; the test appends the
+frames) and the malformed C3Ds in bad/. Encoders written from the C3D format description,
+independently of the C reader. Run with /usr/bin/python3; the outputs are checked in.
 """
 import os
 import struct

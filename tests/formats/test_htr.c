@@ -1,11 +1,8 @@
-/* tests/formats/test_htr.c — HTR reader on small hand-made files with answers worked out by
- * hand from 90-degree rotations (each one a signed permutation of the axes):
- *   Rx(90): (x,y,z) -> (x,-z,y)   Ry(90): (x,y,z) -> (z,y,-x)   Rz(90): (x,y,z) -> (-y,x,z)
- * With all three angles 90 and v = (1,2,3), R = R_o[0] R_o[1] R_o[2] gives
- *   XYZ (3,-2,1)  XZY (-2,1,3)  YXZ (1,-3,2)  YZX (2,1,-3)  ZXY (-1,3,2)  ZYX (3,2,-1)
- * (cross-checked once with scipy Rotation.from_euler(order, [90]*3, degrees=True)).
- * Tolerance 1e-9 mm: cos(pi/2) is 6e-17, not 0, so results are exact only up to rounding.
- */
+/* tests/formats/test_htr.c — HTR reader on small hand-made files, answers worked out by hand
+ * from 90-degree rotations (signed axis permutations): Rx(90) (x,y,z) -> (x,-z,y),
+ * Ry(90) -> (z,y,-x), Rz(90) -> (-y,x,z). All three angles 90, v = (1,2,3), R = R_o0 R_o1 R_o2:
+ * XYZ (3,-2,1) XZY (-2,1,3) YXZ (1,-3,2) YZX (2,1,-3) ZXY (-1,3,2) ZYX (3,2,-1) (cross-checked
+ * once with scipy Rotation.from_euler). Tolerance 1e-9 mm (cos(pi/2) = 6e-17, not 0). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

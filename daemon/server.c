@@ -207,31 +207,52 @@ static void open_stream(server *sv, ingest_msg *m, double now)
 	server_spectrum_refresh(sv, s);
 }
 
+/* Find "stream" : "<name>" in the first 4 KiB of a message that could not be decoded, so its
+ * rejection can still go to event.<name>. name[INGEST_STREAM_MAX] is "" when none is found. */
+static void sniff_stream(const char *data, size_t len, char *name)
+{
+	name[0] = 0;
+	size_t lim = len < 4096 ? len : 4096;
+	const char *p = memmem(data, lim, "\"stream\"", 8);
+	if (!p)
+		return;
+	p += 8;
+	const char *end = data + lim;
+	while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
+		p++;
+	if (p >= end || *p++ != ':')
+		return;
+	while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
+		p++;
+	if (p >= end || *p++ != '"')
+		return;
+	size_t k = 0;
+	while (k + 1 < INGEST_STREAM_MAX && p + k < end && p[k] != '"')
+		k++;
+	if (p + k >= end || p[k] != '"')
+		return;
+	memcpy(name, p, k);
+	name[k] = 0;
+	if (!ingest_stream_name_ok(name))
+		name[0] = 0;
+}
+
 static void on_ingest(server *sv, const char *data, size_t len, double now)
 {
 	char reason[512];
 	if (len > sv->cfg->cfg.max_message_bytes) {
 		snprintf(reason, sizeof(reason), "message: %zu bytes, the limit is %zu", len,
 			 sv->cfg->cfg.max_message_bytes);
-		/* Name the stream if it can be found cheaply near the start. */
-		char name[INGEST_STREAM_MAX] = "";
-		const char *p = memmem(data, len < 4096 ? len : 4096, "\"stream\":\"", 10);
-		if (p) {
-			p += 10;
-			size_t k = 0;
-			while (k + 1 < sizeof(name) && p + k < data + len && p[k] != '"')
-				k++;
-			memcpy(name, p, k);
-			name[k] = 0;
-			if (!ingest_stream_name_ok(name))
-				name[0] = 0;
-		}
+		char name[INGEST_STREAM_MAX];
+		sniff_stream(data, len, name);
 		server_reject(sv, name, reason);
 		return;
 	}
 	ingest_limits lim = { sv->cfg->cfg.max_markers };
 	ingest_msg m;
 	if (ingest_decode(data, len, &lim, &m, reason, sizeof(reason)) < 0) {
+		if (!m.stream[0])
+			sniff_stream(data, len, m.stream);
 		server_reject(sv, m.stream, reason);
 		return;
 	}

@@ -39,11 +39,14 @@ static void reply_error(server *sv, const char *what)
 
 static json_t *stream_json(dstream *s)
 {
-	json_t *mk = json_array();
-	for (size_t i = 0; i < s->n_markers; i++)
+	json_t *mk = json_array(), *sp = json_array();
+	for (size_t i = 0; i < s->n_markers; i++) {
 		json_array_append_new(mk, json_string(s->markers[i]));
-	return json_pack("{s:s,s:f,s:I,s:o,s:I,s:I,s:I,s:I,s:I,s:i}", "stream", s->name, "rate", s->rate,
-			 "n_markers", (json_int_t)s->n_markers, "markers", mk, "frames_in",
+		if (s->want && s->want[i])
+			json_array_append_new(sp, json_string(s->markers[i]));
+	}
+	return json_pack("{s:s,s:f,s:I,s:o,s:o,s:I,s:I,s:I,s:I,s:I,s:i}", "stream", s->name, "rate", s->rate,
+			 "n_markers", (json_int_t)s->n_markers, "markers", mk, "spectrum", sp, "frames_in",
 			 (json_int_t)atomic_load(&s->frames_in), "frames_out",
 			 (json_int_t)atomic_load(&s->frames_out), "rejected",
 			 (json_int_t)atomic_load(&s->rejected), "filled", (json_int_t)atomic_load(&s->filled),

@@ -9,6 +9,6 @@ foreach f : ['butter.c', 'sos.c', 'sdft.c', 'classes.c', 'gapfill.c', 'settle.c'
 endforeach
 dsp_lib = static_library('mocap_dsp', dsp_sources,
   include_directories : root_inc,
-  dependencies : [m_dep, fftw_dep])
+  dependencies : [m_dep, fftw_dep, thread_dep])
 dsp_dep = declare_dependency(link_with : dsp_lib, include_directories : root_inc,
-  dependencies : [m_dep, fftw_dep])
+  dependencies : [m_dep, fftw_dep, thread_dep])

@@ -11,8 +11,11 @@
 #include <errno.h>
 #include <fftw3.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+
+static pthread_mutex_t fftw_planner_lock = PTHREAD_MUTEX_INITIALIZER;
 
 /* Doubles per 64-byte line: S rows and the twiddle row are padded to a multiple of this, so the
  * bin loop has no remainder and every row starts on a cache line. */
@@ -152,7 +155,10 @@ dsp_sdft *dsp_sdft_create(size_t n, size_t channels, size_t kmax, dsp_window win
 	    !s->ring || !s->s_re || !s->s_im || !s->count || !s->until || !s->fft_in ||
 	    !s->fft_out)
 		goto err;
+	/* FFTW's planner is not thread-safe (execution is): engines are made on several threads. */
+	pthread_mutex_lock(&fftw_planner_lock);
 	s->plan = fftw_plan_dft_r2c_1d((int)n, s->fft_in, s->fft_out, FFTW_ESTIMATE);
+	pthread_mutex_unlock(&fftw_planner_lock);
 	if (!s->plan)
 		goto err;
 
@@ -175,8 +181,11 @@ void dsp_sdft_destroy(dsp_sdft **sp)
 	if (!sp || !*sp)
 		return;
 	dsp_sdft *s = *sp;
-	if (s->plan)
+	if (s->plan) {
+		pthread_mutex_lock(&fftw_planner_lock);
 		fftw_destroy_plan(s->plan);
+		pthread_mutex_unlock(&fftw_planner_lock);
+	}
 	fftw_free(s->fft_in);
 	fftw_free(s->fft_out);
 	free(s->cos_t);

@@ -1,0 +1,137 @@
+"""tests/daemon/dutil.py — start the real mocapd on ipc:// endpoints in a temp dir, talk to it with
+pyzmq, and stop it. Used by the daemon integration tests (run with /usr/bin/python3)."""
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import time
+
+import zmq
+
+BUILD = os.environ.get("MOCAP_BUILD_ROOT", os.path.join(os.path.dirname(__file__), "../../build"))
+MOCAPD = os.path.join(BUILD, "daemon", "mocapd")
+
+
+class Daemon:
+    def __init__(self, config=None, workers=None, extra=()):
+        self.dir = tempfile.mkdtemp(prefix="mocapd-test-")
+        self.ingest = "ipc://%s/ingest" % self.dir
+        self.publish = "ipc://%s/publish" % self.dir
+        self.control = "ipc://%s/control" % self.dir
+        self.config_path = os.path.join(self.dir, "config.json")
+        with open(self.config_path, "w") as f:
+            json.dump(config or {}, f)
+        args = [MOCAPD, "--config", self.config_path, "--ingest", self.ingest,
+                "--publish", self.publish, "--control", self.control]
+        if workers:
+            args += ["--workers", str(workers)]
+        self.log = open(os.path.join(self.dir, "mocapd.log"), "w+")
+        self.proc = subprocess.Popen(args + list(extra), stderr=self.log)
+        self.ctx = zmq.Context()
+        self.req = None
+        self._wait_ready()
+
+    def _wait_ready(self):
+        for _ in range(200):
+            try:
+                if self.call({"cmd": "status"}, timeout=200).get("ok"):
+                    return
+            except TimeoutError:
+                pass
+            if self.proc.poll() is not None:
+                raise RuntimeError("mocapd exited: " + self.logtext())
+        raise RuntimeError("mocapd not ready")
+
+    def logtext(self):
+        self.log.flush()
+        with open(self.log.name) as f:
+            return f.read()
+
+    def call(self, req, timeout=3000):
+        if self.req is None:
+            self.req = self.ctx.socket(zmq.REQ)
+            self.req.setsockopt(zmq.LINGER, 0)
+            self.req.connect(self.control)
+        self.req.send_string(json.dumps(req))
+        if not self.req.poll(timeout):
+            self.req.close()
+            self.req = None
+            raise TimeoutError("control: no reply to %r" % (req,))
+        return json.loads(self.req.recv_string())
+
+    def pusher(self):
+        s = self.ctx.socket(zmq.PUSH)
+        s.setsockopt(zmq.LINGER, 2000)
+        s.connect(self.ingest)
+        return s
+
+    def subscriber(self, *prefixes):
+        s = self.ctx.socket(zmq.SUB)
+        s.setsockopt(zmq.RCVHWM, 0)
+        s.connect(self.publish)
+        for p in prefixes or ("",):
+            s.setsockopt_string(zmq.SUBSCRIBE, p)
+        return s
+
+    def signal(self, sig):
+        self.proc.send_signal(sig)
+
+    def stop(self, timeout=5.0):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self.req is not None:
+            self.req.close()
+        self.ctx.destroy(linger=0)
+        return self.proc.returncode
+
+
+def stream_msg(name, markers, rate=120.0, classes=None):
+    m = {"type": "stream", "v": 1, "stream": name, "rate": rate, "units": "mm", "markers": markers}
+    if classes:
+        m["classes"] = classes
+    return json.dumps(m)
+
+
+def frame_msg(name, seq, pos, t=None):
+    m = {"type": "frame", "v": 1, "stream": name, "seq": seq, "pos": pos}
+    if t is not None:
+        m["t"] = t
+    return json.dumps(m)
+
+
+def end_msg(name):
+    return json.dumps({"type": "end", "v": 1, "stream": name})
+
+
+def collect(sub, until, timeout=10.0, idle=None):
+    """Receive [topic, msg] pairs until until(list) is true or timeout; returns the list."""
+    out = []
+    t0 = time.time()
+    last = time.time()
+    while time.time() - t0 < timeout:
+        if sub.poll(50):
+            while True:
+                try:
+                    topic, body = sub.recv_multipart(zmq.NOBLOCK)
+                except zmq.Again:
+                    break
+                out.append((topic.decode(), body.decode()))
+                last = time.time()
+            if until(out):
+                return out
+        elif idle is not None and time.time() - last > idle:
+            return out
+    return out
+
+
+def signal_pos(seq, n, k=0):
+    import math
+    t = seq / 120.0
+    return [[100.0 * (m + 1) + 20 * math.sin(0.7 * t + m + k), 5 * math.cos(3.1 * t * (m + 1)),
+             0.1 * math.sin(2 * math.pi * 17 * t) + k] for m in range(n)]

@@ -110,12 +110,12 @@ static int syntax(fmt_reader *r, bvh_state *st, fmt_error *err, const char *what
 		  const char *got)
 {
 	char ex[64];
+	unsigned long long line = st->tx.lineno ? st->tx.lineno : 1;
 	if (got)
-		fmt_err_set(err, "%s:%llu: %s, got '%s'", r->path, (unsigned long long)st->tx.lineno,
-			    what, fmt_excerpt(ex, 40, got, strlen(got)));
+		fmt_err_set(err, "%s:%llu: %s, got '%s'", r->path, line, what,
+			    fmt_excerpt(ex, 40, got, strlen(got)));
 	else
-		fmt_err_set(err, "%s:%llu: %s, got the end of the file", r->path,
-			    (unsigned long long)st->tx.lineno, what);
+		fmt_err_set(err, "%s:%llu: %s, got the end of the file", r->path, line, what);
 	return -EINVAL;
 }
 

@@ -469,7 +469,7 @@ static int index_file(fmt_reader *r, htr_state *st, fmt_error *err)
 		if (rc < 0)
 			break;
 	}
-	uint64_t last = tx.lineno;
+	uint64_t last = tx.lineno ? tx.lineno : 1;
 	fmt_text_close(&tx);
 	if (rc < 0)
 		return rc;

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include "formats/textio.h"
 
@@ -121,6 +122,12 @@ static int detect(const char *path, fmt_format *out, fmt_error *err)
 		int e = errno;
 		fmt_err_set(err, "%s: %s", path, strerror(e));
 		return -e;
+	}
+	struct stat sb;
+	if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+		fclose(f);
+		fmt_err_set(err, "%s: is a directory", path);
+		return -EISDIR;
 	}
 	unsigned char buf[512];
 	size_t n = fread(buf, 1, sizeof(buf), f);

@@ -193,8 +193,10 @@ static const c3d_param *find_param(const c3d_state *st, const char *group, const
 /* Scalar value of an int16 / float / byte parameter (first element). */
 static int param_number(const c3d_state *st, const c3d_param *q, size_t idx, double *v)
 {
+	if (!q || q->type == -1)
+		return -EINVAL;
 	size_t w = (size_t)abs(q->type);
-	if (!q || q->type == -1 || (idx + 1) * w > q->size)
+	if ((idx + 1) * w > q->size)
 		return -EINVAL;
 	const unsigned char *p = q->data + idx * w;
 	*v = q->type == 4 ? rdf(st, p) : q->type == 2 ? (double)rd16(st, p) : (double)p[0];

@@ -339,6 +339,21 @@ int proto_jsonw_i64(proto_jsonw *w, int64_t v)
 	return 0;
 }
 
+/* The 12 decimal digits of r (1e11 <= r < 1e12) into d[12]: two 6-digit halves in 32-bit
+ * arithmetic, two digits per table lookup. */
+static inline void digits12(uint64_t r, char *d)
+{
+	uint32_t hi = (uint32_t)(r / 1000000u), lo = (uint32_t)(r % 1000000u);
+	uint32_t h[2] = { hi, lo };
+	for (int k = 0; k < 2; k++) {
+		uint32_t x = h[k], a = x / 10000u, b = x % 10000u;
+		char *o = d + 6 * k;
+		memcpy(o, digits2 + 2 * a, 2);
+		memcpy(o + 2, digits2 + 2 * (b / 100u), 2);
+		memcpy(o + 4, digits2 + 2 * (b % 100u), 2);
+	}
+}
+
 /* a * 10^s for a > 0 finite, s in [-297, 335] (the range the formatter needs). */
 static inline double scale10(double a, int s)
 {
@@ -392,19 +407,20 @@ size_t proto_jsonw_fmt_double(double v, char *out)
 	} else if (r < UINT64_C(100000000000)) { /* cannot happen for finite a; keep digits sane */
 		r = UINT64_C(100000000000);
 	}
-	char d[20];
-	size_t p = u64_digits(r, d); /* 12 digits: d[8..19] */
-	const char *dg = d + p;
-	size_t nd = 20 - p;
+	/* dg: the 12 digits, then zeros, so the fixed-size copies below (constant lengths the
+	 * compiler inlines) may read past the significant ones; out has PROTO_JSONW_DOUBLE_MAX
+	 * bytes, of which at most 29 are written here. */
+	char dg[24];
+	digits12(r, dg);
+	memcpy(dg + 12, "000000000000", 12);
+	size_t nd = 12;
 	while (nd > 1 && dg[nd - 1] == '0')
 		nd--;
 	if (e < -5 || e >= 15) {
-		*o++ = dg[0];
-		if (nd > 1) {
-			*o++ = '.';
-			memcpy(o, dg + 1, nd - 1);
-			o += nd - 1;
-		}
+		o[0] = dg[0];
+		o[1] = '.';
+		memcpy(o + 2, dg + 1, 12);
+		o += nd > 1 ? nd + 1 : 1; /* "d.ddd" or "d" */
 		*o++ = 'e';
 		unsigned ue;
 		if (e < 0) {
@@ -420,27 +436,20 @@ size_t proto_jsonw_fmt_double(double v, char *out)
 			*o++ = (char)('0' + ue / 10 % 10);
 		*o++ = (char)('0' + ue % 10);
 	} else if (e >= 0) {
-		size_t ni = (size_t)e + 1; /* integer digits */
+		size_t ni = (size_t)e + 1; /* integer digits, 1..15 */
+		memcpy(o, dg, 16);         /* digits, then zeros up to 16 */
 		if (nd <= ni) {
-			memcpy(o, dg, nd);
-			o += nd;
-			memset(o, '0', ni - nd);
-			o += ni - nd;
-		} else {
-			memcpy(o, dg, ni);
 			o += ni;
-			*o++ = '.';
-			memcpy(o, dg + ni, nd - ni);
-			o += nd - ni;
+		} else {
+			o[ni] = '.';
+			memcpy(o + ni + 1, dg + ni, 12);
+			o += nd + 1;
 		}
 	} else {
-		size_t nz = (size_t)(-e - 1);
-		*o++ = '0';
-		*o++ = '.';
-		memset(o, '0', nz);
-		o += nz;
-		memcpy(o, dg, nd);
-		o += nd;
+		size_t nz = (size_t)(-e - 1); /* 0..4 zeros after the point */
+		memcpy(o, "0.0000", 6);
+		memcpy(o + 2 + nz, dg, 12);
+		o += 2 + nz + nd;
 	}
 	*o = '\0';
 	return (size_t)(o - out);

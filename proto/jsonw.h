@@ -82,7 +82,8 @@ int proto_jsonw_kv_i64(proto_jsonw *w, const char *key, int64_t v);
 int proto_jsonw_kv_double(proto_jsonw *w, const char *key, double v);
 int proto_jsonw_kv_bool(proto_jsonw *w, const char *key, bool v);
 
-/* Format v with 12 significant digits into out[PROTO_JSONW_DOUBLE_MAX] (NUL-terminated); returns
+/* Format v with 12 significant digits into out[PROTO_JSONW_DOUBLE_MAX] (NUL-terminated; all
+ * PROTO_JSONW_DOUBLE_MAX bytes may be used as scratch, so out must really be that large); returns
  * the length. Algorithm: decimal exponent estimated from the binary exponent (corrected by one
  * comparison), scale by a power-of-ten table to [1e11, 1e12), round to a 12-digit integer, print
  * its digits, trim trailing zeros. Fixed notation for 1e-5 <= |v| < 1e15 after rounding

@@ -151,12 +151,14 @@ static int least_loaded(server *sv)
 	return best;
 }
 
-static void end_stream(server *sv, dstream *s, const char *why)
+static void end_stream(server *sv, dstream *s, const char *kind, const char *why)
 {
 	witem *it = item_new(W_END, s, daemon_now());
 	s->closing = 1;
 	if (!it)
 		return;
+	if (kind)
+		snprintf(it->why, sizeof(it->why), "%s", kind);
 	if (why)
 		snprintf(it->detail, sizeof(it->detail), "%s", why);
 	server_send_item(sv, s->worker, it);
@@ -166,7 +168,7 @@ static void open_stream(server *sv, ingest_msg *m, double now)
 {
 	dstream *old = server_find(sv, m->stream);
 	if (old)
-		end_stream(sv, old, "a new stream message restarts the stream");
+		end_stream(sv, old, "restart", "a new stream message restarts the stream");
 	size_t open = 0;
 	for (size_t i = 0; i < sv->n_streams; i++)
 		open += !sv->streams[i]->closing;
@@ -271,7 +273,7 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 	}
 	s->last_input = now;
 	if (m.kind == INGEST_END) {
-		end_stream(sv, s, NULL);
+		end_stream(sv, s, NULL, NULL);
 		ingest_msg_clear(&m);
 		return;
 	}
@@ -498,7 +500,7 @@ static void check_idle(server *sv, double now)
 			char d[160];
 			snprintf(d, sizeof(d), "idle timeout: no input for %g s; stream ended", to);
 			daemon_log(LOG_NOTICE, "stream %s: %s", s->name, d);
-			end_stream(sv, s, d);
+			end_stream(sv, s, "idle_timeout", d);
 		}
 	}
 }
@@ -507,7 +509,7 @@ static void shutdown_all(server *sv)
 {
 	for (size_t i = 0; i < sv->n_streams; i++)
 		if (!sv->streams[i]->closing)
-			end_stream(sv, sv->streams[i], "daemon stopping: stream flushed");
+			end_stream(sv, sv->streams[i], "shutdown", "daemon stopping: stream flushed");
 	for (int w = 0; w < sv->n_workers; w++)
 		server_send_item(sv, w, item_new(W_QUIT, NULL, daemon_now()));
 	double deadline = daemon_now() + 1.5;

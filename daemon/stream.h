@@ -65,6 +65,7 @@ typedef struct witem {
 	double t_ingest;              /* monotonic seconds when the input arrived */
 	ingest_msg msg;
 	cfgref *cfg;
+	char why[24];                 /* W_END: event kind announcing why ("idle_timeout", ...) */
 	char detail[256];
 	unsigned char *want;
 	json_t *ctl;

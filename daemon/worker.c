@@ -257,7 +257,7 @@ static void handle(wctx *c, witem *it)
 	case W_END:
 		if (ws) {
 			if (it->detail[0])
-				event(c, ws, "end", -1, NULL, it->detail);
+				event(c, ws, it->why[0] ? it->why : "notice", -1, NULL, it->detail);
 			dsp_engine_finish(ws->e);
 			sync_counters(ws);
 			wstream_free(&ws);

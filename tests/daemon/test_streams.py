@@ -1,0 +1,182 @@
+#!/usr/bin/python3
+"""Several streams at once against the real daemon: 2 and then 8 concurrent streams at different
+rates and configs publish exactly what mocap-clean computes for each one alone (byte for byte per
+topic, the daemon and the offline tool are one engine); a stream ended by `end` and one ended by
+the idle timeout both flush their settled tier; a subscriber that joins mid-stream gets
+stream.<s> at once; spectrum rows exist only while someone subscribes to them."""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import dutil
+
+failures = 0
+checks = 0
+
+
+def check(cond, what):
+    global failures, checks
+    checks += 1
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures += 1
+
+
+CLEAN = os.path.join(dutil.BUILD, "client", "mocap-clean")
+MARKERS = ["Hips", "Spine1", "Neck", "RightArm", "RightForeArm", "RightHand", "RightHandIndex1", "M3"]
+
+
+def recording(k, rate, n):
+    rows = []
+    for i in range(n):
+        t = i / rate
+        pos = []
+        for m in range(len(MARKERS)):
+            pos.append([100.0 * m + 30 * math.sin(0.5 * t + m + k) + 0.2 * math.sin(2 * math.pi * 6 * t),
+                        50 * math.cos(1.3 * t * (1 + 0.1 * m)) + k,
+                        0.05 * math.sin(2 * math.pi * 0.4 * rate * t + m)])
+        rows.append((t, pos))
+    return rows
+
+
+def write_csv(path, rows):
+    with open(path, "w") as f:
+        f.write("time," + ",".join("%s_x,%s_y,%s_z" % (m, m, m) for m in MARKERS) + "\n")
+        for t, pos in rows:
+            f.write(repr(t) + "," + ",".join(",".join(repr(v) for v in p) for p in pos) + "\n")
+
+
+def offline(path, name, cfgpath):
+    out = subprocess.run([CLEAN, path, "--stream", name, "--config", cfgpath, "-q"], check=True,
+                         capture_output=True, text=True).stdout
+    by = {}
+    for ln in out.splitlines():
+        d = json.loads(ln)
+        by.setdefault(d["topic"], []).append(json.dumps(d["msg"], separators=(",", ":")))
+    return by
+
+
+def live_by_topic(got, name):
+    by = {}
+    for t, b in got:
+        if t.split(".")[1:2] == [name]:
+            by.setdefault(t, []).append(json.dumps(json.loads(b), separators=(",", ":")))
+    return by
+
+
+CFG = {"markers": {"M3": {"cutoff_hz": 3.0}}, "idle_timeout_s": 1.0}
+tmp = tempfile.mkdtemp(prefix="mocapd-streams-")
+cfgpath = os.path.join(tmp, "cfg.json")
+with open(cfgpath, "w") as f:
+    json.dump(CFG, f)
+
+for nstreams in (2, 8):
+    rates = [60.0, 100.0, 120.0, 240.0, 120.0, 100.0, 60.0, 240.0][:nstreams]
+    lens = [int(r * 6) + 37 * k for k, r in enumerate(rates)]
+    d = dutil.Daemon(CFG)
+    try:
+        sub = d.subscriber()
+        time.sleep(0.3)
+        push = d.pusher()
+        recs = [recording(k, rates[k], lens[k]) for k in range(nstreams)]
+        names = ["s%d_%d" % (nstreams, k) for k in range(nstreams)]
+        for k in range(nstreams):
+            push.send_string(dutil.stream_msg(names[k], MARKERS, rate=rates[k]))
+        for i in range(max(lens)):
+            for k in range(nstreams):
+                if i < lens[k]:
+                    push.send_string(dutil.frame_msg(names[k], i, recs[k][i][1], recs[k][i][0]))
+        for k in range(nstreams):
+            push.send_string(dutil.end_msg(names[k]))
+        got = dutil.collect(sub, lambda out: sum(1 for t, b in out if t.startswith("event.") and
+                                                 '"kind":"end"' in b) >= nstreams, timeout=60)
+    finally:
+        check(d.stop() == 0, "daemon stops cleanly (%d streams)" % nstreams)
+    same = 0
+    for k in range(nstreams):
+        path = os.path.join(tmp, names[k] + ".csv")
+        write_csv(path, recs[k])
+        ref = offline(path, names[k], cfgpath)
+        live = live_by_topic(got, names[k])
+        topics_ok = all(live.get(t) == ref[t] for t in ref if not t.startswith("stream."))
+        if not topics_ok:
+            for t in ref:
+                if not t.startswith("stream.") and live.get(t) != ref[t]:
+                    lv = live.get(t, [])
+                    diff = next((i for i in range(min(len(lv), len(ref[t]))) if lv[i] != ref[t][i]), None)
+                    print("   %s: live %d msgs, offline %d, first difference at %s" % (t, len(lv), len(ref[t]), diff))
+                    if diff is not None:
+                        print("   live   ", lv[diff][:300])
+                        print("   offline", ref[t][diff][:300])
+                    break
+        same += topics_ok
+        st = json.loads(live["stream." + names[k]][0])
+        check(st["rate"] == rates[k] and st["cutoff_hz"][MARKERS.index("M3")] == 3.0,
+              "%s: rate %g and the per-marker override (M3 3 Hz) in its stream message" % (names[k], rates[k]))
+    check(same == nstreams, "%d concurrent streams: every frame/settled/bands/event message equals "
+          "mocap-clean's for the same input (%d of %d streams identical)" % (nstreams, same, nstreams))
+
+# end vs idle timeout, mid-stream join, spectrum subscriptions
+d = dutil.Daemon(CFG)
+try:
+    sub = d.subscriber("event.", "settled.")
+    time.sleep(0.3)
+    push = d.pusher()
+    push.send_string(dutil.stream_msg("byend", MARKERS))
+    push.send_string(dutil.stream_msg("byidle", MARKERS))
+    for i in range(700):
+        push.send_string(dutil.frame_msg("byend", i, dutil.signal_pos(i, len(MARKERS))))
+        push.send_string(dutil.frame_msg("byidle", i, dutil.signal_pos(i, len(MARKERS))))
+    # a subscriber joining now, mid-stream, gets stream.<s> at once
+    late = d.subscriber("stream.byend")
+    t0 = time.time()
+    g = dutil.collect(late, lambda out: len(out) >= 1, timeout=3)
+    check(len(g) == 1 and g[0][0] == "stream.byend" and time.time() - t0 < 1.0,
+          "a subscriber joining mid-stream receives stream.byend at once (%.0f ms)" % (1e3 * (time.time() - t0)))
+    # spectrum: only the subscribed marker is computed, and only while subscribed
+    st = d.call({"cmd": "streams"})
+    spec0 = {s["stream"]: s["spectrum"] for s in st["streams"]}
+    check(spec0.get("byend") == [], "no spectrum computed while nobody subscribes (%s)" % spec0.get("byend"))
+    ssub = d.subscriber("spectrum.byend.RightForeArm")
+    time.sleep(0.3)
+    st = d.call({"cmd": "streams"})
+    spec1 = {s["stream"]: s["spectrum"] for s in st["streams"]}
+    check(spec1.get("byend") == ["RightForeArm"] and spec1.get("byidle") == [],
+          "subscribing to spectrum.byend.RightForeArm computes exactly that one (%s)" % spec1)
+    psub = d.subscriber("spectrum.byend.RightHand")
+    time.sleep(0.3)
+    st = d.call({"cmd": "streams"})
+    spec3 = {s["stream"]: s["spectrum"] for s in st["streams"]}
+    check(spec3.get("byend") == ["RightForeArm", "RightHand", "RightHandIndex1"],
+          "a prefix covers every marker it matches, as ZeroMQ delivers them (%s)" % spec3.get("byend"))
+    psub.close()
+    for i in range(700, 1300):
+        push.send_string(dutil.frame_msg("byend", i, dutil.signal_pos(i, len(MARKERS))))
+    rows = dutil.collect(ssub, lambda out: len(out) >= 5, timeout=5)
+    check(len(rows) >= 5 and all(t == "spectrum.byend.RightForeArm" for t, b in rows) and
+          len(json.loads(rows[0][1])["amp"]["x"]) == 241, "spectrum rows arrive for that marker (%d)" % len(rows))
+    ssub.close()
+    time.sleep(0.3)
+    st = d.call({"cmd": "streams"})
+    spec2 = {s["stream"]: s["spectrum"] for s in st["streams"]}
+    check(spec2.get("byend") == [], "after unsubscribing it is no longer computed (%s)" % spec2.get("byend"))
+    push.send_string(dutil.end_msg("byend"))
+    got = dutil.collect(sub, lambda out: sum(1 for t, b in out if t.startswith("event.") and
+                                             '"kind":"end"' in b) >= 2, timeout=8)
+    ends = {t: json.loads(b) for t, b in got if '"kind":"end"' in b}
+    check("event.byend" in ends and "event.byidle" in ends, "both streams ended (%s)" % sorted(ends))
+    idle = [json.loads(b)["detail"] for t, b in got if t == "event.byidle" and '"kind":"idle_timeout"' in b]
+    check(any("idle timeout" in x for x in idle), "byidle ended by the idle timeout with an event (%s)" % idle)
+    n_end = sum(1 for t, b in got if t == "settled.byend")
+    n_idle = sum(1 for t, b in got if t == "settled.byidle")
+    check(n_end == 1300 and n_idle == 700, "both flushed their settled tier (%d/1300, %d/700)" % (n_end, n_idle))
+    check(d.call({"cmd": "streams"})["streams"] == [], "no stream left open")
+finally:
+    check(d.stop() == 0, "daemon exits 0")
+
+print("%d passed, %d failed" % (checks - failures, failures))
+sys.exit(1 if failures else 0)

@@ -196,6 +196,7 @@ int main(int argc, char **argv)
 	}
 	fprintf(stderr, "%d of %d data files checked against references\n", files_checked,
 		data_files);
-	CHECK(files_checked > 0, "some files checked");
+	CHECK(files_checked > 0 && files_checked == data_files,
+	      "every data file has a reference and loads (%d of %d)", files_checked, data_files);
 	return test_done("test_real");
 }

@@ -89,9 +89,9 @@ static const row BODY[] = {
 	{ "Head", "Neck", 1, { 0, 100, 15 }, { 0, 0, 0 }, "neck", { 6, 8, 4 }, 0 },
 };
 static const row ARM[] = {
-	{ "LeftShoulder", "Spine2", 1, { 35, 120, 0 }, { 0, 0, 0 }, "shoulder", { 3, 5, 5 }, 1 },
-	{ "LeftArm", "LeftShoulder", 1, { 140, 0, 0 }, { 0, 10, -70 }, "shoulder", { 20, 25, 25 }, 1 },
-	{ "LeftForeArm", "LeftArm", 1, { 285, 0, 0 }, { 0, -85, 0 }, "elbow", { 10, 35, 10 }, 1 },
+	{ "LeftShoulder", "Spine2", 1, { 35, 120, 0 }, { 0, 0, 0 }, "shoulder", { 4, 8, 8 }, 1 },
+	{ "LeftArm", "LeftShoulder", 1, { 140, 0, 0 }, { 0, 10, -70 }, "shoulder", { 35, 45, 40 }, 1 },
+	{ "LeftForeArm", "LeftArm", 1, { 285, 0, 0 }, { 0, -85, 0 }, "elbow", { 15, 45, 12 }, 1 },
 	{ "LeftHand", "LeftForeArm", 1, { 255, 0, 0 }, { 0, 0, 0 }, "wrist", { 25, 15, 25 }, 1 },
 	{ "LeftHandIndex1", "LeftHand", 1, { 95, 0, 25 }, { 0, 0, 0 }, "hand", { 5, 5, 20 }, 1 },
 	{ "LeftHandThumb1", "LeftHand", 1, { 30, -15, 35 }, { 0, 0, 0 }, "hand", { 5, 10, 10 }, 1 },
@@ -248,13 +248,13 @@ static void add_extra(synth_skel *s, size_t k, synth_rng *r)
 	s->n++;
 }
 
-/* Gesture terms of marker i: frequencies in [0.2, 1] * fc/5 so that the FK harmonics of the
+/* Gesture terms of marker i: frequencies in [0.2, 1] * fc/4 so that the FK harmonics of the
  * angles stay below the cut-offs of the markers they move; weights normalised to sum 1. */
 static void draw_gesture(synth_marker *m, uint64_t seed, size_t i)
 {
 	synth_rng r;
 	synth_rng_seed(&r, seed, 1000 + i);
-	double fmax = m->cutoff_hz / 5.0;
+	double fmax = m->cutoff_hz / 4.0;
 	for (int a = 0; a < 3; a++) {
 		double ws = 0;
 		for (int k = 0; k < SYNTH_GEST_TERMS; k++) {
@@ -364,8 +364,8 @@ void synth_euler_zyx(const double deg[3], double r[9])
 	r[8] = cy * cx;
 }
 
-/* Signing envelope in [0.1, 1]: 0.1 + 0.9 ((1 + s)/2)^3 with s the mean of two slow sinusoids;
- * a cube of a band-limited signal stays band-limited (below 3 * 0.05 Hz). */
+/* Signing envelope in [0.1, 1]: 0.1 + 0.9 ((1 + s)/2)^2 with s the mean of two slow sinusoids;
+ * a square of a band-limited signal stays band-limited (below 2 * 0.05 Hz). */
 static double envelope(const synth_skel *s, int side, double t)
 {
 	if (side == 0)
@@ -373,7 +373,7 @@ static double envelope(const synth_skel *s, int side, double t)
 	double v = 0.5 * (sin(2 * M_PI * s->env_f[side][0] * t + s->env_ph[side][0]) +
 			  sin(2 * M_PI * s->env_f[side][1] * t + s->env_ph[side][1]));
 	double u = 0.5 * (1.0 + v);
-	return 0.1 + 0.9 * u * u * u;
+	return 0.1 + 0.9 * u * u;
 }
 
 void synth_skel_pose(const synth_skel *s, double t, double root_t[3], double *ang)

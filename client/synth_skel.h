@@ -3,7 +3,7 @@
  * A BVH/HTR-style joint hierarchy (Y up, the figure faces +Z, lengths in mm) plus Vicon-style surface
  * markers rigidly attached to joints. Joint angles are Euler angles in degrees applied as
  * R = Rz*Ry*Rx (column vectors, HTR "ZYX"); global(j) = global(parent) * T(offset + t_j) * R(angles_j).
- * Gesture angles are sums of sinusoids below each joint's class cut-off / 5, the arms modulated by a
+ * Gesture angles are sums of sinusoids below each joint's class cut-off / 4, the arms modulated by a
  * slow band-limited "signing" envelope, so the FK positions stay (almost) inside region 1.
  */
 #ifndef MOCAP_CLIENT_SYNTH_SKEL_H

@@ -3,9 +3,9 @@
  * (a) --still: per marker and axis, region-2 and region-3 RMS measured as DESIGN section 3 defines
  *     them (4-s periodic-Hann windows, mean removed, naive DFT), power-averaged over 15 windows,
  *     against the generator's exact values: region 2 within 0.5 %, region 3 within 2 %, region 1 below
- *     1e-3 mm (the rest pose is constant). (b) Gestures: the clean FK positions (pos - disp) carry
- *     less than 5e-4 mm RMS in (fc + 0.25 Hz, 12 Hz] over one 60-s Hann window (FFTW), i.e. the
- *     gestures stay in region 1. (c) Determinism: same seed, same numbers; a different seed differs;
+ *     1e-3 mm (the rest pose is constant). (b) Gestures (8 seeds): the clean FK positions (pos - disp)
+ *     carry less than 0.1 x the tremor RMS in (fc + 0.25 Hz, 12 Hz] over one 60-s Hann window
+ *     (FFTW), i.e. the gestures stay in region 1. (c) Determinism: same seed, same numbers; a different seed differs;
  *     the first n markers do not depend on how many follow. (d) Holes: lengths and placement.
  *     (e) Classes agree with dsp_class_table_match on the default table (when dsp/classes.c exists).
  */
@@ -127,11 +127,11 @@ static void test_still(double fs)
 	synth_skel_destroy(&s);
 }
 
-static void test_gesture_band(void)
+static void test_gesture_band(uint64_t seed)
 {
 	double fs = 120;
-	synth_skel *s = synth_skel_create(70, 1);
-	synth_options o = { .rate = fs, .frames = 7200, .seed = 1 };
+	synth_skel *s = synth_skel_create(70, seed);
+	synth_options o = { .rate = fs, .frames = 7200, .seed = seed };
 	size_t nc = 3 * s->n, n = o.frames;
 	double *disp = malloc(n * nc * sizeof *disp);
 	double *pos = run(s, &o, disp);
@@ -159,18 +159,20 @@ static void test_gesture_band(void)
 				acc += 2 * (creal(out[k]) * creal(out[k]) + cimag(out[k]) * cimag(out[k])) /
 				       ((double)n * sw2);
 		}
-		double r = sqrt(acc);
+		/* relative to the tremor put in: leak^2 adds to tremor^2, so a ratio of 0.1 moves the
+		 * region-2 RMS by at most 0.5 % */
+		double r = sqrt(acc) / sigma2(m);
 		if (r > worst) {
 			worst = r;
 			wname = m->name;
 		}
 		char what[96];
-		snprintf(what, sizeof what, "gesture-only RMS in (fc+0.25, 12] Hz, %s axis %zu (mm)", m->name,
-			 c % 3);
-		CHECK_NEAR(r, 0.0, 5e-4, what);
+		snprintf(what, sizeof what, "gesture-only RMS in (fc+0.25, 12] Hz / tremor RMS, %s axis %zu",
+			 m->name, c % 3);
+		CHECK_NEAR(r, 0.0, 0.1, what);
 	}
-	fprintf(stderr, "gestures: worst clean RMS in (fc+0.25, 12] Hz %.3g mm (%s; tol 5e-4)\n", worst,
-		wname);
+	fprintf(stderr, "gestures seed %llu: worst clean RMS in (fc+0.25, 12] Hz / tremor %.3g (%s; tol 0.1)\n",
+		(unsigned long long)seed, worst, wname);
 	fftw_destroy_plan(p);
 	fftw_free(in);
 	fftw_free(out);
@@ -275,7 +277,8 @@ int main(void)
 	CHECK(synth_skel_default_count() >= 20, "default skeleton has >= 20 markers");
 	test_still(120);
 	test_still(100);
-	test_gesture_band();
+	for (uint64_t seed = 1; seed <= 8; seed++)
+		test_gesture_band(seed);
 	test_determinism();
 	test_gaps();
 	test_classes();

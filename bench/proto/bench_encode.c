@@ -1,6 +1,7 @@
 /* bench/proto/bench_encode.c — encoding speed: proto_jsonw_fmt_double against snprintf("%.17g")
  * (what jansson does per real) and snprintf("%.12g"), and a whole live frame message (60 markers,
  * raw on) by proto_msg_frame against building the same message with jansson and json_dumps.
+ * Also: a 60-marker ingest frame, lossless encode (feeder side) and parse + decode (daemon side).
  * Prints ns per number, us per message and MB/s; no assertions (run with meson test --benchmark).
  */
 #include <jansson.h>
@@ -10,6 +11,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "proto/decode.h"
 #include "proto/msg.h"
 
 static double now_s(void)
@@ -129,6 +131,32 @@ int main(void)
 	       "%.0f msg/s), jansson build+dumps %.2f us (%zu bytes, x%.1f)\n", NM, w->len, us_fast,
 	       (double)bytes / t_msg / 1e6, NMSG / t_msg, us_jan, jbytes / (NMSG / 10),
 	       us_jan / us_fast);
+
+	/* ingest: feeder encode (lossless numbers) and jansson parse + proto_ingest_frame_decode */
+	enum { NIN = 5000 };
+	double back[3 * NM];
+	t0 = now_s();
+	for (int k = 0; k < NIN; k++) {
+		proto_jsonw_reset(w);
+		proto_msg_ingest_frame(w, "s1", (uint64_t)k, k / 120.0, NM, pos);
+	}
+	double t_ienc = now_s() - t0;
+	size_t ilen = w->len;
+	t0 = now_s();
+	int bad = 0;
+	for (int k = 0; k < NIN; k++) {
+		char stream[PROTO_STREAM_NAME_MAX], err[256];
+		proto_ingest_type ty;
+		json_t *j = proto_ingest_parse(w->data, w->len, 0, &ty, stream, err, sizeof err);
+		uint64_t seq;
+		double t;
+		bad += !j || proto_ingest_frame_decode(j, NM, 1.0, &seq, &t, back, err, sizeof err) != 0;
+		json_decref(j);
+	}
+	double t_idec = now_s() - t0;
+	printf("ingest frame (%d markers, %zu bytes): encode lossless %.2f us, parse+decode %.2f us "
+	       "(%.0f frames/s)%s\n", NM, ilen, 1e6 * t_ienc / NIN, 1e6 * t_idec / NIN, NIN / t_idec,
+	       bad ? " DECODE ERRORS" : "");
 	proto_jsonw_destroy(&w);
 	free(v);
 	return sink == 0; /* keeps the loops */

@@ -33,7 +33,11 @@ static void usage(FILE *out)
 		"  --format FMT     csv (default) or htr (segment origins only, no --gaps)\n"
 		"  --truth FILE     write what was put in region 2 and 3, per marker, as JSON\n"
 		"  -o, --output FILE  output file (default: standard output)\n"
-		"  --help, --version\n",
+		"  --help, --version\n\n"
+		"Region 2 (tremor, per axis RMS = strength(rad) x lever arm, on bins of a 4-s window) and\n"
+		"region 3 (0.1 mm RMS per axis, 13 Hz .. 0.95 fs/2) are sums of sinusoids added to the\n"
+		"forward-kinematics positions; in HTR they are carried by the segment translations, so the\n"
+		"HTR's segment origins equal the CSV positions.\n",
 		synth_skel_default_count());
 }
 

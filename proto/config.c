@@ -67,7 +67,33 @@ static int cfg_wrong_type(cfg_ctx *c, const char *path, const char *want, const 
 	return cfg_fail(c, "'%s' must be %s (got %s)", path, want, cfg_type_name(v));
 }
 
-/* Every key of obj must be in known (NULL-terminated). */
+/* Levenshtein distance of a and b, capped: returns 3 for anything >= 3 or longer than 40. */
+static int cfg_distance(const char *a, const char *b)
+{
+	size_t la = strlen(a), lb = strlen(b);
+	if (la > 40 || lb > 40 || (la > lb ? la - lb : lb - la) >= 3)
+		return 3;
+	int row[41];
+	for (size_t j = 0; j <= lb; j++)
+		row[j] = (int)j;
+	for (size_t i = 1; i <= la; i++) {
+		int diag = row[0];
+		row[0] = (int)i;
+		for (size_t j = 1; j <= lb; j++) {
+			int up = row[j];
+			int best = diag + (a[i - 1] != b[j - 1]);
+			if (up + 1 < best)
+				best = up + 1;
+			if (row[j - 1] + 1 < best)
+				best = row[j - 1] + 1;
+			row[j] = best;
+			diag = up;
+		}
+	}
+	return row[lb] < 3 ? row[lb] : 3;
+}
+
+/* Every key of obj must be in known (NULL-terminated); a near miss gets a suggestion. */
 static int cfg_check_keys(cfg_ctx *c, const json_t *obj, const char *path,
 			  const char *const *known)
 {
@@ -80,6 +106,17 @@ static int cfg_check_keys(cfg_ctx *c, const json_t *obj, const char *path,
 		if (!known[i]) {
 			char p[CFG_PATH_MAX];
 			cfg_join(p, path, key);
+			const char *near = NULL;
+			int best = 3;
+			for (size_t k = 0; known[k]; k++) {
+				int d = cfg_distance(key, known[k]);
+				if (d < best) {
+					best = d;
+					near = known[k];
+				}
+			}
+			if (near)
+				return cfg_fail(c, "unknown key '%s' (did you mean '%s'?)", p, near);
 			return cfg_fail(c, "unknown key '%s'", p);
 		}
 	}

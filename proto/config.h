@@ -52,7 +52,7 @@ int proto_config_copy(proto_config *dst, const proto_config *src);
  * file name) and apply it on top of cfg's current content (normally proto_config_defaults).
  * On success returns 0. On error cfg is unchanged, -EINVAL (bad content) or -ENOMEM is returned
  * and err (errlen bytes, may be NULL) holds one line such as
- *   "config.json: unknown key 'sdft.windw_s'"
+ *   "config.json: unknown key 'sdft.windw_s' (did you mean 'window_s'?)"
  *   "config.json:3:17: syntax error: ..." */
 int proto_config_load_string(proto_config *cfg, const char *text, const char *name, char *err,
 			     size_t errlen);

@@ -86,8 +86,10 @@ size_t dsp_sdft_channels(const dsp_sdft *s);
 uint64_t dsp_sdft_reanchor_every(const dsp_sdft *s);
 
 /* Notes on the functions above:
- * - dsp_sdft_create makes an FFTW plan: FFTW's planner is not thread-safe, so create (and
- *   destroy) banks from one thread at a time; push and the readers only execute the plan.
+ * - dsp_sdft_create/destroy make/free an FFTW plan under a process-wide mutex private to
+ *   sdft.c (FFTW's planner is not thread-safe; executing plans is), so banks may be created on
+ *   several threads; any other FFTW planner use in the process must not run concurrently.
+ *   push and the readers only execute the plan (one bank per thread at a time).
  * - dsp_sdft_band_rms: a band that starts at or above N/2 is empty and reads 0 (not NAN); hi_hz
  *   above fs/2 is clamped to N/2; the Parseval path (band reaching past kmax) costs O(N) plus
  *   O(N) per untracked bin it must take away, whichever side has fewer bins.

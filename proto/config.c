@@ -20,6 +20,14 @@ typedef struct cfg_ctx {
 	size_t errlen;
 } cfg_ctx;
 
+/* Keys and values quoted in messages come from the file: keep the message one line. */
+static void cfg_one_line(char *s)
+{
+	for (; *s; s++)
+		if ((unsigned char)*s < 0x20 || *s == 0x7f)
+			*s = '?';
+}
+
 __attribute__((format(printf, 2, 3)))
 static int cfg_fail(cfg_ctx *c, const char *fmt, ...)
 {
@@ -31,6 +39,7 @@ static int cfg_fail(cfg_ctx *c, const char *fmt, ...)
 			vsnprintf(c->err + k, c->errlen - (size_t)k, fmt, ap);
 			va_end(ap);
 		}
+		cfg_one_line(c->err);
 	}
 	return -EINVAL;
 }
@@ -581,8 +590,10 @@ int proto_config_load_string(proto_config *cfg, const char *text, const char *na
 	json_error_t je;
 	json_t *root = json_loads(text, JSON_REJECT_DUPLICATES, &je);
 	if (!root) {
-		if (err && errlen)
+		if (err && errlen) {
 			snprintf(err, errlen, "%s:%d:%d: %s", c.name, je.line, je.column, je.text);
+			cfg_one_line(err);
+		}
 		return -EINVAL;
 	}
 	if (!json_is_object(root)) {

@@ -21,6 +21,9 @@ static void dec_err(char *err, size_t errlen, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(err, errlen, fmt, ap);
 	va_end(ap);
+	for (char *s = err; *s; s++) /* names quoted from the message: keep it one line */
+		if ((unsigned char)*s < 0x20 || *s == 0x7f)
+			*s = '?';
 }
 
 /* 1..max-1 bytes, no control characters. */

@@ -108,6 +108,7 @@ static const struct {
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"markers\":[\"a\"],\"classes\":[\"x\"]}", "classes: expected an object" },
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"markers\":[\"a\"],\"classes\":{\"b\":\"wrist\"}}", "classes.b: not a marker" },
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"markers\":[\"a\"],\"classes\":{\"a\":7}}", "classes.a: expected a class name" },
+	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"markers\":[\"a\"],\"classes\":{\"x\\ny\":\"hand\"}}", "classes.x?y: not a marker" },
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"rate\":120,\"markers\":[\"a\",\"b\"],\"parents\":{\"b\":\"z\"}}", "parents.b: expected the name of another marker" },
 	/* frame (stream of 2 markers) */
 	{ "{\"v\":1,\"type\":\"frame\",\"stream\":\"s\",\"pos\":[null,null]}", "seq: expected a non-negative integer" },

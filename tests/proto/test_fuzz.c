@@ -22,7 +22,7 @@ static uint64_t rnd(void)
 
 static const char *const tokens[] = { "{", "}", "[", "]", ",", ":", "\"", "null", "true", "1e999",
 				      "-0", "\"filter\"", "\"order\"", "\"classes\"", "\"match\"",
-				      "\\u0000", "\xff", "9", "0.5", "\"pos\"", "\"markers\"" };
+				      "\\u0000", "\\n", "\xff", "9", "0.5", "\"pos\"", "\"markers\"" };
 
 /* Mutate seed into out[cap] (NUL-terminated); returns the length. */
 static size_t mutate(const char *seed, char *out, size_t cap)

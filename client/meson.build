@@ -4,6 +4,9 @@ client_progs = {
   'mocap-clean' : ['clean.c', 'clean_out.c'],
   'mocap-synth' : ['synth.c', 'synth_skel.c', 'synth_gen.c', 'synth_out.c'],
   'mocap-convert' : ['convert.c'],
+  'mocap-feed' : ['feed.c'],
+  'mocap-sub' : ['sub.c', 'sub_out.c', 'sub_topics.c'],
+  'mocap-ctl' : ['ctl.c'],
 }
 client_exes = {}
 foreach name, srcs : client_progs
@@ -16,7 +19,7 @@ foreach name, srcs : client_progs
     endforeach
     client_exes += {name : executable(name, s,
       include_directories : [root_inc, build_inc],
-      dependencies : [proto_dep, formats_dep, dsp_dep, m_dep],
+      dependencies : [proto_dep, formats_dep, dsp_dep, m_dep, zmq_dep, jansson_dep],
       install : true)}
   endif
 endforeach

@@ -1,0 +1,430 @@
+/* client/feed.c — mocap-feed: replay a recording (any format formats/ reads) into mocapd.
+ * Sends one ingest `stream` message, every frame (numbers lossless: proto_jsonw_double_exact, the
+ * shortest of %.15g/%.16g/%.17g that reads back exactly), then `end`, over a PUSH socket with
+ * blocking sends (nothing is ever dropped; a slow daemon slows the feeder down). Pacing uses
+ * absolute deadlines start + seq / (rate * speed) with clock_nanosleep(TIMER_ABSTIME), so sleep
+ * overruns never accumulate. See mocap-feed(1), proto/PROTOCOL.md "Ingest messages".
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <zmq.h>
+
+#include "config.h"
+#include "formats/reader.h"
+#include "proto/jsonw.h"
+#include "proto/msg.h"
+
+#define PROG "mocap-feed"
+#define STREAM_NAME_MAX 101 /* the daemon's limit: [A-Za-z0-9_-]{1,100} plus NUL */
+#define SEND_HWM 1000       /* messages queued before a send blocks (bounds the linger flush) */
+#define LINGER_MS 10000     /* at exit, wait this long for queued messages to reach the daemon */
+#define WAIT_NOTICE_MS 2000 /* say "waiting for the daemon" when the first send blocks this long */
+
+typedef struct opts {
+	const char *endpoint;
+	const char *stream;
+	const char *path;
+	double speed;        /* > 0; ignored with fast */
+	bool fast;
+	bool loop;
+	bool dry_run;
+	fmt_format format;
+	double rate;         /* > 0 overrides the file's rate */
+} opts;
+
+/* The transport: a PUSH socket, or stdout for --dry-run. */
+typedef struct feeder {
+	void *ctx;
+	void *sock;
+	bool dry_run;
+	bool sent_any;       /* the first message got through (or is queued) */
+	const char *endpoint;
+} feeder;
+
+static volatile sig_atomic_t g_stop;
+
+static void on_signal(int sig)
+{
+	(void)sig;
+	g_stop = 1;
+}
+
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"Usage: " PROG " [--endpoint EP] [--stream NAME] [--speed X | --fast] [--loop]\n"
+		"                  [--dry-run] [--format F] [--rate HZ] FILE\n"
+		"\n"
+		"Replay a motion-capture recording into mocapd in real time (or X times faster, or as\n"
+		"fast as the daemon accepts). Sends one stream message, every frame, then end.\n"
+		"\n"
+		"  -e, --endpoint EP   the daemon's ingest endpoint (default tcp://127.0.0.1:5570)\n"
+		"  -s, --stream NAME   stream name (default: the file's base name without extension,\n"
+		"                      other characters than A-Z a-z 0-9 _ - replaced by _)\n"
+		"  --speed X           play X times real time (default 1)\n"
+		"  --fast              no pacing: send as fast as the daemon takes the frames\n"
+		"  --loop              replay the file again and again (seq keeps counting; t = seq/rate)\n"
+		"  -n, --dry-run       print the ingest messages to stdout, one per line, instead of\n"
+		"                      sending them (paced like a real run unless --fast)\n"
+		"  --format F          input format: csv, htr, bvh, trc, c3d (default: detect)\n"
+		"  --rate HZ           frame rate, overriding the file's\n"
+		"  -h, --help          this help;  -V, --version  the version\n"
+		"\n"
+		"SIGINT/SIGTERM: send end, exit 0. Exit status: 0 ok, 1 bad input or runtime error,\n"
+		"2 usage error.\n");
+}
+
+static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int usage_error(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fprintf(stderr, PROG ": ");
+	vfprintf(stderr, fmt, ap);
+	fprintf(stderr, " (try --help)\n");
+	va_end(ap);
+	return 2;
+}
+
+static int name_char_ok(char c)
+{
+	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+	       c == '_' || c == '-';
+}
+
+/* The default stream name, as mocap-clean makes it: basename without its last extension, every
+ * character outside [A-Za-z0-9_-] replaced by '_' ("s" if nothing is left), at most 100 bytes. */
+static void stream_name(const char *path, char *out, size_t len)
+{
+	const char *b = strrchr(path, '/');
+	b = b ? b + 1 : path;
+	size_t k = 0;
+	for (const char *p = b; *p && k + 1 < len; p++) {
+		if (*p == '.' && p != b && strchr(p + 1, '.') == NULL)
+			break;
+		out[k++] = name_char_ok(*p) ? *p : '_';
+	}
+	if (k == 0)
+		out[k++] = 's';
+	out[k] = 0;
+}
+
+static int valid_stream(const char *s)
+{
+	size_t n = strlen(s);
+	if (n == 0 || n >= STREAM_NAME_MAX)
+		return 0;
+	for (size_t i = 0; i < n; i++)
+		if (!name_char_ok(s[i]))
+			return 0;
+	return 1;
+}
+
+static int parse_positive(const char *s, double *v)
+{
+	char *end;
+	errno = 0;
+	*v = strtod(s, &end);
+	return !(errno || end == s || *end || !(*v > 0) || !isfinite(*v));
+}
+
+static int feeder_open(feeder *fd, const opts *o)
+{
+	memset(fd, 0, sizeof(*fd));
+	fd->dry_run = o->dry_run;
+	fd->endpoint = o->endpoint;
+	if (o->dry_run)
+		return 0;
+	fd->ctx = zmq_ctx_new();
+	fd->sock = fd->ctx ? zmq_socket(fd->ctx, ZMQ_PUSH) : NULL;
+	if (!fd->sock) {
+		fprintf(stderr, PROG ": cannot create a ZeroMQ socket: %s\n", zmq_strerror(zmq_errno()));
+		return -1;
+	}
+	int hwm = SEND_HWM, linger = LINGER_MS, wait = WAIT_NOTICE_MS;
+	zmq_setsockopt(fd->sock, ZMQ_SNDHWM, &hwm, sizeof(hwm));
+	zmq_setsockopt(fd->sock, ZMQ_LINGER, &linger, sizeof(linger));
+	zmq_setsockopt(fd->sock, ZMQ_SNDTIMEO, &wait, sizeof(wait));
+	if (zmq_connect(fd->sock, o->endpoint) < 0) {
+		fprintf(stderr, PROG ": --endpoint: cannot connect to '%s': %s\n", o->endpoint,
+			zmq_strerror(zmq_errno()));
+		return -1;
+	}
+	return 0;
+}
+
+/* Send (or print) one message. Blocks while the daemon's queue is full. Returns 0, 1 when a
+ * signal asked us to stop before the message went out, -1 on a transport error. */
+static int feeder_send(feeder *fd, const char *data, size_t len)
+{
+	if (fd->dry_run) {
+		if (fwrite(data, 1, len, stdout) != len || fputc('\n', stdout) == EOF) {
+			fprintf(stderr, PROG ": writing stdout: %s\n", strerror(errno ? errno : EIO));
+			return -1;
+		}
+		return 0;
+	}
+	for (;;) {
+		if (zmq_send(fd->sock, data, len, 0) >= 0)
+			break;
+		int e = zmq_errno();
+		if (e == EINTR) {
+			if (g_stop)
+				return 1;
+			continue;
+		}
+		if (e == EAGAIN && !fd->sent_any) {
+			/* The first message waits for a connection: say so once, then wait for good. */
+			fprintf(stderr, PROG ": waiting for the daemon at %s\n", fd->endpoint);
+			int forever = -1;
+			zmq_setsockopt(fd->sock, ZMQ_SNDTIMEO, &forever, sizeof(forever));
+			fd->sent_any = true;
+			continue;
+		}
+		fprintf(stderr, PROG ": sending to %s: %s\n", fd->endpoint, zmq_strerror(e));
+		return -1;
+	}
+	if (!fd->sent_any) {
+		int forever = -1;
+		zmq_setsockopt(fd->sock, ZMQ_SNDTIMEO, &forever, sizeof(forever));
+		fd->sent_any = true;
+	}
+	return 0;
+}
+
+/* Close: queued messages get LINGER_MS to reach the daemon (after a signal, 2 s). */
+static void feeder_close(feeder *fd, bool hurry)
+{
+	if (fd->dry_run) {
+		fflush(stdout);
+		return;
+	}
+	if (fd->sock) {
+		int linger = hurry ? 2000 : LINGER_MS;
+		zmq_setsockopt(fd->sock, ZMQ_LINGER, &linger, sizeof(linger));
+		zmq_close(fd->sock);
+	}
+	if (fd->ctx)
+		while (zmq_ctx_term(fd->ctx) < 0 && zmq_errno() == EINTR)
+			;
+	fd->sock = fd->ctx = NULL;
+}
+
+static void ts_add(struct timespec *ts, double s)
+{
+	double whole = floor(s);
+	ts->tv_sec += (time_t)whole;
+	ts->tv_nsec += (long)((s - whole) * 1e9);
+	while (ts->tv_nsec >= 1000000000L) {
+		ts->tv_nsec -= 1000000000L;
+		ts->tv_sec++;
+	}
+}
+
+/* Sleep until start + offset_s (CLOCK_MONOTONIC, absolute: no drift). 1 if a signal stops us. */
+static int sleep_until(const struct timespec *start, double offset_s)
+{
+	struct timespec when = *start;
+	ts_add(&when, offset_s);
+	for (;;) {
+		if (g_stop)
+			return 1;
+		int r = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &when, NULL);
+		if (r == 0)
+			return g_stop ? 1 : 0;
+		if (r != EINTR)
+			return 0;
+	}
+}
+
+static int send_buf(feeder *fd, proto_jsonw *w)
+{
+	if (proto_jsonw_error(w)) {
+		fprintf(stderr, PROG ": out of memory\n");
+		return -1;
+	}
+	return feeder_send(fd, w->data, w->len);
+}
+
+/* Replay. Returns the exit status. */
+static int feed(const opts *o, const char *stream)
+{
+	fmt_error err = { "" };
+	fmt_options fo = { .rate = o->rate };
+	fmt_reader *r = fmt_reader_open(o->path, o->format, &fo, &err);
+	if (!r) {
+		fprintf(stderr, PROG ": %s\n", err.msg);
+		return 1;
+	}
+	const fmt_info *in = fmt_reader_info(r);
+	double rate = in->rate;
+	size_t nm = in->n_markers;
+	int status = 1, rc = 0;
+	bool end_due = false;
+	feeder fd;
+	proto_jsonw *w = proto_jsonw_create(64 + nm * 80);
+	double *pos = malloc((nm ? nm : 1) * 3 * sizeof(double));
+	if (!w || !pos) {
+		fprintf(stderr, PROG ": out of memory\n");
+		memset(&fd, 0, sizeof(fd));
+		goto done;
+	}
+	if (feeder_open(&fd, o) < 0)
+		goto done;
+	proto_msg_ingest_stream(w, stream, rate, "mm", nm, in->names, NULL, in->parents);
+	rc = send_buf(&fd, w);
+	if (rc != 0) {
+		status = rc > 0 ? 0 : 1;
+		goto done;
+	}
+	end_due = true;
+	struct timespec start;
+	clock_gettime(CLOCK_MONOTONIC, &start);
+	double pace = o->fast ? 0 : 1.0 / (rate * o->speed); /* seconds per frame */
+	uint64_t seq = 0;
+	for (;;) {
+		double t;
+		int k = fmt_reader_next(r, pos, &t, &err);
+		if (k < 0) {
+			fprintf(stderr, PROG ": %s\n", err.msg);
+			goto done;
+		}
+		if (k == 0) {
+			if (!o->loop || seq == 0)
+				break;
+			/* Start over: a fresh reader of the same file (the readers stream forward only). */
+			fmt_reader_destroy(&r);
+			r = fmt_reader_open(o->path, o->format, &fo, &err);
+			if (!r) {
+				fprintf(stderr, PROG ": %s\n", err.msg);
+				goto done;
+			}
+			in = fmt_reader_info(r);
+			if (in->n_markers != nm) {
+				fprintf(stderr, PROG ": %s: the file changed while looping\n", o->path);
+				goto done;
+			}
+			continue;
+		}
+		if (pace > 0 && sleep_until(&start, (double)seq * pace))
+			break;
+		if (g_stop)
+			break;
+		if (o->loop)
+			t = (double)seq / rate;
+		proto_jsonw_reset(w);
+		proto_msg_ingest_frame(w, stream, seq, t, nm, pos);
+		rc = send_buf(&fd, w);
+		if (rc < 0)
+			goto done;
+		if (rc > 0)
+			break;
+		seq++;
+	}
+	status = 0;
+done:
+	if (end_due) {
+		/* After a signal the end message still goes out (the send is retried once). */
+		proto_jsonw_reset(w);
+		proto_msg_ingest_end(w, stream);
+		int stop = g_stop;
+		g_stop = 0;
+		if (send_buf(&fd, w) != 0)
+			status = 1;
+		g_stop = stop;
+	}
+	feeder_close(&fd, g_stop != 0);
+	proto_jsonw_destroy(&w);
+	free(pos);
+	fmt_reader_destroy(&r);
+	return status;
+}
+
+int main(int argc, char **argv)
+{
+	opts o = { .endpoint = "tcp://127.0.0.1:5570", .speed = 1.0, .format = FMT_AUTO };
+	enum { O_SPEED = 256, O_FAST, O_LOOP, O_FORMAT, O_RATE };
+	static const struct option lo[] = {
+		{ "endpoint", required_argument, 0, 'e' },
+		{ "stream", required_argument, 0, 's' },
+		{ "speed", required_argument, 0, O_SPEED },
+		{ "fast", no_argument, 0, O_FAST },
+		{ "loop", no_argument, 0, O_LOOP },
+		{ "dry-run", no_argument, 0, 'n' },
+		{ "format", required_argument, 0, O_FORMAT },
+		{ "rate", required_argument, 0, O_RATE },
+		{ "help", no_argument, 0, 'h' },
+		{ "version", no_argument, 0, 'V' },
+		{ 0, 0, 0, 0 },
+	};
+	int c;
+	bool speed_given = false;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":e:s:nhV", lo, NULL)) != -1) {
+		switch (c) {
+		case 'e': o.endpoint = optarg; break;
+		case 's':
+			if (!valid_stream(optarg))
+				return usage_error("--stream: '%s' is not a name of 1..100 letters, digits, '_' or '-'",
+						   optarg);
+			o.stream = optarg;
+			break;
+		case O_SPEED:
+			if (!parse_positive(optarg, &o.speed))
+				return usage_error("--speed: expected a number > 0, got '%s'", optarg);
+			speed_given = true;
+			break;
+		case O_FAST: o.fast = true; break;
+		case O_LOOP: o.loop = true; break;
+		case 'n': o.dry_run = true; break;
+		case O_FORMAT: {
+			int f = fmt_format_parse(optarg);
+			if (f < 0)
+				return usage_error("--format: unknown format '%s' (csv, htr, bvh, trc, c3d)", optarg);
+			o.format = (fmt_format)f;
+			break;
+		}
+		case O_RATE:
+			if (!parse_positive(optarg, &o.rate))
+				return usage_error("--rate: expected a number > 0, got '%s'", optarg);
+			break;
+		case 'h': usage(stdout); return 0;
+		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
+		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
+		default: return usage_error("unknown option '%s'", argv[optind - 1]);
+		}
+	}
+	if (speed_given && o.fast)
+		return usage_error("%s", "choose one of --speed and --fast");
+	if (optind >= argc)
+		return usage_error("%s", "no input file");
+	if (argc - optind > 1)
+		return usage_error("unexpected argument '%s' (one input file)", argv[optind + 1]);
+	o.path = argv[optind];
+	if (strncmp(o.endpoint, "tcp://", 6) != 0 && strncmp(o.endpoint, "ipc://", 6) != 0 &&
+	    strncmp(o.endpoint, "inproc://", 9) != 0)
+		return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint",
+				   o.endpoint);
+	char name[STREAM_NAME_MAX];
+	if (o.stream)
+		snprintf(name, sizeof(name), "%s", o.stream);
+	else
+		stream_name(o.path, name, sizeof(name));
+
+	struct sigaction sa;
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = on_signal; /* no SA_RESTART: blocking sends and sleeps return EINTR */
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	if (!o.dry_run)
+		signal(SIGPIPE, SIG_IGN); /* a --dry-run into a closed pipe ends like any filter */
+	return feed(&o, name);
+}

@@ -1,0 +1,34 @@
+/* client/sub_out.h — mocap-sub's output formats: NDJSON (exactly mocap-clean --ndjson's line
+ * {"topic":"<topic>","msg":<message bytes verbatim>}), CSV (one row per frame message of one
+ * tier, the columns of mocap-clean --csv), and one short human-readable line per message.
+ * Writes to a FILE the caller owns (never closed here).
+ */
+#ifndef MOCAP_CLIENT_SUB_OUT_H
+#define MOCAP_CLIENT_SUB_OUT_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+
+typedef enum sub_mode { SUB_HUMAN = 0, SUB_NDJSON, SUB_CSV } sub_mode;
+
+typedef struct sub_out sub_out;
+
+/* settled: the CSV tier (true = settled.<s>, false = frame.<s>). NULL when out of memory.
+ * Caller owns the result (sub_out_destroy). */
+sub_out *sub_out_create(FILE *f, sub_mode mode, bool settled);
+
+/* Accepts NULL and *o == NULL; sets *o to NULL. */
+void sub_out_destroy(sub_out **o);
+
+/* One received message: topic (tlen bytes) and its JSON body. wanted: the user's topics cover
+ * it (otherwise it only feeds the bookkeeping: stream messages give the CSV columns and marker
+ * names). Returns 1 when something was written, 0 when not, -EIO after a write error (sticky) or
+ * -ENOMEM. A message that does not parse is skipped in CSV and human modes (NDJSON copies it). */
+int sub_out_message(sub_out *o, const char *topic, size_t tlen, const char *msg, size_t len,
+		    bool wanted);
+
+/* Messages skipped because they did not parse or did not fit the CSV (counted for the report). */
+unsigned long sub_out_skipped(const sub_out *o);
+
+#endif

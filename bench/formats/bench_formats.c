@@ -3,13 +3,14 @@
  * 100,000 frames; argv[1] = frames, argv[2] = markers), then times fmt_reader_open + reading
  * every frame (which includes the CSV time-column pre-pass and the HTR index pass). Values are
  * smooth sinusoids written as the usual writers do (CSV "%.17g", HTR/TRC "%f"-style, BVH "%.4f",
- * C3D Intel floats). Not a test: run with `meson test --benchmark`.
+ * C3D Intel floats); prints peak RSS to show memory does not grow with the file. Not a test.
  */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -267,9 +268,11 @@ static void run(const char *name, void (*gen)(const char *))
 	double dt = now() - t0;
 	if (rc < 0)
 		printf("%-4s read error: %s\n", name, err.msg);
+	struct rusage ru;
+	getrusage(RUSAGE_SELF, &ru);
 	printf("%-4s %8.1f MB %7ld frames x %3zu markers: read %7.3f s = %7.1f MB/s %9.0f "
-	       "frames/s (generate %.2f s; checksum %.6g)\n", name, mb, frames, n, dt, mb / dt,
-	       frames / dt, tgen, sum);
+	       "frames/s, peak RSS so far %ld MB (generate %.2f s; checksum %.6g)\n", name, mb,
+	       frames, n, dt, mb / dt, frames / dt, ru.ru_maxrss / 1024, tgen, sum);
 	fflush(stdout);
 	free(pos);
 	fmt_reader_destroy(&r);

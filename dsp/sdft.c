@@ -387,6 +387,67 @@ static double complex win_bin(const dsp_sdft *s, size_t ch, size_t k)
 	return 0.5 * raw_bin(s, ch, kl) - 0.25 * (raw_bin(s, ch, kl - 1) + raw_bin(s, ch, kl + 1));
 }
 
+/* Raw bins k, k+1, ... (1 <= k <= N/2) with every table index kept incrementally: no modulo
+ * and one rotation per raw bin, for reading ranges of bins. */
+typedef struct raw_gen {
+	size_t k;                  /* next bin to produce */
+	size_t idx;                /* (k q) mod N, q = slot of the oldest sample */
+	size_t pidx[SDFT_BLOCK];   /* (k p_b) mod N for each pending sample */
+} raw_gen;
+
+static void raw_gen_init(const dsp_sdft *s, raw_gen *g, size_t k)
+{
+	g->k = k;
+	g->idx = (size_t)(((uint64_t)k * s->pos) % s->n);
+	for (size_t b = 0; b < s->npend; b++)
+		g->pidx[b] = (size_t)(((uint64_t)k * s->pend_p[b]) % s->n);
+}
+
+static double complex raw_gen_next(const dsp_sdft *s, size_t ch, raw_gen *g)
+{
+	const size_t n = s->n, C = s->channels;
+	double sr = s->s_re[ch * s->stride + g->k], si = s->s_im[ch * s->stride + g->k];
+	for (size_t b = 0; b < s->npend; b++) {
+		const double d = s->pend_d[b * C + ch];
+		sr += d * s->cos_t[g->pidx[b]];
+		si -= d * s->sin_t[g->pidx[b]];
+		g->pidx[b] += s->pend_p[b];
+		if (g->pidx[b] >= n)
+			g->pidx[b] -= n;
+	}
+	const double c = s->cos_t[g->idx], sn = s->sin_t[g->idx];
+	g->idx += s->pos;
+	if (g->idx >= n)
+		g->idx -= n;
+	g->k++;
+	return CMPLX(sr * c - si * sn, sr * sn + si * c);
+}
+
+/* Windowed bins k0..k1 (k1 <= kmax) into out[k1 - k0 + 1]; equal to win_bin() for each k. */
+static void win_range(const dsp_sdft *s, size_t ch, size_t k0, size_t k1, double complex *out)
+{
+	const size_t half = s->n / 2;
+	raw_gen g;
+	if (s->window == DSP_WINDOW_RECT) {
+		size_t k = k0;
+		if (k == 0)
+			out[k++ - k0] = 0.0;
+		raw_gen_init(s, &g, k);
+		for (; k <= k1; k++)
+			out[k - k0] = raw_gen_next(s, ch, &g);
+		return;
+	}
+	double complex rm = raw_bin(s, ch, (long)k0 - 1), r0 = raw_bin(s, ch, (long)k0);
+	raw_gen_init(s, &g, k0 + 1);
+	for (size_t k = k0; k <= k1; k++) {
+		const double complex rp = k + 1 <= half ? raw_gen_next(s, ch, &g)
+							: raw_bin(s, ch, (long)k + 1);
+		out[k - k0] = 0.5 * r0 - 0.25 * (rm + rp);
+		rm = r0;
+		r0 = rp;
+	}
+}
+
 static double coef(size_t n, size_t k)
 {
 	return k == 0 || 2 * k == n ? 1.0 : 2.0;
@@ -396,8 +457,7 @@ void dsp_sdft_bins(const dsp_sdft *s, size_t ch, double complex *out)
 {
 	if (!s || ch >= s->channels || !out)
 		return;
-	for (size_t k = 0; k <= s->kmax; k++)
-		out[k] = win_bin(s, ch, k);
+	win_range(s, ch, 0, s->kmax, out);
 }
 
 double dsp_sdft_amplitude(const dsp_sdft *s, size_t ch, size_t k)
@@ -446,14 +506,47 @@ static double direct_power(const dsp_sdft *s, size_t ch, double mean, size_t k0,
 	return acc;
 }
 
+/* c_k |X[k]|^2 summed over tracked bins k0..k1 (k1 <= kmax), read in chunks. */
 static double tracked_power(const dsp_sdft *s, size_t ch, size_t k0, size_t k1)
 {
+	double complex buf[64];
 	double acc = 0.0;
-	for (size_t k = k0; k <= k1; k++) {
-		const double complex X = win_bin(s, ch, k);
-		acc += coef(s->n, k) * (creal(X) * creal(X) + cimag(X) * cimag(X));
+	for (size_t a = k0; a <= k1; a += 64) {
+		const size_t b = k1 - a < 63 ? k1 : a + 63;
+		win_range(s, ch, a, b, buf);
+		for (size_t k = a; k <= b; k++) {
+			const double complex X = buf[k - a];
+			acc += coef(s->n, k) * (creal(X) * creal(X) + cimag(X) * cimag(X));
+		}
 	}
 	return acc;
+}
+
+/* One pass over the ring: the exact window mean and sum_m y[m]^2, y = w (x - mean). The sums
+ * are taken about x0 = S[0]/N (running sum plus pending samples), within rounding of the mean,
+ * so expanding the square about the exact mean loses nothing to cancellation. */
+static double ring_energy(const dsp_sdft *s, size_t ch, double *mean_out)
+{
+	const size_t n = s->n, C = s->channels;
+	double x0 = s->s_re[ch * s->stride];
+	for (size_t b = 0; b < s->npend; b++)
+		x0 += s->pend_d[b * C + ch];
+	x0 /= (double)n;
+	double su = 0.0, swu = 0.0, swuu = 0.0, sww = 0.0;
+	size_t r = s->pos;
+	for (size_t m = 0; m < n; m++) {
+		const double u = s->ring[r * C + ch] - x0, w2 = s->win[m] * s->win[m];
+		su += u;
+		swu += w2 * u;
+		swuu += w2 * u * u;
+		sww += w2;
+		if (++r == n)
+			r = 0;
+	}
+	const double dm = su / (double)n;
+	const double e = swuu - 2.0 * dm * swu + dm * dm * sww;
+	*mean_out = x0 + dm;
+	return e > 0.0 ? e : 0.0;
 }
 
 double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_hz, double fs)
@@ -477,16 +570,12 @@ double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_h
 	if (khi <= s->kmax) {
 		acc = tracked_power(s, ch, klo, khi);
 	} else {
-		const double mean = ring_mean(s, ch);
+		double mean;
+		const double e = ring_energy(s, ch, &mean);
 		const size_t above = khi - s->kmax, rest = half - khi;
 		if (rest < above) {
 			/* Parseval: sum_{k=0}^{N/2} c_k |X_k|^2 = N sum y^2; take away the tracked
 			 * bins below the band and the (fewer) bins above it. */
-			double e = 0.0;
-			for (size_t m = 0; m < n; m++) {
-				const double y = ring_y(s, ch, m, mean);
-				e += y * y;
-			}
 			acc = (double)n * e - tracked_power(s, ch, 0, klo - 1);
 			if (rest)
 				acc -= direct_power(s, ch, mean, khi + 1, half);

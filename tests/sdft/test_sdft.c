@@ -93,8 +93,9 @@ static void test_vs_direct(void)
 		for (int wi = 0; wi < 2; wi++) {
 			const size_t n = ns[a];
 			const dsp_window win = wi ? DSP_WINDOW_RECT : DSP_WINDOW_HANN;
-			const size_t kmaxes[] = { n / 2, n / 4 > 0 ? n / 4 : 1, 1, 0 };
-			for (size_t b = 0; b < 4; b++) {
+			/* all bins; a quarter; the Hann guard bin = N/2 exactly; tiny kmax */
+			const size_t kmaxes[] = { n / 2, n / 4 > 0 ? n / 4 : 1, n / 2 - 1, 1, 0 };
+			for (size_t b = 0; b < 5; b++) {
 				dsp_sdft *s = dsp_sdft_create(n, 3, kmaxes[b], win, 0);
 				CHECK(s != NULL, "create n=%zu", n);
 				if (!s)

@@ -16,3 +16,35 @@ endif
 if fs.exists('synth' / 'meson.build')
   subdir('synth')
 endif
+
+# Live pipeline (issue 4, owner: clients): mocap-feed, mocap-sub, mocap-ctl against the real
+# mocapd on ipc:// endpoints in a temp dir; the default config and the systemd unit.
+live_progs = ['mocap-feed', 'mocap-sub', 'mocap-ctl', 'mocap-clean', 'mocap-synth']
+live_ok = python3.found()
+foreach p : live_progs
+  live_ok = live_ok and client_exes.has_key(p)
+endforeach
+if live_ok
+  live_depends = [mocapd_exe]
+  foreach p : live_progs
+    live_depends += client_exes[p]
+  endforeach
+  foreach t : [['live-roundtrip', 'test_live_roundtrip.py', 300],
+               ['live-feed', 'test_live_feed.py', 120],
+               ['live-zeroloss', 'test_live_zeroloss.py', 600],
+               ['live-kill', 'test_live_kill.py', 120],
+               ['live-ctl', 'test_live_ctl.py', 120],
+               ['live-sub', 'test_live_sub.py', 300],
+               ['live-cli', 'test_live_cli.py', 120]]
+    if fs.exists(t[1])
+      test(t[0], python3, args : [meson.current_source_dir() / t[1]],
+        suite : ['cli'], env : test_env, timeout : t[2], depends : live_depends)
+    endif
+  endforeach
+endif
+if python3.found()
+  test('live-default-config', python3,
+    args : [meson.current_source_dir() / 'test_live_config.py', mocapd_exe,
+            meson.project_source_root() / 'systemd' / 'mocapd.json', mocapd_unit],
+    suite : ['cli'], env : test_env, timeout : 60)
+endif

@@ -121,6 +121,12 @@ if engine:
             fail(f"{tier}: marker 3 not null over the long gap 300..399")
         if any(fr[i]["pos"][0] is None for i in range(600)):
             fail(f"{tier}: marker 0 has a null position")
+        # PROTOCOL.md: speed/accel are null exactly where the position is null
+        for i in range(600):
+            for m, p in enumerate(fr[i]["pos"]):
+                if (p is None) != (fr[i]["speed"][m] is None) or \
+                        (p is None) != (fr[i]["accel"][m] is None):
+                    fail(f"{tier} seq {i} marker {m}: pos/speed/accel nulls disagree")
     print("engine checks: tiers, seqs, filled and null flags")
 print("validated:", ", ".join(f"{k} x{n}" for k, n in sorted(checked.items())))
 print("failures:", failures)

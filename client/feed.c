@@ -165,8 +165,18 @@ static int feeder_open(feeder *fd, const opts *o)
 static int feeder_send(feeder *fd, const char *data, size_t len)
 {
 	if (fd->dry_run) {
-		if (fwrite(data, 1, len, stdout) != len || fputc('\n', stdout) == EOF) {
-			fprintf(stderr, PROG ": writing stdout: %s\n", strerror(errno ? errno : EIO));
+		/* SIGINT/SIGTERM wait until the line is out: a write interrupted half-way (EINTR)
+		 * would leave a broken line; the flag is looked at right after. */
+		sigset_t block, old;
+		sigemptyset(&block);
+		sigaddset(&block, SIGINT);
+		sigaddset(&block, SIGTERM);
+		sigprocmask(SIG_BLOCK, &block, &old);
+		int bad = fwrite(data, 1, len, stdout) != len || fputc('\n', stdout) == EOF;
+		int e = errno;
+		sigprocmask(SIG_SETMASK, &old, NULL);
+		if (bad) {
+			fprintf(stderr, PROG ": writing stdout: %s\n", strerror(e ? e : EIO));
 			return -1;
 		}
 		return 0;

@@ -1,0 +1,82 @@
+#!/usr/bin/python3
+"""A feeder killed with SIGKILL mid-stream (no `end` sent): the daemon stays healthy and ends the
+stream by its idle timeout (config "idle_timeout_s": 1) with an `end` event.
+Checks: `mocap-ctl status` ok while the stream hangs; `mocap-ctl streams` frames_in is stable
+and equals the number of live frames a recorder got once the stream ended (every accepted input
+frame is published, the 2-frame tail flushed at the end); the end event says "idle timeout" and
+arrives 1..5 s after the kill; afterwards no stream is open and a new feed goes through.
+"""
+import json
+import os
+import signal
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "live"))
+from liveutil import Checks, Daemon, ndjson_lines, synth, topic_of, wait_for_line  # noqa: E402
+
+C = Checks("live-kill")
+
+
+def run(d):
+    rec = synth(d.path("long.csv"), "--duration", "20", "--markers", "8")
+    out = d.path("k.ndjson")
+    sub = d.sub(out, "--ndjson", "--until-end", "--topic", "frame.k", "--topic", "event.k",
+                "--topic", "stats")
+    C.check(wait_for_line(out, '"topic":"stats"'), "recorder subscribed")
+    feed = d.feed(rec, "--stream", "k", wait=False)
+    time.sleep(1.0)
+    feed.send_signal(signal.SIGKILL)
+    feed.wait()
+    t_kill = time.time()
+    time.sleep(0.3)
+    st = d.ctl("status")
+    C.check(st.returncode == 0, "status ok while the killed stream hangs")
+    s1 = d.ctl_json("streams")
+    time.sleep(0.1)
+    s2 = d.ctl_json("streams")
+    f1 = [s["frames_in"] for s in s1["streams"] if s["stream"] == "k"] if s1 else []
+    f2 = [s["frames_in"] for s in s2["streams"] if s["stream"] == "k"] if s2 else []
+    C.check(len(f1) == 1 and f1 == f2 and 60 <= f1[0] <= 200,
+            "streams: k open, frames_in stable after the kill (%s)" % f1)
+    try:
+        sub.wait(10)
+    except Exception:
+        sub.kill()
+        sub.wait()
+    t_end = time.time() - t_kill
+    C.check(sub.returncode == 0, "recorder ended at the end event")
+    lines = ndjson_lines(out)
+    frames = [ln for ln in lines if topic_of(ln) == "frame.k"]
+    ends = [json.loads(ln)["msg"] for ln in lines if topic_of(ln) == "event.k"
+            and json.loads(ln)["msg"]["kind"] == "end"]
+    # The idle timeout is named in an event detail (newer daemons publish it as its own event
+    # before `end`) or at least in the daemon's log.
+    details = [json.loads(ln)["msg"]["detail"] for ln in lines if topic_of(ln) == "event.k"]
+    said = any("idle timeout" in x for x in details) or "idle timeout" in d.logtext()
+    C.check(len(ends) == 1 and said, "one end event, caused by the idle timeout",
+            "events: %s" % details)
+    C.check(1.0 <= t_end <= 5.0, "ended %.2f s after the kill (idle_timeout_s 1)" % t_end)
+    C.check(f1 and len(frames) == f1[0], "live frames published == frames_in (%d)" % len(frames),
+            "frames_in %s" % f1)
+    seqs = [json.loads(ln)["msg"]["seq"] for ln in frames]
+    C.check(seqs == list(range(len(seqs))), "live frames seq 0..%d contiguous" % (len(seqs) - 1))
+    s3 = d.ctl_json("status")
+    C.check(s3 and s3["ok"] and s3["streams"] == 0, "status ok, no stream open")
+    short = synth(d.path("again.csv"), "--duration", "1", "--markers", "3")
+    out2 = d.path("again.ndjson")
+    sub2 = d.sub(out2, "--ndjson", "--until-end", "--topic", "event.again", "--topic", "stats")
+    wait_for_line(out2, '"topic":"stats"')
+    f = d.feed(short, "--fast")
+    sub2.wait(20)
+    kinds = [json.loads(ln)["msg"].get("kind") for ln in ndjson_lines(out2) if topic_of(ln) == "event.again"]
+    C.check(f.returncode == 0 and sub2.returncode == 0 and kinds[0] == "start" and kinds[-1] == "end",
+            "a new stream goes through afterwards (%s)" % kinds)
+
+
+d = Daemon({"idle_timeout_s": 1})
+try:
+    run(d)
+finally:
+    d.stop()
+C.done()

@@ -35,20 +35,25 @@ typedef struct opts {
 	double rate;
 	const char **spectrum;   /* marker names, or "all" */
 	size_t n_spectrum;
+	bool eaf, elan_raw;
 } opts;
 
 static void usage(FILE *f)
 {
 	fprintf(f,
-		"Usage: " PROG " FILE... [--config FILE] [--ndjson | --csv] [--tier live|settled]\n"
+		"Usage: " PROG " FILE... [--config FILE] [--ndjson | --csv | --elan] [--tier live|settled]\n"
 		"                   [-o OUT] [--stream NAME] [--format F] [--rate HZ]\n"
-		"                   [--spectrum MARKER|all]... [--summary] [--quiet]\n"
+		"                   [--spectrum MARKER|all]... [--eaf] [--elan-raw] [--summary] [--quiet]\n"
 		"\n"
 		"Clean motion-capture recordings with the same engine as mocapd, offline.\n"
 		"\n"
 		"  --ndjson            the daemon's messages, one {\"topic\":..,\"msg\":..} per line (default)\n"
 		"  --csv               one row per frame: time, then per marker x,y,z,speed,accel\n"
-		"  --tier T            tier for --csv: settled (zero-phase, default) or live (causal)\n"
+		"  --elan              for ELAN: -o DIR receives NAME.csv (time, then per marker x, y, z,\n"
+		"                      speed, change of speed) and NAME_tsconf.xml, per input\n"
+		"  --eaf               with --elan: also NAME.eaf, a minimal ELAN file linking both\n"
+		"  --elan-raw          with --elan: raw speed and change of speed columns beside the clean\n"
+		"  --tier T            tier for --csv/--elan: settled (zero-phase, default) or live\n"
 		"  -o, --output OUT    output file (default stdout); with several inputs and --csv, a\n"
 		"                      directory that receives NAME.csv per input\n"
 		"  --config FILE       the mocapd config file (filters, classes, windows, gaps)\n"
@@ -157,6 +162,8 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 	int rc = 1;
 	char eerr[512] = "";
 	clean_out *co = clean_out_create(out, o->mode, stream, o->tier, o->summary);
+	if (co && o->mode == CLEAN_ELAN)
+		clean_out_elan(co, o->out, o->eaf, o->elan_raw);
 	double *pos = malloc(in->n_markers * 3 * sizeof(double));
 	dsp_engine *e = NULL;
 	if (!co || !pos) {
@@ -215,7 +222,9 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		goto done;
 	}
 	dsp_engine_finish(e);
-	if (clean_out_error(co) < 0 || fflush(out) != 0) {
+	if (clean_out_finish(co) < 0)
+		goto done;
+	if (clean_out_error(co) < 0 || (out && fflush(out) != 0)) {
 		fprintf(stderr, PROG ": writing output: %s\n", strerror(errno ? errno : EIO));
 		goto done;
 	}
@@ -266,11 +275,14 @@ int main(int argc, char **argv)
 {
 	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO };
 	enum { O_CONFIG = 256, O_NDJSON, O_CSV, O_TIER, O_STREAM, O_FORMAT, O_RATE, O_SPECTRUM,
-	       O_SUMMARY };
+	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW };
 	static const struct option lo[] = {
 		{ "config", required_argument, 0, O_CONFIG },
 		{ "ndjson", no_argument, 0, O_NDJSON },
 		{ "csv", no_argument, 0, O_CSV },
+		{ "elan", no_argument, 0, O_ELAN },
+		{ "eaf", no_argument, 0, O_EAF },
+		{ "elan-raw", no_argument, 0, O_ELANRAW },
 		{ "tier", required_argument, 0, O_TIER },
 		{ "output", required_argument, 0, 'o' },
 		{ "stream", required_argument, 0, O_STREAM },
@@ -294,6 +306,9 @@ int main(int argc, char **argv)
 		case O_CONFIG: o.config = optarg; break;
 		case O_NDJSON: o.mode = CLEAN_NDJSON; modes++; break;
 		case O_CSV: o.mode = CLEAN_CSV; modes++; break;
+		case O_ELAN: o.mode = CLEAN_ELAN; modes++; break;
+		case O_EAF: o.eaf = true; break;
+		case O_ELANRAW: o.elan_raw = true; break;
 		case O_TIER:
 			if (strcmp(optarg, "live") == 0)
 				o.tier = DSP_TIER_LIVE;
@@ -333,7 +348,9 @@ int main(int argc, char **argv)
 		}
 	}
 	if (modes > 1)
-		return usage_error("%s", "choose one of --ndjson and --csv");
+		return usage_error("%s", "choose one of --ndjson, --csv and --elan");
+	if ((o.eaf || o.elan_raw) && o.mode != CLEAN_ELAN)
+		return usage_error("%s", "--eaf and --elan-raw go with --elan");
 	int nin = argc - optind;
 	if (nin < 1)
 		return usage_error("%s", "no input file");
@@ -369,7 +386,16 @@ int main(int argc, char **argv)
 			}
 	}
 	int rc = 0;
-	if (!o.out) {
+	if (o.mode == CLEAN_ELAN) {
+		if (!o.out || !is_dir(o.out)) {
+			free(names);
+			free(spec);
+			proto_config_free(&cfg);
+			return usage_error("%s", "--elan needs -o DIRECTORY (an existing one)");
+		}
+		for (int i = 0; i < nin && rc == 0; i++)
+			rc = clean_one(argv[optind + i], names[i], &o, &cfg, NULL);
+	} else if (!o.out) {
 		for (int i = 0; i < nin && rc == 0; i++)
 			rc = validate(argv[optind + i], &o);
 		for (int i = 0; i < nin && rc == 0; i++)

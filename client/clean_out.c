@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "formats/elan.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -39,6 +40,13 @@ struct clean_out {
 	size_t slots;
 	double *maxdev;
 	uint64_t *under1, *devn;
+	/* raw speed / change of speed by seq, for ELAN's raw columns at settled instants */
+	double *rawsa;               /* slots * 2nm */
+	/* ELAN */
+	const char *elan_dir;
+	bool elan_eaf, elan_raw;
+	fmt_elan *elan;
+	double *erow;
 };
 
 clean_out *clean_out_create(FILE *f, clean_mode mode, const char *stream, dsp_tier tier,
@@ -65,11 +73,32 @@ clean_out *clean_out_create(FILE *f, clean_mode mode, const char *stream, dsp_ti
 	return o;
 }
 
+void clean_out_elan(clean_out *o, const char *dir, bool eaf, bool raw)
+{
+	o->elan_dir = dir;
+	o->elan_eaf = eaf;
+	o->elan_raw = raw;
+}
+
+int clean_out_finish(clean_out *o)
+{
+	if (!o->elan)
+		return 0;
+	fmt_error err = { "" };
+	int r = fmt_elan_finish(o->elan, &err);
+	if (r < 0)
+		fprintf(stderr, "mocap-clean: %s\n", err.msg);
+	return r;
+}
+
 void clean_out_destroy(clean_out **op)
 {
 	if (!op || !*op)
 		return;
 	clean_out *o = *op;
+	fmt_elan_destroy(&o->elan);
+	free(o->erow);
+	free(o->rawsa);
 	proto_jsonw_destroy(&o->w);
 	free(o->spec_n);
 	for (int r = 0; r < 3; r++)
@@ -126,21 +155,60 @@ int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units)
 	o->spec_n = calloc(o->nm, sizeof(uint64_t));
 	if (!o->spec_n)
 		return -ENOMEM;
+	if (o->summary || o->elan_raw) {
+		o->slots = in->settle_frames + in->block_frames + 8;
+		o->rawring = malloc(o->slots * 3 * o->nm * sizeof(double));
+		o->rawsa = malloc(o->slots * 2 * o->nm * sizeof(double));
+		o->ringseq = malloc(o->slots * sizeof(uint64_t));
+		if (!o->rawring || !o->rawsa || !o->ringseq)
+			return -ENOMEM;
+		memset(o->ringseq, 0xff, o->slots * sizeof(uint64_t));
+	}
 	if (o->summary) {
-		const dsp_engine_info *i2 = in;
-		o->slots = i2->settle_frames + i2->block_frames + 8;
 		for (int r = 0; r < 3; r++)
 			o->pw[r] = calloc(o->nm, sizeof(double));
 		o->pcnt = calloc(o->nm, sizeof(uint64_t));
-		o->rawring = malloc(o->slots * 3 * o->nm * sizeof(double));
-		o->ringseq = malloc(o->slots * sizeof(uint64_t));
 		o->maxdev = calloc(o->nm, sizeof(double));
 		o->under1 = calloc(o->nm, sizeof(uint64_t));
 		o->devn = calloc(o->nm, sizeof(uint64_t));
-		if (!o->pw[0] || !o->pw[1] || !o->pw[2] || !o->pcnt || !o->rawring || !o->ringseq ||
-		    !o->maxdev || !o->under1 || !o->devn)
+		if (!o->pw[0] || !o->pw[1] || !o->pw[2] || !o->pcnt || !o->maxdev || !o->under1 ||
+		    !o->devn)
 			return -ENOMEM;
-		memset(o->ringseq, 0xff, o->slots * sizeof(uint64_t));
+	}
+	if (o->mode == CLEAN_ELAN) {
+		size_t per = o->elan_raw ? 7 : 5, nc = per * o->nm;
+		static const char *const sfx[7] = { "_x", "_y", "_z", "_speed", "_accel", "_raw_speed",
+						    "_raw_accel" };
+		static const char *const uni[7] = { "mm", "mm", "mm", "mm/s", "mm/s^2", "mm/s", "mm/s^2" };
+		char **cols = calloc(nc, sizeof(char *));
+		const char **cunits = calloc(nc, sizeof(char *));
+		o->erow = malloc(nc * sizeof(double));
+		int bad = !cols || !cunits || !o->erow;
+		for (size_t m = 0; !bad && m < o->nm; m++)
+			for (size_t k = 0; k < per; k++) {
+				size_t len = strlen(o->names[m]) + strlen(sfx[k]) + 1;
+				cols[m * per + k] = malloc(len);
+				if (!cols[m * per + k]) {
+					bad = 1;
+					break;
+				}
+				snprintf(cols[m * per + k], len, "%s%s", o->names[m], sfx[k]);
+				cunits[m * per + k] = uni[k];
+			}
+		fmt_error err = { "" };
+		if (!bad)
+			o->elan = fmt_elan_create(o->elan_dir, o->stream, (const char *const *)cols, cunits, nc,
+						  in->rate, o->elan_eaf, &err);
+		if (cols)
+			for (size_t i = 0; i < nc; i++)
+				free(cols[i]);
+		free(cols);
+		free(cunits);
+		if (!o->elan) {
+			fprintf(stderr, "mocap-clean: %s\n", bad ? "out of memory" : err.msg);
+			o->err = -EIO;
+			return o->err;
+		}
 	}
 	if (o->mode == CLEAN_NDJSON) {
 		ndjson_begin(o, T_STREAM);
@@ -184,7 +252,8 @@ static void csv_row(clean_out *o, const dsp_frame_out *f)
 	put(o, "\n", 1);
 }
 
-static void summary_frame(clean_out *o, const dsp_frame_out *f)
+/* Live frames: remember the raw values by seq; settled frames: compare with them. */
+static void ring_frame(clean_out *o, const dsp_frame_out *f)
 {
 	if (f->tier == DSP_TIER_LIVE) {
 		if (!f->raw)
@@ -192,8 +261,15 @@ static void summary_frame(clean_out *o, const dsp_frame_out *f)
 		size_t s = f->seq % o->slots;
 		o->ringseq[s] = f->seq;
 		memcpy(o->rawring + s * 3 * o->nm, f->raw, 3 * o->nm * sizeof(double));
+		double *sa = o->rawsa + s * 2 * o->nm;
+		for (size_t m = 0; m < o->nm; m++) {
+			sa[2 * m] = f->raw_speed[m];
+			sa[2 * m + 1] = f->raw_accel[m];
+		}
 		return;
 	}
+	if (!o->summary)
+		return;
 	size_t s = f->seq % o->slots;
 	if (o->ringseq[s] != f->seq)
 		return;
@@ -214,8 +290,8 @@ static void summary_frame(clean_out *o, const dsp_frame_out *f)
 static void on_frame(void *ud, const dsp_frame_out *f)
 {
 	clean_out *o = ud;
-	if (o->summary)
-		summary_frame(o, f);
+	if (o->ringseq)
+		ring_frame(o, f);
 	if (o->mode == CLEAN_NDJSON) {
 		int t = f->tier == DSP_TIER_LIVE ? T_FRAME : T_SETTLED;
 		ndjson_begin(o, t);
@@ -223,6 +299,28 @@ static void on_frame(void *ud, const dsp_frame_out *f)
 		ndjson_end(o);
 	} else if (o->mode == CLEAN_CSV && f->tier == o->tier) {
 		csv_row(o, f);
+	} else if (o->mode == CLEAN_ELAN && f->tier == o->tier && o->elan) {
+		size_t per = o->elan_raw ? 7 : 5;
+		const double *sa = NULL;
+		if (o->elan_raw) {
+			size_t s = f->seq % o->slots;
+			sa = o->ringseq[s] == f->seq ? o->rawsa + s * 2 * o->nm : NULL;
+		}
+		for (size_t m = 0; m < o->nm; m++) {
+			double *r = o->erow + m * per;
+			const double *p = f->pos + 3 * m;
+			int null = isnan(p[0]) || isnan(p[1]) || isnan(p[2]);
+			for (int a = 0; a < 3; a++)
+				r[a] = null ? NAN : p[a];
+			r[3] = f->speed[m];
+			r[4] = f->accel[m];
+			if (o->elan_raw) {
+				r[5] = sa ? sa[2 * m] : NAN;
+				r[6] = sa ? sa[2 * m + 1] : NAN;
+			}
+		}
+		if (fmt_elan_row(o->elan, f->t, o->erow) < 0)
+			o->err = -EIO;
 	}
 }
 

@@ -10,14 +10,21 @@
 
 #include "dsp/engine.h"
 
-typedef enum clean_mode { CLEAN_NDJSON = 0, CLEAN_CSV = 1, CLEAN_NONE = 2 } clean_mode;
+typedef enum clean_mode { CLEAN_NDJSON = 0, CLEAN_CSV = 1, CLEAN_ELAN = 2, CLEAN_NONE = 3 } clean_mode;
 
 typedef struct clean_out clean_out;
 
-/* One output for one stream. stream: topic-safe name (copied). tier: CSV tier. summary: collect
- * the per-class summary. Returns NULL on out of memory. */
+/* One output for one stream. stream: topic-safe name (copied). tier: CSV/ELAN tier. summary:
+ * collect the per-class summary. Returns NULL on out of memory. */
 clean_out *clean_out_create(FILE *f, clean_mode mode, const char *stream, dsp_tier tier,
 			    bool summary);
+
+/* ELAN mode: write DIR/<stream>.csv + _tsconf.xml (+ .eaf when eaf), with raw speed and change of
+ * speed columns beside the cleaned ones when raw. Call before clean_out_begin. */
+void clean_out_elan(clean_out *o, const char *dir, bool eaf, bool raw);
+
+/* ELAN mode: close and rename the files into place. 0, or -EIO with a message on stderr. */
+int clean_out_finish(clean_out *o);
 void clean_out_destroy(clean_out **o);
 
 /* The engine sink that feeds this output (ud = o). Call clean_out_begin once the engine exists

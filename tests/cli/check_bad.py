@@ -68,6 +68,7 @@ with tempfile.TemporaryDirectory() as tmp:
         (["--rate", "x", good], "--rate"),
         (["--format", "xyz", good], "--format"),
         (["--ndjson", "--csv", good], "one of"),
+        (["--eaf", good], "go with --elan"),
         (["--csv", good, good], "DIRECTORY"),
         (["--stream", "a.b", good], "--stream"),
         (["-o"], "needs a value"),

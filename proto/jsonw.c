@@ -367,7 +367,17 @@ static inline double scale10(double a, int s)
 	return a / pow10_tab[-s]; /* one correctly rounded division: better than * 10^-k */
 }
 
-size_t proto_jsonw_fmt_double(double v, char *out)
+/* The digits of r (10^14 <= r < 10^15) into d[15]. */
+static inline void digits15(uint64_t r, char *d)
+{
+	char b[20];
+	size_t p = u64_digits(r, b);
+	memcpy(d, b + p, 15); /* p == 5 */
+}
+
+/* v with P (12 or 15) significant digits: the routine of proto_jsonw_fmt_double (see jsonw.h).
+ * P is a constant at each call, so the branches on it fold away. Writes at most 31 bytes. */
+__attribute__((always_inline)) static inline size_t fmt_sig(double v, char *out, const int P)
 {
 	if (!isfinite(v)) {
 		memcpy(out, "null", 5);
@@ -395,31 +405,37 @@ size_t proto_jsonw_fmt_double(double v, char *out)
 	 * not rely on the right shift of a negative number) */
 	int x = (e2 - 1) * 78913;
 	int e = x >= 0 ? x / 262144 : -((-x + 262143) / 262144);
-	double m = scale10(a, 11 - e);
-	if (m >= 1e12) {
+	const double top = P == 12 ? 1e12 : 1e15;
+	const uint64_t rtop = P == 12 ? UINT64_C(1000000000000) : UINT64_C(1000000000000000);
+	const uint64_t rlow = rtop / 10;
+	double m = scale10(a, P - 1 - e);
+	if (m >= top) {
 		e++;
-		m = scale10(a, 11 - e);
+		m = scale10(a, P - 1 - e);
 	}
-	uint64_t r = (uint64_t)(int64_t)(m + 0.5); /* m < 1e13: the signed conversion is cheaper */
-	if (r >= UINT64_C(1000000000000)) { /* 999999999999.5 rounded up to the next decade */
-		r = UINT64_C(100000000000);
+	uint64_t r = (uint64_t)(int64_t)(m + 0.5); /* m < 10^(P+1): signed conversion is cheaper */
+	if (r >= rtop) { /* 99...9.5 rounded up to the next decade */
+		r = rlow;
 		e++;
-	} else if (r < UINT64_C(100000000000)) { /* cannot happen for finite a; keep digits sane */
-		r = UINT64_C(100000000000);
+	} else if (r < rlow) { /* cannot happen for finite a; keep the digits sane */
+		r = rlow;
 	}
-	/* dg: the 12 digits, then zeros, so the fixed-size copies below (constant lengths the
+	/* dg: the P digits, then zeros, so the fixed-size copies below (constant lengths the
 	 * compiler inlines) may read past the significant ones; out has PROTO_JSONW_DOUBLE_MAX
-	 * bytes, of which at most 29 are written here. */
-	char dg[24];
-	digits12(r, dg);
-	memcpy(dg + 12, "000000000000", 12);
-	size_t nd = 12;
+	 * bytes, of which at most 31 are written here. */
+	char dg[32];
+	if (P == 12)
+		digits12(r, dg);
+	else
+		digits15(r, dg);
+	memcpy(dg + P, "0000000000000000", 16);
+	size_t nd = (size_t)P;
 	while (nd > 1 && dg[nd - 1] == '0')
 		nd--;
 	if (e < -5 || e >= 15) {
 		o[0] = dg[0];
 		o[1] = '.';
-		memcpy(o + 2, dg + 1, 12);
+		memcpy(o + 2, dg + 1, 16);
 		o += nd > 1 ? nd + 1 : 1; /* "d.ddd" or "d" */
 		*o++ = 'e';
 		unsigned ue;
@@ -442,17 +458,22 @@ size_t proto_jsonw_fmt_double(double v, char *out)
 			o += ni;
 		} else {
 			o[ni] = '.';
-			memcpy(o + ni + 1, dg + ni, 12);
+			memcpy(o + ni + 1, dg + ni, (size_t)P);
 			o += nd + 1;
 		}
 	} else {
 		size_t nz = (size_t)(-e - 1); /* 0..4 zeros after the point */
 		memcpy(o, "0.0000", 6);
-		memcpy(o + 2 + nz, dg, 12);
+		memcpy(o + 2 + nz, dg, 16);
 		o += 2 + nz + nd;
 	}
 	*o = '\0';
 	return (size_t)(o - out);
+}
+
+size_t proto_jsonw_fmt_double(double v, char *out)
+{
+	return fmt_sig(v, out, 12);
 }
 
 int proto_jsonw_double(proto_jsonw *w, double v)
@@ -483,10 +504,15 @@ int proto_jsonw_double_exact(proto_jsonw *w, double v)
 		o[0] = '0'; /* -0 too, as everywhere in the protocol */
 		n = 1;
 	} else {
-		for (int prec = 15; prec <= 17; prec++) {
-			n = snprintf(o, PROTO_JSONW_DOUBLE_MAX, "%.*g", prec, v);
-			if (prec == 17 || strtod(o, NULL) == v)
-				break;
+		/* fast 15 digits (enough for data read from text files); their round trip is
+		 * verified, and only values that need 16 or 17 digits go through snprintf */
+		n = (int)fmt_sig(v, o, 15);
+		if (strtod(o, NULL) != v) {
+			for (int prec = 16; prec <= 17; prec++) {
+				n = snprintf(o, PROTO_JSONW_DOUBLE_MAX, "%.*g", prec, v);
+				if (prec == 17 || strtod(o, NULL) == v)
+					break;
+			}
 		}
 	}
 	w->len += (size_t)n;

@@ -67,9 +67,10 @@ int proto_jsonw_double(proto_jsonw *w, double v);   /* 12 significant digits; Na
 int proto_jsonw_bool(proto_jsonw *w, bool v);
 int proto_jsonw_null(proto_jsonw *w);
 
-/* A double written losslessly (the shortest of %.15g/%.16g/%.17g that strtod reads back to the
- * same value; NaN/Inf -> null). Uses snprintf: for the feeders' ingest messages, where exact
- * replay matters more than speed (DESIGN.md section 4), not for published messages. */
+/* A double written losslessly: 15 significant digits by the fast routine when strtod reads them
+ * back to the same value (trailing zeros trimmed, so "0.1", "1234.5678"), else the first of
+ * %.16g / %.17g that does; NaN/Inf -> null, -0 -> 0. For the feeders' ingest messages, where
+ * exact replay matters (DESIGN.md section 4); published messages use proto_jsonw_double. */
 int proto_jsonw_double_exact(proto_jsonw *w, double v);
 
 /* An already-encoded JSON value (len bytes), copied verbatim as one value (comma handled). */

@@ -142,6 +142,21 @@ int main(void)
 	}
 	double t_ienc = now_s() - t0;
 	size_t ilen = w->len;
+	/* the same with file-like positions (6 decimals, as HTR/TRC/CSV hold them) */
+	static double fpos[3 * NM];
+	for (int i = 0; i < 3 * NM; i++) {
+		char b[64];
+		snprintf(b, sizeof b, "%.6f", pos[i]);
+		fpos[i] = strtod(b, NULL);
+	}
+	t0 = now_s();
+	for (int k = 0; k < NIN; k++) {
+		proto_jsonw_reset(w);
+		proto_msg_ingest_frame(w, "s1", (uint64_t)k, k / 120.0, NM, fpos);
+	}
+	double t_ienc6 = now_s() - t0;
+	proto_jsonw_reset(w);
+	proto_msg_ingest_frame(w, "s1", 0, 0, NM, pos);
 	t0 = now_s();
 	int bad = 0;
 	for (int k = 0; k < NIN; k++) {
@@ -154,8 +169,9 @@ int main(void)
 		json_decref(j);
 	}
 	double t_idec = now_s() - t0;
-	printf("ingest frame (%d markers, %zu bytes): encode lossless %.2f us, parse+decode %.2f us "
-	       "(%.0f frames/s)%s\n", NM, ilen, 1e6 * t_ienc / NIN, 1e6 * t_idec / NIN, NIN / t_idec,
+	printf("ingest frame (%d markers, %zu bytes): encode lossless %.2f us (17-digit random "
+	       "values), %.2f us (6-decimal file values), parse+decode %.2f us (%.0f frames/s)%s\n",
+	       NM, ilen, 1e6 * t_ienc / NIN, 1e6 * t_ienc6 / NIN, 1e6 * t_idec / NIN, NIN / t_idec,
 	       bad ? " DECODE ERRORS" : "");
 	proto_jsonw_destroy(&w);
 	free(v);

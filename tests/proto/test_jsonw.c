@@ -299,9 +299,68 @@ static void test_oom(void)
 	proto_jsonw_destroy(&w);
 }
 
+/* Lossless doubles (ingest): every value reads back bit-exact; values with <= 15 significant
+ * digits (file data) come out as their shortest text; no text is longer than 24 bytes (the
+ * longest %.17g form, "-1.2345678901234567e-308"; between 1e15 and 1e17 our exponent form may
+ * be a few bytes longer than %.17g's digits, which is fine). */
+static void test_exact(void)
+{
+	proto_jsonw *w = proto_jsonw_create(0);
+	const size_t N = 300000;
+	size_t not_exact = 0, longer = 0, short_ok = 0, short_n = 0;
+	for (size_t i = 0; i < N; i++) {
+		double v;
+		uint64_t r = rng();
+		if (i % 3 == 0) {
+			memcpy(&v, &r, sizeof v);
+			if (!isfinite(v)) {
+				i--;
+				continue;
+			}
+		} else if (i % 3 == 1) {
+			double u = (double)(r >> 11) / 9007199254740992.0;
+			v = pow(10.0, -30.0 + 60.0 * u) * ((r & 1) ? -1 : 1);
+		} else { /* file-like: mm with 6 decimals, as HTR/TRC/CSV hold them */
+			char b[64];
+			snprintf(b, sizeof b, "%.6f", ((double)(r >> 11) / 9007199254740992.0 - 0.5) * 4000);
+			v = strtod(b, NULL);
+		}
+		proto_jsonw_reset(w);
+		proto_jsonw_double_exact(w, v);
+		const char *t = proto_jsonw_cstr(w);
+		double back = strtod(t, NULL);
+		if (!(back == v))
+			not_exact++;
+		char ref[64];
+		if (w->len > 24)
+			longer++;
+		if (i % 3 == 2) {
+			/* shortest: %.15g of a <= 15-digit value, as printf trims it */
+			snprintf(ref, sizeof ref, "%.15g", v);
+			short_n++;
+			short_ok += strcmp(ref, t) == 0;
+		}
+	}
+	fprintf(stderr, "lossless doubles: %zu, not exact %zu, longer than 24 bytes %zu, file-like "
+		"values identical to %%.15g: %zu of %zu\n", N, not_exact, longer, short_ok, short_n);
+	CHECK(not_exact == 0, "%zu values do not read back exactly", not_exact);
+	CHECK(longer == 0, "%zu texts longer than 24 bytes", longer);
+	CHECK(short_ok == short_n, "%zu file-like values not in shortest form", short_n - short_ok);
+	proto_jsonw_reset(w);
+	proto_jsonw_double_exact(w, -0.0);
+	proto_jsonw_double_exact(w, NAN);
+	proto_jsonw_double_exact(w, 0.1);
+	proto_jsonw_double_exact(w, 1e22);
+	proto_jsonw_double_exact(w, 5e-324);
+	CHECK(strcmp(proto_jsonw_cstr(w), "0,null,0.1,1e+22,4.94065645841247e-324") == 0,
+	      "exact: %s", w->data);
+	proto_jsonw_destroy(&w);
+}
+
 int main(void)
 {
 	test_oom();
+	test_exact();
 	test_fixed_numbers();
 	test_random_numbers();
 	test_structure();

@@ -508,11 +508,13 @@ int proto_jsonw_double_exact(proto_jsonw *w, double v)
 		 * verified, and only values that need 16 or 17 digits go through snprintf */
 		n = (int)fmt_sig(v, o, 15);
 		if (strtod(o, NULL) != v) {
+			char b[PROTO_JSONW_DOUBLE_MAX];
 			for (int prec = 16; prec <= 17; prec++) {
-				n = snprintf(o, PROTO_JSONW_DOUBLE_MAX, "%.*g", prec, v);
-				if (prec == 17 || strtod(o, NULL) == v)
+				n = snprintf(b, sizeof b, "%.*g", prec, v);
+				if (prec == 17 || strtod(b, NULL) == v)
 					break;
 			}
+			memcpy(o, b, (size_t)n);
 		}
 	}
 	w->len += (size_t)n;

@@ -1,0 +1,137 @@
+#!/usr/bin/python3
+"""mocap-sub against the real mocapd.
+- missed-message report: two recorders of frame.m whose output pipes are not read during a burst
+  of 150000 frames (so they cannot keep up; the daemon queues 100000 per subscriber): the default (unlimited receive queue) misses nothing
+  and gets all 150100 live frames; --hwm 100 misses some, and its report line
+  "mocap-sub: frame.m: M of N messages missed" has N = 150100 and M = N - lines received exactly;
+- SIGINT while recording to -o FILE: exit 0, the file ends with a complete line, every line parses;
+- --count N stops after N messages; --duration S stops after S s (lower bound only);
+- --human prints one short line per message (frame: seq, t, a marker's position in mm, speed).
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import zmq
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "live"))
+from liveutil import Checks, Daemon, exe, ndjson_lines, synth, topic_of, wait_for_line  # noqa: E402
+
+C = Checks("live-sub")
+BURST, TAIL = 150000, 100
+
+
+def frame(seq):
+    return ('{"v":1,"type":"frame","stream":"m","seq":%d,"pos":[[%d.5,2,3]]}' % (seq, seq % 1000)).encode()
+
+
+def missed(d):
+    cmd = [exe("mocap-sub"), "--endpoint", d.publish, "--ndjson", "--until-end", "--topic", "frame.m"]
+    subs = {"default": subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE),
+            "hwm100": subprocess.Popen(cmd + ["--hwm", "100"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)}
+    time.sleep(0.7)
+    ctx = zmq.Context()
+    push = ctx.socket(zmq.PUSH)
+    push.setsockopt(zmq.LINGER, 5000)
+    push.connect(d.ingest)
+    push.send(b'{"v":1,"type":"stream","stream":"m","rate":120,"markers":["M1"]}')
+    for i in range(BURST):
+        push.send(frame(i))
+    deadline = time.time() + 120
+    while time.time() < deadline:  # all of the burst published (2-frame lag)
+        s = d.ctl_json("streams")
+        if s and s["streams"] and s["streams"][0]["frames_out"] >= BURST - 2:
+            break
+        time.sleep(0.1)
+    res = {}
+
+    def drain(k, p):
+        res[k] = p.communicate(timeout=300)
+
+    ths = [threading.Thread(target=drain, args=kv) for kv in subs.items()]
+    for t in ths:
+        t.start()
+    time.sleep(1.0)
+    for i in range(BURST, BURST + TAIL):
+        push.send(frame(i))
+    push.send(b'{"v":1,"type":"end","stream":"m"}')
+    for t in ths:
+        t.join(300)
+    push.close()
+    ctx.term()
+    total = BURST + TAIL
+    out, err = res["default"]
+    got = out.count(b"\n")
+    C.check(subs["default"].returncode == 0 and got == total and err == b"",
+            "unlimited queue, slow reader: all %d live frames, nothing reported missed" % got,
+            err.decode()[:200])
+    out, err = res["hwm100"]
+    got = out.count(b"\n")
+    ns = [json.loads(ln)["msg"]["n"] for ln in out.split(b"\n")[:-1]]
+    lines = err.decode().splitlines()
+    want = "mocap-sub: frame.m: %d of %d messages missed" % (total - got, total)
+    C.check(subs["hwm100"].returncode == 0 and 0 < got < total and lines == [want],
+            "--hwm 100, slow reader: report %r" % want, "stderr %r, %d received" % (err.decode()[:300], got))
+    C.check(ns == sorted(ns) and ns[0] == 1 and ns[-1] == total, "received n increasing, 1 .. %d" % total)
+
+
+def sigint(d):
+    rec = synth(d.path("s.csv"), "--duration", "6", "--markers", "4")
+    out = d.path("sig.ndjson")
+    sub = d.sub(out, "--ndjson")
+    wait_for_line(out, '"topic":"stats"')
+    feed = d.feed(rec, "--stream", "s", wait=False)
+    time.sleep(1.5)
+    sub.send_signal(signal.SIGINT)
+    sub.wait(10)
+    feed.terminate()
+    feed.wait(10)
+    with open(out, "rb") as f:
+        data = f.read()
+    ok = True
+    try:
+        for ln in data.split(b"\n")[:-1]:
+            json.loads(ln)
+    except ValueError:
+        ok = False
+    C.check(sub.returncode == 0 and sub.stderr.read() == b"", "SIGINT: exit 0, nothing on stderr")
+    C.check(data.endswith(b"\n") and ok and data.count(b"\n") > 100,
+            "SIGINT: file ends with a complete line, %d lines all parse" % data.count(b"\n"))
+
+
+def small(d):
+    rec = synth(d.path("h.csv"), "--duration", "3", "--markers", "3")
+    outc, outh = d.path("count.ndjson"), d.path("human.txt")
+    pc = d.sub(outc, "--ndjson", "--count", "5", "--topic", "frame.h")
+    ph = d.sub(outh, "--human", "--count", "4", "--topic", "frame.h")
+    time.sleep(0.7)
+    f = d.feed(rec, "--fast")
+    pc.wait(20)
+    ph.wait(20)
+    lines = ndjson_lines(outc)
+    C.check(f.returncode == 0 and pc.returncode == 0 and len(lines) == 5 and
+            all(topic_of(ln) == "frame.h" for ln in lines), "--count 5: 5 frame.h lines, exit 0")
+    with open(outh) as fh:
+        human = fh.read().splitlines()
+    C.check(ph.returncode == 0 and len(human) == 4 and all(
+        x.startswith("frame.h  seq ") and " mm  speed " in x and x.endswith("(+2 markers)") for x in human),
+        "--human: 4 lines 'frame.h  seq N  t T  Hips x y z mm  speed S mm/s'", human[0] if human else "")
+    t0 = time.monotonic()
+    r = subprocess.run([exe("mocap-sub"), "--endpoint", d.publish, "--ndjson", "--duration", "0.5",
+                        "--topic", "nothing."], capture_output=True, timeout=20)
+    el = time.monotonic() - t0
+    C.check(r.returncode == 0 and r.stdout == b"" and el >= 0.5, "--duration 0.5: exit 0 after %.2f s" % el)
+
+
+d = Daemon()
+try:
+    missed(d)
+    sigint(d)
+    small(d)
+finally:
+    d.stop()
+C.done()

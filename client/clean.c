@@ -295,9 +295,7 @@ int main(int argc, char **argv)
 		{ "version", no_argument, 0, 'V' },
 		{ 0, 0, 0, 0 },
 	};
-	const char **spec = calloc((size_t)argc + 1, sizeof(char *));
-	if (!spec)
-		return 1;
+	static const char *spec[64];
 	o.spectrum = spec;
 	int c, modes = 0;
 	opterr = 0;
@@ -338,7 +336,12 @@ int main(int argc, char **argv)
 				return usage_error("--rate: expected a number > 0, got '%s'", optarg);
 			break;
 		}
-		case O_SPECTRUM: spec[o.n_spectrum++] = optarg; break;
+		case O_SPECTRUM:
+			if (o.n_spectrum == sizeof(spec) / sizeof(spec[0]))
+				return usage_error("--spectrum: at most %zu markers (use 'all')",
+						   sizeof(spec) / sizeof(spec[0]));
+			spec[o.n_spectrum++] = optarg;
+			break;
 		case O_SUMMARY: o.summary = true; break;
 		case 'q': o.quiet = true; break;
 		case 'h': usage(stdout); return 0;
@@ -366,7 +369,6 @@ int main(int argc, char **argv)
 	if (o.config && proto_config_load_file(&cfg, o.config, cerr, sizeof(cerr)) < 0) {
 		fprintf(stderr, PROG ": %s\n", cerr);
 		proto_config_free(&cfg);
-		free(spec);
 		return 1;
 	}
 	/* Stream names: unique per input. */
@@ -389,7 +391,6 @@ int main(int argc, char **argv)
 	if (o.mode == CLEAN_ELAN) {
 		if (!o.out || !is_dir(o.out)) {
 			free(names);
-			free(spec);
 			proto_config_free(&cfg);
 			return usage_error("%s", "--elan needs -o DIRECTORY (an existing one)");
 		}
@@ -424,7 +425,6 @@ int main(int argc, char **argv)
 		}
 	}
 	free(names);
-	free(spec);
 	proto_config_free(&cfg);
 	return rc;
 }

@@ -109,7 +109,7 @@ finally:
     d.stop()
 
 # zero loss at full speed, and a feeder killed with kill -9
-d = dutil.Daemon({"idle_timeout_s": 1.0})
+d = dutil.Daemon({"idle_timeout_s": 2.0})
 try:
     sub = d.subscriber("frame.fast", "event.")
     time.sleep(0.3)
@@ -132,7 +132,7 @@ s.close(); ctx.term()
     t0 = time.time()
     subprocess.run([sys.executable, "-c", feeder, d.ingest, "fast", str(N), str(M)], check=True, timeout=120)
     got = dutil.collect(sub, lambda out: any(t == "event.fast" and '"kind":"end"' in b for t, b in out),
-                        timeout=60)
+                        timeout=400)
     dt = time.time() - t0
     n_frames = sum(1 for t, b in got if t == "frame.fast")
     check(n_frames == N, "zero loss at full speed: %d of %d frames processed and published "

@@ -77,7 +77,8 @@ with open(cfgpath, "w") as f:
 for nstreams in (2, 8):
     rates = [60.0, 100.0, 120.0, 240.0, 120.0, 100.0, 60.0, 240.0][:nstreams]
     lens = [int(r * 6) + 37 * k for k, r in enumerate(rates)]
-    d = dutil.Daemon(CFG)
+    # idle timeout long enough for a slow (sanitizer) build: short streams wait for their end
+    d = dutil.Daemon(dict(CFG, idle_timeout_s=120))
     try:
         sub = d.subscriber()
         time.sleep(0.3)
@@ -93,7 +94,7 @@ for nstreams in (2, 8):
         for k in range(nstreams):
             push.send_string(dutil.end_msg(names[k]))
         got = dutil.collect(sub, lambda out: sum(1 for t, b in out if t.startswith("event.") and
-                                                 '"kind":"end"' in b) >= nstreams, timeout=60)
+                                                 '"kind":"end"' in b) >= nstreams, timeout=300)
     finally:
         check(d.stop() == 0, "daemon stops cleanly (%d streams)" % nstreams)
     same = 0

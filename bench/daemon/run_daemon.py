@@ -1,0 +1,250 @@
+#!/usr/bin/python3
+"""bench/daemon/run_daemon.py - drives the live-pipeline benchmarks of issue 4 on loopback TCP:
+bench_feeder -> server -> bench_sub, where server is mocapd, bench_relay (parse+encode, no DSP) or
+bench/reference_daemon.py (pyzmq+numpy/scipy). Free ports come from binding port 0. Modes:
+  throughput  marker-frames/s at full speed, 1 x 58 and 20 x 58 markers, the three servers side by
+              side, repeated 3x (medians); ratios per repetition, then their median
+  latency     one 58-marker stream paced at 120 Hz, one subscriber to everything: the daemon's own
+              ingest->publish p50/p99 (stats topic) and the feeder->subscriber wall latency
+  soak        one hour of session time at 10x (1200 frames/s for 360 s): mocapd VmRSS start/end
+Prints a table with the target and met/MISSED per line. Exit status 0 (benchmarks do not fail).
+"""
+import argparse
+import json
+import os
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import zmq
+
+MARKERS = 58
+SUB_TOPICS = ['frame.', 'settled.', 'bands.', 'stats', 'event.', 'stream.']  # all but spectra
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(('127.0.0.1', 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+def ep(port):
+    return 'tcp://127.0.0.1:%d' % port
+
+
+class Server:
+    def __init__(self, kind, a, log):
+        self.kind = kind
+        self.ing, self.pub, self.ctl = free_port(), free_port(), free_port()
+        if kind == 'mocapd':
+            cmd = [a.mocapd, '--ingest', ep(self.ing), '--publish', ep(self.pub),
+                   '--control', ep(self.ctl)]
+        elif kind == 'relay':
+            cmd = [a.relay, '--ingest', ep(self.ing), '--publish', ep(self.pub)]
+        else:
+            cmd = ['/usr/bin/python3', a.reference, '--ingest', ep(self.ing), '--publish', ep(self.pub)]
+        self.p = subprocess.Popen(cmd, stderr=log, stdout=log)
+        time.sleep(0.5 if kind != 'python' else 1.5)
+        if self.p.poll() is not None:
+            raise RuntimeError('%s did not start (exit %s)' % (kind, self.p.returncode))
+
+    def streams(self):
+        ctx = zmq.Context.instance()
+        s = ctx.socket(zmq.REQ)
+        s.setsockopt(zmq.LINGER, 0)
+        s.setsockopt(zmq.RCVTIMEO, 3000)
+        s.connect(ep(self.ctl))
+        s.send(b'{"cmd":"streams"}')
+        r = json.loads(s.recv())
+        s.close()
+        return r['streams']
+
+    def rss_kb(self, key='VmRSS'):
+        with open('/proc/%d/status' % self.p.pid) as f:
+            for line in f:
+                if line.startswith(key + ':'):
+                    return int(line.split()[1])
+        return -1
+
+    def stop(self):
+        self.p.send_signal(signal.SIGTERM)
+        try:
+            self.p.wait(10)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            self.p.wait()
+
+
+def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=None, rss=None,
+             timeout=300):
+    """One feeder -> server -> subscriber run. Returns the subscriber's summary plus extras."""
+    tmp = tempfile.mkdtemp(prefix='mocap-bench-')
+    st = os.path.join(tmp, 'stamps')
+    stats = os.path.join(tmp, 'stats.ndjson')
+    with open(st, 'wb') as f:
+        f.truncate(streams * frames * 8)
+    srv = Server(kind, a, log)
+    try:
+        sub_cmd = [a.sub, '--endpoint', ep(srv.pub), '--expect', str(streams * (frames - 2)),
+                   '--streams', str(streams), '--frames', str(frames), '--timeout', str(timeout),
+                   '--idle', '10', '--stats-out', stats]
+        if stamps:
+            sub_cmd += ['--stamps', st]
+        for t in (SUB_TOPICS if topics is None else topics):
+            sub_cmd += ['--topic', t]
+        sub = subprocess.Popen(sub_cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        sub.stderr.readline()  # "ready"
+        feed_cmd = [a.feeder, '--endpoint', ep(srv.ing), '--streams', str(streams), '--markers',
+                    str(MARKERS), '--frames', str(frames), '--pace', str(pace)]
+        if stamps:
+            feed_cmd += ['--stamps', st]
+        feed = subprocess.Popen(feed_cmd, stdout=subprocess.PIPE, text=True)
+        rss_samples = []
+        if rss is not None:
+            t_next = time.monotonic() + rss
+            while feed.poll() is None:
+                time.sleep(0.5)
+                if time.monotonic() >= t_next:
+                    rss_samples.append((round(time.monotonic() - (t_next - rss), 1), srv.rss_kb()))
+                    t_next += rss
+        fout = json.loads(feed.communicate()[0])
+        out, _ = sub.communicate()
+        res = json.loads(out)
+        res['feeder'] = fout
+        res['rss'] = rss_samples
+        if kind == 'mocapd':
+            res['frames_in'] = sum(s['frames_in'] for s in srv.streams())
+            res['hwm_kb'] = srv.rss_kb('VmHWM')
+        res['stats'] = []
+        if os.path.exists(stats):
+            with open(stats) as f:
+                res['stats'] = [json.loads(l) for l in f if l.strip()]
+    finally:
+        srv.stop()
+        for f in (st, stats):
+            if os.path.exists(f):
+                os.unlink(f)
+        os.rmdir(tmp)
+    elapsed = res['t_last_frame'] - res['t_first_send']
+    res['elapsed'] = elapsed
+    res['mfps'] = streams * frames * MARKERS / elapsed if elapsed > 0 else float('nan')
+    res['complete'] = res['frame'] == streams * (frames - 2) and res['missed'] == 0
+    if kind == 'mocapd':
+        res['complete'] = res['complete'] and res['frames_in'] == streams * frames
+    return res
+
+
+def mark(ok):
+    return 'met' if ok else 'MISSED'
+
+
+def throughput(a, log):
+    # frames per stream: mocapd and relay long enough for a few seconds; Python far fewer
+    plan = [('1 x 58', 1, {'mocapd': 12000, 'relay': 12000, 'python': 1200}),
+            ('20 x 58', 20, {'mocapd': 600, 'relay': 600, 'python': 120})]
+    reps = a.repeat
+    rows = {}
+    for r in range(reps):
+        for label, streams, fr in plan:
+            for kind in ('mocapd', 'relay', 'python'):
+                res = run_once(a, kind, streams, fr[kind], log=log)
+                rows.setdefault((label, kind), []).append(res)
+                print('  rep %d %-8s %-7s %6d frames  %10.0f marker-frames/s  complete=%s' %
+                      (r + 1, label, kind, streams * fr[kind], res['mfps'], res['complete']),
+                      flush=True)
+    print()
+    print('%-8s %-7s %16s %16s %9s' % ('streams', 'server', 'marker-frames/s', 'frames/s', 'loss'))
+    for label, streams, fr in plan:
+        for kind in ('mocapd', 'relay', 'python'):
+            v = statistics.median(x['mfps'] for x in rows[(label, kind)])
+            lost = sum(0 if x['complete'] else 1 for x in rows[(label, kind)])
+            print('%-8s %-7s %16.0f %16.0f %9s' % (label, kind, v, v / MARKERS,
+                                                   'none' if lost == 0 else '%d runs' % lost))
+    print()
+    print('%-8s %-22s %10s %10s %s' % ('streams', 'ratio (median of reps)', 'value', 'target', ''))
+    for label, streams, fr in plan:
+        m = rows[(label, 'mocapd')]
+        rr = statistics.median(m[i]['mfps'] / rows[(label, 'relay')][i]['mfps'] for i in range(reps))
+        rp = statistics.median(m[i]['mfps'] / rows[(label, 'python')][i]['mfps'] for i in range(reps))
+        print('%-8s %-22s %10.2f %10s %s' % (label, 'mocapd / relay', rr, '>= 0.7', mark(rr >= 0.7)))
+        print('%-8s %-22s %10.1f %10s %s' % (label, 'mocapd / python', rp, '>= 30', mark(rp >= 30)))
+    zero = all(x['complete'] for k, v in rows.items() if k[1] == 'mocapd' for x in v)
+    print('%-8s %-22s %10s %10s %s' % ('all', 'mocapd ingest loss', 'none' if zero else 'LOSS',
+                                       'none', mark(zero)))
+
+
+def latency(a, log):
+    frames = int(a.seconds * 120)
+    res = run_once(a, 'mocapd', 1, frames, pace=120.0, topics=[''], log=log,
+                   timeout=a.seconds + 60)
+    p50 = [s['latency_p50_ms'] * 1e3 for m in res['stats'] for s in m.get('streams', [])
+           if s.get('latency_p50_ms') is not None]
+    p99 = [s['latency_p99_ms'] * 1e3 for m in res['stats'] for s in m.get('streams', [])
+           if s.get('latency_p99_ms') is not None]
+    print('session load: 1 stream x 58 markers, 120 Hz, %d frames (%.0f s), bands every 0.1 s,'
+          ' one subscriber to everything (%d frame, %d settled, %d bands, %d spectrum msgs, %.1f MB)'
+          % (frames, a.seconds, res['frame'], res['settled'], res['bands'], res['spectrum'],
+             res['bytes'] / 1e6))
+    print()
+    print('%-46s %10s %10s %s' % ('measure', 'value', 'target', ''))
+    if p99:
+        mp99 = statistics.median(p99)
+        print('%-46s %8.0f us %10s' % ('mocapd ingest->publish p50 (median of 1-s windows)',
+                                       statistics.median(p50), ''))
+        print('%-46s %8.0f us %10s %s' % ('mocapd ingest->publish p99 (median of 1-s windows)',
+                                          mp99, '<= 200 us', mark(mp99 <= 200)))
+        print('%-46s %8.0f us %10s' % ('mocapd ingest->publish p99 (worst 1-s window)', max(p99), ''))
+    print('%-46s %8.0f us' % ('wall feeder send -> subscriber recv p50', res['lat_p50_us']))
+    print('%-46s %8.0f us' % ('wall feeder send -> subscriber recv p99', res['lat_p99_us']))
+    print('%-46s %8.0f us' % ('wall feeder send -> subscriber recv max', res['lat_max_us']))
+    print('%-46s %10s %10s %s' % ('messages missed / ingest loss', '%d / %d' % (
+        res['missed'], frames - res['frames_in']), '0 / 0',
+        mark(res['missed'] == 0 and res['frames_in'] == frames)))
+
+
+def soak(a, log):
+    frames = int(a.seconds * 1200)
+    res = run_once(a, 'mocapd', 1, frames, pace=1200.0, stamps=False, log=log, rss=30,
+                   timeout=a.seconds + 120)
+    print('soak: 1 stream x 58 markers at 10x (1200 frames/s), %d frames = %.0f min of session time'
+          % (frames, frames / 120 / 60))
+    print('%10s %12s' % ('wall s', 'VmRSS kB'))
+    for t, kb in res['rss']:
+        print('%10.0f %12d' % (t, kb))
+    if len(res['rss']) >= 2:
+        start, end = res['rss'][0][1], res['rss'][-1][1]
+        growth = end - start
+        ok = growth <= max(2048, start // 20)
+        print('%-34s %8d kB -> %8d kB  (%+d kB)  target flat (<= max(2 MiB, 5%%)) %s' %
+              ('mocapd RSS start -> end', start, end, growth, mark(ok)))
+    print('mocapd VmHWM %d kB; frames_in %d of %d; subscriber missed %d; complete %s' % (
+        res['hwm_kb'], res['frames_in'], frames, res['missed'], res['complete']))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--mocapd', required=True)
+    ap.add_argument('--feeder', required=True)
+    ap.add_argument('--sub', required=True)
+    ap.add_argument('--relay', required=True)
+    ap.add_argument('--reference', required=True)
+    ap.add_argument('--repeat', type=int, default=3)
+    ap.add_argument('--seconds', type=float, default=None,
+                    help='latency: session length (default 45); soak: wall seconds (default 360)')
+    ap.add_argument('mode', choices=['throughput', 'latency', 'soak'])
+    a = ap.parse_args()
+    log = open(os.devnull, 'w') if not os.environ.get('BENCH_VERBOSE') else None
+    if a.seconds is None:
+        a.seconds = {'latency': 45.0, 'soak': 360.0}.get(a.mode, 0)
+    {'throughput': throughput, 'latency': latency, 'soak': soak}[a.mode](a, log)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 #include <zmq.h>
@@ -33,6 +34,8 @@ typedef struct opts {
 	int mode;            /* -1 = by isatty(stdout) */
 	bool settled;
 	const char *out;
+	const char *elan_dir;  /* --elan DIR */
+	bool eaf;
 	int hwm;             /* ZMQ_RCVHWM; 0 = unlimited */
 } opts;
 
@@ -48,7 +51,8 @@ static void usage(FILE *f)
 {
 	fprintf(f,
 		"Usage: " PROG " [--endpoint EP] [--topic PREFIX]... [--count N] [--duration S]\n"
-		"                 [--until-end] [--ndjson | --csv [--tier live|settled]] [-o FILE]\n"
+		"                 [--until-end] [--ndjson | --csv | --elan DIR [--eaf]]\n"
+		"                 [--tier live|settled] [-o FILE]\n"
 		"\n"
 		"Subscribe to mocapd's published messages and print or record them.\n"
 		"\n"
@@ -62,7 +66,10 @@ static void usage(FILE *f)
 		"                      --ndjson writes (default when stdout is not a terminal)\n"
 		"  --csv               one row per frame of one tier: time, then per marker\n"
 		"                      x,y,z,speed,accel (as mocap-clean --csv; the first stream seen)\n"
-		"  --tier T            tier for --csv: settled (default) or live\n"
+		"  --elan DIR          for ELAN: DIR/STREAM.csv and STREAM_tsconf.xml (per marker x, y,\n"
+		"                      z, speed, accel; as mocap-clean --elan), written at exit\n"
+		"  --eaf               with --elan: also DIR/STREAM.eaf linking both\n"
+		"  --tier T            tier for --csv and --elan: settled (default) or live\n"
 		"  --human             one short line per message (default on a terminal)\n"
 		"  -o, --output FILE   write to FILE instead of stdout\n"
 		"  --hwm N             receive queue limit in messages (default 0 = unlimited)\n"
@@ -246,7 +253,7 @@ static int parse_u64(const char *s, uint64_t *v)
 int main(int argc, char **argv)
 {
 	opts o = { .endpoint = "tcp://127.0.0.1:5571", .mode = -1, .settled = true };
-	enum { O_NDJSON = 256, O_CSV, O_HUMAN, O_TIER, O_HWM, O_ELAN };
+	enum { O_NDJSON = 256, O_CSV, O_HUMAN, O_TIER, O_HWM, O_ELAN, O_EAF };
 	static const struct option lo[] = {
 		{ "endpoint", required_argument, 0, 'e' },
 		{ "topic", required_argument, 0, 't' },
@@ -258,6 +265,7 @@ int main(int argc, char **argv)
 		{ "human", no_argument, 0, O_HUMAN },
 		{ "tier", required_argument, 0, O_TIER },
 		{ "elan", required_argument, 0, O_ELAN },
+		{ "eaf", no_argument, 0, O_EAF },
 		{ "output", required_argument, 0, 'o' },
 		{ "hwm", required_argument, 0, O_HWM },
 		{ "help", no_argument, 0, 'h' },
@@ -302,9 +310,8 @@ int main(int argc, char **argv)
 				return usage_error("--tier: expected live or settled, got '%s'", optarg);
 			tier_given = true;
 			break;
-		case O_ELAN:
-			return usage_error("%s", "--elan: not available (no ELAN writer in formats/ yet); "
-						 "use --csv");
+		case O_ELAN: o.mode = SUB_ELAN; o.elan_dir = optarg; modes++; break;
+		case O_EAF: o.eaf = true; break;
 		case 'o': o.out = optarg; break;
 		case O_HWM: {
 			uint64_t v;
@@ -322,15 +329,23 @@ int main(int argc, char **argv)
 	if (optind < argc)
 		return usage_error("unexpected argument '%s'", argv[optind]);
 	if (modes > 1)
-		return usage_error("%s", "choose one of --ndjson, --csv and --human");
-	if (tier_given && o.mode != SUB_CSV)
-		return usage_error("%s", "--tier goes with --csv");
+		return usage_error("%s", "choose one of --ndjson, --csv, --elan and --human");
+	bool table = o.mode == SUB_CSV || o.mode == SUB_ELAN;
+	if (tier_given && !table)
+		return usage_error("%s", "--tier goes with --csv or --elan");
+	if (o.eaf && o.mode != SUB_ELAN)
+		return usage_error("%s", "--eaf goes with --elan");
+	if (o.mode == SUB_ELAN && o.out)
+		return usage_error("%s", "--elan writes into its DIR: leave out -o");
+	struct stat sb;
+	if (o.mode == SUB_ELAN && (stat(o.elan_dir, &sb) != 0 || !S_ISDIR(sb.st_mode)))
+		return usage_error("--elan: '%s' is not an existing directory", o.elan_dir);
 	if (strncmp(o.endpoint, "tcp://", 6) != 0 && strncmp(o.endpoint, "ipc://", 6) != 0 &&
 	    strncmp(o.endpoint, "inproc://", 9) != 0)
 		return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint",
 				   o.endpoint);
 	if (o.n_topics == 0)
-		o.topics[o.n_topics++] = o.mode == SUB_CSV ? (o.settled ? "settled." : "frame.") : "";
+		o.topics[o.n_topics++] = table ? (o.settled ? "settled." : "frame.") : "";
 
 	state st;
 	memset(&st, 0, sizeof(st));
@@ -346,6 +361,8 @@ int main(int argc, char **argv)
 	if (o.mode < 0)
 		o.mode = isatty(fileno(st.f)) ? SUB_HUMAN : SUB_NDJSON;
 	st.out = sub_out_create(st.f, (sub_mode)o.mode, o.settled);
+	if (st.out && o.mode == SUB_ELAN)
+		sub_out_elan(st.out, o.elan_dir, o.eaf);
 	st.tt = sub_topics_create();
 	zmq_msg_init(&st.topic);
 	zmq_msg_init(&st.body);
@@ -381,6 +398,11 @@ int main(int argc, char **argv)
 	sigaction(SIGTERM, &sa, NULL);
 	signal(SIGPIPE, SIG_IGN);
 	rc = run(&st, &o);
+	char ferr[600] = "";
+	if (sub_out_finish(st.out, ferr, sizeof(ferr)) < 0) {
+		fprintf(stderr, PROG ": --elan: %s\n", ferr);
+		rc = 1;
+	}
 	sub_topics_report(st.tt, stderr, PROG);
 	if (sub_out_skipped(st.out))
 		fprintf(stderr, PROG ": %lu messages skipped (unparsable, or frames before their stream "

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "formats/elan.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -34,6 +35,10 @@ struct sub_out {
 	char *csv_stream;    /* the stream the CSV records (first stream message seen); owned */
 	size_t csv_markers;
 	bool csv_warned;     /* said once that other streams are not recorded */
+	const char *elan_dir;   /* SUB_ELAN: borrowed */
+	bool elan_eaf;
+	fmt_elan *elan;
+	double *erow;        /* 5 * csv_markers values of one ELAN row */
 	char num[PROTO_JSONW_DOUBLE_MAX];
 };
 
@@ -64,9 +69,29 @@ void sub_out_destroy(sub_out **op)
 	}
 	free(o->streams);
 	free(o->csv_stream);
+	fmt_elan_destroy(&o->elan);
+	free(o->erow);
 	proto_jsonw_destroy(&o->w);
 	free(o);
 	*op = NULL;
+}
+
+void sub_out_elan(sub_out *o, const char *dir, bool eaf)
+{
+	o->elan_dir = dir;
+	o->elan_eaf = eaf;
+}
+
+int sub_out_finish(sub_out *o, char *err, size_t errlen)
+{
+	if (!o->elan)
+		return 0;
+	fmt_error fe = { "" };
+	int r = fmt_elan_finish(o->elan, &fe);
+	if (r < 0)
+		snprintf(err, errlen, "%s", fe.msg);
+	fmt_elan_destroy(&o->elan);
+	return r;
 }
 
 unsigned long sub_out_skipped(const sub_out *o)
@@ -122,6 +147,11 @@ static int note_stream(sub_out *o, json_t *msg)
 	return 0;
 }
 
+static double num(json_t *v)
+{
+	return json_is_number(v) ? json_number_value(v) : NAN;
+}
+
 /* ---- CSV ---- */
 
 static void csv_num(sub_out *o, json_t *v)
@@ -131,6 +161,47 @@ static void csv_num(sub_out *o, json_t *v)
 		return; /* null: an empty cell, as mocap-clean writes NaN */
 	size_t k = proto_jsonw_fmt_double(json_number_value(v), o->num);
 	put(o, o->num, k);
+}
+
+/* ELAN files for the recorded stream: per marker x, y, z, speed, accel (mocap-clean --elan's
+ * columns without --elan-raw). */
+static int elan_header(sub_out *o, json_t *msg, json_t *mk, const char *const sfx[5])
+{
+	static const char *const uni[5] = { "mm", "mm", "mm", "mm/s", "mm/s^2" };
+	size_t nc = 5 * o->csv_markers;
+	char **cols = calloc(nc ? nc : 1, sizeof(char *));
+	const char **units = calloc(nc ? nc : 1, sizeof(char *));
+	o->erow = malloc((nc ? nc : 1) * sizeof(double));
+	int rc = (!cols || !units || !o->erow) ? -ENOMEM : 0;
+	for (size_t m = 0; rc == 0 && m < o->csv_markers; m++) {
+		const char *mn = json_string_value(json_array_get(mk, m));
+		for (size_t k = 0; k < 5; k++) {
+			size_t len = strlen(mn ? mn : "") + strlen(sfx[k]) + 1;
+			cols[5 * m + k] = malloc(len);
+			if (!cols[5 * m + k]) {
+				rc = -ENOMEM;
+				break;
+			}
+			snprintf(cols[5 * m + k], len, "%s%s", mn ? mn : "", sfx[k]);
+			units[5 * m + k] = uni[k];
+		}
+	}
+	if (rc == 0) {
+		fmt_error err = { "" };
+		o->elan = fmt_elan_create(o->elan_dir, o->csv_stream, (const char *const *)cols, units, nc,
+					  num(json_object_get(msg, "rate")), o->elan_eaf, &err);
+		if (!o->elan) {
+			fprintf(stderr, "mocap-sub: --elan: %s\n", err.msg);
+			rc = -EIO;
+			o->err = -EIO;
+		}
+	}
+	if (cols)
+		for (size_t i = 0; i < nc; i++)
+			free(cols[i]);
+	free(cols);
+	free(units);
+	return rc < 0 ? rc : 1;
 }
 
 static int csv_header(sub_out *o, json_t *msg)
@@ -144,6 +215,8 @@ static int csv_header(sub_out *o, json_t *msg)
 		return -ENOMEM;
 	o->csv_markers = json_array_size(mk);
 	static const char *const sfx[5] = { "_x", "_y", "_z", "_speed", "_accel" };
+	if (o->mode == SUB_ELAN)
+		return elan_header(o, msg, mk, sfx);
 	puts_(o, "time");
 	for (size_t m = 0; m < o->csv_markers; m++) {
 		const char *mn = json_string_value(json_array_get(mk, m));
@@ -180,6 +253,20 @@ static int csv_row(sub_out *o, json_t *msg)
 		return 0;
 	}
 	json_t *t = json_object_get(msg, "t");
+	if (o->mode == SUB_ELAN) {
+		if (!o->elan)
+			return 0;
+		for (size_t m = 0; m < nm; m++) {
+			json_t *p = json_array_get(pos, m);
+			for (size_t a = 0; a < 3; a++)
+				o->erow[5 * m + a] = json_is_array(p) ? num(json_array_get(p, a)) : NAN;
+			o->erow[5 * m + 3] = num(json_array_get(sp, m));
+			o->erow[5 * m + 4] = num(json_array_get(ac, m));
+		}
+		if (fmt_elan_row(o->elan, num(t), o->erow) < 0)
+			o->err = -EIO;
+		return o->err ? o->err : 1;
+	}
 	size_t k = proto_jsonw_fmt_double(json_is_number(t) ? json_number_value(t) : NAN, o->num);
 	put(o, o->num, k);
 	for (size_t m = 0; m < nm; m++) {
@@ -194,11 +281,6 @@ static int csv_row(sub_out *o, json_t *msg)
 }
 
 /* ---- human-readable lines ---- */
-
-static double num(json_t *v)
-{
-	return json_is_number(v) ? json_number_value(v) : NAN;
-}
 
 static const char *marker_name(sub_out *o, const char *stream, size_t m, char *buf, size_t len)
 {
@@ -354,7 +436,7 @@ int sub_out_message(sub_out *o, const char *topic, size_t tlen, const char *msg,
 	const char *type = json_string_value(json_object_get(j, "type"));
 	if (type && strcmp(type, "stream") == 0)
 		rc = note_stream(o, j);
-	if (rc == 0 && o->mode == SUB_CSV && type) {
+	if (rc == 0 && (o->mode == SUB_CSV || o->mode == SUB_ELAN) && type) {
 		if (strcmp(type, "stream") == 0)
 			rc = csv_header(o, j);
 		else if (wanted && strcmp(type, "frame") == 0)

@@ -1,6 +1,7 @@
 /* client/sub_out.h — mocap-sub's output formats: NDJSON (exactly mocap-clean --ndjson's line
  * {"topic":"<topic>","msg":<message bytes verbatim>}), CSV (one row per frame message of one
- * tier, the columns of mocap-clean --csv), and one short human-readable line per message.
+ * tier, the columns of mocap-clean --csv), ELAN files (formats/elan.h: DIR/<stream>.csv and
+ * <stream>_tsconf.xml, the columns of mocap-clean --elan), and one short line per message.
  * Writes to a FILE the caller owns (never closed here).
  */
 #ifndef MOCAP_CLIENT_SUB_OUT_H
@@ -10,7 +11,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-typedef enum sub_mode { SUB_HUMAN = 0, SUB_NDJSON, SUB_CSV } sub_mode;
+typedef enum sub_mode { SUB_HUMAN = 0, SUB_NDJSON, SUB_CSV, SUB_ELAN } sub_mode;
 
 typedef struct sub_out sub_out;
 
@@ -18,8 +19,16 @@ typedef struct sub_out sub_out;
  * Caller owns the result (sub_out_destroy). */
 sub_out *sub_out_create(FILE *f, sub_mode mode, bool settled);
 
-/* Accepts NULL and *o == NULL; sets *o to NULL. */
+/* Accepts NULL and *o == NULL; sets *o to NULL. Unfinished ELAN files are removed. */
 void sub_out_destroy(sub_out **o);
+
+/* SUB_ELAN only, before the first message: the directory (borrowed, must outlive o) and whether to
+ * write <stream>.eaf too. The files are started by the first stream message seen. */
+void sub_out_elan(sub_out *o, const char *dir, bool eaf);
+
+/* Finish the output: ELAN files are completed and renamed into place (nothing to do for the
+ * other modes). 0, or negative errno with a one-line message in err. */
+int sub_out_finish(sub_out *o, char *err, size_t errlen);
 
 /* One received message: topic (tlen bytes) and its JSON body. wanted: the user's topics cover
  * it (otherwise it only feeds the bookkeeping: stream messages give the CSV columns and marker

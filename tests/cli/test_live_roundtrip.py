@@ -10,6 +10,11 @@ Recorders (all started and subscribed before the feed starts):
   C --ndjson, all topics (default; the daemon then publishes the spectrum of every marker)
                                                                    vs  mocap-clean --spectrum all
   D --csv (settled tier), E --csv --tier live                      vs  mocap-clean --csv [--tier live]
+  F --elan DIR --eaf                                               vs  mocap-clean --elan -o DIR --eaf
+The ELAN CSV is the one comparison that is not byte-exact: ELAN cells have 6 fixed decimals, and
+mocap-sub rounds numbers that crossed the wire with 12 significant digits, so a cell may differ
+by one unit of the 6th decimal (tolerance 1.0000001e-6 absolute; the count of such cells is
+printed); rows, header, tsconf and eaf (paths aside) must be identical.
 Excluded, being live by nature: the `stats` topic (uptime, latency, counters at the moment) — it
 is not in mocap-clean's output at all. `stream.<s>` lines: the first one must be byte-identical
 (it is published when the stream starts, n 1); copies the daemon re-publishes for a subscriber that
@@ -20,6 +25,8 @@ Usage: test_live_roundtrip.py   (MOCAP_BUILD_ROOT from meson's test env)
 """
 import json
 import os
+import re
+from decimal import Decimal
 import subprocess
 import sys
 
@@ -77,7 +84,11 @@ def run(d):
     if True:
         rec = synth(d.path("rec.csv"), "--duration", "20", "--gaps", "--seed", "7")
         outs = {k: d.path("sub_%s.out" % k) for k in "ABCDE"}
+        elan_live, elan_clean = d.path("elan_live"), d.path("elan_clean")
+        os.mkdir(elan_live)
+        os.mkdir(elan_clean)
         subs = {
+            "F": d.sub(None, "--elan", elan_live, "--eaf", "--until-end"),
             "D": d.sub(outs["D"], "--csv", "--until-end"),
             "E": d.sub(outs["E"], "--csv", "--tier", "live", "--until-end"),
             "A": d.sub(outs["A"], "--ndjson", "--until-end", "--topic", "stream.", "--topic", "frame.",
@@ -136,6 +147,54 @@ def run(d):
                 "%s --csv --tier %s: %d rows byte-identical to mocap-clean --csv" % (k, tier,
                                                                                      got.count(b"\n") - 1),
                 "sizes %d vs %d" % (len(got), len(want)))
+    clean("--elan", "-o", elan_clean, "--eaf")
+    compare_elan(elan_live, elan_clean)
+
+
+def compare_elan(live, clean):
+    def read(p):
+        with open(p) as fh:
+            return fh.read()
+    names = sorted(os.listdir(live))
+    C.check(names == ["rec.csv", "rec.eaf", "rec_tsconf.xml"] and names == sorted(os.listdir(clean)),
+            "F --elan: the same files %s" % names, str(sorted(os.listdir(clean))))
+    if names != ["rec.csv", "rec.eaf", "rec_tsconf.xml"]:
+        return
+    for n in ("rec_tsconf.xml", "rec.eaf"):
+        x = norm(read(os.path.join(live, n)).replace(live, "DIR"))
+        y = norm(read(os.path.join(clean, n)).replace(clean, "DIR"))
+        C.check(close(x, y), "F --elan: %s identical but for directory, creation date and the "
+                "range digits of the data (one unit of the 6th decimal)" % n)
+    a = read(os.path.join(live, "rec.csv")).splitlines()
+    b = read(os.path.join(clean, "rec.csv")).splitlines()
+    C.check(len(a) == len(b) == 2401 and a[0] == b[0], "F --elan: header and %d rows" % (len(a) - 1))
+    off, worst, cells = 0, 0, 0
+    for x, y in zip(a[1:], b[1:]):
+        for u, v in zip(x.split(","), y.split(",")):
+            cells += 1
+            if u != v:
+                off += 1
+                worst = max(worst, units6(u, v))
+    C.check(worst <= 1, "F --elan: %d cells, %d differ by one unit of the 6th decimal "
+            "(max %d units)" % (cells, off, worst))
+
+
+def units6(u, v):
+    """Difference of two fixed-6-decimal numbers in units of the 6th decimal (exact, via Decimal)."""
+    if "NaN" in (u, v):
+        return 0 if u == v else 10 ** 9
+    return int(abs(Decimal(u) - Decimal(v)) * 1000000)
+
+
+def norm(text):
+    return re.sub(r'(date|DATE)="[^"]*"', r'\1="-"', text)
+
+
+def close(x, y):
+    num = r"-?[0-9]+\.[0-9]{6}"
+    if re.split(num, x) != re.split(num, y):
+        return False
+    return all(units6(u, v) <= 1 for u, v in zip(re.findall(num, x), re.findall(num, y)))
 
 
 main()

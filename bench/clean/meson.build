@@ -1,0 +1,7 @@
+# bench/clean/: mocap-clean --ndjson against bench/reference_clean.py on the paper-scale corpus.
+if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_exes
+  benchmark('clean', python3,
+    args : [files('run_clean.py'), '--synth', client_exes['mocap-synth'],
+            '--clean', client_exes['mocap-clean'], '--reference', files('../reference_clean.py')],
+    timeout : 600)
+endif

@@ -1,0 +1,70 @@
+#!/usr/bin/python3
+"""bench/clean/run_clean.py - offline cleaning, side by side: `mocap-clean --ndjson` against
+bench/reference_clean.py (numpy/scipy) on the paper-scale synthetic corpus (58 markers x 9400
+frames at 120 Hz, made by `mocap-synth --markers 58 --duration 78.3333`). Alternates the two,
+3 repetitions, medians; wall time and peak RSS of each child (os.wait4 ru_maxrss).
+Target: mocap-clean >= 10x faster. Exit status 0 (benchmarks do not fail).
+"""
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def run(cmd):
+    t0 = time.monotonic()
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    err = p.stderr.read()
+    _, status, ru = os.wait4(p.pid, 0)
+    dt = time.monotonic() - t0
+    p.returncode = os.waitstatus_to_exitcode(status)
+    if p.returncode != 0:
+        raise RuntimeError('%s failed (%d): %s' % (cmd[0], p.returncode, err.decode()[-300:]))
+    return dt, ru.ru_maxrss
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--synth', required=True)
+    ap.add_argument('--clean', required=True)
+    ap.add_argument('--reference', required=True)
+    ap.add_argument('--repeat', type=int, default=3)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory(prefix='mocap-bench-clean-') as tmp:
+        csv = os.path.join(tmp, 'corpus.csv')
+        subprocess.run([a.synth, '--markers', '58', '--duration', '78.3333', '-o', csv], check=True)
+        with open(csv) as f:
+            rows = sum(1 for line in f) - 1
+        print('corpus: %s, %d frames x 58 markers, %.1f MB' % (os.path.basename(csv), rows,
+                                                               os.path.getsize(csv) / 1e6))
+        out_c = os.path.join(tmp, 'c.ndjson')
+        out_p = os.path.join(tmp, 'p.ndjson')
+        tc, tp, rc, rp, ratios = [], [], [], [], []
+        for r in range(a.repeat):
+            dc, mc = run([a.clean, csv, '--ndjson', '-o', out_c])
+            dp, mp = run(['/usr/bin/python3', a.reference, csv, '-o', out_p])
+            tc.append(dc)
+            tp.append(dp)
+            rc.append(mc)
+            rp.append(mp)
+            ratios.append(dp / dc)
+            print('  rep %d: mocap-clean %.2f s (%d MB out), reference_clean.py %.2f s (%d MB out), '
+                  'ratio %.1f' % (r + 1, dc, os.path.getsize(out_c) / 1e6, dp,
+                                  os.path.getsize(out_p) / 1e6, dp / dc), flush=True)
+        print()
+        print('%-22s %10s %14s' % ('program', 'wall s', 'peak RSS MB'))
+        print('%-22s %10.2f %14.1f' % ('mocap-clean --ndjson', statistics.median(tc),
+                                       statistics.median(rc) / 1024))
+        print('%-22s %10.2f %14.1f' % ('reference_clean.py', statistics.median(tp),
+                                       statistics.median(rp) / 1024))
+        ratio = statistics.median(ratios)
+        print('%-22s %10.1fx  target >= 10x  %s' % ('speed-up (median)', ratio,
+                                                    'met' if ratio >= 10 else 'MISSED'))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -7,6 +7,7 @@ client_progs = {
   'mocap-feed' : ['feed.c'],
   'mocap-sub' : ['sub.c', 'sub_out.c', 'sub_topics.c'],
   'mocap-ctl' : ['ctl.c'],
+  'mocap-enliven' : ['enliven.c', 'enliven_profile.c'],
 }
 client_exes = {}
 foreach name, srcs : client_progs

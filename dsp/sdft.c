@@ -24,6 +24,9 @@ static pthread_mutex_t fftw_planner_lock = PTHREAD_MUTEX_INITIALIZER;
  * once per SDFT_BLOCK samples (the update is bound by that traffic, not by arithmetic). */
 #define SDFT_BLOCK 4 /* sums_update() is written out for exactly 4 */
 #define SDFT_ALIGN 64
+/* Parseval residuals below this fraction of the window's energy read 0 (about 45 ulp: the
+ * rounding of total minus tracked bins). Band RMS floor: 1e-7 x the window's RMS. */
+#define SDFT_PARSEVAL_FLOOR 1e-14
 /* Largest window accepted: keeps k*q (k, q < N) inside 64 bits with a wide margin. */
 #define SDFT_MAX_N ((size_t)1 << 30)
 
@@ -576,9 +579,14 @@ double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_h
 		if (rest < above) {
 			/* Parseval: sum_{k=0}^{N/2} c_k |X_k|^2 = N sum y^2; take away the tracked
 			 * bins below the band and the (fewer) bins above it. */
-			acc = (double)n * e - tracked_power(s, ch, 0, klo - 1);
+			const double total = (double)n * e;
+			acc = total - tracked_power(s, ch, 0, klo - 1);
 			if (rest)
 				acc -= direct_power(s, ch, mean, khi + 1, half);
+			/* A residual this small is the rounding of the subtraction, not signal: a
+			 * band with no energy must read 0, not sqrt(eps) of the window's RMS. */
+			if (acc <= SDFT_PARSEVAL_FLOOR * total)
+				acc = 0.0;
 		} else {
 			acc = tracked_power(s, ch, klo, s->kmax) +
 			      direct_power(s, ch, mean, s->kmax + 1, khi);

@@ -92,7 +92,9 @@ uint64_t dsp_sdft_reanchor_every(const dsp_sdft *s);
  *   push and the readers only execute the plan (one bank per thread at a time).
  * - dsp_sdft_band_rms: a band that starts at or above N/2 is empty and reads 0 (not NAN); hi_hz
  *   above fs/2 is clamped to N/2; the Parseval path (band reaching past kmax) costs O(N) plus
- *   O(N) per untracked bin it must take away, whichever side has fewer bins.
+ *   O(N) per untracked bin it must take away, whichever side has fewer bins. That path
+ *   subtracts the tracked bins from the window's energy: a residual below 1e-14 of the energy
+ *   (band RMS below 1e-7 x the window's mean-removed RMS) is rounding and reads exactly 0.
  * - dsp_sdft_amplitude returns NAN for k > kmax; dsp_sdft_bin_of returns 0 for hz <= 0.
  * - Besides every `reanchor` samples, a channel is re-anchored when its window first fills
  *   (count reaches n, after creation or a reset), so the first full window is exact too; at

@@ -226,6 +226,50 @@ static void test_band_parseval(void)
 	}
 }
 
+static double g_small;
+static double sig_tone_small(size_t t, ref_rng *r)
+{
+	(void)r;
+	const double tt = (double)t / 120.0;
+	return 100.0 + sin(2 * M_PI * 5.0 * tt + 0.3) + g_small * sin(2 * M_PI * 20.0 * tt + 1.0);
+}
+
+/* The Parseval floor: a band with no energy above kmax reads exactly 0 (not the sqrt(eps) of
+ * the subtraction). The path's error is absolute in energy, about 1e-14 of the window's: a
+ * small real component reads with |got^2 - want^2| <= 1e-14 * (whole-band RMS)^2 (so 1e-5 of
+ * the signal is read within ~1e-4 relative, 1e-6 within ~1e-2). */
+static void test_band_floor(void)
+{
+	const double smalls[] = { 0.0, 1e-5, 1e-6 };
+	for (int wi = 0; wi < 2; wi++) {
+		const dsp_window win = wi ? DSP_WINDOW_RECT : DSP_WINDOW_HANN;
+		for (size_t i = 0; i < 3; i++) {
+			dsp_sdft *s = dsp_sdft_create(480, 1, 49, win, 0);
+			hist h = { 0 };
+			ref_rng r = { 8 };
+			g_small = smalls[i];
+			feed(s, &h, sig_tone_small, &r, 0, 1200);
+			const double got = dsp_sdft_band_rms(s, 0, 12.0, 60.0, 120.0);
+			const double want = smalls[i] / sqrt(2.0);
+			if (smalls[i] == 0.0)
+				CHECK(got == 0.0, "%s: empty band above kmax reads %.3g, want exactly 0",
+				      wname(win), got);
+			else {
+				const double whole = dsp_sdft_band_rms(s, 0, 0.0, 60.0, 120.0);
+				const double de = fabs(got * got - want * want);
+				CHECK(de <= 1e-14 * whole * whole,
+				      "%s: %.3g tone above kmax reads %.17g want %.17g (|d rms^2| %.3g > "
+				      "1e-14 * whole^2 %.3g)", wname(win), smalls[i], got, want, de,
+				      1e-14 * whole * whole);
+				fprintf(stderr, "floor %s: %.0e tone reads rel %.3g\n", wname(win),
+					smalls[i], rel(got, want));
+			}
+			free(h.x);
+			dsp_sdft_destroy(&s);
+		}
+	}
+}
+
 static void test_band_invalid(void)
 {
 	dsp_sdft *s = dsp_sdft_create(480, 2, 49, DSP_WINDOW_HANN, 0);
@@ -302,6 +346,7 @@ int main(void)
 	test_band_noise();
 	test_band_tone_edges();
 	test_band_parseval();
+	test_band_floor();
 	test_band_invalid();
 	test_spectrum();
 	return test_done("test_sdft_band");

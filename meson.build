@@ -38,6 +38,7 @@ subdir('proto')
 subdir('daemon')
 subdir('client')
 subdir('systemd')
+subdir('doc')
 subdir('tests')
 subdir('bench')
 

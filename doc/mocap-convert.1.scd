@@ -1,0 +1,65 @@
+mocap-convert(1)
+
+# NAME
+
+mocap-convert - convert a motion-capture recording to marker CSV, or describe it
+
+# SYNOPSIS
+
+*mocap-convert* _FILE_ *-o* _OUT.csv_ [*--format* _F_] [*--rate* _HZ_]
+
+*mocap-convert* _FILE_ *--info* [*--format* _F_] [*--rate* _HZ_]
+
+# DESCRIPTION
+
+*mocap-convert* reads any recording the project's readers understand and writes it as a
+marker CSV: a header time,<m>\_x,<m>\_y,<m>\_z,..., then one row per frame, positions in
+millimetres with 17 significant digits (so every double survives the round trip
+exactly), an empty cell where a sample is missing. The file is processed frame by frame,
+so memory does not grow with its length.
+
+Formats:
+
+- *HTR*: marker positions are segment origins by forward kinematics (base position plus
+  frame values, all six Euler orders, mm/cm/m, degrees/radians);
+- *BVH*: joint positions by forward kinematics, channels in the listed order;
+- *TRC*: marker positions as written;
+- *C3D*: Intel, DEC and MIPS processor formats, integer or float data, residuals
+  (a negative residual marks a missing sample);
+- *marker CSV*: as above; the rate is (rows-1)/(t_last-t_first) unless *--rate* is
+  given.
+
+With *--info* it prints the format, rate, frame count, markers, units, and the gaps of
+every marker instead.
+
+# OPTIONS
+
+*-o*, *--output* _FILE_
+	Write the CSV to _FILE_ (*-* for standard output).
+
+*-i*, *--info*
+	Print format, rate, frames, markers, units and gaps per marker.
+
+*-f*, *--format* _F_
+	Input format: auto (default: detect by content, then by extension), csv, htr, bvh,
+	trc, c3d.
+
+*-r*, *--rate* _HZ_
+	Override the file's frame rate (times become index / HZ for formats without a time
+	column).
+
+*-h*, *--help*, *-V*, *--version*
+	Print the usage or the version and exit.
+
+# EXIT STATUS
+
+0 ok, 1 runtime error (one line "mocap-convert: FILE:LINE: what"), 2 usage error.
+
+# EXAMPLES
+
+	mocap-convert session.htr -o session.csv++
+mocap-convert take.c3d --info
+
+# SEE ALSO
+
+*mocap-clean*(1), *mocap-feed*(1), *mocap-synth*(1)

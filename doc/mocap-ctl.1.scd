@@ -1,0 +1,78 @@
+mocap-ctl(1)
+
+# NAME
+
+mocap-ctl - operate a running mocapd
+
+# SYNOPSIS
+
+*mocap-ctl* [*--endpoint* _EP_] [*--timeout* _MS_] [*--json*] _COMMAND_ [_ARG_...]
+
+# DESCRIPTION
+
+*mocap-ctl* sends one control request to the REP endpoint of *mocapd*(8) and prints the
+reply: tables and key/value lines by default, or the daemon's JSON as is with *--json*.
+The daemon answers {"ok":true,...} or {"ok":false,"error":"..."}; an error is printed
+as "mocap-ctl: <the daemon's message>" (it names the field at fault).
+
+# COMMANDS
+
+*status*
+	Version, uptime, open streams, worker threads, endpoints, messages published and
+	ingest messages for no known stream.
+
+*streams*
+	One row per open stream: rate, markers, frames in, live frames out, rejected
+	messages, gap-filled samples, missing seq numbers, worker.
+
+*config* (or *config get*)
+	The daemon's effective configuration as indented JSON, the layout of
+	*mocapd.conf*(5); the output loads back unchanged.
+
+*config get* _STREAM_ _MARKER_
+	Class, cut-off (Hz) and DC group delay (s) of one marker.
+
+*config set* _STREAM_ _MARKER_ *cutoff_hz* _VALUE_ | *class* _NAME_ [...]
+	Change a marker at run time (both keys may be given). Its filter is redesigned and
+	restarts from steady state, and the daemon publishes a new *stream.*_S_ message;
+	the settled latency does not change. Prints the marker as *config get* does.
+
+*reset* _STREAM_
+	Restart every marker of the stream from steady state.
+
+*profile* _STREAM_
+	The region-2 profile: per marker its class, cut-off and mean region-2 RMS (mm) over
+	all bands so far ("-" before the first), the input of *mocap-enliven*.
+
+# OPTIONS
+
+*-e*, *--endpoint* _EP_
+	The daemon's control endpoint (default *tcp://127.0.0.1:5572*).
+
+*-t*, *--timeout* _MS_
+	Wait this long for the reply (default 3000, at most 3600000). Without a reply in
+	time: "mocap-ctl: no reply within MS ms from EP", exit 1. The socket is closed
+	with ZMQ_LINGER 0, so an absent daemon never keeps the command waiting longer.
+
+*-j*, *--json*
+	Print the reply exactly as received, on one line (also for ok:false replies).
+
+*-h*, *--help*, *-V*, *--version*
+	Print the usage or the version and exit.
+
+# EXIT STATUS
+
+0 when the daemon answered ok, 1 when it answered ok:false or did not answer within
+the timeout, 2 on a usage error (unknown command, wrong arguments).
+
+# EXAMPLES
+
+	mocap-ctl status++
+mocap-ctl streams++
+mocap-ctl config set s1 RWRA cutoff_hz 3++
+mocap-ctl config set s1 M3 class wrist++
+mocap-ctl --json profile s1 > s1-profile.json
+
+# SEE ALSO
+
+*mocapd*(8), *mocapd.conf*(5), *mocap-sub*(1), *mocap-feed*(1)

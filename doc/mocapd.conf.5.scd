@@ -1,0 +1,192 @@
+mocapd.conf(5)
+
+# NAME
+
+mocapd.conf - configuration file of mocapd and mocap-clean
+
+# SYNOPSIS
+
+_/etc/mocapd/mocapd.json_ (the systemd unit's *--config*), or any file given to
+*mocapd --config* _FILE_ or *mocap-clean --config* _FILE_.
+
+# DESCRIPTION
+
+One JSON object. Every key is optional; a missing key keeps its default. The same file
+drives *mocapd*(8) and *mocap-clean*(1), so offline and live results agree. The shipped
+_mocapd.json_ lists every key at its default value.
+
+Parsing is strict, and an error is one line naming the place:
+
+- an unknown key names its full path: "config.json: unknown key 'sdft.windw_s'";
+- a wrong type names the key and the type: "'filter.order' must be an integer (got a
+  string)";
+- an out-of-range value names the key: "'filter.order' must be 1..8 (got 9)";
+- a JSON syntax error names file:line:column;
+- an empty file, a top level that is not an object and duplicate keys are errors too.
+
+A failed load leaves the previous configuration untouched: on *SIGHUP* the daemon keeps
+running on it. Check a file with *mocapd --check-config --config* _FILE_.
+
+# ENDPOINTS
+
+Endpoint strings start with *tcp://*, *ipc://* or *inproc://*, followed by an address,
+and are shorter than 256 bytes. The command-line options *--ingest*, *--publish* and
+*--control* of *mocapd* override these keys. Endpoint changes take effect at a restart,
+not on *SIGHUP*.
+
+*ingest* (string or array of 1 to 8 strings; default ["tcp://127.0.0.1:5570"])
+	PULL endpoints to bind; feeders PUSH ingest messages there.
+
+*publish* (string; default "tcp://127.0.0.1:5571")
+	XPUB endpoint to bind; subscribers receive [topic, JSON] messages.
+
+*control* (string; default "tcp://127.0.0.1:5572")
+	REP endpoint to bind for control requests (*mocap-ctl*(1)).
+
+*subscribe* (array of 0 to 8 strings; default [])
+	External PUB endpoints the daemon SUB-connects to (all topics) to receive ingest
+	messages from.
+
+*idle_timeout_s* (number >= 0; default 10)
+	A stream without input for this long is ended (settled tail flushed, *end*
+	event). 0 = never.
+
+# FILTERS AND JOINT CLASSES
+
+*filter.order* (integer 1 to 8; default 2)
+	Butterworth order N of every marker's low-pass filter.
+
+*classes.*_NAME_*.cutoff_hz* (number > 0)
+	Cut-off fc of the class (the region 1/2 edge), Hz.
+
+*classes.*_NAME_*.strength_deg* (number >= 0)
+	Region-2 noise strength of the class in degrees (for avatar noise,
+	*mocap-enliven*).
+
+*classes.*_NAME_*.match* (array of at most 32 strings of 1 to 63 bytes)
+	Replaces the class's name patterns: *fnmatch*(3) patterns, case-insensitive (*\**
+	any run, *?* one character, *[...]* a set, *[!...]* its complement).
+
+Names of existing classes are case-insensitive, and only the keys given change. A new
+name adds a class just before *other*, in file order, starting from the cut-off and
+strength of *other*; give it *match* patterns or assign markers to it. Classes are
+tried in table order, so a new class only catches names no default class matches. At
+most 32 classes; class names have 1 to 31 bytes. The default classes, in order:
+
+[[ *class*
+:[ *cutoff_hz*
+:[ *strength_deg*
+:< *typical names*
+|  hand
+:  4
+:  0.00239
+:  RightHandIndex1, LeftHandThumb2, RFIN
+|  wrist
+:  2
+:  0.00239
+:  LeftHand, hand_l, RWRA
+|  elbow
+:  2
+:  0.00239
+:  LeftForeArm, LELB
+|  shoulder
+:  1
+:  0.00239
+:  LeftShoulder, LeftArm, RSHO
+|  neck
+:  1
+:  0.00239
+:  Neck, Head, LFHD
+|  upper_spine
+:  0.5
+:  0.00478
+:  Spine1, Spine2, Chest, CLAV, C7
+|  waist
+:  0.5
+:  0.00478
+:  Spine, LowerBack
+|  hips
+:  0.25
+:  0.00637
+:  Hips, Pelvis, LASI, SACR
+|  other
+:  2
+:  0.00239
+:  everything else (one unknown_class event per marker)
+
+The full pattern table is in *PROTOCOL.md* ("Joint classes") and in the shipped
+_mocapd.json_.
+
+*markers.*_NAME_*.class* (string)
+	Class of the marker with exactly this name; the class must exist (a default one
+	or one defined under *classes*).
+
+*markers.*_NAME_*.cutoff_hz* (number > 0)
+	Cut-off of this marker, overriding its class's.
+
+*classes* is applied before *markers* whatever their order in the file. Precedence for
+a marker's class: *markers.*_NAME_*.class*, then the ingest stream message's
+*classes*, then pattern matching, then *other*.
+
+# SPECTRA AND BANDS
+
+*noise_floor_hz* (number > 0; default 12)
+	The region 2/3 edge, Hz: above it is recording noise.
+
+*sdft.window_s* (number > 0; default 4.0)
+	Sliding-DFT window length in seconds (N = round(window_s x rate) samples).
+
+*sdft.window* ("hann" or "rect"; default "hann")
+	Window function.
+
+*sdft.bands_every_s* (number > 0; default 0.1)
+	Period of the *bands* messages (and of *spectrum* messages), seconds.
+
+*sdft.probes_hz* (array of at most 16 numbers > 0; default [5.0])
+	Probe frequencies: the amplitude at the nearest bin is published in *bands*.
+
+# SETTLED TIER, GAPS, OUTPUT
+
+*settled.settle* (number > 0; default 8)
+	Latency of the zero-phase tier in group delays: L = ceil(settle x tau_max x rate)
+	frames.
+
+*gaps.max_gap_s* (number >= 0; default 0.25)
+	Longest gap filled by linear interpolation; a longer one publishes null and
+	restarts the marker from steady state when it returns.
+
+*output.raw* (boolean; default true)
+	Include *raw*, *raw_speed* and *raw_accel* (the input and its derivatives) in live
+	frames.
+
+# LIMITS
+
+*limits.max_message_bytes* (integer 1 to 2^30; default 1048576)
+	Larger ingest messages are rejected.
+
+*limits.max_streams* (integer 1 to 65536; default 64)
+	Concurrent streams.
+
+*limits.max_markers* (integer 1 to 2^20; default 1024)
+	Markers per stream.
+
+# EXAMPLE
+
+	{"ingest": ["tcp://127.0.0.1:5570", "ipc:///run/mocapd/ingest"],++
+ "filter": {"order": 2},++
+ "classes": {"wrist": {"cutoff_hz": 2.5}},++
+ "markers": {"RWRA": {"class": "wrist"}, "M3": {"cutoff_hz": 3.0}},++
+ "idle_timeout_s": 5}
+
+*mocap-ctl config* prints the effective configuration in this layout; that output loads
+back unchanged.
+
+# FILES
+
+_SYSCONFDIR/mocapd/mocapd.json_
+	The default config installed with mocapd (every key at its default, loopback
+	endpoints), used by the systemd unit.
+
+# SEE ALSO
+
+*mocapd*(8), *mocap-clean*(1), *mocap-ctl*(1), *fnmatch*(3)

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <zmq.h>
 
 #include "daemon/ingest.h"
@@ -39,6 +40,13 @@ static void on_sig(int s)
 {
 	(void)s;
 	quit = 1;
+}
+
+static double now_mono(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static void rstream_free(rstream **p)
@@ -167,14 +175,17 @@ int main(int argc, char **argv)
 	zmq_msg_t msg;
 	zmq_msg_init(&msg);
 	char reason[512];
+	double t_decode = 0, t_encode = 0; /* seconds spent per stage, over frame messages */
 	while (!quit && w) {
 		if (zmq_msg_recv(&msg, in, 0) < 0)
 			continue;
 		ingest_msg m;
+		double t0 = now_mono();
 		if (ingest_decode(zmq_msg_data(&msg), zmq_msg_size(&msg), &lim, &m, reason, sizeof(reason)) < 0) {
 			rejected++;
 			continue;
 		}
+		double t1 = now_mono();
 		rstream *s = NULL;
 		for (size_t i = 0; i < n_streams; i++)
 			if (strcmp(streams[i]->name, m.stream) == 0)
@@ -185,13 +196,17 @@ int main(int argc, char **argv)
 		} else if (m.kind == INGEST_FRAME && s && m.n_pos == s->m) {
 			on_frame(out, w, s, &m);
 			frames++;
+			t_decode += t1 - t0;
+			t_encode += now_mono() - t1;
 		} else if (m.kind != INGEST_END) {
 			rejected++;
 		}
 		ingest_msg_clear(&m);
 	}
 	zmq_msg_close(&msg);
-	fprintf(stderr, "bench_relay: %llu frames, %llu rejected\n", frames, rejected);
+	fprintf(stderr, "bench_relay: %llu frames, %llu rejected; per frame: decode %.1f us, "
+		"encode+publish %.1f us\n", frames, rejected, frames ? 1e6 * t_decode / (double)frames : 0.0,
+		frames ? 1e6 * t_encode / (double)frames : 0.0);
 	for (size_t i = 0; i < n_streams; i++)
 		rstream_free(&streams[i]);
 	proto_jsonw_destroy(&w);

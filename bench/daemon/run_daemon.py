@@ -179,33 +179,43 @@ def throughput(a, log):
                                        'none', mark(zero)))
 
 
+def latency_run(a, log, topics):
+    frames = int(a.seconds * 120)
+    res = run_once(a, 'mocapd', 1, frames, pace=120.0, topics=topics, log=log,
+                   timeout=a.seconds + 60)
+    res['p50'] = [s['latency_p50_ms'] * 1e3 for m in res['stats'] for s in m.get('streams', [])
+                  if s.get('latency_p50_ms') is not None]
+    res['p99'] = [s['latency_p99_ms'] * 1e3 for m in res['stats'] for s in m.get('streams', [])
+                  if s.get('latency_p99_ms') is not None]
+    res['ok'] = res['missed'] == 0 and res['frames_in'] == frames
+    return res
+
+
 def latency(a, log):
     frames = int(a.seconds * 120)
-    res = run_once(a, 'mocapd', 1, frames, pace=120.0, topics=[''], log=log,
-                   timeout=a.seconds + 60)
-    p50 = [s['latency_p50_ms'] * 1e3 for m in res['stats'] for s in m.get('streams', [])
-           if s.get('latency_p50_ms') is not None]
-    p99 = [s['latency_p99_ms'] * 1e3 for m in res['stats'] for s in m.get('streams', [])
-           if s.get('latency_p99_ms') is not None]
-    print('session load: 1 stream x 58 markers, 120 Hz, %d frames (%.0f s), bands every 0.1 s,'
-          ' one subscriber to everything (%d frame, %d settled, %d bands, %d spectrum msgs, %.1f MB)'
-          % (frames, a.seconds, res['frame'], res['settled'], res['bands'], res['spectrum'],
-             res['bytes'] / 1e6))
+    # the session as issue 4 states it (a dashboard subscribed to everything, spectra included),
+    # then the same without spectra, to show what the spectra cost
+    runs = [('everything', latency_run(a, log, [''])), ('no spectra', latency_run(a, log, None))]
+    print('session load: 1 stream x 58 markers, 120 Hz, %d frames (%.0f s), bands every 0.1 s'
+          % (frames, a.seconds))
+    for name, r in runs:
+        print('  subscriber to %-10s: %d frame, %d settled, %d bands, %d spectrum msgs, %.1f MB'
+              % (name, r['frame'], r['settled'], r['bands'], r['spectrum'], r['bytes'] / 1e6))
     print()
-    print('%-46s %10s %10s %s' % ('measure', 'value', 'target', ''))
-    if p99:
-        mp99 = statistics.median(p99)
-        print('%-46s %8.0f us %10s' % ('mocapd ingest->publish p50 (median of 1-s windows)',
-                                       statistics.median(p50), ''))
-        print('%-46s %8.0f us %10s %s' % ('mocapd ingest->publish p99 (median of 1-s windows)',
-                                          mp99, '<= 200 us', mark(mp99 <= 200)))
-        print('%-46s %8.0f us %10s' % ('mocapd ingest->publish p99 (worst 1-s window)', max(p99), ''))
-    print('%-46s %8.0f us' % ('wall feeder send -> subscriber recv p50', res['lat_p50_us']))
-    print('%-46s %8.0f us' % ('wall feeder send -> subscriber recv p99', res['lat_p99_us']))
-    print('%-46s %8.0f us' % ('wall feeder send -> subscriber recv max', res['lat_max_us']))
-    print('%-46s %10s %10s %s' % ('messages missed / ingest loss', '%d / %d' % (
-        res['missed'], frames - res['frames_in']), '0 / 0',
-        mark(res['missed'] == 0 and res['frames_in'] == frames)))
+    print('%-48s %12s %12s %10s' % ('measure (us)', runs[0][0], runs[1][0], 'target'))
+    med = [statistics.median(r['p50']) if r['p50'] else float('nan') for _, r in runs]
+    m99 = [statistics.median(r['p99']) if r['p99'] else float('nan') for _, r in runs]
+    w99 = [max(r['p99']) if r['p99'] else float('nan') for _, r in runs]
+    print('%-48s %12.0f %12.0f' % ('mocapd ingest->publish p50 (median of 1-s windows)', *med))
+    print('%-48s %12.0f %12.0f %10s %s' % ('mocapd ingest->publish p99 (median of 1-s windows)',
+                                           *m99, '<= 200', mark(m99[0] <= 200)))
+    print('%-48s %12.0f %12.0f' % ('mocapd ingest->publish p99 (worst 1-s window)', *w99))
+    for q in ('p50', 'p99', 'max'):
+        print('%-48s %12.0f %12.0f' % ('wall feeder send -> subscriber recv ' + q,
+                                       runs[0][1]['lat_%s_us' % q], runs[1][1]['lat_%s_us' % q]))
+    print('%-48s %12s %12s %10s %s' % ('messages missed, ingest loss', *[
+        '%d, %d' % (r['missed'], frames - r['frames_in']) for _, r in runs], '0, 0',
+        mark(runs[0][1]['ok'] and runs[1][1]['ok'])))
 
 
 def soak(a, log):

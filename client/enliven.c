@@ -80,6 +80,9 @@ static int channel_init(channel *c, const gen_opts *o, double rate, int *warned)
 		.rms = isfinite(c->e->rms_deg) ? c->e->rms_deg : 0.0,
 		.bandpass_order = o->order, .seed = o->seed ^ name_hash(c->key),
 	};
+	/* Peaks of the band noise reach ~4.3 x RMS within a minute; the soft limiter keeps every
+	 * offset below 4 x the profile value (few samples are above 3 x, so the RMS is kept). */
+	pc.limit = 4.0 * pc.rms;
 	if (pc.f_hi > 0.45 * rate) {
 		if (!*warned)
 			fprintf(stderr, PROG ": note: rate %g Hz: band edges lowered to %g Hz\n", rate,

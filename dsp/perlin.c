@@ -203,6 +203,10 @@ dsp_perlin_band *dsp_perlin_band_create(const dsp_perlin_band_config *cfg, char 
 		set_err(err, errlen, "rms: expected a finite value >= 0");
 		return NULL;
 	}
+	if (!(cfg->limit >= 0) || !isfinite(cfg->limit)) {
+		set_err(err, errlen, "limit: expected a finite value >= 0");
+		return NULL;
+	}
 	if (cfg->bandpass_order < 0 || cfg->bandpass_order > DSP_BUTTER_MAX_ORDER) {
 		set_err(err, errlen, "bandpass_order: expected 0 (none) .. 8");
 		return NULL;
@@ -265,12 +269,24 @@ void dsp_perlin_band_destroy(dsp_perlin_band **g)
 	*g = NULL;
 }
 
+static double soft_limit(double x, double lim)
+{
+	double k = 0.75 * lim, a = fabs(x);
+	if (a <= k)
+		return x;
+	double y = k + (lim - k) * tanh((a - k) / (lim - k));
+	return x < 0 ? -y : y;
+}
+
 void dsp_perlin_band_next(dsp_perlin_band *g, double out[3])
 {
 	raw_sample(g, g->n, out);
 	if (g->shaped)
 		for (int a = 0; a < 3; a++)
 			out[a] = dsp_sos_step(&g->sos, g->state[a], out[a]);
+	if (g->cfg.limit > 0)
+		for (int a = 0; a < 3; a++)
+			out[a] = soft_limit(out[a], g->cfg.limit);
 	g->n++;
 }
 

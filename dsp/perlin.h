@@ -50,6 +50,9 @@ typedef struct dsp_perlin_band_config {
 	double rms;             /* target RMS per axis, in output units (e.g. degrees), >= 0 */
 	int bandpass_order;     /* 0 = no shaping, 1..8 = Butterworth band-pass order (default 2) */
 	uint64_t seed;          /* fields are derived from (seed, axis, octave) */
+	double limit;           /* > 0: soft limiter, |output| < limit (identity below 0.75 limit,
+				 * then k + (limit - k) tanh((|x| - k) / (limit - k)), k = 0.75 limit:
+				 * C1, slope <= 1, so the step bound still holds); 0 = off */
 } dsp_perlin_band_config;
 
 typedef struct dsp_perlin_band dsp_perlin_band;

@@ -167,9 +167,40 @@ static void test_invalid(void)
 	dsp_perlin_band_destroy(NULL);
 }
 
+/* The soft limiter: |x| < limit always, RMS kept within 2 % of the unlimited one. */
+static void test_limit(void)
+{
+	char err[256];
+	dsp_perlin_band_config c = { .fs = FS, .f_lo = 0.5, .f_hi = 12, .rms = 1.0,
+				     .bandpass_order = 2, .seed = 3 };
+	dsp_perlin_band *g = dsp_perlin_band_create(&c, err, sizeof err);
+	c.limit = 4.0;
+	dsp_perlin_band *h = dsp_perlin_band_create(&c, err, sizeof err);
+	double s0 = 0, s1 = 0, m0 = 0, m1 = 0;
+	size_t n = (size_t)(600 * FS);
+	for (size_t i = 0; i < n; i++) {
+		double v[3], w[3];
+		dsp_perlin_band_next(g, v);
+		dsp_perlin_band_next(h, w);
+		for (int a = 0; a < 3; a++) {
+			s0 += v[a] * v[a];
+			s1 += w[a] * w[a];
+			m0 = fmax(m0, fabs(v[a]));
+			m1 = fmax(m1, fabs(w[a]));
+		}
+	}
+	fprintf(stderr, "limiter: peak %.3f -> %.3f (limit 4), rms %.4f -> %.4f\n", m0, m1,
+		sqrt(s0 / (3.0 * n)), sqrt(s1 / (3.0 * n)));
+	CHECK(m1 < 4.0, "limited peak %g < 4", m1);
+	CHECK(fabs(sqrt(s1 / s0) - 1.0) <= 0.02, "limiter keeps the RMS within 2 %%");
+	dsp_perlin_band_destroy(&g);
+	dsp_perlin_band_destroy(&h);
+}
+
 int main(void)
 {
 	test_field();
+	test_limit();
 	test_invalid();
 	/* The seed's classes: hips, waist/upper spine, neck/shoulder, elbow/wrist, hand. */
 	static const double lo[] = { 0.25, 0.5, 1.0, 2.0, 4.0 };

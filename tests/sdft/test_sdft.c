@@ -22,6 +22,8 @@
 #define TOL_SPECTRUM 1e-12    /* relative to max A, dsp_sdft_spectrum vs the direct formula */
 
 static double worst_direct; /* largest |dX| / ||x|| seen, printed at the end */
+static double worst_tone;   /* largest relative tone amplitude error */
+static double worst_numpy;  /* largest |dX| / ||x|| against the numpy vectors */
 
 /* Compare all bins of channel ch with the direct DFT of its window; returns max |dX| / ||x||. */
 static double bins_vs_direct(const dsp_sdft *s, size_t ch, const hist *h, dsp_window win)
@@ -177,6 +179,7 @@ static void test_vectors(void)
 				double re, im;
 				CHECK(fscanf(f, "%lf %lf", &re, &im) == 2, "ref bin %zu", k);
 				const double complex want = CMPLX(re, im);
+				worst_numpy = fmax(worst_numpy, cabs(got[k] - want) / norm);
 				CHECK(cabs(got[k] - want) <= TOL_DIRECT * norm,
 				      "numpy n=%zu %s bin %zu: |dX| %.3g > %.0e*||x||", n, name, k,
 				      cabs(got[k] - want), TOL_DIRECT);
@@ -223,6 +226,7 @@ static void test_tone(void)
 					dsp_sdft_push(s, &v);
 				}
 				const double got = dsp_sdft_amplitude(s, 0, k);
+				worst_tone = fmax(worst_tone, fabs(got - amp) / amp);
 				CHECK(fabs(got - amp) <= TOL_TONE * amp,
 				      "tone n=%zu %s k=%zu: A = %.17g want %.17g (rel %.3g > %.0e)", n,
 				      wi ? "rect" : "hann", k, got, amp, fabs(got - amp) / amp, TOL_TONE);
@@ -328,5 +332,9 @@ int main(void)
 	test_reset_count();
 	fprintf(stderr, "worst SDFT vs direct |dX|/||x||: %.3g (tolerance %.0e)\n", worst_direct,
 		TOL_DIRECT);
+	fprintf(stderr, "worst SDFT vs numpy rfft |dX|/||x||: %.3g (tolerance %.0e)\n", worst_numpy,
+		TOL_DIRECT);
+	fprintf(stderr, "worst tone amplitude rel error: %.3g (tolerance %.0e)\n", worst_tone,
+		TOL_TONE);
 	return test_done("test_sdft");
 }

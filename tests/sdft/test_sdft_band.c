@@ -18,6 +18,8 @@
 #define TOL_PARSEVAL 1e-9     /* relative, Parseval / direct-bin path vs the all-bins formula */
 #define TOL_SPECTRUM 1e-12    /* relative to max A, dsp_sdft_spectrum vs the direct formula */
 
+static double worst_spec; /* largest |dA| / max A, spectrum and amplitude vs direct */
+
 static const char *wname(dsp_window w)
 {
 	return w == DSP_WINDOW_HANN ? "hann" : "rect";
@@ -323,6 +325,7 @@ static void test_spectrum(void)
 				e_spec = fmax(e_spec, fabs(got[k] - want[k]) / amax);
 				e_amp = fmax(e_amp, fabs(dsp_sdft_amplitude(s, 1, k) - want[k]) / amax);
 			}
+			worst_spec = fmax(worst_spec, fmax(e_spec, e_amp));
 			CHECK(e_spec <= TOL_SPECTRUM, "spectrum n=%zu %s: max |dA|/max A %.3g > %.0e", n,
 			      wname(win), e_spec, TOL_SPECTRUM);
 			CHECK(e_amp <= TOL_SPECTRUM, "amplitude n=%zu %s: max |dA|/max A %.3g > %.0e",
@@ -349,5 +352,7 @@ int main(void)
 	test_band_floor();
 	test_band_invalid();
 	test_spectrum();
+	fprintf(stderr, "worst spectrum/amplitude vs direct |dA|/max A: %.3g (tolerance %.0e)\n",
+		worst_spec, TOL_SPECTRUM);
 	return test_done("test_sdft_band");
 }

@@ -164,9 +164,9 @@ static void end_stream(server *sv, dstream *s, const char *kind, const char *why
 	server_send_item(sv, s->worker, it);
 }
 
-static void open_stream(server *sv, ingest_msg *m, double now)
+static void open_stream(server *sv, const char *name, proto_stream_desc *desc, double now)
 {
-	dstream *old = server_find(sv, m->stream);
+	dstream *old = server_find(sv, name);
 	if (old)
 		end_stream(sv, old, "restart", "a new stream message restarts the stream");
 	size_t open = 0;
@@ -176,7 +176,8 @@ static void open_stream(server *sv, ingest_msg *m, double now)
 		char d[200];
 		snprintf(d, sizeof(d), "stream: %zu streams are open, the limit is %zu", open,
 			 sv->cfg->cfg.max_streams);
-		server_reject(sv, m->stream, d);
+		server_reject(sv, name, d);
+		proto_stream_desc_destroy(&desc);
 		return;
 	}
 	dstream *s = calloc(1, sizeof(*s));
@@ -184,24 +185,24 @@ static void open_stream(server *sv, ingest_msg *m, double now)
 	if (!s || !it || (sv->n_streams == sv->cap_streams &&
 			  !(sv->streams = realloc(sv->streams, (sv->cap_streams = sv->cap_streams * 2 + 8) *
 								     sizeof(dstream *))))) {
-		daemon_log(LOG_ERR, "stream %s: out of memory", m->stream);
+		daemon_log(LOG_ERR, "stream %s: out of memory", name);
 		free(s);
 		free(it);
+		proto_stream_desc_destroy(&desc);
 		return;
 	}
-	snprintf(s->name, sizeof(s->name), "%s", m->stream);
-	s->rate = m->rate;
-	s->scale = m->scale;
-	s->n_markers = m->n_markers;
-	s->markers = calloc(m->n_markers, sizeof(char *));
-	s->want = calloc(m->n_markers, 1);
-	for (size_t i = 0; s->markers && i < m->n_markers; i++)
-		s->markers[i] = strdup(m->markers[i]);
+	snprintf(s->name, sizeof(s->name), "%s", name);
+	s->rate = desc->rate;
+	s->scale = desc->scale;
+	s->n_markers = desc->n_markers;
+	s->markers = calloc(desc->n_markers, sizeof(char *));
+	s->want = calloc(desc->n_markers, 1);
+	for (size_t i = 0; s->markers && i < desc->n_markers; i++)
+		s->markers[i] = strdup(desc->markers[i]);
 	s->last_input = now;
 	s->worker = least_loaded(sv);
 	sv->streams[sv->n_streams++] = s;
-	it->msg = *m; /* moved */
-	memset(m, 0, sizeof(*m));
+	it->desc = desc;
 	it->cfg = cfgref_get(sv->cfg);
 	daemon_log(LOG_INFO, "stream %s: %zu markers at %g Hz on worker %d", s->name, s->n_markers,
 		   s->rate, s->worker);
@@ -209,8 +210,24 @@ static void open_stream(server *sv, ingest_msg *m, double now)
 	server_spectrum_refresh(sv, s);
 }
 
+/* Stream names the daemon accepts: 1..63 of [A-Za-z0-9_-], so topics stay unambiguous
+ * ("spectrum.<stream>.<marker>" with marker names that may contain dots). */
+static int stream_name_ok(const char *s)
+{
+	size_t n = strlen(s);
+	if (n == 0 || n >= PROTO_STREAM_NAME_MAX)
+		return 0;
+	for (size_t i = 0; i < n; i++) {
+		char c = s[i];
+		if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+		      c == '_' || c == '-'))
+			return 0;
+	}
+	return 1;
+}
+
 /* Find "stream" : "<name>" in the first 4 KiB of a message that could not be decoded, so its
- * rejection can still go to event.<name>. name[INGEST_STREAM_MAX] is "" when none is found. */
+ * rejection can still go to event.<name>. name[PROTO_STREAM_NAME_MAX] is "" when none is found. */
 static void sniff_stream(const char *data, size_t len, char *name)
 {
 	name[0] = 0;
@@ -229,79 +246,84 @@ static void sniff_stream(const char *data, size_t len, char *name)
 	if (p >= end || *p++ != '"')
 		return;
 	size_t k = 0;
-	while (k + 1 < INGEST_STREAM_MAX && p + k < end && p[k] != '"')
+	while (k + 1 < PROTO_STREAM_NAME_MAX && p + k < end && p[k] != '"')
 		k++;
 	if (p + k >= end || p[k] != '"')
 		return;
 	memcpy(name, p, k);
 	name[k] = 0;
-	if (!ingest_stream_name_ok(name))
+	if (!stream_name_ok(name))
 		name[0] = 0;
 }
 
 static void on_ingest(server *sv, const char *data, size_t len, double now)
 {
-	char reason[512];
-	if (len > sv->cfg->cfg.max_message_bytes) {
-		snprintf(reason, sizeof(reason), "message: %zu bytes, the limit is %zu", len,
-			 sv->cfg->cfg.max_message_bytes);
-		char name[INGEST_STREAM_MAX];
+	char reason[512], name[PROTO_STREAM_NAME_MAX] = "";
+	proto_ingest_type type;
+	json_t *j = proto_ingest_parse(data, len, sv->cfg->cfg.max_message_bytes, &type, name, reason,
+				       sizeof(reason));
+	if (!j) {
 		sniff_stream(data, len, name);
 		server_reject(sv, name, reason);
 		return;
 	}
-	ingest_limits lim = { sv->cfg->cfg.max_markers };
-	ingest_msg m;
-	if (ingest_decode(data, len, &lim, &m, reason, sizeof(reason)) < 0) {
-		if (!m.stream[0])
-			sniff_stream(data, len, m.stream);
-		server_reject(sv, m.stream, reason);
+	if (!stream_name_ok(name)) {
+		snprintf(reason, sizeof(reason), "stream: '%.63s' is not 1..63 of [A-Za-z0-9_-]", name);
+		server_reject(sv, NULL, reason);
+		json_decref(j);
 		return;
 	}
-	if (m.kind == INGEST_STREAM) {
-		open_stream(sv, &m, now);
-		ingest_msg_clear(&m);
+	if (type == PROTO_INGEST_STREAM) {
+		proto_stream_desc *desc = proto_stream_desc_decode(j, sv->cfg->cfg.max_markers, reason,
+								   sizeof(reason));
+		json_decref(j);
+		if (!desc)
+			server_reject(sv, name, reason);
+		else
+			open_stream(sv, name, desc, now);
 		return;
 	}
-	dstream *s = server_find(sv, m.stream);
+	dstream *s = server_find(sv, name);
 	if (!s) {
 		snprintf(reason, sizeof(reason), "stream: unknown stream '%s' (no stream message, or it ended)",
-			 m.stream);
-		server_reject(sv, m.stream, reason);
-		ingest_msg_clear(&m);
+			 name);
+		server_reject(sv, name, reason);
+		json_decref(j);
 		return;
 	}
 	s->last_input = now;
-	if (m.kind == INGEST_END) {
+	if (type == PROTO_INGEST_END) {
+		json_decref(j);
 		end_stream(sv, s, NULL, NULL);
-		ingest_msg_clear(&m);
 		return;
 	}
-	if (m.n_pos != s->n_markers) {
-		snprintf(reason, sizeof(reason), "pos: %zu entries, stream '%s' has %zu markers", m.n_pos,
-			 s->name, s->n_markers);
+	witem *it = item_new(W_FRAME, s, now);
+	double *pos = malloc(3 * s->n_markers * sizeof(double));
+	if (!it || !pos) {
+		free(it);
+		free(pos);
+		json_decref(j);
+		daemon_log(LOG_ERR, "stream %s: out of memory", s->name);
+		return;
+	}
+	it->pos = pos;
+	int r = proto_ingest_frame_decode(j, s->n_markers, s->scale, &it->seq, &it->t, pos, reason,
+					  sizeof(reason));
+	json_decref(j);
+	if (r < 0) {
+		witem_free(&it);
 		server_reject(sv, s->name, reason);
-		ingest_msg_clear(&m);
 		return;
 	}
-	if (s->have_seq && m.seq <= s->last_seq) {
+	if (s->have_seq && it->seq <= s->last_seq) {
 		snprintf(reason, sizeof(reason), "seq: %llu is not after the previous frame's %llu",
-			 (unsigned long long)m.seq, (unsigned long long)s->last_seq);
+			 (unsigned long long)it->seq, (unsigned long long)s->last_seq);
+		witem_free(&it);
 		server_reject(sv, s->name, reason);
-		ingest_msg_clear(&m);
 		return;
 	}
 	s->have_seq = 1;
-	s->last_seq = m.seq;
-	if (s->scale != 1.0)
-		for (size_t i = 0; i < 3 * m.n_pos; i++)
-			m.pos[i] *= s->scale;
-	witem *it = item_new(W_FRAME, s, now);
-	if (!it) {
-		ingest_msg_clear(&m);
-		return;
-	}
-	it->msg = m;
+	s->last_seq = it->seq;
 	server_send_item(sv, s->worker, it);
 }
 

@@ -40,7 +40,7 @@ typedef struct server {
 	sub_entry subs_tab[SERVER_SUBS_MAX];
 	size_t n_subtab;
 	struct {
-		char topic[INGEST_STREAM_MAX + 8];
+		char topic[PROTO_STREAM_NAME_MAX + 8];
 		uint64_t n;
 	} evt[SERVER_EVTOPICS_MAX];
 	size_t n_evt;

@@ -37,7 +37,8 @@ void witem_free(witem **itp)
 	if (!itp || !*itp)
 		return;
 	witem *it = *itp;
-	ingest_msg_clear(&it->msg);
+	proto_stream_desc_destroy(&it->desc);
+	free(it->pos);
 	cfgref_put(&it->cfg);
 	free(it->want);
 	json_decref(it->ctl);

@@ -11,7 +11,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "daemon/ingest.h"
+#include "proto/decode.h"
 #include "proto/config.h"
 
 /* A reference-counted config snapshot: SIGHUP makes a new one; streams keep theirs. */
@@ -27,7 +27,7 @@ void cfgref_put(cfgref **c);
 #define LAT_KEEP 4096                 /* latencies kept per stats interval */
 
 typedef struct dstream {
-	char name[INGEST_STREAM_MAX];
+	char name[PROTO_STREAM_NAME_MAX];
 	int worker;
 	double rate;
 	double scale;                 /* units -> mm for frames */
@@ -49,8 +49,8 @@ typedef struct dstream {
 } dstream;
 
 typedef enum witem_kind {
-	W_OPEN = 1,     /* msg: the stream message; cfg: the config snapshot */
-	W_FRAME,        /* msg: a frame (positions already in mm) */
+	W_OPEN = 1,     /* desc: the stream message; cfg: the config snapshot */
+	W_FRAME,        /* seq, t, pos: a frame (positions in mm) */
 	W_END,          /* end of stream (detail: why) */
 	W_REJECT,       /* publish a "rejected" event with detail */
 	W_STREAMMSG,    /* publish stream.<s> again (a subscriber joined) */
@@ -63,7 +63,10 @@ typedef struct witem {
 	witem_kind kind;
 	dstream *s;
 	double t_ingest;              /* monotonic seconds when the input arrived */
-	ingest_msg msg;
+	proto_stream_desc *desc;      /* W_OPEN, owned */
+	uint64_t seq;                 /* W_FRAME */
+	double t;
+	double *pos;                  /* W_FRAME, owned: 3 * n_markers mm, NaN = null */
 	cfgref *cfg;
 	char why[24];                 /* W_END: event kind announcing why ("idle_timeout", ...) */
 	char detail[256];

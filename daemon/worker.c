@@ -134,7 +134,7 @@ static void do_open(wctx *c, witem *it)
 {
 	dstream *s = it->s;
 	wstream *ws = calloc(1, sizeof(*ws));
-	if (!ws || !(ws->spec_n = calloc(it->msg.n_markers, sizeof(uint64_t)))) {
+	if (!ws || !(ws->spec_n = calloc(it->desc->n_markers, sizeof(uint64_t)))) {
 		free(ws);
 		send_out(c, WO_OPEN_FAILED, s, it->t_ingest, NULL, NULL, 0);
 		return;
@@ -150,8 +150,9 @@ static void do_open(wctx *c, witem *it)
 	dsp_engine_sink sink = { c, on_frame, on_bands, on_spectrum, on_event };
 	char err[512] = "";
 	c->cur = ws;
-	ws->e = dsp_engine_create(it->msg.rate, it->msg.n_markers, (const char *const *)it->msg.markers,
-				  (const char *const *)it->msg.classes, &it->cfg->cfg.engine, &sink, err,
+	ws->e = dsp_engine_create(it->desc->rate, it->desc->n_markers,
+				  (const char *const *)it->desc->markers,
+				  (const char *const *)it->desc->classes, &it->cfg->cfg.engine, &sink, err,
 				  sizeof(err));
 	if (!ws->e) {
 		char d[600];
@@ -248,9 +249,9 @@ static void handle(wctx *c, witem *it)
 	case W_FRAME:
 		if (!ws)
 			break;
-		if (dsp_engine_push(ws->e, it->msg.seq, it->msg.t, it->msg.pos) < 0) {
+		if (dsp_engine_push(ws->e, it->seq, it->t, it->pos) < 0) {
 			atomic_fetch_add(&s->rejected, 1);
-			event(c, ws, "rejected", (int64_t)it->msg.seq, NULL, "seq: not after the previous frame");
+			event(c, ws, "rejected", (int64_t)it->seq, NULL, "seq: not after the previous frame");
 		}
 		sync_counters(ws);
 		break;

@@ -7,7 +7,7 @@ bench_feeder = executable('bench_feeder', 'feeder.c',
 bench_sub = executable('bench_sub', 'sub.c',
   include_directories : [root_inc, build_inc],
   dependencies : [zmq_dep, m_dep])
-bench_relay = executable('bench_relay', 'relay.c', '../../daemon/ingest.c',
+bench_relay = executable('bench_relay', 'relay.c',
   include_directories : [root_inc, build_inc],
   dependencies : [proto_dep, dsp_dep, jansson_dep, zmq_dep, m_dep])
 

@@ -1,5 +1,5 @@
 /* bench/daemon/relay.c — the relay baseline of the live benchmarks: PULL -> parse -> encode -> PUB
- * with no DSP, on the daemon's own code: daemon/ingest.c (jansson parse + validation, as mocapd's
+ * with no DSP, on the daemon's own code: proto/decode.h (jansson parse + validation, as mocapd's
  * I/O thread) and proto/msg.h encoders (as mocapd's workers). Per input frame of seq k >= 2 it
  * publishes frame.<s> and settled.<s> for instant k-2 (positions as received, raw = the same,
  * speed/accel by central differences over a 3-frame ring, filled all false) and, every
@@ -14,14 +14,14 @@
 #include <time.h>
 #include <zmq.h>
 
-#include "daemon/ingest.h"
+#include "proto/decode.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
 #define MAX_STREAMS 256
 
 typedef struct rstream {
-	char name[INGEST_STREAM_MAX];
+	char name[PROTO_STREAM_NAME_MAX];
 	size_t m;
 	double rate;
 	size_t bands_every;
@@ -63,12 +63,12 @@ static void rstream_free(rstream **p)
 	*p = NULL;
 }
 
-static rstream *rstream_new(const ingest_msg *m)
+static rstream *rstream_new(const char *name, const proto_stream_desc *m)
 {
 	rstream *s = calloc(1, sizeof(*s));
 	if (!s)
 		return NULL;
-	snprintf(s->name, sizeof(s->name), "%s", m->stream);
+	snprintf(s->name, sizeof(s->name), "%s", name);
 	s->m = m->n_markers;
 	s->rate = m->rate;
 	s->bands_every = (size_t)fmax(1.0, round(0.1 * m->rate));
@@ -95,12 +95,13 @@ static void pub(void *sock, const char *topic, proto_jsonw *w)
 	proto_jsonw_reset(w);
 }
 
-static void on_frame(void *sock, proto_jsonw *w, rstream *s, const ingest_msg *m)
+static void on_frame(void *sock, proto_jsonw *w, rstream *s, uint64_t seq, double t,
+		     const double *pos)
 {
 	size_t slot = s->frames % 3, M = s->m;
-	memcpy(s->ring + slot * 3 * M, m->pos, 3 * M * sizeof(double));
-	s->ring_t[slot] = m->t;
-	s->ring_seq[slot] = m->seq;
+	memcpy(s->ring + slot * 3 * M, pos, 3 * M * sizeof(double));
+	s->ring_t[slot] = t;
+	s->ring_seq[slot] = seq;
 	s->frames++;
 	if (s->frames < 3)
 		return;
@@ -127,7 +128,7 @@ static void on_frame(void *sock, proto_jsonw *w, rstream *s, const ingest_msg *m
 		for (size_t i = 0; i < 3 * M; i++)
 			s->zeros[i] = fabs(newest[i]) * 1e-3;
 		double hz = 5.0;
-		dsp_bands_out b = { m->seq, m->t, M, s->zeros, s->zeros, s->zeros, 1, &hz, s->zeros };
+		dsp_bands_out b = { seq, t, M, s->zeros, s->zeros, s->zeros, 1, &hz, s->zeros };
 		proto_msg_bands(w, s->name, ++s->n_bands, &b);
 		pub(sock, s->t_bands, w);
 	}
@@ -171,38 +172,49 @@ int main(int argc, char **argv)
 	rstream *streams[MAX_STREAMS];
 	size_t n_streams = 0;
 	unsigned long long frames = 0, rejected = 0;
-	ingest_limits lim = { 1024 };
 	zmq_msg_t msg;
 	zmq_msg_init(&msg);
-	char reason[512];
+	char reason[512], name[PROTO_STREAM_NAME_MAX];
+	double *pos = malloc(3 * 1024 * sizeof(double));
 	double t_decode = 0, t_encode = 0; /* seconds spent per stage, over frame messages */
-	while (!quit && w) {
+	while (!quit && w && pos) {
 		if (zmq_msg_recv(&msg, in, 0) < 0)
 			continue;
-		ingest_msg m;
 		double t0 = now_mono();
-		if (ingest_decode(zmq_msg_data(&msg), zmq_msg_size(&msg), &lim, &m, reason, sizeof(reason)) < 0) {
+		proto_ingest_type type;
+		json_t *j = proto_ingest_parse(zmq_msg_data(&msg), zmq_msg_size(&msg), 1u << 20, &type, name,
+					       reason, sizeof(reason));
+		if (!j) {
 			rejected++;
 			continue;
 		}
-		double t1 = now_mono();
 		rstream *s = NULL;
 		for (size_t i = 0; i < n_streams; i++)
-			if (strcmp(streams[i]->name, m.stream) == 0)
+			if (strcmp(streams[i]->name, name) == 0)
 				s = streams[i];
-		if (m.kind == INGEST_STREAM && !s && n_streams < MAX_STREAMS) {
-			if ((s = rstream_new(&m)))
+		if (type == PROTO_INGEST_STREAM && !s && n_streams < MAX_STREAMS) {
+			proto_stream_desc *d = proto_stream_desc_decode(j, 1024, reason, sizeof(reason));
+			if (d && (s = rstream_new(name, d)))
 				streams[n_streams++] = s;
-		} else if (m.kind == INGEST_FRAME && s && m.n_pos == s->m) {
-			on_frame(out, w, s, &m);
-			frames++;
-			t_decode += t1 - t0;
-			t_encode += now_mono() - t1;
-		} else if (m.kind != INGEST_END) {
+			proto_stream_desc_destroy(&d);
+		} else if (type == PROTO_INGEST_FRAME && s) {
+			uint64_t seq;
+			double t;
+			if (proto_ingest_frame_decode(j, s->m, 1.0, &seq, &t, pos, reason, sizeof(reason)) == 0) {
+				double t1 = now_mono();
+				on_frame(out, w, s, seq, t, pos);
+				frames++;
+				t_decode += t1 - t0;
+				t_encode += now_mono() - t1;
+			} else {
+				rejected++;
+			}
+		} else if (type != PROTO_INGEST_END) {
 			rejected++;
 		}
-		ingest_msg_clear(&m);
+		json_decref(j);
 	}
+	free(pos);
 	zmq_msg_close(&msg);
 	fprintf(stderr, "bench_relay: %llu frames, %llu rejected; per frame: decode %.1f us, "
 		"encode+publish %.1f us\n", frames, rejected, frames ? 1e6 * t_decode / (double)frames : 0.0,

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "client/clean_out.h"
+#include "client/clean_report.h"
 #include "config.h"
 #include "dsp/engine.h"
 #include "formats/reader.h"
@@ -36,6 +37,7 @@ typedef struct opts {
 	const char **spectrum;   /* marker names, or "all" */
 	size_t n_spectrum;
 	bool eaf, elan_raw;
+	const char *report;      /* --report OUT.html */
 } opts;
 
 static void usage(FILE *f)
@@ -44,6 +46,7 @@ static void usage(FILE *f)
 		"Usage: " PROG " FILE... [--config FILE] [--ndjson | --csv | --elan] [--tier live|settled]\n"
 		"                   [-o OUT] [--stream NAME] [--format F] [--rate HZ]\n"
 		"                   [--spectrum MARKER|all]... [--eaf] [--elan-raw] [--summary] [--quiet]\n"
+		"       " PROG " --report OUT.html FILE [--config FILE] [--stream NAME] [--format F] [--rate HZ]\n"
 		"\n"
 		"Clean motion-capture recordings with the same engine as mocapd, offline.\n"
 		"\n"
@@ -53,6 +56,8 @@ static void usage(FILE *f)
 		"                      speed, change of speed) and NAME_tsconf.xml, per input\n"
 		"  --eaf               with --elan: also NAME.eaf, a minimal ELAN file linking both\n"
 		"  --elan-raw          with --elan: raw speed and change of speed columns beside the clean\n"
+		"  --report OUT.html   one self-contained HTML page with the dashboard's panels for the\n"
+		"                      whole file (any marker chosen in the page; opens from disk)\n"
 		"  --tier T            tier for --csv/--elan: settled (zero-phase, default) or live\n"
 		"  -o, --output OUT    output file (default stdout); with several inputs and --csv, a\n"
 		"                      directory that receives NAME.csv per input\n"
@@ -275,7 +280,7 @@ int main(int argc, char **argv)
 {
 	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO };
 	enum { O_CONFIG = 256, O_NDJSON, O_CSV, O_TIER, O_STREAM, O_FORMAT, O_RATE, O_SPECTRUM,
-	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW };
+	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT };
 	static const struct option lo[] = {
 		{ "config", required_argument, 0, O_CONFIG },
 		{ "ndjson", no_argument, 0, O_NDJSON },
@@ -283,6 +288,7 @@ int main(int argc, char **argv)
 		{ "elan", no_argument, 0, O_ELAN },
 		{ "eaf", no_argument, 0, O_EAF },
 		{ "elan-raw", no_argument, 0, O_ELANRAW },
+		{ "report", required_argument, 0, O_REPORT },
 		{ "tier", required_argument, 0, O_TIER },
 		{ "output", required_argument, 0, 'o' },
 		{ "stream", required_argument, 0, O_STREAM },
@@ -307,6 +313,7 @@ int main(int argc, char **argv)
 		case O_ELAN: o.mode = CLEAN_ELAN; modes++; break;
 		case O_EAF: o.eaf = true; break;
 		case O_ELANRAW: o.elan_raw = true; break;
+		case O_REPORT: o.report = optarg; break;
 		case O_TIER:
 			if (strcmp(optarg, "live") == 0)
 				o.tier = DSP_TIER_LIVE;
@@ -359,6 +366,8 @@ int main(int argc, char **argv)
 		return usage_error("%s", "no input file");
 	if (o.stream && nin > 1)
 		return usage_error("%s", "--stream takes one input file only");
+	if (o.report && (nin != 1 || modes || o.out))
+		return usage_error("%s", "--report takes one input file, without --ndjson/--csv/--elan/-o");
 	int multi_dir = nin > 1 && o.mode == CLEAN_CSV;
 	if (multi_dir && (!o.out || !is_dir(o.out)))
 		return usage_error("%s", "several inputs with --csv need -o DIRECTORY (an existing one)");
@@ -370,6 +379,17 @@ int main(int argc, char **argv)
 		fprintf(stderr, PROG ": %s\n", cerr);
 		proto_config_free(&cfg);
 		return 1;
+	}
+	if (o.report) {
+		char sname[128], rerr[600] = "";
+		stream_name(argv[optind], sname, sizeof(sname));
+		clean_report_opts ro = { .input = argv[optind], .stream = o.stream ? o.stream : sname,
+					 .format = o.format, .rate = o.rate };
+		int rr = clean_report_write(o.report, &ro, &cfg, rerr, sizeof(rerr));
+		if (rr < 0)
+			fprintf(stderr, PROG ": %s\n", rerr);
+		proto_config_free(&cfg);
+		return rr < 0 ? 1 : 0;
 	}
 	/* Stream names: unique per input. */
 	char (*names)[128] = calloc((size_t)nin, sizeof(*names));

@@ -3,7 +3,8 @@
 # Safe to run again: it only calls apt-get when something is absent.
 set -eu
 PKGS="gcc libc6-dev pkg-config meson ninja-build libzmq3-dev libfftw3-dev libjansson-dev
-libsystemd-dev scdoc python3 python3-numpy python3-scipy python3-jsonschema python3-zmq"
+libsystemd-dev scdoc python3 python3-numpy python3-scipy python3-jsonschema python3-zmq
+libwebsockets-dev chromium"
 missing=""
 for p in $PKGS; do
 	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

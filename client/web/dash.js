@@ -1,0 +1,547 @@
+/* client/web/dash.js — the mocap dashboard: live (WebSocket to mocap-web, which relays mocapd's
+ * topics; PROTOCOL.md has every field) or offline (window.MOCAP_REPORT, embedded by
+ * `mocap-clean --report`). Per stream it keeps ring buffers of 60 s of every marker (raw, live and
+ * settled positions, speed, change of speed; bands; spectrum rows) so switching markers shows
+ * history at once, and redraws on animation frames only when something changed.
+ * Test hooks and counters: window.mocap (see doc/dashboard.md).
+ */
+'use strict';
+
+(() => {
+  const HISTORY_S = 60;          // seconds of history kept per stream
+  const LO = -4, HI = 1;         // heatmap levels 0 and 255: log10 of the amplitude in mm
+  const REPORT = window.MOCAP_REPORT || null;
+  const COL = { raw: '#9a9a9a', live: '#1f77b4', settled: '#e67e22', x: '#c0392b', y: '#27ae60', z: '#2e4aa8' };
+
+  const M = window.mocap = {
+    mode: REPORT ? 'report' : 'live',
+    ws: 'closed', recv: { stream: 0, frame: 0, settled: 0, bands: 0, spectrum: 0, event: 0, stats: 0, ctl: 0, error: 0 },
+    drawn: {}, draws: 0, fps: 0, heatRows: 0, subs: [], bridge: null, errors: [], events: [],
+    lastCtl: null, lastStream: null, missed: 0, stream: null, marker: null,
+  };
+
+  // ---------- per-stream store ----------
+  class Store {
+    constructor(info, frames) {
+      this.info = info;
+      const nm = this.nm = info.markers.length;
+      const cap = this.cap = frames || Math.max(2, Math.round(HISTORY_S * info.rate));
+      const F = n => new Float32Array(n).fill(NaN);
+      this.live = { n: 0, cap, t: new Float64Array(cap), pos: F(cap * nm * 3), raw: F(cap * nm * 3),
+        spd: F(cap * nm), rspd: F(cap * nm), acc: F(cap * nm), racc: F(cap * nm) };
+      this.set = { n: 0, cap, t: new Float64Array(cap), pos: F(cap * nm * 3), spd: F(cap * nm), acc: F(cap * nm) };
+      const bcap = this.bcap = REPORT ? Math.max(1, REPORT.bands.n) : Math.max(2, Math.ceil(HISTORY_S * info.rate / (info.bands_every || 12)));
+      this.bands = { n: 0, cap: bcap, t: new Float64Array(bcap), r2: F(bcap * nm * 3), probe: F(bcap * nm * 3) };
+      this.r2now = F(nm * 3);
+      this.spec = null;            // {rows:[x,y,z], df, marker}
+      this.heat = new Plot.Heatmap(REPORT ? Math.max(1, REPORT.spectrum.rows) : bcap);
+      this.lastN = {};
+    }
+    frame(msg) {
+      const L = msg.tier === 'settled' ? this.set : this.live;
+      const nm = this.nm, s = L.n % L.cap;
+      L.t[s] = msg.t != null ? msg.t : msg.seq / this.info.rate;
+      const put3 = (dst, arr) => {
+        for (let m = 0; m < nm; m++) {
+          const p = arr ? arr[m] : null, o = (s * nm + m) * 3;
+          if (p) { dst[o] = p[0]; dst[o + 1] = p[1]; dst[o + 2] = p[2]; } else dst[o] = dst[o + 1] = dst[o + 2] = NaN;
+        }
+      };
+      const put1 = (dst, arr) => { for (let m = 0; m < nm; m++) { const v = arr ? arr[m] : null; dst[s * nm + m] = v == null ? NaN : v; } };
+      put3(L.pos, msg.pos); put1(L.spd, msg.speed); put1(L.acc, msg.accel);
+      if (L === this.live) { put3(L.raw, msg.raw); put1(L.rspd, msg.raw_speed); put1(L.racc, msg.raw_accel); }
+      L.n++;
+    }
+    band(msg) {
+      const B = this.bands, nm = this.nm, s = B.n % B.cap;
+      B.t[s] = msg.t != null ? msg.t : msg.seq / this.info.rate;
+      const pr = msg.probes && msg.probes[0] ? msg.probes[0].amp : null;
+      for (let m = 0; m < nm; m++)
+        for (let a = 0; a < 3; a++) {
+          const r = msg.region2[m], p = pr ? pr[m] : null;
+          const v = r && r[a] != null ? r[a] : NaN;
+          B.r2[(s * nm + m) * 3 + a] = v;
+          this.r2now[m * 3 + a] = v;
+          B.probe[(s * nm + m) * 3 + a] = p && p[a] != null ? p[a] : NaN;
+        }
+      if (msg.probes && msg.probes[0]) this.probeHz = msg.probes[0].hz;
+      B.n++;
+    }
+    spectrum(msg) {
+      const rows = [msg.amp.x, msg.amp.y, msg.amp.z];
+      this.spec = { rows, df: msg.df, marker: msg.marker };
+      const nb = rows[0].length, lev = new Uint8Array(nb);
+      for (let k = 0; k < nb; k++) {
+        const x = rows[0][k] || 0, y = rows[1][k] || 0, z = rows[2][k] || 0;
+        lev[k] = level(Math.sqrt(x * x + y * y + z * z));
+      }
+      this.heat.push(lev, msg.t != null ? msg.t : msg.seq / this.info.rate);
+      this.heatDf = msg.df;
+    }
+  }
+  function level(a) {
+    if (!(a > 0)) return 0;
+    const u = (Math.log10(a) - LO) / (HI - LO);
+    return u <= 0 ? 0 : u >= 1 ? 255 : Math.round(u * 255);
+  }
+
+  // ---------- DOM ----------
+  const $ = id => document.getElementById(id);
+  const el = (tag, attrs, ...kids) => {
+    const e = document.createElement(tag);
+    for (const k in attrs || {}) if (k === 'class') e.className = attrs[k]; else e.setAttribute(k, attrs[k]);
+    for (const c of kids) e.append(c);
+    return e;
+  };
+  function panel(id, title, help, ...body) {
+    return el('section', { class: 'panel', id }, el('h2', {}, title), el('p', { class: 'help' }, help), ...body);
+  }
+  const cv = (id, cls) => el('canvas', { id, class: cls || 'plot' });
+
+  function build() {
+    document.title = REPORT ? 'mocap report — ' + REPORT.stream.stream : 'mocap dashboard';
+    const bar = el('header', {},
+      el('strong', {}, REPORT ? 'mocap report' : 'mocap live'),
+      el('label', {}, 'stream ', el('select', { id: 'stream' })),
+      el('label', {}, 'marker ', el('select', { id: 'marker' })),
+      el('label', {}, 'cut-off ', el('input', { id: 'cutoff', type: 'range', min: '0.1', max: '20', step: '0.05', value: '2' }),
+        el('span', { id: 'cutoffv' }, '–')),
+      el('label', {}, 'window ', el('select', { id: 'win' })),
+      REPORT ? el('label', {}, 'view end ', el('input', { id: 'viewend', type: 'range', min: '0', max: '1000', value: '1000' })) : '',
+      el('span', { id: 'conn', class: 'conn' }, REPORT ? 'offline report' : 'connecting…'));
+    const grid = el('main', {},
+      panel('pa', '(a) Position per axis: raw vs live vs settled',
+        'Grey: the input as received (gaps filled). Blue: live tier (causal filter, lags by its group delay). Orange: settled tier (zero-phase, arrives L frames later).',
+        cv('pa-x', 'plot small'), cv('pa-y', 'plot small'), cv('pa-z', 'plot small')),
+      panel('pb', '(b) Speed: raw vs clean', 'Central differences of the positions. The raw curve is spiky with sensor noise; the cleaned ones are smooth.', cv('pb-c')),
+      panel('pc', '(c) Change of speed: raw vs clean', 'Central differences of the speed. Noise is amplified twice in the raw curve.', cv('pc-c')),
+      panel('pd', '(d) Amplitude spectrum', 'Sliding-DFT amplitude per axis, log scale. Region 1 (movement) up to the cut-off, region 2 (living micro-motion) up to 12 Hz, region 3 (equipment noise) above.', cv('pd-c')),
+      panel('pe', '(e) Sliding-DFT heatmap', 'Frequency across, time down (newest at the bottom), darker = stronger (log colour scale, amplitude of the x/y/z norm). Region 3 shows as a constant band.', cv('pe-c', 'plot tall')),
+      panel('pf', '(f) Amplitude at the probe frequency', 'The amplitude of the bin nearest the probe (5 Hz by default) per axis: it rises while the person signs.', cv('pf-c')),
+      panel('pg', '(g) Region-2 RMS of every marker', 'Living micro-motion per marker (mean over the axes, log scale): which joints are alive. The chosen marker is orange.', cv('pg-c')),
+      panel('ph', '(h) Stream stats and event log', 'Daemon counters (once a second), bridge counters, and events: stream start/end, gaps, resets, rejected input.',
+        el('div', { id: 'stats', class: 'stats' }), el('div', { id: 'log', class: 'log' })));
+    document.body.append(bar, grid);
+    for (const s of [2, 5, 10, 20, 30, 60]) $('win').append(el('option', { value: s }, s + ' s'));
+    if (REPORT) $('win').append(el('option', { value: 'all' }, 'whole file'));
+    $('win').value = REPORT ? 'all' : '10';
+    $('win').onchange = () => { dirty = true; };
+    if (REPORT) $('viewend').oninput = () => { dirty = true; };
+    $('stream').onchange = () => chooseStream($('stream').value);
+    $('marker').onchange = () => chooseMarker(+$('marker').value);
+    $('cutoff').oninput = cutoffInput;
+    $('cutoff').onchange = cutoffInput;
+    if (REPORT) $('cutoff').disabled = true;
+  }
+
+  // ---------- state ----------
+  const stores = {};          // stream -> Store
+  // dirty: redraw everything; dirtyT: the time-series panels (a-c) got frames; dirtyB: bands or
+  // spectrum rows (d-g, 10 per second) arrived.
+  let cur = null, marker = 0, dirty = true, dirtyT = false, dirtyB = false, ws = null, ctlId = 0;
+  const pending = {};
+
+  function logEvent(kind, stream, detail, seq) {
+    const e = { kind, stream, detail, seq, at: new Date().toISOString().slice(11, 19) };
+    M.events.push(e);
+    if (M.events.length > 500) M.events.shift();
+    const row = el('div', { class: 'ev ev-' + kind }, `${e.at} ${stream || ''} ${kind}${seq != null ? ' @' + seq : ''}: ${detail || ''}`);
+    const log = $('log');
+    log.prepend(row);
+    while (log.childNodes.length > 200) log.lastChild.remove();
+  }
+
+  function setStreamInfo(info) {
+    const old = stores[info.stream];
+    const same = old && old.info.rate === info.rate && old.info.markers.join('\n') === info.markers.join('\n');
+    if (same) old.info = info; else stores[info.stream] = new Store(info);
+    const sel = $('stream');
+    if (![...sel.options].some(o => o.value === info.stream)) sel.append(el('option', { value: info.stream }, info.stream));
+    if (!cur) chooseStream(info.stream);
+    else if (cur === info.stream) { if (!same) fillMarkers(); updateCutoff(); }
+  }
+
+  function fillMarkers() {
+    const st = stores[cur], sel = $('marker');
+    sel.textContent = '';
+    st.info.markers.forEach((n, i) => sel.append(el('option', { value: i }, `${n} (${st.info.classes[i]})`)));
+    // Default: a hand or wrist marker, the most lively in the seed's figures.
+    let pick = st.info.classes.indexOf('wrist');
+    if (pick < 0) pick = st.info.classes.indexOf('hand');
+    chooseMarker(marker < st.nm && M.marker === st.info.markers[marker] ? marker : Math.max(0, pick));
+  }
+
+  function chooseStream(name) {
+    cur = name;
+    M.stream = name;
+    $('stream').value = name;
+    fillMarkers();
+  }
+
+  function chooseMarker(i) {
+    marker = i;
+    const st = stores[cur];
+    M.marker = st.info.markers[i];
+    $('marker').value = i;
+    st.spec = null;
+    st.heat.reset(0);
+    if (REPORT) loadReportSpectrum(st);
+    updateCutoff();
+    subscribe();
+    dirty = true;
+  }
+
+  function updateCutoff() {
+    const st = stores[cur];
+    if (!st) return;
+    const fc = st.info.cutoff_hz[marker];
+    const max = Math.min(30, st.info.rate / 2 * 0.95);
+    const s = $('cutoff');
+    s.max = max.toFixed(2);
+    if (document.activeElement !== s || REPORT) s.value = fc;
+    $('cutoffv').textContent = fc.toFixed(2) + ' Hz';
+    dirty = true;
+  }
+
+  let cutTimer = null;
+  function cutoffInput() {
+    const v = +$('cutoff').value;
+    $('cutoffv').textContent = v.toFixed(2) + ' Hz…';
+    if (cutTimer) return;
+    cutTimer = setTimeout(() => {
+      cutTimer = null;
+      const st = stores[cur];
+      control({ cmd: 'config', stream: cur, marker: st.info.markers[marker], cutoff_hz: +$('cutoff').value });
+    }, 150);
+  }
+
+  // ---------- live connection ----------
+  let wantSpectrum = true;
+  function subscribe() {
+    if (REPORT || !ws || ws.readyState !== 1) return;
+    const t = ['stream.', 'event.', 'stats'];
+    if (cur) {
+      t.push('frame.' + cur, 'settled.' + cur, 'bands.' + cur);
+      if (wantSpectrum && stores[cur]) t.push('spectrum.' + cur + '.' + stores[cur].info.markers[marker]);
+    }
+    M.subs = t;
+    ws.send(JSON.stringify({ op: 'sub', topics: t }));
+  }
+
+  function control(req) {
+    const id = ++ctlId;
+    pending[id] = req;
+    if (ws && ws.readyState === 1) ws.send(JSON.stringify({ op: 'ctl', id, req }));
+    return id;
+  }
+
+  function onMessage(ev) {
+    let m;
+    try { m = JSON.parse(ev.data); } catch (e) { M.errors.push('bad JSON from bridge'); return; }
+    if (m.topic) {
+      const msg = m.msg, type = msg.type;
+      if (type === 'stream') { M.recv.stream++; M.lastStream = msg; setStreamInfo(msg); return; }
+      if (type === 'stats') { M.recv.stats++; showStats(msg); return; }
+      if (type === 'event') {
+        M.recv.event++;
+        logEvent(msg.kind, msg.stream, (msg.marker ? msg.marker + ': ' : '') + msg.detail, msg.seq);
+        return;
+      }
+      const st = stores[msg.stream];
+      if (!st) return;
+      if (type === 'frame') {
+        const key = m.topic;
+        if (st.lastN[key] && msg.n > st.lastN[key] + 1) M.missed += msg.n - st.lastN[key] - 1;
+        st.lastN[key] = msg.n;
+        if (msg.tier === 'settled') M.recv.settled++; else M.recv.frame++;
+        st.frame(msg);
+      } else if (type === 'bands') { M.recv.bands++; st.band(msg); }
+      else if (type === 'spectrum') {
+        if (msg.stream === cur && msg.marker === st.info.markers[marker]) { M.recv.spectrum++; st.spectrum(msg); }
+      }
+      if (msg.stream === cur) { if (type === 'frame') dirtyT = true; else dirtyB = true; }
+      return;
+    }
+    if (m.type === 'ctl') {
+      M.recv.ctl++;
+      M.lastCtl = m;
+      const req = pending[m.id];
+      delete pending[m.id];
+      if (!m.reply.ok) logEvent('control', cur, (req ? req.cmd + ': ' : '') + m.reply.error);
+      else if (req && req.cmd === 'config' && req.cutoff_hz)
+        logEvent('control', req.stream, `${req.marker}: cut-off ${m.reply.cutoff_hz} Hz (delay ${(+m.reply.delay_s).toFixed(3)} s)`);
+    } else if (m.type === 'error') {
+      M.recv.error++;
+      M.errors.push(m.error);
+      logEvent('bridge', '', m.error);
+    } else if (m.type === 'bridge') {
+      M.bridge = m;
+      showBridge();
+    } else if (m.type === 'hello') {
+      M.tab = m.tab;
+    }
+  }
+
+  function connect() {
+    M.ws = 'connecting';
+    ws = new WebSocket((location.protocol === 'https:' ? 'wss://' : 'ws://') + location.host + '/ws', 'mocap');
+    ws.onopen = () => { M.ws = 'open'; $('conn').textContent = 'connected'; subscribe(); };
+    ws.onmessage = onMessage;
+    ws.onclose = () => {
+      M.ws = 'closed';
+      $('conn').textContent = 'disconnected: retrying';
+      setTimeout(connect, 1000);
+    };
+  }
+
+  // Spectrum rows only while panel (d) or (e) is on screen or the tab is visible.
+  function watchVisibility() {
+    const seen = { pd: true, pe: true };
+    const update = () => {
+      const w = !document.hidden && (seen.pd || seen.pe);
+      if (w !== wantSpectrum) { wantSpectrum = w; subscribe(); }
+    };
+    if ('IntersectionObserver' in window) {
+      const io = new IntersectionObserver(es => { for (const e of es) seen[e.target.id] = e.isIntersecting; update(); });
+      io.observe($('pd')); io.observe($('pe'));
+    }
+    document.addEventListener('visibilitychange', update);
+  }
+
+  // ---------- stats ----------
+  let lastStats = null;
+  function showStats(msg) { lastStats = msg; }
+  function showBridge() { }
+  function renderStats() {
+    const rows = [];
+    const s = lastStats && lastStats.streams ? lastStats.streams.find(x => x.stream === cur) : null;
+    const f = v => v == null ? '–' : (+v).toFixed(3).replace(/\.?0+$/, '');
+    if (REPORT) {
+      const r = REPORT.summary;
+      rows.push(['frames', r.frames], ['rate', r.rate + ' Hz'], ['duration', f(r.duration_s) + ' s'],
+        ['markers', r.markers], ['gap-filled samples', r.filled], ['settle L', REPORT.stream.settle_frames + ' frames']);
+    } else {
+      if (s) rows.push(['frames in / out', `${s.frames_in} / ${s.frames_out}`], ['settled out', s.settled_out],
+        ['rejected', s.rejected], ['gap-filled', s.filled], ['dropped (daemon)', s.dropped],
+        ['latency p50 / p99', `${f(s.latency_p50_ms)} / ${f(s.latency_p99_ms)} ms`]);
+      else rows.push(['stream', cur ? 'no stats yet' : 'waiting for a stream']);
+      const b = M.bridge;
+      if (b) rows.push(['bridge sent / dropped (this tab)', `${b.sent} / ${b.dropped}`], ['bridge queued', b.queued], ['tabs', b.tabs]);
+      rows.push(['missed frames (n gaps)', M.missed]);
+    }
+    rows.push(['drawing', M.fps + ' frames/s']);
+    const t = $('stats');
+    t.textContent = '';
+    const tb = el('table');
+    for (const [k, v] of rows) tb.append(el('tr', {}, el('th', {}, k), el('td', {}, String(v))));
+    t.append(tb);
+    M.drawn.h = rows.length;
+  }
+
+  // ---------- drawing ----------
+  function timeRange(L) {
+    const st = stores[cur];
+    const last = L.n ? L.t[(L.n - 1) % L.cap] : 0;
+    const first = L.n ? L.t[Math.max(0, L.n - L.cap) % L.cap] : 0;
+    const w = $('win').value;
+    if (REPORT) {
+      const all = [first, last];
+      if (w === 'all') return all;
+      const end = first + (last - first) * (+$('viewend').value / 1000);
+      return [Math.max(first, end - +w), Math.max(first + +w, end)];
+    }
+    const lt = st.live.n ? st.live.t[(st.live.n - 1) % st.live.cap] : last;
+    return [lt - +w, lt];
+  }
+
+  function draw(parts) {
+    const st = stores[cur];
+    if (!st) return;
+    const all = !parts;
+    const nm = st.nm, m = marker, Lv = st.live, Ls = st.set;
+    const [t0, t1] = timeRange(Lv);
+    const name = st.info.markers[m], unit = st.info.units || 'mm';
+    const merged = { n: Lv.n, cap: Lv.cap, t: Lv.t };
+    let da = 0;
+    if (all || parts.t) {
+    ['x', 'y', 'z'].forEach((ax, a) => {
+      // raw and live share the live ring; settled has its own ring (drawn as a second source)
+      const src = { ...merged, get: (s, i) => s === 0 ? Lv.raw[(i * nm + m) * 3 + a] : Lv.pos[(i * nm + m) * 3 + a] };
+      const c = $('pa-' + ax);
+      da += Plot.lines(c, src, { t0, t1, title: `${name} ${ax}`, xlabel: 'time (s)', ylabel: ax + ' (' + unit + ')',
+        series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }],
+        extra: null });
+      overlay(c, { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.pos[(i * nm + m) * 3 + a] }, t0, t1, COL.settled, src);
+    });
+    M.drawn.a = da;
+    const speedSrc = { ...merged, get: (s, i) => s === 0 ? Lv.rspd[i * nm + m] : Lv.spd[i * nm + m] };
+    M.drawn.b = Plot.lines($('pb-c'), speedSrc, { t0, t1, title: name + ' speed', xlabel: 'time (s)', ylabel: 'speed (mm/s)',
+      series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }] });
+    overlay($('pb-c'), { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.spd[i * nm + m] }, t0, t1, COL.settled, speedSrc);
+    const accSrc = { ...merged, get: (s, i) => s === 0 ? Lv.racc[i * nm + m] : Lv.acc[i * nm + m] };
+    M.drawn.c = Plot.lines($('pc-c'), accSrc, { t0, t1, title: name + ' change of speed', xlabel: 'time (s)', ylabel: 'change of speed (mm/s²)',
+      series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }] });
+    overlay($('pc-c'), { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.acc[i * nm + m] }, t0, t1, COL.settled, accSrc);
+    }
+    if (all || parts.b) {
+
+    // (d) spectrum
+    const fc = st.info.cutoff_hz[m], nf = st.info.noise_floor_hz || 12, fs2 = st.info.rate / 2;
+    const sp = st.spec;
+    M.drawn.d = Plot.spectrum($('pd-c'), sp ? sp.rows : [], sp ? sp.df : 1, {
+      title: `${name} amplitude spectrum${REPORT ? ' (mean over the file)' : ''}`, xlabel: 'frequency (Hz)', ylabel: 'amplitude (mm)',
+      series: [{ name: 'x', color: COL.x }, { name: 'y', color: COL.y }, { name: 'z', color: COL.z }],
+      shade: [{ f0: 0, f1: fc, color: 'rgba(46,134,193,0.10)', label: 'region 1' },
+              { f0: fc, f1: nf, color: 'rgba(39,174,96,0.12)', label: 'region 2' },
+              { f0: nf, f1: fs2, color: 'rgba(192,57,43,0.08)', label: 'region 3' }],
+      vlines: [{ f: fc, color: '#1f4e79', label: 'fc ' + fc.toFixed(2) + ' Hz' }, { f: nf, color: '#7b241c', label: nf + ' Hz' }] });
+    // (e) heatmap
+    M.heatRows = st.heat.draw($('pe-c'), { df: st.heatDf || (sp ? sp.df : 1), lo: LO, hi: HI, title: name + ' sliding DFT, |A| of x/y/z',
+      xlabel: 'frequency (Hz)', ylabel: 'time (s)' });
+    M.drawn.e = M.heatRows;
+    // (f) probe
+    const B = st.bands;
+    M.drawn.f = Plot.lines($('pf-c'), { n: B.n, cap: B.cap, t: B.t, get: (s, i) => B.probe[(i * nm + m) * 3 + s] }, {
+      t0, t1, title: `${name} amplitude at ${st.probeHz != null ? (+st.probeHz).toFixed(2) : (st.info.probes_hz || [5])[0]} Hz`,
+      xlabel: 'time (s)', ylabel: 'amplitude (mm)',
+      series: [{ name: 'x', color: COL.x }, { name: 'y', color: COL.y }, { name: 'z', color: COL.z }] });
+    // (g) region-2 bars
+    const vals = [];
+    const r2 = REPORT ? st.r2mean : st.r2now;
+    for (let k = 0; k < nm; k++) {
+      const v = (r2[k * 3] + r2[k * 3 + 1] + r2[k * 3 + 2]) / 3;
+      vals.push(v === v ? v : NaN);
+    }
+    M.drawn.g = Plot.bars($('pg-c'), st.info.markers, vals, { title: `region-2 RMS (fc … ${nf} Hz)${REPORT ? ', mean over the file' : ', latest window'}`,
+      ylabel: 'RMS (mm)', highlight: m });
+    }
+    const now = performance.now();
+    if (now - statsAt > 500) { statsAt = now; renderStats(); }
+  }
+  let statsAt = 0;
+
+  // Draw a second ring (the settled tier) into a plot already drawn from `base` (same scales).
+  function overlay(c, src, t0, t1, color, base) {
+    if (!src.n) return;
+    const g = c.getContext('2d');
+    const [w, h] = [c._w, c._h], P = Plot.PAD;
+    // recompute the y scale used by Plot.lines (same rule: data range of base in [t0,t1] + 5 %)
+    let mn = Infinity, mx = -Infinity;
+    const scan = (S, nser) => {
+      const first = Math.max(0, S.n - S.cap);
+      for (let k = first; k < S.n; k++) {
+        const t = S.t[k % S.cap];
+        if (t < t0 || t > t1) continue;
+        for (let s = 0; s < nser; s++) { const v = S.get(s, k % S.cap); if (v < mn) mn = v; if (v > mx) mx = v; }
+      }
+    };
+    scan(base, 2);
+    if (!(mx >= mn)) return;
+    if (mx - mn < 1e-9 * Math.max(1, Math.abs(mx))) { mn -= 0.5; mx += 0.5; }
+    const pad = (mx - mn) * 0.05; mn -= pad; mx += pad;
+    const pw = w - P.l - P.r, ph = h - P.t - P.b;
+    const X = t => P.l + (t - t0) / (t1 - t0) * pw, Y = v => P.t + (1 - (v - mn) / (mx - mn)) * ph;
+    g.save();
+    g.beginPath(); g.rect(P.l, P.t, pw, ph); g.clip();
+    g.strokeStyle = color; g.lineWidth = 1.4;
+    g.beginPath();
+    let pen = false, lastCol = -1e9;
+    const first = Math.max(0, src.n - src.cap);
+    for (let k = first; k < src.n; k++) {
+      const t = src.t[k % src.cap];
+      if (t < t0 || t > t1) { pen = false; continue; }
+      const v = src.get(0, k % src.cap);
+      if (v !== v) { pen = false; continue; }
+      const x = X(t);
+      if (pen && x - lastCol < 0.5) continue;
+      if (!pen) g.moveTo(x, Y(v)); else g.lineTo(x, Y(v));
+      pen = true; lastCol = x;
+    }
+    g.stroke();
+    g.restore();
+  }
+
+  // Frame loop: draw when something changed; count draws per second.
+  let fpsCount = 0, fpsT = performance.now();
+  function loop() {
+    if (dirty || dirtyT || dirtyB) {
+      draw(dirty ? null : { t: dirtyT, b: dirtyB });
+      dirty = dirtyT = dirtyB = false;
+      M.draws++; fpsCount++;
+    }
+    const now = performance.now();
+    if (now - fpsT >= 1000) { M.fps = Math.round(fpsCount * 1000 / (now - fpsT)); fpsCount = 0; fpsT = now; }
+    requestAnimationFrame(loop);
+  }
+  // Benchmark hook: n full redraws back to back, ms per redraw.
+  M.benchDraw = n => { const t = performance.now(); for (let i = 0; i < n; i++) draw(); return (performance.now() - t) / n; };
+  M.control = control;
+  M.chooseMarker = name => { const i = stores[cur].info.markers.indexOf(name); if (i >= 0) chooseMarker(i); return i; };
+  M.setCutoff = v => { $('cutoff').value = v; cutoffInput(); };
+  M.send = text => ws.send(text);
+  M.heatInk = () => {   // fraction of non-white pixels inside the heatmap's plot area
+    const c = $('pe-c'), g = c.getContext('2d'), P = Plot.PAD, d = window.devicePixelRatio || 1;
+    const [cw, ch] = Plot.size(c);
+    const x = Math.round(P.l * d) + 2, y = Math.round(P.t * d) + 2, w = Math.round((cw - P.l - P.r - 46) * d) - 4, h = Math.round((ch - P.t - P.b) * d) - 4;
+    if (w <= 0 || h <= 0) return 0;
+    const px = g.getImageData(x, y, w, h).data;
+    let ink = 0;
+    for (let i = 0; i < px.length; i += 4) if (px[i] < 235 || px[i + 1] < 235) ink++;
+    return ink / (px.length / 4);
+  };
+
+  // ---------- offline report ----------
+  function b64(s, T) {
+    const bin = atob(s), u = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) u[i] = bin.charCodeAt(i);
+    return new T(u.buffer);
+  }
+  function loadReport() {
+    const R = REPORT, info = R.stream;
+    const st = stores[info.stream] = new Store(info, Math.max(1, R.frames.n));
+    const L = st.live;
+    L.n = R.frames.n;
+    L.t.set(b64(R.frames.t, Float64Array));
+    for (const [k, f] of [['pos', 'pos'], ['raw', 'raw'], ['spd', 'speed'], ['rspd', 'raw_speed'], ['acc', 'accel'], ['racc', 'raw_accel']])
+      L[k].set(b64(R.frames[f], Float32Array));
+    const S = st.set;
+    S.n = R.settled.n;
+    S.t.set(b64(R.settled.t, Float64Array));
+    for (const [k, f] of [['pos', 'pos'], ['spd', 'speed'], ['acc', 'accel']]) S[k].set(b64(R.settled[f], Float32Array));
+    const B = st.bands;
+    B.n = R.bands.n;
+    if (B.n) {
+      B.t.set(b64(R.bands.t, Float64Array));
+      B.r2.set(b64(R.bands.region2, Float32Array));
+      B.probe.set(b64(R.bands.probe, Float32Array));
+    }
+    st.probeHz = R.bands.probe_hz;
+    st.r2mean = new Float32Array(st.nm * 3).fill(NaN);
+    for (let k = 0; k < st.nm * 3; k++) {
+      let s = 0, c = 0;
+      for (let i = 0; i < B.n; i++) { const v = B.r2[i * st.nm * 3 + k]; if (v === v) { s += v; c++; } }
+      st.r2mean[k] = c ? s / c : NaN;
+    }
+    for (const e of R.events) logEvent(e.kind, info.stream, (e.marker ? e.marker + ': ' : '') + e.detail, e.seq);
+    M.recv.frame = L.n; M.recv.settled = S.n; M.recv.bands = B.n; M.recv.event = R.events.length; M.recv.stream = 1;
+    setStreamInfo(info);
+  }
+  function loadReportSpectrum(st) {
+    const R = REPORT.spectrum, nm = st.nm;
+    if (!R.rows || !R.levels[marker]) { st.spec = null; return; }
+    const lev = b64(R.levels[marker], Uint8Array), t = b64(R.t, Float64Array);
+    st.heat = new Plot.Heatmap(R.rows);
+    st.heat.reset(R.bins);
+    for (let r = 0; r < R.rows; r++) st.heat.push(lev.subarray(r * R.bins, (r + 1) * R.bins), t[r]);
+    st.heatDf = R.df;
+    const mean = b64(R.mean[marker], Float32Array);
+    st.spec = { rows: [0, 1, 2].map(a => Array.from(mean.subarray(a * R.bins, (a + 1) * R.bins))), df: R.df };
+    M.recv.spectrum = R.rows;
+    void nm;
+  }
+
+  build();
+  if (REPORT) loadReport(); else { connect(); watchVisibility(); }
+  window.addEventListener('resize', () => { dirty = true; });
+  requestAnimationFrame(loop);
+})();

@@ -1,0 +1,25 @@
+# tests/web/: mocap-web and the HTML report. The C unit test needs nothing else; the browser
+# tests need node, Debian's chromium and playwright-core (npm ci into tests/web/node_modules on
+# first run, from package-lock.json). They skip (77) without chromium or without mocap-web.
+test('web-client', executable('test_web_client', 'test_web_client.c',
+    meson.project_source_root() / 'client' / 'web_client.c',
+    include_directories : [root_inc, build_inc], dependencies : [jansson_dep]),
+  suite : ['web'], env : test_env, timeout : 30)
+
+node = find_program('node', required : false)
+web_tests = {
+  'web-dashboard' : 'test_dashboard.mjs',
+  'web-report' : 'test_report.mjs',
+  'web-load' : 'test_load.mjs',
+  'web-badinput' : 'test_badinput.mjs',
+}
+web_deps = [mocapd_exe]
+foreach n, e : client_exes
+  web_deps += e
+endforeach
+foreach name, script : web_tests
+  if node.found() and fs.exists(script)
+    test(name, node, args : [meson.current_source_dir() / script],
+      suite : ['web'], env : test_env, timeout : 240, depends : web_deps, is_parallel : false)
+  endif
+endforeach

@@ -33,6 +33,7 @@ def main():
     ap.add_argument('--reference', required=True)
     ap.add_argument('--repeat', type=int, default=3)
     a = ap.parse_args()
+    print('load average at start: %.1f %.1f %.1f on %d CPUs' % (*os.getloadavg(), os.cpu_count()))
     with tempfile.TemporaryDirectory(prefix='mocap-bench-clean-') as tmp:
         csv = os.path.join(tmp, 'corpus.csv')
         subprocess.run([a.synth, '--markers', '58', '--duration', '78.3333', '-o', csv], check=True)

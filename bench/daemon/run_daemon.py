@@ -250,6 +250,8 @@ def main():
     ap.add_argument('mode', choices=['throughput', 'latency', 'soak'])
     a = ap.parse_args()
     log = open(os.devnull, 'w') if not os.environ.get('BENCH_VERBOSE') else None
+    print('load average at start: %.1f %.1f %.1f on %d CPUs (a shared machine: tails are scheduling)'
+          % (*os.getloadavg(), os.cpu_count()), flush=True)
     if a.seconds is None:
         a.seconds = {'latency': 45.0, 'soak': 360.0}.get(a.mode, 0)
     {'throughput': throughput, 'latency': latency, 'soak': soak}[a.mode](a, log)

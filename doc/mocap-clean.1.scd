@@ -6,6 +6,8 @@ mocap-clean - clean motion-capture recordings offline with mocapd's engine
 
 # SYNOPSIS
 
+*mocap-clean* *--report* _OUT.html_ _FILE_ [*--config* _FILE_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_]
+
 *mocap-clean* _FILE_... [*--config* _FILE_] [*--ndjson* | *--csv* | *--elan*] [*--tier* live|settled] [*-o* _OUT_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_] [*--spectrum* _MARKER_|all]... [*--eaf*] [*--elan-raw*] [*--summary*] [*--quiet*]
 
 # DESCRIPTION
@@ -43,6 +45,10 @@ so an error never leaves partial output behind.
 	For ELAN: *-o* _DIR_ (an existing directory) receives, per input, _NAME.csv_ (a
 	'#' header row, time with fixed decimals, per marker x, y, z, speed and change of
 	speed, NaN where missing) and _NAME_tsconf.xml_ (one track per column).
+
+*--report* _OUT.html_
+	One self-contained HTML page with the dashboard's panels for the whole file (any
+	marker can be chosen in the page; it opens from disk, no server needed).
 
 # OPTIONS
 

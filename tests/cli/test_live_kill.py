@@ -29,14 +29,17 @@ def run(d):
     feed.send_signal(signal.SIGKILL)
     feed.wait()
     t_kill = time.time()
-    time.sleep(0.3)
     st = d.ctl("status")
     C.check(st.returncode == 0, "status ok while the killed stream hangs")
-    s1 = d.ctl_json("streams")
-    time.sleep(0.1)
-    s2 = d.ctl_json("streams")
-    f1 = [s["frames_in"] for s in s1["streams"] if s["stream"] == "k"] if s1 else []
-    f2 = [s["frames_in"] for s in s2["streams"] if s["stream"] == "k"] if s2 else []
+    # The daemon may still be taking frames that were on the way: poll until two readings
+    # 0.1 s apart agree (well inside the 1 s idle timeout, which counts from the last frame).
+    f1, f2 = [], None
+    for _ in range(8):
+        s = d.ctl_json("streams")
+        f2, f1 = f1, [x["frames_in"] for x in s["streams"] if x["stream"] == "k"] if s else []
+        if f1 and f1 == f2:
+            break
+        time.sleep(0.1)
     C.check(len(f1) == 1 and f1 == f2 and 60 <= f1[0] <= 200,
             "streams: k open, frames_in stable after the kill (%s)" % f1)
     try:

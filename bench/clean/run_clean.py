@@ -23,7 +23,7 @@ def run(cmd):
     p.returncode = os.waitstatus_to_exitcode(status)
     if p.returncode != 0:
         raise RuntimeError('%s failed (%d): %s' % (cmd[0], p.returncode, err.decode()[-300:]))
-    return dt, ru.ru_maxrss
+    return dt, ru.ru_maxrss, ru.ru_utime + ru.ru_stime
 
 
 def main():
@@ -43,27 +43,34 @@ def main():
                                                                os.path.getsize(csv) / 1e6))
         out_c = os.path.join(tmp, 'c.ndjson')
         out_p = os.path.join(tmp, 'p.ndjson')
-        tc, tp, rc, rp, ratios = [], [], [], [], []
+        tc, tp, rc, rp, ratios, cc, cp, cratios = [], [], [], [], [], [], [], []
         for r in range(a.repeat):
-            dc, mc = run([a.clean, csv, '--ndjson', '-o', out_c])
-            dp, mp = run(['/usr/bin/python3', a.reference, csv, '-o', out_p])
+            dc, mc, uc = run([a.clean, csv, '--ndjson', '-o', out_c])
+            dp, mp, up = run(['/usr/bin/python3', a.reference, csv, '-o', out_p])
+            cc.append(uc)
+            cp.append(up)
+            cratios.append(up / uc)
             tc.append(dc)
             tp.append(dp)
             rc.append(mc)
             rp.append(mp)
             ratios.append(dp / dc)
-            print('  rep %d: mocap-clean %.2f s (%d MB out), reference_clean.py %.2f s (%d MB out), '
-                  'ratio %.1f' % (r + 1, dc, os.path.getsize(out_c) / 1e6, dp,
-                                  os.path.getsize(out_p) / 1e6, dp / dc), flush=True)
+            print('  rep %d: mocap-clean %.2f s wall %.2f s CPU (%d MB out), reference_clean.py %.2f s'
+                  ' wall %.2f s CPU (%d MB out), ratio wall %.1f CPU %.1f'
+                  % (r + 1, dc, uc, os.path.getsize(out_c) / 1e6, dp, up,
+                     os.path.getsize(out_p) / 1e6, dp / dc, up / uc), flush=True)
         print()
-        print('%-22s %10s %14s' % ('program', 'wall s', 'peak RSS MB'))
-        print('%-22s %10.2f %14.1f' % ('mocap-clean --ndjson', statistics.median(tc),
-                                       statistics.median(rc) / 1024))
-        print('%-22s %10.2f %14.1f' % ('reference_clean.py', statistics.median(tp),
-                                       statistics.median(rp) / 1024))
+        print('%-22s %10s %10s %14s' % ('program', 'wall s', 'CPU s', 'peak RSS MB'))
+        print('%-22s %10.2f %10.2f %14.1f' % ('mocap-clean --ndjson', statistics.median(tc),
+                                              statistics.median(cc), statistics.median(rc) / 1024))
+        print('%-22s %10.2f %10.2f %14.1f' % ('reference_clean.py', statistics.median(tp),
+                                              statistics.median(cp), statistics.median(rp) / 1024))
         ratio = statistics.median(ratios)
-        print('%-22s %10.1fx  target >= 10x  %s' % ('speed-up (median)', ratio,
+        cratio = statistics.median(cratios)
+        print('%-22s %10.1fx  target >= 10x  %s' % ('speed-up, wall (median)', ratio,
                                                     'met' if ratio >= 10 else 'MISSED'))
+        print('%-22s %10.1fx  target >= 10x  %s  (CPU time: less sensitive to other load)'
+              % ('speed-up, CPU (median)', cratio, 'met' if cratio >= 10 else 'MISSED'))
     return 0
 
 

@@ -266,11 +266,17 @@ void server_stats(server *sv, double now)
 	size_t n = 0;
 	proto_stats_stream *st = calloc(sv->n_streams ? sv->n_streams : 1, sizeof(*st));
 	double *tmp = malloc(LAT_KEEP * sizeof(double));
-	if (!st || !tmp) {
+	size_t nm = 0;
+	for (size_t i = 0; i < sv->n_streams; i++)
+		nm += sv->streams[i]->n_markers;
+	const char **spec = calloc(nm ? nm : 1, sizeof(char *));
+	if (!st || !tmp || !spec) {
 		free(st);
 		free(tmp);
+		free(spec);
 		return;
 	}
+	size_t used = 0;
 	for (size_t i = 0; i < sv->n_streams; i++) {
 		dstream *s = sv->streams[i];
 		if (s->closing)
@@ -285,9 +291,15 @@ void server_stats(server *sv, double now)
 			.rejected = atomic_load(&s->rejected),
 			.filled = atomic_load(&s->filled),
 			.dropped = atomic_load(&s->dropped),
+			.missing_seq = atomic_load(&s->missing_seq),
+			.spectrum = spec + used,
 			.latency_p50_ms = 1e3 * pct(tmp, s->lat_n, 0.50),
 			.latency_p99_ms = 1e3 * pct(tmp, s->lat_n, 0.99),
 		};
+		for (size_t m = 0; s->want && m < s->n_markers; m++)
+			if (s->want[m])
+				spec[used + st[n].n_spectrum++] = s->markers[m];
+		used += st[n].n_spectrum;
 		n++;
 		s->lat_n = 0;
 		s->lat_seen = 0;
@@ -298,4 +310,5 @@ void server_stats(server *sv, double now)
 	zmq_send(sv->pub, sv->buf->data, sv->buf->len, 0);
 	free(st);
 	free(tmp);
+	free(spec);
 }

@@ -249,6 +249,12 @@ int proto_msg_stats(proto_jsonw *w, uint64_t n, double t, const proto_stats_stre
 		proto_jsonw_kv_u64(w, "rejected", s->rejected);
 		proto_jsonw_kv_u64(w, "filled", s->filled);
 		proto_jsonw_kv_u64(w, "dropped", s->dropped);
+		proto_jsonw_kv_u64(w, "missing_seq", s->missing_seq);
+		proto_jsonw_key(w, "spectrum");
+		proto_jsonw_arr_begin(w);
+		for (size_t k = 0; k < s->n_spectrum; k++)
+			proto_jsonw_str(w, s->spectrum[k]);
+		proto_jsonw_arr_end(w);
 		proto_jsonw_kv_double(w, "latency_p50_ms", s->latency_p50_ms);
 		proto_jsonw_kv_double(w, "latency_p99_ms", s->latency_p99_ms);
 		proto_jsonw_obj_end(w);

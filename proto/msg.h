@@ -80,6 +80,9 @@ typedef struct proto_stats_stream {
 	uint64_t rejected;       /* ingest messages rejected */
 	uint64_t filled;         /* marker samples gap-filled */
 	uint64_t dropped;        /* messages dropped (publish queue full) */
+	uint64_t missing_seq;    /* frames the input skipped (seq jumps) */
+	size_t n_spectrum;       /* markers whose spectrum rows are being computed */
+	const char *const *spectrum; /* their names (may be NULL when n_spectrum is 0) */
 	double latency_p50_ms;   /* ingest -> publish of live frames; NaN = no data (null) */
 	double latency_p99_ms;
 } proto_stats_stream;

@@ -99,9 +99,12 @@ int main(void)
 	proto_msg_event(w, "s1", 9, "rejected", -1, NULL, "pos[2]: expected [x,y,z] or null");
 	emit("event", topic);
 
+	static const char *const spec1[1] = { "RWRA" };
 	proto_stats_stream st[2] = {
-		{ "s1", 100, 98, 0, 1, 3, 0, 0.25, 1.5 },
-		{ "s2", 0, 0, 0, 0, 0, 0, NAN, NAN },
+		{ .stream = "s1", .frames_in = 100, .frames_out = 98, .rejected = 1, .filled = 3,
+		  .missing_seq = 2, .n_spectrum = 1, .spectrum = spec1, .latency_p50_ms = 0.25,
+		  .latency_p99_ms = 1.5 },
+		{ .stream = "s2", .latency_p50_ms = NAN, .latency_p99_ms = NAN },
 	};
 	proto_topic(topic, sizeof topic, PROTO_TOPIC_STATS, NULL, NULL);
 	proto_msg_stats(w, 5, 12.0, st, 2);

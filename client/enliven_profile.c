@@ -334,7 +334,11 @@ static int profile_live(const char *ctl, const char *pub, const char *stream, do
 	for (size_t i = 0; i < n; i++)
 		if (dsp_class_table_find(&t, cls[i]) < 0)
 			dsp_class_table_set(&t, cls[i], cut[i]);
-	if (dsp_profile_compute(&t, 12.0, n, (const char *const *)cls, cut, r2, lev, p->e,
+	/* The reply's band_hz = [0, noise floor]; 12 Hz when absent. */
+	double floor_hz = num_or_nan(json_array_get(json_object_get(rep, "band_hz"), 1));
+	if (!(floor_hz > 0))
+		floor_hz = 12.0;
+	if (dsp_profile_compute(&t, floor_hz, n, (const char *const *)cls, cut, r2, lev, p->e,
 				DSP_CLASS_MAX, &p->n) == 0)
 		rc = 0;
 done:

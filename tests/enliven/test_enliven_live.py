@@ -1,0 +1,84 @@
+#!/usr/bin/python3
+"""tests/enliven/test_enliven_live.py — mocap-enliven against the real daemon (ipc:// in a temp
+dir, tests/daemon/dutil.py): a mocap-synth --still CSV is pushed into mocapd at ~4x real time
+while `mocap-enliven profile --endpoint --stream` asks the daemon's profile call and listens to
+frame.<s> for lever arms. Checks: rms_mm per class within 10 % of the recording's truth, rms_deg
+within 10 % of the offline profile of the same file (both guess parents the same way: a live
+stream has no hierarchy). Also `generate --publish`: a SUB socket receives the NDJSON messages.
+argv: mocap-enliven mocap-synth"""
+import csv, json, math, os, subprocess, sys, tempfile, threading, time
+sys.path.insert(0, os.path.join(os.environ["MOCAP_SOURCE_ROOT"], "tests", "daemon"))
+import zmq
+from dutil import Daemon
+
+ENL, SYNTH = sys.argv[1:3]
+fails = 0
+def check(cond, msg):
+    global fails
+    print(("ok   " if cond else "FAIL ") + msg)
+    if not cond:
+        fails += 1
+
+tmp = tempfile.mkdtemp(prefix="enliven_live_")
+rec, truth, off = (os.path.join(tmp, n) for n in ("still.csv", "truth.json", "off.json"))
+subprocess.run([SYNTH, "--still", "--duration", "20", "--seed", "4", "-o", rec, "--truth", truth],
+               check=True)
+subprocess.run([ENL, "profile", rec, "-o", off], check=True, capture_output=True)
+rows = list(csv.reader(open(rec)))
+names = [h[:-2] for h in rows[0][1::3]]
+frames = [[[float(r[1 + 3 * k + a]) for a in range(3)] for k in range(len(names))] for r in rows[1:]]
+
+d = Daemon(config={"idle_timeout_s": 0})
+try:
+    push = d.pusher()
+    push.send_string(json.dumps({"type": "stream", "v": 1, "stream": "s1", "rate": 120,
+                                 "units": "mm", "markers": names}))
+    def feeder():
+        for i, f in enumerate(frames):
+            push.send_string(json.dumps({"type": "frame", "v": 1, "stream": "s1", "seq": i,
+                                         "pos": f}))
+            if i % 48 == 0:
+                time.sleep(0.1)      # 480 frames per second of wall time: 4x real time
+    th = threading.Thread(target=feeder)
+    th.start()
+    time.sleep(2.5)                  # > 4 s of stream time: the bands window is full
+    r = subprocess.run([ENL, "profile", "--endpoint", d.control, "--stream", "s1",
+                        "--publish-endpoint", d.publish, "--listen", "1.5"],
+                       capture_output=True, text=True)
+    th.join()
+    check(r.returncode == 0, "profile --endpoint exits 0 (%s)" % r.stderr.strip()[-200:])
+    live = json.loads(r.stdout) if r.returncode == 0 else {}
+    offl = json.load(open(off))
+    t = json.load(open(truth))
+    byc = {}
+    for m in t["markers"]:
+        byc.setdefault(m["class"], []).append(m)
+    for c, ms in byc.items():
+        want = math.sqrt(sum((sum(m["region2"]) / 3) ** 2 for m in ms) / len(ms))
+        got = live.get(c, {}).get("rms_mm") or 0
+        check(abs(got / want - 1) <= 0.10, "live %s rms_mm %.5g vs truth %.5g (10 %%)" % (c, got, want))
+        gd, od = live.get(c, {}).get("rms_deg") or 0, offl[c]["rms_deg"]
+        check(abs(gd / od - 1) <= 0.10, "live %s rms_deg %.5g vs offline %.5g (10 %%)" % (c, gd, od))
+finally:
+    d.stop()
+
+# generate --publish: the same messages on a PUB socket.
+ep = "ipc://%s/enliven" % tmp
+ctx = zmq.Context()
+sub = ctx.socket(zmq.SUB)
+sub.setsockopt_string(zmq.SUBSCRIBE, "")
+sub.connect(ep)
+p = subprocess.Popen([ENL, "generate", "--rate", "50", "--duration", "1.5", "--publish", ep])
+got = []
+end = time.time() + 5
+while time.time() < end and len(got) < 40:
+    if sub.poll(200):
+        got.append(json.loads(sub.recv_string()))
+p.wait(timeout=10)
+check(p.returncode == 0, "generate --publish exits 0")
+check(len(got) >= 40 and "hips" in got[-1]["joints"], "PUB stream: %d messages with classes" % len(got))
+ts = [m["t"] for m in got]
+check(all(abs(b - a - 0.02) < 1e-9 for a, b in zip(ts, ts[1:])), "PUB messages in order, 1/rate apart")
+sub.close(); ctx.term()
+print("%d failures" % fails)
+sys.exit(1 if fails else 0)

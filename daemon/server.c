@@ -662,27 +662,27 @@ int server_run(const server_opts *o)
 	shutdown_all(sv);
 	rc = 0;
 out:
-	for (int w = 0; w < sv->n_workers; w++) {
-		if (sv->workers_done < sv->n_workers && sv->workers[w].started) {
-			/* Workers still running: the context shutdown below unblocks them. */
-		}
-	}
-	for (int w = 0; w < sv->n_workers; w++)
-		if (sv->work[w])
-			zmq_close(sv->work[w]);
-	if (sv->ctx)
+	/* Workers that answered W_QUIT have left their loops; any other is blocked in a receive,
+	 * which only a context shutdown ends (and that would also cut the publisher's linger). */
+	if (sv->ctx && sv->workers_done < sv->n_workers)
 		zmq_ctx_shutdown(sv->ctx);
 	for (int w = 0; w < sv->n_workers; w++)
 		worker_join(&sv->workers[w]);
-	for (int w = 0; w < sv->n_workers; w++)
+	for (int w = 0; w < sv->n_workers; w++) {
 		witem_free(&sv->pending[w]);
-	/* Drain what is left so nothing leaks. */
+		if (sv->work[w])
+			zmq_close(sv->work[w]);
+	}
 	for (size_t i = 0; i < sv->n_ingest; i++)
 		zmq_close(sv->ingest[i]);
 	for (size_t i = 0; i < sv->n_subs; i++)
 		zmq_close(sv->subs[i]);
-	if (sv->pub)
+	if (sv->pub) {
+		/* Let the flushed streams' last messages reach subscribers (bounded: exit < 2 s). */
+		int linger = 500;
+		zmq_setsockopt(sv->pub, ZMQ_LINGER, &linger, sizeof(linger));
 		zmq_close(sv->pub);
+	}
 	if (sv->ctl)
 		zmq_close(sv->ctl);
 	if (sv->out)

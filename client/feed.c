@@ -25,7 +25,7 @@
 #define STREAM_NAME_MAX 101 /* the daemon's limit: [A-Za-z0-9_-]{1,100} plus NUL */
 #define SEND_HWM 1000       /* messages queued before a send blocks (bounds the linger flush) */
 #define LINGER_MS 10000     /* at exit, wait this long for queued messages to reach the daemon */
-#define WAIT_NOTICE_MS 2000 /* say "waiting for the daemon" when the first send blocks this long */
+#define WAIT_NOTICE_MS 2000 /* say "waiting for the daemon" when a send blocks this long */
 
 typedef struct opts {
 	const char *endpoint;
@@ -44,7 +44,7 @@ typedef struct feeder {
 	void *ctx;
 	void *sock;
 	bool dry_run;
-	bool sent_any;       /* the first message got through (or is queued) */
+	bool waiting;        /* "waiting for the daemon" was said and not taken back yet */
 	const char *endpoint;
 } feeder;
 
@@ -152,6 +152,10 @@ static int feeder_open(feeder *fd, const opts *o)
 	zmq_setsockopt(fd->sock, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(fd->sock, ZMQ_LINGER, &linger, sizeof(linger));
 	zmq_setsockopt(fd->sock, ZMQ_SNDTIMEO, &wait, sizeof(wait));
+	/* Queue only on a live connection: without a daemon a send blocks (and we say so) instead of
+	 * filling a queue nobody reads and exiting 0 as if the file had been delivered. */
+	int one = 1;
+	zmq_setsockopt(fd->sock, ZMQ_IMMEDIATE, &one, sizeof(one));
 	if (zmq_connect(fd->sock, o->endpoint) < 0) {
 		fprintf(stderr, PROG ": --endpoint: cannot connect to '%s': %s\n", o->endpoint,
 			zmq_strerror(zmq_errno()));
@@ -160,9 +164,10 @@ static int feeder_open(feeder *fd, const opts *o)
 	return 0;
 }
 
-/* Send (or print) one message. Blocks while the daemon's queue is full. Returns 0, 1 when a
- * signal asked us to stop before the message went out, -1 on a transport error. */
-static int feeder_send(feeder *fd, const char *data, size_t len)
+/* Send (or print) one message. Blocks while the daemon's queue is full or no daemon is connected
+ * (saying so once after WAIT_NOTICE_MS). give_up_ms >= 0: fail after that long without a daemon.
+ * Returns 0, 1 when a signal asked us to stop before the message went out, -1 on an error. */
+static int feeder_send(feeder *fd, const char *data, size_t len, long give_up_ms)
 {
 	if (fd->dry_run) {
 		/* SIGINT/SIGTERM wait until the line is out: a write interrupted half-way (EINTR)
@@ -181,6 +186,7 @@ static int feeder_send(feeder *fd, const char *data, size_t len)
 		}
 		return 0;
 	}
+	long waited = 0;
 	for (;;) {
 		if (zmq_send(fd->sock, data, len, 0) >= 0)
 			break;
@@ -190,22 +196,22 @@ static int feeder_send(feeder *fd, const char *data, size_t len)
 				return 1;
 			continue;
 		}
-		if (e == EAGAIN && !fd->sent_any) {
-			/* The first message waits for a connection: say so once, then wait for good. */
-			fprintf(stderr, PROG ": waiting for the daemon at %s\n", fd->endpoint);
-			int forever = -1;
-			zmq_setsockopt(fd->sock, ZMQ_SNDTIMEO, &forever, sizeof(forever));
-			fd->sent_any = true;
+		if (e == EAGAIN) {
+			waited += WAIT_NOTICE_MS;
+			if (give_up_ms >= 0 && waited >= give_up_ms) {
+				fprintf(stderr, PROG ": no daemon took the messages at %s within %ld ms\n",
+					fd->endpoint, waited);
+				return -1;
+			}
+			if (!fd->waiting)
+				fprintf(stderr, PROG ": waiting for the daemon at %s\n", fd->endpoint);
+			fd->waiting = true;
 			continue;
 		}
 		fprintf(stderr, PROG ": sending to %s: %s\n", fd->endpoint, zmq_strerror(e));
 		return -1;
 	}
-	if (!fd->sent_any) {
-		int forever = -1;
-		zmq_setsockopt(fd->sock, ZMQ_SNDTIMEO, &forever, sizeof(forever));
-		fd->sent_any = true;
-	}
+	fd->waiting = false;
 	return 0;
 }
 
@@ -254,13 +260,13 @@ static int sleep_until(const struct timespec *start, double offset_s)
 	}
 }
 
-static int send_buf(feeder *fd, proto_jsonw *w)
+static int send_buf(feeder *fd, proto_jsonw *w, long give_up_ms)
 {
 	if (proto_jsonw_error(w)) {
 		fprintf(stderr, PROG ": out of memory\n");
 		return -1;
 	}
-	return feeder_send(fd, w->data, w->len);
+	return feeder_send(fd, w->data, w->len, give_up_ms);
 }
 
 /* Replay. Returns the exit status. */
@@ -289,7 +295,7 @@ static int feed(const opts *o, const char *stream)
 	if (feeder_open(&fd, o) < 0)
 		goto done;
 	proto_msg_ingest_stream(w, stream, rate, "mm", nm, in->names, NULL, in->parents);
-	rc = send_buf(&fd, w);
+	rc = send_buf(&fd, w, -1);
 	if (rc != 0) {
 		status = rc > 0 ? 0 : 1;
 		goto done;
@@ -331,7 +337,7 @@ static int feed(const opts *o, const char *stream)
 			t = (double)seq / rate;
 		proto_jsonw_reset(w);
 		proto_msg_ingest_frame(w, stream, seq, t, nm, pos);
-		rc = send_buf(&fd, w);
+		rc = send_buf(&fd, w, -1);
 		if (rc < 0)
 			goto done;
 		if (rc > 0)
@@ -341,12 +347,13 @@ static int feed(const opts *o, const char *stream)
 	status = 0;
 done:
 	if (end_due) {
-		/* After a signal the end message still goes out (the send is retried once). */
+		/* After a signal the end message still goes out, unless no daemon takes it within
+		 * 2 s (10 s after a normal run). */
 		proto_jsonw_reset(w);
 		proto_msg_ingest_end(w, stream);
 		int stop = g_stop;
 		g_stop = 0;
-		if (send_buf(&fd, w) != 0)
+		if (send_buf(&fd, w, stop ? 2000 : LINGER_MS) != 0)
 			status = 1;
 		g_stop = stop;
 	}

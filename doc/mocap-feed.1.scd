@@ -27,9 +27,11 @@ Frames are paced to the file's rate (times *--speed*) against absolute deadlines
 (*clock_nanosleep*(2) on CLOCK_MONOTONIC, TIMER_ABSTIME), so late wake-ups never
 accumulate into drift. Sending uses a ZeroMQ PUSH socket with blocking sends: when the
 daemon is slower than the feeder, the feeder waits; nothing is dropped. Up to 1000
-messages are queued; at exit the feeder waits up to 10 s (2 s after a signal) for them
-to reach the daemon. If the first message cannot be delivered within 2 s the feeder
-says "waiting for the daemon at EP" and keeps waiting.
+messages are queued, and only on a live connection (ZMQ_IMMEDIATE): without a daemon a
+send blocks, and after 2 s the feeder says "waiting for the daemon at EP" once and keeps
+waiting. At exit, queued messages get 10 s to reach the daemon; the final *end* must be
+taken within 10 s (2 s after a signal), else the feeder exits 1 with "no daemon took
+the messages at EP".
 
 # OPTIONS
 

@@ -181,6 +181,15 @@ def main():
     lines = r.stderr.splitlines()
     C.check(r.returncode == 1 and len(lines) == 1 and lines[0].startswith("mocap-feed: " + bad + ":3:"),
             "malformed file: exit 1, one line naming file:line", r.stderr.strip())
+    # 7. No daemon: the feeder says it waits (nothing is queued without a connection), and a
+    # signal still ends it cleanly.
+    pr = subprocess.Popen([FEED, "--endpoint", "ipc://%s/nobody" % tmp, two], stderr=subprocess.PIPE)
+    time.sleep(2.6)
+    pr.send_signal(signal.SIGTERM)
+    pr.wait(20)
+    err = pr.stderr.read().decode()
+    C.check(pr.returncode == 0 and err == "mocap-feed: waiting for the daemon at ipc://%s/nobody\n" % tmp,
+            "no daemon: one 'waiting for the daemon' line, SIGTERM exits 0", repr(err))
     shutil.rmtree(tmp, ignore_errors=True)
     C.done()
 

@@ -2,14 +2,15 @@
  * lattice index, 16 gradients +-k/8) and the band-limited generator of dsp/perlin.h.
  * The RMS scale and the in-band fraction come from the analytic spectrum of the sum of octaves,
  * S(f) = sum_k a^2 E[g^2] |K(f/L_k)|^2 / L_k, times |H(f)|^2 of the optional band-pass, integrated
- * over [0, fs/2]; K (the kernel's Fourier transform) is tabulated once per generator by Simpson's
- * rule. Reference: K. Perlin, "Improving Noise", SIGGRAPH 2002.
+ * over [0, fs/2]; K (the kernel's Fourier transform) is tabulated by Simpson's
+ * rule (once per process). Reference: K. Perlin, "Improving Noise", SIGGRAPH 2002.
  */
 #include "dsp/perlin.h"
 
 #include <complex.h>
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -107,6 +108,15 @@ static void kernel_table(double *tab)
 		s *= h / 3.0;
 		tab[j] = 4.0 * s * s;
 	}
+}
+
+/* The table is the same for every generator: computed once (pthread_once, thread-safe). */
+static double ktab[KTAB_N];
+static pthread_once_t ktab_once = PTHREAD_ONCE_INIT;
+
+static void ktab_init(void)
+{
+	kernel_table(ktab);
 }
 
 static double kernel_power(const double *tab, double x)
@@ -212,8 +222,7 @@ dsp_perlin_band *dsp_perlin_band_create(const dsp_perlin_band_config *cfg, char 
 		return NULL;
 	}
 	dsp_perlin_band *g = calloc(1, sizeof *g);
-	double *tab = malloc(KTAB_N * sizeof *tab);
-	if (!g || !tab) {
+	if (!g) {
 		set_err(err, errlen, "out of memory");
 		goto fail;
 	}
@@ -237,8 +246,8 @@ dsp_perlin_band *dsp_perlin_band_create(const dsp_perlin_band_config *cfg, char 
 		g->shaped = 1;
 		g->warmup = (uint64_t)ceil(10.0 * cfg->fs / cfg->f_lo);
 	}
-	kernel_table(tab);
-	double var1 = spectrum_model(g, tab);
+	pthread_once(&ktab_once, ktab_init);
+	double var1 = spectrum_model(g, ktab);
 	g->amp = var1 > 0 ? cfg->rms / sqrt(var1) : 0.0;
 	double slope = 0.0;
 	for (size_t k = 0; k < g->n_oct; k++)
@@ -252,11 +261,9 @@ dsp_perlin_band *dsp_perlin_band_create(const dsp_perlin_band_config *cfg, char 
 		slope *= l1;
 	}
 	g->step_bound = slope;
-	free(tab);
 	dsp_perlin_band_seek(g, 0);
 	return g;
 fail:
-	free(tab);
 	free(g);
 	return NULL;
 }

@@ -3,9 +3,12 @@
  * builder mocap-clean uses), so a recording is byte-for-byte what mocap-clean writes for the same
  * input. CSV re-prints the published numbers with proto_jsonw_fmt_double: they were written with
  * 12 significant digits, and a 12-digit decimal survives strtod + 12-digit formatting unchanged,
- * so rows equal mocap-clean --csv rows. Human lines show the first marker present.
+ * so rows equal mocap-clean --csv rows. Frame rows are parsed by a small non-allocating scanner
+ * (stream messages, rare, and human lines use jansson). Human lines show the first marker present.
  */
 #include "client/sub_out.h"
+
+#include "client/sub_topics.h"
 
 #include <errno.h>
 #include <jansson.h>
@@ -38,7 +41,9 @@ struct sub_out {
 	const char *elan_dir;   /* SUB_ELAN: borrowed */
 	bool elan_eaf;
 	fmt_elan *elan;
-	double *erow;        /* 5 * csv_markers values of one ELAN row */
+	double *erow;        /* 5 * csv_markers values of one CSV/ELAN row */
+	char *text;          /* NUL-terminated copy of a frame message; owned, grows only */
+	size_t text_cap;
 	char num[PROTO_JSONW_DOUBLE_MAX];
 };
 
@@ -71,6 +76,7 @@ void sub_out_destroy(sub_out **op)
 	free(o->csv_stream);
 	fmt_elan_destroy(&o->elan);
 	free(o->erow);
+	free(o->text);
 	proto_jsonw_destroy(&o->w);
 	free(o);
 	*op = NULL;
@@ -154,15 +160,6 @@ static double num(json_t *v)
 
 /* ---- CSV ---- */
 
-static void csv_num(sub_out *o, json_t *v)
-{
-	put(o, ",", 1);
-	if (!json_is_number(v))
-		return; /* null: an empty cell, as mocap-clean writes NaN */
-	size_t k = proto_jsonw_fmt_double(json_number_value(v), o->num);
-	put(o, o->num, k);
-}
-
 /* ELAN files for the recorded stream: per marker x, y, z, speed, accel (mocap-clean --elan's
  * columns without --elan-raw). */
 static int elan_header(sub_out *o, json_t *msg, json_t *mk, const char *const sfx[5])
@@ -217,6 +214,9 @@ static int csv_header(sub_out *o, json_t *msg)
 	static const char *const sfx[5] = { "_x", "_y", "_z", "_speed", "_accel" };
 	if (o->mode == SUB_ELAN)
 		return elan_header(o, msg, mk, sfx);
+	o->erow = malloc((o->csv_markers ? 5 * o->csv_markers : 1) * sizeof(double));
+	if (!o->erow)
+		return -ENOMEM;
 	puts_(o, "time");
 	for (size_t m = 0; m < o->csv_markers; m++) {
 		const char *mn = json_string_value(json_array_get(mk, m));
@@ -230,51 +230,134 @@ static int csv_header(sub_out *o, json_t *msg)
 	return 1;
 }
 
-static int csv_row(sub_out *o, json_t *msg)
+/* Non-allocating parse of frame fields (the per-frame path of --csv/--elan). p points into a
+ * NUL-terminated copy of the message, so strtod always stops inside it. */
+static const char *skip_sp(const char *p)
 {
-	const char *name = json_string_value(json_object_get(msg, "stream"));
-	const char *tier = json_string_value(json_object_get(msg, "tier"));
-	if (!name || !tier || strcmp(tier, o->settled ? "settled" : "live") != 0)
+	while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r')
+		p++;
+	return p;
+}
+
+/* A number, or null (NaN). NULL on anything else. */
+static const char *scan_num(const char *p, double *v)
+{
+	p = skip_sp(p);
+	if (strncmp(p, "null", 4) == 0) {
+		*v = NAN;
+		return p + 4;
+	}
+	char *end;
+	*v = strtod(p, &end);
+	return end == p ? NULL : end;
+}
+
+/* An array of n entries, each null or (width 1) a number or (width 3) [x,y,z]; entry m goes to
+ * out[m * stride .. + width - 1]. NULL unless exactly n entries parse. */
+static const char *scan_array(const char *p, size_t n, int width, double *out, size_t stride)
+{
+	p = skip_sp(p);
+	if (*p++ != '[')
+		return NULL;
+	for (size_t m = 0; m < n; m++) {
+		p = skip_sp(p);
+		if (m) {
+			if (*p++ != ',')
+				return NULL;
+			p = skip_sp(p);
+		}
+		double *o = out + m * stride;
+		if (width == 1 || strncmp(p, "null", 4) == 0) {
+			double v;
+			if (!(p = scan_num(p, &v)))
+				return NULL;
+			for (int a = 0; a < width; a++)
+				o[a] = v;
+			continue;
+		}
+		if (*p++ != '[')
+			return NULL;
+		for (int a = 0; a < 3; a++) {
+			p = skip_sp(p);
+			if (a && *p++ != ',')
+				return NULL;
+			if (!(p = scan_num(p, &o[a])))
+				return NULL;
+		}
+		p = skip_sp(p);
+		if (*p++ != ']')
+			return NULL;
+	}
+	p = skip_sp(p);
+	return *p == ']' ? p + 1 : NULL;
+}
+
+/* Is the top-level string field key exactly "want"? (Stream names and tiers need no escapes.) */
+static bool field_is(const char *msg, size_t len, const char *key, const char *want)
+{
+	const char *v;
+	size_t vl, wl = strlen(want);
+	return sub_json_field(msg, len, key, &v, &vl) && vl == wl + 2 && v[0] == '"' &&
+	       memcmp(v + 1, want, wl) == 0 && v[wl + 1] == '"';
+}
+
+static int csv_row(sub_out *o, const char *msg, size_t len)
+{
+	if (!field_is(msg, len, "tier", o->settled ? "settled" : "live"))
 		return 0;
-	if (!o->csv_stream || strcmp(name, o->csv_stream) != 0) {
+	if (!o->csv_stream || !field_is(msg, len, "stream", o->csv_stream)) {
 		if (o->csv_stream && !o->csv_warned) {
-			fprintf(stderr, "mocap-sub: --csv records stream '%s' only; ignoring '%s'\n",
-				o->csv_stream, name);
+			fprintf(stderr, "mocap-sub: --%s records stream '%s' only; ignoring the others\n",
+				o->mode == SUB_ELAN ? "elan" : "csv", o->csv_stream);
 			o->csv_warned = true;
 		}
 		o->skipped += o->csv_stream == NULL; /* frames before the stream message have no columns */
 		return 0;
 	}
-	json_t *pos = json_object_get(msg, "pos"), *sp = json_object_get(msg, "speed"),
-	       *ac = json_object_get(msg, "accel");
-	size_t nm = o->csv_markers;
-	if (json_array_size(pos) != nm || json_array_size(sp) != nm || json_array_size(ac) != nm) {
+	if (o->mode == SUB_ELAN && !o->elan)
+		return 0;
+	/* A NUL-terminated private copy (the buffer only grows). */
+	if (len + 1 > o->text_cap) {
+		char *t = realloc(o->text, len + 1);
+		if (!t)
+			return -ENOMEM;
+		o->text = t;
+		o->text_cap = len + 1;
+	}
+	memcpy(o->text, msg, len);
+	o->text[len] = 0;
+	size_t nm = o->csv_markers, vl;
+	const char *v;
+	double t = NAN;
+	double *row = o->erow;
+	int ok = 1;
+	if (sub_json_field(o->text, len, "t", &v, &vl) && !scan_num(v, &t))
+		ok = 0;
+	ok = ok && sub_json_field(o->text, len, "pos", &v, &vl) && scan_array(v, nm, 3, row, 5) &&
+	     sub_json_field(o->text, len, "speed", &v, &vl) && scan_array(v, nm, 1, row + 3, 5) &&
+	     sub_json_field(o->text, len, "accel", &v, &vl) && scan_array(v, nm, 1, row + 4, 5);
+	if (!ok) {
 		o->skipped++;
 		return 0;
 	}
-	json_t *t = json_object_get(msg, "t");
+	for (size_t m = 0; m < nm; m++) { /* a marker with any missing coordinate is missing */
+		double *p = row + 5 * m;
+		if (isnan(p[0]) || isnan(p[1]) || isnan(p[2]))
+			p[0] = p[1] = p[2] = NAN;
+	}
 	if (o->mode == SUB_ELAN) {
-		if (!o->elan)
-			return 0;
-		for (size_t m = 0; m < nm; m++) {
-			json_t *p = json_array_get(pos, m);
-			for (size_t a = 0; a < 3; a++)
-				o->erow[5 * m + a] = json_is_array(p) ? num(json_array_get(p, a)) : NAN;
-			o->erow[5 * m + 3] = num(json_array_get(sp, m));
-			o->erow[5 * m + 4] = num(json_array_get(ac, m));
-		}
-		if (fmt_elan_row(o->elan, num(t), o->erow) < 0)
+		if (fmt_elan_row(o->elan, t, row) < 0)
 			o->err = -EIO;
 		return o->err ? o->err : 1;
 	}
-	size_t k = proto_jsonw_fmt_double(json_is_number(t) ? json_number_value(t) : NAN, o->num);
+	size_t k = proto_jsonw_fmt_double(t, o->num); /* as mocap-clean: NaN -> "null" */
 	put(o, o->num, k);
-	for (size_t m = 0; m < nm; m++) {
-		json_t *p = json_array_get(pos, m);
-		for (size_t a = 0; a < 3; a++)
-			csv_num(o, json_is_array(p) ? json_array_get(p, a) : NULL);
-		csv_num(o, json_array_get(sp, m));
-		csv_num(o, json_array_get(ac, m));
+	for (size_t i = 0; i < 5 * nm; i++) {
+		put(o, ",", 1);
+		if (!isnan(row[i])) {
+			k = proto_jsonw_fmt_double(row[i], o->num);
+			put(o, o->num, k);
+		}
 	}
 	put(o, "\n", 1);
 	return 1;
@@ -425,6 +508,9 @@ int sub_out_message(sub_out *o, const char *topic, size_t tlen, const char *msg,
 		put(o, o->w->data, o->w->len);
 		return o->err ? o->err : 1;
 	}
+	bool table = o->mode == SUB_CSV || o->mode == SUB_ELAN;
+	if (table && !field_is(msg, len, "type", "stream")) /* the per-frame path: no jansson */
+		return wanted && field_is(msg, len, "type", "frame") ? csv_row(o, msg, len) : 0;
 	json_error_t je;
 	json_t *j = json_loadb(msg, len, 0, &je);
 	if (!j || !json_is_object(j)) {
@@ -436,11 +522,8 @@ int sub_out_message(sub_out *o, const char *topic, size_t tlen, const char *msg,
 	const char *type = json_string_value(json_object_get(j, "type"));
 	if (type && strcmp(type, "stream") == 0)
 		rc = note_stream(o, j);
-	if (rc == 0 && (o->mode == SUB_CSV || o->mode == SUB_ELAN) && type) {
-		if (strcmp(type, "stream") == 0)
-			rc = csv_header(o, j);
-		else if (wanted && strcmp(type, "frame") == 0)
-			rc = csv_row(o, j);
+	if (rc == 0 && table) {
+		rc = csv_header(o, j);
 	} else if (rc == 0 && wanted) {
 		human_line(o, o->topic, j);
 		rc = 1;

@@ -47,5 +47,6 @@ if python3.found()
   test('live-default-config', python3,
     args : [meson.current_source_dir() / 'test_live_config.py', mocapd_exe,
             meson.project_source_root() / 'systemd' / 'mocapd.json', mocapd_unit],
-    suite : ['cli'], env : test_env, timeout : 60)
+    suite : ['cli'], env : test_env, timeout : 60,
+    depends : client_exes.has_key('mocap-ctl') ? [mocapd_exe, client_exes['mocap-ctl']] : [mocapd_exe])
 endif

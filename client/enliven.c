@@ -285,6 +285,8 @@ static int cmd_generate(int argc, char **argv)
 		double t = (double)s / o.rate;
 		FILE *f = out;
 		if (pub) {
+			free(line);     /* open_memstream allocates a new buffer each time */
+			line = NULL;
 			mem = open_memstream(&line, &cap);
 			if (!mem)
 				goto done;

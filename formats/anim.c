@@ -80,6 +80,12 @@ static fmt_format sniff(const char *path)
 
 fmt_anim *fmt_anim_load(const char *path, fmt_format fmt, fmt_error *err)
 {
+	FILE *probe = fopen(path, "r");
+	if (!probe) {
+		fmt_err_set(err, "%s: %s", path, strerror(errno));
+		return NULL;
+	}
+	fclose(probe);
 	if (fmt == FMT_AUTO)
 		fmt = sniff(path);
 	if (fmt != FMT_BVH && fmt != FMT_HTR) {

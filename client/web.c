@@ -233,16 +233,20 @@ static void on_tick(lws_sorted_usec_list_t *sul)
 	if (++B.ticks % 5 == 0) {
 		web_relay_stats st;
 		web_relay_stats_get(B.relay, &st);
+		unsigned long long all = 0;
+		for (size_t i = 0; i < B.n_tabs; i++)
+			all += B.tabs[i]->dropped;
 		for (size_t i = 0; i < B.n_tabs; i++) {
 			web_client *c = B.tabs[i];
 			tab_text(i,
 				 "{\"type\":\"bridge\",\"tab\":%llu,\"tabs\":%zu,\"sent\":%llu,"
 				 "\"dropped\":%llu,\"queued\":%zu,\"rejected\":%llu,\"relayed\":%llu,"
-				 "\"relay_dropped\":%llu,\"ctl_timeouts\":%llu,\"daemon_topics\":%zu}",
+				 "\"relay_dropped\":%llu,\"ctl_timeouts\":%llu,\"daemon_topics\":%zu,"
+				 "\"dropped_all_tabs\":%llu}",
 				 (unsigned long long)c->id, B.n_tabs, (unsigned long long)c->sent,
 				 (unsigned long long)c->dropped, c->count, (unsigned long long)c->rejected,
 				 (unsigned long long)st.received, (unsigned long long)st.dropped,
-				 (unsigned long long)st.ctl_timeouts, B.n_topics);
+				 (unsigned long long)st.ctl_timeouts, B.n_topics, all);
 		}
 	}
 	lws_sul_schedule(B.ctx, 0, &B.tick, on_tick, 200 * LWS_US_PER_MS);

@@ -310,7 +310,7 @@
 
   // ---------- stats ----------
   let lastStats = null;
-  function showStats(msg) { lastStats = msg; }
+  function showStats(msg) { lastStats = msg; M.lastStats = msg; }
   function showBridge() { }
   function renderStats() {
     const rows = [];
@@ -363,8 +363,9 @@
     const name = st.info.markers[m], unit = st.info.units || 'mm';
     const merged = { n: Lv.n, cap: Lv.cap, t: Lv.t };
     let da = 0;
+    const on = p => !M.skip || !M.skip.includes(p);   // M.skip: panels left out (profiling)
     if (all || parts.t) {
-    ['x', 'y', 'z'].forEach((ax, a) => {
+    if (on('a')) ['x', 'y', 'z'].forEach((ax, a) => {
       // raw and live share the live ring; settled has its own ring (drawn as a second source)
       const src = { ...merged, get: (s, i) => s === 0 ? Lv.raw[(i * nm + m) * 3 + a] : Lv.pos[(i * nm + m) * 3 + a] };
       const c = $('pa-' + ax);
@@ -374,21 +375,25 @@
       overlay(c, { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.pos[(i * nm + m) * 3 + a] }, t0, t1, COL.settled, src);
     });
     M.drawn.a = da;
+    if (on('b')) {
     const speedSrc = { ...merged, get: (s, i) => s === 0 ? Lv.rspd[i * nm + m] : Lv.spd[i * nm + m] };
     M.drawn.b = Plot.lines($('pb-c'), speedSrc, { t0, t1, title: name + ' speed', xlabel: 'time (s)', ylabel: 'speed (mm/s)',
       series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }] });
     overlay($('pb-c'), { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.spd[i * nm + m] }, t0, t1, COL.settled, speedSrc);
+    }
+    if (on('c')) {
     const accSrc = { ...merged, get: (s, i) => s === 0 ? Lv.racc[i * nm + m] : Lv.acc[i * nm + m] };
     M.drawn.c = Plot.lines($('pc-c'), accSrc, { t0, t1, title: name + ' change of speed', xlabel: 'time (s)', ylabel: 'change of speed (mm/s²)',
       series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }] });
     overlay($('pc-c'), { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.acc[i * nm + m] }, t0, t1, COL.settled, accSrc);
+    }
     }
     if (all || parts.b) {
 
     // (d) spectrum
     const fc = st.info.cutoff_hz[m], nf = st.info.noise_floor_hz || 12, fs2 = st.info.rate / 2;
     const sp = st.spec;
-    M.drawn.d = Plot.spectrum($('pd-c'), sp ? sp.rows : [], sp ? sp.df : 1, {
+    if (on('d')) M.drawn.d = Plot.spectrum($('pd-c'), sp ? sp.rows : [], sp ? sp.df : 1, {
       title: `${name} amplitude spectrum${REPORT ? ' (mean over the file)' : ''}`, xlabel: 'frequency (Hz)', ylabel: 'amplitude (mm)',
       series: [{ name: 'x', color: COL.x }, { name: 'y', color: COL.y }, { name: 'z', color: COL.z }],
       shade: [{ f0: 0, f1: fc, color: 'rgba(46,134,193,0.10)', label: 'region 1' },
@@ -396,12 +401,12 @@
               { f0: nf, f1: fs2, color: 'rgba(192,57,43,0.08)', label: 'region 3' }],
       vlines: [{ f: fc, color: '#1f4e79', label: 'fc ' + fc.toFixed(2) + ' Hz' }, { f: nf, color: '#7b241c', label: nf + ' Hz' }] });
     // (e) heatmap
-    M.heatRows = st.heat.draw($('pe-c'), { df: st.heatDf || (sp ? sp.df : 1), lo: LO, hi: HI, title: name + ' sliding DFT, |A| of x/y/z',
+    if (on('e')) M.heatRows = st.heat.draw($('pe-c'), { df: st.heatDf || (sp ? sp.df : 1), lo: LO, hi: HI, title: name + ' sliding DFT, |A| of x/y/z',
       xlabel: 'frequency (Hz)', ylabel: 'time (s)' });
     M.drawn.e = M.heatRows;
     // (f) probe
     const B = st.bands;
-    M.drawn.f = Plot.lines($('pf-c'), { n: B.n, cap: B.cap, t: B.t, get: (s, i) => B.probe[(i * nm + m) * 3 + s] }, {
+    if (on('f')) M.drawn.f = Plot.lines($('pf-c'), { n: B.n, cap: B.cap, t: B.t, get: (s, i) => B.probe[(i * nm + m) * 3 + s] }, {
       t0, t1, title: `${name} amplitude at ${st.probeHz != null ? (+st.probeHz).toFixed(2) : (st.info.probes_hz || [5])[0]} Hz`,
       xlabel: 'time (s)', ylabel: 'amplitude (mm)',
       series: [{ name: 'x', color: COL.x }, { name: 'y', color: COL.y }, { name: 'z', color: COL.z }] });
@@ -412,7 +417,7 @@
       const v = (r2[k * 3] + r2[k * 3 + 1] + r2[k * 3 + 2]) / 3;
       vals.push(v === v ? v : NaN);
     }
-    M.drawn.g = Plot.bars($('pg-c'), st.info.markers, vals, { title: `region-2 RMS (fc … ${nf} Hz)${REPORT ? ', mean over the file' : ', latest window'}`,
+    if (on('g')) M.drawn.g = Plot.bars($('pg-c'), st.info.markers, vals, { title: `region-2 RMS (fc … ${nf} Hz)${REPORT ? ', mean over the file' : ', latest window'}`,
       ylabel: 'RMS (mm)', highlight: m });
     }
     const now = performance.now();
@@ -443,7 +448,7 @@
     const X = t => P.l + (t - t0) / (t1 - t0) * pw, Y = v => P.t + (1 - (v - mn) / (mx - mn)) * ph;
     g.save();
     g.beginPath(); g.rect(P.l, P.t, pw, ph); g.clip();
-    g.strokeStyle = color; g.lineWidth = 1.4;
+    g.strokeStyle = color; g.lineWidth = 1;
     g.beginPath();
     let pen = false, lastCol = -1e9;
     const first = Math.max(0, src.n - src.cap);
@@ -475,6 +480,18 @@
   }
   // Benchmark hook: n full redraws back to back, ms per redraw.
   M.benchDraw = n => { const t = performance.now(); for (let i = 0; i < n; i++) draw(); return (performance.now() - t) / n; };
+  // Benchmark hook: full redraws on every animation frame for ms milliseconds; resolves to the
+  // redraws per second achieved (what a user sees, compositing included).
+  M.animate = ms => new Promise(res => {
+    const t0 = performance.now();
+    let n = 0;
+    const step = () => {
+      draw(); n++;
+      const t = performance.now() - t0;
+      if (t < ms) requestAnimationFrame(step); else res(n * 1000 / t);
+    };
+    requestAnimationFrame(step);
+  });
   M.control = control;
   M.chooseMarker = name => { const i = stores[cur].info.markers.indexOf(name); if (i >= 0) chooseMarker(i); return i; };
   M.setCutoff = v => { $('cutoff').value = v; cutoffInput(); };

@@ -138,26 +138,33 @@ const Plot = (() => {
     for (let s = 0; s < o.series.length; s++) {
       if (o.series[s].legendOnly) continue;
       g.strokeStyle = o.series[s].color;
-      g.lineWidth = o.series[s].width || 1.2;
+      g.lineWidth = o.series[s].width || 1;   // 1 px: hairlines are the fast path of software rasterisers
       g.beginPath();
       let pen = false;
-      if (perPx > 2) {
-        // min/max per pixel column
-        let col = -1, mn = 0, mx = 0, has = false;
+      if (perPx > 1) {
+        // Several samples per pixel column: one 1-px rectangle per column from its min to its
+        // max (extended to the previous column's last value, so the trace stays connected),
+        // all in one filled path: far cheaper to rasterise than a zig-zag stroke.
+        g.fillStyle = o.series[s].color;
+        g.beginPath();
+        let col = -1, mn = 0, mx = 0, has = false, last = NaN, prev = NaN;
         const flush = () => {
-          if (!has) { pen = false; return; }
-          const x = PAD.l + col + 0.5;
-          if (!pen) g.moveTo(x, A.Y(mx)); else g.lineTo(x, A.Y(mx));
-          g.lineTo(x, A.Y(mn));
-          pen = true; drawn++;
+          if (!has) { prev = NaN; return; }
+          let a = mn, b = mx;
+          if (prev === prev) { if (prev < a) a = prev; if (prev > b) b = prev; }
+          const y0 = A.Y(b), y1 = A.Y(a);
+          g.rect(PAD.l + col, y0, 1, Math.max(1, y1 - y0));
+          prev = last; drawn++;
         };
         for (let k = lo; k < hi; k++) {
           const c = Math.floor(A.X(T(k)) - PAD.l);
           if (c !== col) { if (col >= 0) flush(); col = c; has = false; }
           const v = src.get(s, k % src.cap);
-          if (v === v) { if (!has) { mn = mx = v; has = true; } else { if (v < mn) mn = v; if (v > mx) mx = v; } }
+          if (v === v) { last = v; if (!has) { mn = mx = v; has = true; } else { if (v < mn) mn = v; if (v > mx) mx = v; } }
         }
         flush();
+        g.fill();
+        continue;
       } else {
         for (let k = lo; k < hi; k++) {
           const v = src.get(s, k % src.cap);
@@ -165,6 +172,7 @@ const Plot = (() => {
           const x = A.X(T(k)), y = A.Y(v);
           if (!pen) g.moveTo(x, y); else g.lineTo(x, y);
           pen = true; drawn++;
+          if ((drawn & 127) === 0) { g.stroke(); g.beginPath(); g.moveTo(x, y); }
         }
       }
       g.stroke();
@@ -215,7 +223,7 @@ const Plot = (() => {
     const floor = Math.pow(10, y0);
     rows.forEach((r, s) => {
       g.strokeStyle = o.series[s].color;
-      g.lineWidth = 1.2;
+      g.lineWidth = 1;
       g.beginPath();
       for (let k = 1; k < r.length; k++) {
         const x = A.X(k * df), y = A.Y(Math.max(floor, r[k] > 0 ? r[k] : floor));

@@ -8,6 +8,7 @@ import path from 'node:path';
 import fs from 'node:fs';
 import * as H from './harness.mjs';
 
+H.skipWithoutBrowser();
 const d = new H.Daemon({ idle_timeout_s: 2 });
 await d.ready();
 const web = await d.web();

@@ -50,3 +50,9 @@ if python3.found()
     suite : ['cli'], env : test_env, timeout : 60,
     depends : client_exes.has_key('mocap-ctl') ? [mocapd_exe, client_exes['mocap-ctl']] : [mocapd_exe])
 endif
+if fs.exists(meson.project_source_root() / 'client' / 'sub_topics.c')
+  test('live-sub-topics', executable('test_sub_topics',
+      ['live/test_sub_topics.c', meson.project_source_root() / 'client' / 'sub_topics.c'],
+      include_directories : [root_inc, build_inc]),
+    suite : ['cli'], env : test_env, timeout : 60)
+endif

@@ -45,23 +45,25 @@ static double synth(size_t m, int a, size_t k, unsigned *rng)
 static void usage(void)
 {
 	fprintf(stderr, "usage: bench_feeder --endpoint EP [--streams S] [--markers M] [--frames F]\n"
-			"       [--rate HZ] [--pace HZ] [--stamps FILE] [--prefix NAME] [--end]\n"
+			"       [--rate HZ] [--pace HZ] [--stamps FILE] [--prefix NAME] [--end] [--warmup S]\n"
 			"  --rate: the stream's declared rate (120); --pace: frames/s per stream sent\n"
-			"  (0 = as fast as the daemon takes them, the default)\n");
+			"  (0 = as fast as the daemon takes them, the default); --warmup: seconds between\n"
+			"  the stream messages and the first frame (0.3)\n");
 }
 
 int main(int argc, char **argv)
 {
 	const char *ep = NULL, *stamps_path = NULL, *prefix = "b";
 	long n_streams = 1, n_markers = 58, frames = 10000;
-	double rate = 120.0, pace = 0.0;
+	double rate = 120.0, pace = 0.0, warmup = 0.3;
 	int send_end = 0;
 	static const struct option lo[] = {
 		{ "endpoint", required_argument, 0, 'e' }, { "streams", required_argument, 0, 's' },
 		{ "markers", required_argument, 0, 'm' },  { "frames", required_argument, 0, 'f' },
 		{ "rate", required_argument, 0, 'r' },     { "pace", required_argument, 0, 'p' },
 		{ "stamps", required_argument, 0, 't' },   { "prefix", required_argument, 0, 'x' },
-		{ "end", no_argument, 0, 'E' },            { 0, 0, 0, 0 },
+		{ "end", no_argument, 0, 'E' },            { "warmup", required_argument, 0, 'w' },
+		{ 0, 0, 0, 0 },
 	};
 	int c;
 	while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
@@ -75,10 +77,12 @@ int main(int argc, char **argv)
 		case 't': stamps_path = optarg; break;
 		case 'x': prefix = optarg; break;
 		case 'E': send_end = 1; break;
+		case 'w': warmup = strtod(optarg, NULL); break;
 		default: usage(); return 2;
 		}
 	}
-	if (!ep || n_streams < 1 || n_markers < 1 || frames < 1 || !(rate > 0) || pace < 0) {
+	if (!ep || n_streams < 1 || n_markers < 1 || frames < 1 || !(rate > 0) || pace < 0 ||
+	    !(warmup >= 0) || warmup > 60) {
 		usage();
 		return 2;
 	}
@@ -153,7 +157,7 @@ int main(int argc, char **argv)
 		zmq_send(sock, w->data, w->len, 0);
 	}
 	/* Give the daemon time to open the streams (engines, FFTW plans) before the clock starts. */
-	usleep(300000);
+	usleep((useconds_t)(warmup * 1e6));
 
 	size_t cap = tail_len[0] + 256;
 	for (size_t k = 1; k < PERIOD; k++)

@@ -101,17 +101,19 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
         sub = subprocess.Popen(sub_cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         sub.stderr.readline()  # "ready"
         feed_cmd = [a.feeder, '--endpoint', ep(srv.ing), '--streams', str(streams), '--markers',
-                    str(MARKERS), '--frames', str(frames), '--pace', str(pace)]
+                    str(MARKERS), '--frames', str(frames), '--pace', str(pace),
+                    '--warmup', '1.5']  # stream set-up (engines, FFTW plans, butter) off the clock
         if stamps:
             feed_cmd += ['--stamps', st]
         feed = subprocess.Popen(feed_cmd, stdout=subprocess.PIPE, text=True)
         rss_samples = []
         if rss is not None:
-            t_next = time.monotonic() + rss
+            t_begin = time.monotonic()
+            t_next = t_begin + 10  # first sample once the stream runs
             while feed.poll() is None:
                 time.sleep(0.5)
                 if time.monotonic() >= t_next:
-                    rss_samples.append((round(time.monotonic() - (t_next - rss), 1), srv.rss_kb()))
+                    rss_samples.append((time.monotonic() - t_begin, srv.rss_kb()))
                     t_next += rss
         fout = json.loads(feed.communicate()[0])
         out, _ = sub.communicate()

@@ -127,3 +127,51 @@ export function done() {
   stopAll();
   process.exit(failed ? 1 : 0);
 }
+
+// A bare WebSocket client on a TCP socket (RFC 6455: handshake, masked client frames), for the
+// tab that never reads and for hand-made bad frames. opts.read false: pause after the handshake.
+import net from 'node:net';
+import crypto from 'node:crypto';
+export function rawWs(url, opts = {}) {
+  const u = new URL(url);
+  return new Promise((resolve, reject) => {
+    const sock = net.connect(+u.port, u.hostname);
+    const key = crypto.randomBytes(16).toString('base64');
+    let buf = Buffer.alloc(0), open = false;
+    const ws = { sock, texts: [], send: (data, opcode = 1) => sock.write(frame(data, opcode)), close: () => sock.destroy() };
+    sock.on('connect', () => sock.write(`GET /ws HTTP/1.1\r\nHost: ${u.host}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n` +
+      `Sec-WebSocket-Key: ${key}\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: mocap\r\n\r\n`));
+    sock.on('data', d => {
+      buf = Buffer.concat([buf, d]);
+      if (!open) {
+        const e = buf.indexOf('\r\n\r\n');
+        if (e < 0) return;
+        if (!/^HTTP\/1\.1 101/.test(buf.slice(0, e).toString())) { reject(new Error('no upgrade: ' + buf.slice(0, e))); return; }
+        buf = buf.slice(e + 4);
+        open = true;
+        if (opts.read === false) sock.pause();
+        resolve(ws);
+      }
+      for (;;) {   // server frames are unmasked
+        if (buf.length < 2) return;
+        let len = buf[1] & 127, off = 2;
+        if (len === 126) { if (buf.length < 4) return; len = buf.readUInt16BE(2); off = 4; }
+        else if (len === 127) { if (buf.length < 10) return; len = Number(buf.readBigUInt64BE(2)); off = 10; }
+        if (buf.length < off + len) return;
+        if ((buf[0] & 15) === 1) ws.texts.push(buf.slice(off, off + len).toString());
+        buf = buf.slice(off + len);
+      }
+    });
+    sock.on('error', reject);
+  });
+}
+function frame(data, opcode) {
+  const p = Buffer.isBuffer(data) ? data : Buffer.from(data);
+  const mask = crypto.randomBytes(4);
+  const head = p.length < 126 ? Buffer.from([0x80 | opcode, 0x80 | p.length])
+    : p.length < 65536 ? Buffer.from([0x80 | opcode, 0x80 | 126, p.length >> 8, p.length & 255])
+    : Buffer.concat([Buffer.from([0x80 | opcode, 0x80 | 127]), (() => { const b = Buffer.alloc(8); b.writeBigUInt64BE(BigInt(p.length)); return b; })()]);
+  const body = Buffer.alloc(p.length);
+  for (let i = 0; i < p.length; i++) body[i] = p[i] ^ mask[i & 3];
+  return Buffer.concat([head, mask, body]);
+}

@@ -1,0 +1,59 @@
+// tests/web/test_badinput.mjs — bad WebSocket input to mocap-web: garbage frames, binary frames,
+// unknown ops and control commands, an oversized message, a subscribe to 10,000 topics. Each is
+// answered with an error to that tab only; the tab stays connected and usable, and a second tab
+// watching the same stream sees no error and keeps receiving frames.
+import path from 'node:path';
+import * as H from './harness.mjs';
+
+H.skipWithoutBrowser();
+const d = new H.Daemon();
+await d.ready();
+const web = await d.web();
+const file = d.synth(path.join(d.dir, 'signer.csv'), ['--duration', '60', '--markers', '8']);
+const feed = d.feed(file, 'bad');
+const b = await H.browser();
+const watcher = await b.newPage({ viewport: { width: 1200, height: 900 } });
+await watcher.goto(web.url);
+await H.until(() => watcher.evaluate(() => window.mocap.recv.frame > 20), 10000);
+
+const ws = await H.rawWs(web.url);
+ws.send(JSON.stringify({ op: 'sub', topics: ['frame.bad'] }));
+await H.until(() => ws.texts.some(t => t.includes('"topic":"frame.bad"')), 5000);
+H.check(ws.texts.some(t => t.includes('"topic":"frame.bad"')), 'the raw client receives frames after subscribing');
+const cases = [
+  ['garbage text', () => ws.send('\x00\x01garbage{{{'), /not JSON/],
+  ['binary frame', () => ws.send(Buffer.from([1, 2, 3, 255]), 2), /binary frames are not accepted/],
+  ['unknown op', () => ws.send('{"op":"explode"}'), /op: unknown 'explode'/],
+  ['unknown control command', () => ws.send('{"op":"ctl","id":3,"req":{"cmd":"shutdown"}}'), /req\.cmd: unknown command 'shutdown'/],
+  ['unknown topic', () => ws.send('{"op":"sub","topics":["passwords"]}'), /topics\[0\]: unknown topic/],
+  ['all spectra at once', () => ws.send('{"op":"sub","topics":["spectrum."]}'), /one stream and one marker/],
+  ['oversized message (1 MiB)', () => ws.send('{"op":"sub","topics":["' + 'x'.repeat(1 << 20) + '"]}'), /message too large: at most 262144 bytes/],
+  ['10,000 topics', () => ws.send(JSON.stringify({ op: 'sub', topics: Array.from({ length: 10000 }, (_, i) => 'frame.s' + i) })), /topics: at most 32 per tab \(got 10000\)/],
+];
+for (const [what, send, want] of cases) {
+  const n = ws.texts.length;
+  send();
+  const err = await H.until(() => ws.texts.slice(n).find(t => t.startsWith('{"type":"error"')), 3000);
+  H.check(err && want.test(err), `${what}: refused with a message to that tab`, err ? JSON.parse(err).error.slice(0, 100) : 'no reply');
+}
+// a control call for a stream that does not exist: the daemon's error comes back to this tab
+let n = ws.texts.length;
+ws.send('{"op":"ctl","id":41,"req":{"cmd":"config","stream":"nope","marker":"x","cutoff_hz":2}}');
+const rep = await H.until(() => ws.texts.slice(n).find(t => t.startsWith('{"type":"ctl","id":41')), 4000);
+H.check(rep && /"ok":false/.test(rep) && /stream/.test(rep), 'a control call for no stream: the daemon error reaches the tab', rep);
+// still usable: the earlier subscription is intact, a ping answers
+n = ws.texts.length;
+ws.send('{"op":"ping","id":5}');
+H.check(await H.until(() => ws.texts.slice(n).some(t => t === '{"type":"pong","id":5}'), 3000), 'the tab is still connected and answered');
+H.check(await H.until(() => ws.texts.slice(n).some(t => t.includes('"topic":"frame.bad"')), 3000), 'the tab still receives its frames');
+// the other tab: no errors, frames keep coming
+const w0 = await watcher.evaluate(() => window.mocap.recv.frame);
+await H.sleep(1000);
+const w = await watcher.evaluate(() => ({ errors: window.mocap.errors.length, frame: window.mocap.recv.frame, ws: window.mocap.ws }));
+H.check(w.errors === 0, 'the other tab saw none of these errors', w.errors);
+H.check(w.ws === 'open' && w.frame - w0 > 60, 'the other tab kept receiving frames (> 60 in 1 s)', w.frame - w0);
+H.check(d.proc.exitCode === null && web.exitCode === null, 'mocapd and mocap-web still run');
+feed.kill();
+ws.close();
+await b.close();
+H.done();

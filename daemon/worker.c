@@ -14,6 +14,7 @@
 #include "daemon/log.h"
 #include "daemon/stream.h"
 #include "dsp/engine.h"
+#include "dsp/profile.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -27,6 +28,8 @@ typedef struct wstream {
 	uint64_t n[T_N];
 	uint64_t *spec_n;
 	double t_ingest;
+	dsp_profile_lever *lever;     /* mean parent distance per marker, for profile's rms_deg */
+	cfgref *cfg;                  /* the config the stream was opened with (class table) */
 } wstream;
 
 typedef struct wctx {
@@ -125,6 +128,8 @@ static void wstream_free(wstream **p)
 	if (!*p)
 		return;
 	dsp_engine_destroy(&(*p)->e);
+	dsp_profile_lever_destroy(&(*p)->lever);
+	cfgref_put(&(*p)->cfg);
 	free((*p)->spec_n);
 	free(*p);
 	*p = NULL;
@@ -164,6 +169,13 @@ static void do_open(wctx *c, witem *it)
 		send_out(c, WO_OPEN_FAILED, s, it->t_ingest, NULL, NULL, 0);
 		return;
 	}
+	const dsp_engine_info *in = dsp_engine_info_get(ws->e);
+	int has_parents = 0;
+	for (size_t m = 0; it->desc->parents && m < in->n_markers; m++)
+		has_parents |= it->desc->parents[m] >= 0;
+	ws->lever = dsp_profile_lever_create(in->n_markers, has_parents ? it->desc->parents : NULL,
+					     in->classes);
+	ws->cfg = cfgref_get(it->cfg);
 	s->wpriv = ws;
 	stream_msg(c, ws);
 }
@@ -179,6 +191,53 @@ static json_t *ctl_error(const char *fmt, ...)
 	return json_pack("{s:b,s:s}", "ok", 0, "error", b);
 }
 
+/* Region-2 profile: per marker (the engine's mean region-2 RMS) and per class, converted to an
+ * angle by the small-angle rule with the mean distance to the parent marker (dsp/profile.h). */
+static json_t *profile_reply(wstream *ws)
+{
+	const dsp_engine_info *in = dsp_engine_info_get(ws->e);
+	size_t n = in->n_markers, k = 0;
+	double *r2 = calloc(n, sizeof(double)), *lev = calloc(n, sizeof(double));
+	dsp_profile_entry *pe = calloc(DSP_CLASS_MAX, sizeof(*pe));
+	json_t *arr = json_array(), *cls = json_object();
+	if (!r2 || !lev || !pe || !arr || !cls) {
+		free(r2);
+		free(lev);
+		free(pe);
+		json_decref(arr);
+		json_decref(cls);
+		return ctl_error("%s", "out of memory");
+	}
+	dsp_engine_profile(ws->e, r2);
+	if (ws->lever)
+		dsp_profile_lever_get(ws->lever, lev);
+	else
+		for (size_t m = 0; m < n; m++)
+			lev[m] = NAN;
+	for (size_t m = 0; m < n; m++)
+		json_array_append_new(arr, json_pack("{s:s,s:s,s:f,s:o,s:o}", "marker", in->markers[m],
+						     "class", in->classes[m], "cutoff_hz", in->cutoff_hz[m],
+						     "region2_rms_mm", isnan(r2[m]) ? json_null() : json_real(r2[m]),
+						     "lever_mm", isfinite(lev[m]) ? json_real(lev[m]) : json_null()));
+	if (dsp_profile_compute(&ws->cfg->cfg.engine.classes, in->noise_floor_hz, n, in->classes,
+				in->cutoff_hz, r2, lev, pe, DSP_CLASS_MAX, &k) == 0)
+		for (size_t i = 0; i < k; i++)
+			json_object_set_new(cls, pe[i].cls,
+					    json_pack("{s:[f,f],s:o,s:o,s:o,s:f,s:I}", "band_hz", pe[i].band_lo_hz,
+						      pe[i].band_hi_hz, "rms_mm",
+						      isfinite(pe[i].rms_mm) ? json_real(pe[i].rms_mm) : json_null(),
+						      "rms_deg",
+						      isfinite(pe[i].rms_deg) ? json_real(pe[i].rms_deg) : json_null(),
+						      "lever_mm",
+						      isfinite(pe[i].lever_mm) ? json_real(pe[i].lever_mm) : json_null(),
+						      "seed_deg", pe[i].seed_deg, "markers", (json_int_t)pe[i].n_markers));
+	free(r2);
+	free(lev);
+	free(pe);
+	return json_pack("{s:b,s:s,s:[f,f],s:o,s:o}", "ok", 1, "stream", ws->s->name, "band_hz", 0.0,
+			 in->noise_floor_hz, "markers", arr, "classes", cls);
+}
+
 static json_t *do_ctl(wctx *c, wstream *ws, json_t *req)
 {
 	const char *cmd = json_string_value(json_object_get(req, "cmd"));
@@ -188,24 +247,8 @@ static json_t *do_ctl(wctx *c, wstream *ws, json_t *req)
 		sync_counters(ws);
 		return json_pack("{s:b,s:s}", "ok", 1, "stream", ws->s->name);
 	}
-	if (strcmp(cmd, "profile") == 0) {
-		double *p = calloc(in->n_markers, sizeof(double));
-		json_t *arr = json_array();
-		if (!p || !arr) {
-			free(p);
-			json_decref(arr);
-			return ctl_error("%s", "out of memory");
-		}
-		dsp_engine_profile(ws->e, p);
-		for (size_t m = 0; m < in->n_markers; m++)
-			json_array_append_new(arr, json_pack("{s:s,s:s,s:f,s:o}", "marker", in->markers[m],
-							     "class", in->classes[m], "cutoff_hz",
-							     in->cutoff_hz[m], "region2_rms_mm",
-							     isnan(p[m]) ? json_null() : json_real(p[m])));
-		free(p);
-		return json_pack("{s:b,s:s,s:[f,f],s:o}", "ok", 1, "stream", ws->s->name, "band_hz", 0.0,
-				 in->noise_floor_hz, "markers", arr);
-	}
+	if (strcmp(cmd, "profile") == 0)
+		return profile_reply(ws);
 	/* config get / set on one marker */
 	const char *marker = json_string_value(json_object_get(req, "marker"));
 	size_t m = 0;
@@ -249,6 +292,8 @@ static void handle(wctx *c, witem *it)
 	case W_FRAME:
 		if (!ws)
 			break;
+		if (ws->lever)
+			dsp_profile_lever_push(ws->lever, it->pos);
 		if (dsp_engine_push(ws->e, it->seq, it->t, it->pos) < 0) {
 			atomic_fetch_add(&s->rejected, 1);
 			event(c, ws, "rejected", (int64_t)it->seq, NULL, "seq: not after the previous frame");

@@ -57,6 +57,11 @@ try:
     r = d.call({"cmd": "profile", "stream": "c1"})
     check(r["ok"] and len(r["markers"]) == 3 and all(m["region2_rms_mm"] is not None for m in r["markers"]),
           "profile: region-2 RMS per marker %s" % [round(m["region2_rms_mm"] or -1, 6) for m in r["markers"]])
+    cls = r.get("classes", {})
+    check(set(cls) == {"hips", "wrist"} and all(c["rms_mm"] is not None and c["rms_deg"] is not None
+                                                        and c["band_hz"][1] == 12 for c in cls.values()),
+          "profile: per class rms_mm and rms_deg (small-angle rule over the parent distance) %s"
+          % {k: (round(v["rms_mm"], 6), round(v["rms_deg"], 6)) for k, v in cls.items()})
     r = d.call({"cmd": "reset", "stream": "c1"})
     got = dutil.collect(sub, lambda out: any(t == "event.c1" and '"kind":"reset"' in b for t, b in out), timeout=3)
     check(r["ok"] and any('"kind":"reset"' in b for t, b in got), "reset: ok and a reset event")

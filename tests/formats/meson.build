@@ -42,3 +42,12 @@ test_mutate_exe = executable('test_formats_mutate', 'test_mutate.c',
   dependencies : [formats_dep, m_dep])
 test('formats_mutate', test_mutate_exe, args : [meson.current_source_dir()],
   suite : ['formats'], env : test_env, timeout : 300)
+
+# Real files: direct vs via marker CSV through the engine; jab.HTR stands on the floor.
+if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_key('mocap-clean')
+  test('formats_roundtrip_engine', python3,
+    args : [meson.current_source_dir() / 'check_roundtrip.py', client_exes['mocap-convert'],
+            client_exes['mocap-clean']],
+    suite : ['formats'], env : test_env, timeout : 180,
+    depends : [client_exes['mocap-convert'], client_exes['mocap-clean']])
+endif

@@ -15,7 +15,7 @@
 #define WEB_MAX_SUBS 32           /* topics one tab may hold */
 #define WEB_MAX_TOPIC 128         /* bytes of one topic, including the NUL */
 #define WEB_MAX_REQUEST 262144    /* bytes of one message from a tab */
-#define WEB_QUEUE_MSGS 256        /* messages queued per tab before the oldest is dropped */
+#define WEB_QUEUE_MSGS 1024       /* messages queued per tab before the oldest is dropped (~4 s) */
 #define WEB_QUEUE_BYTES (8u << 20) /* bytes queued per tab before the oldest is dropped */
 
 /* One message for the browsers: payload text at buf + WEB_MSG_PRE, len bytes (not

@@ -138,7 +138,7 @@ export function rawWs(url, opts = {}) {
     const sock = net.connect(+u.port, u.hostname);
     const key = crypto.randomBytes(16).toString('base64');
     let buf = Buffer.alloc(0), open = false;
-    const ws = { sock, texts: [], send: (data, opcode = 1) => sock.write(frame(data, opcode)), close: () => sock.destroy() };
+    const ws = { sock, texts: [], count: 0, send: (data, opcode = 1) => sock.write(frame(data, opcode)), close: () => sock.destroy() };
     sock.on('connect', () => sock.write(`GET /ws HTTP/1.1\r\nHost: ${u.host}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n` +
       `Sec-WebSocket-Key: ${key}\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: mocap\r\n\r\n`));
     sock.on('data', d => {
@@ -158,7 +158,10 @@ export function rawWs(url, opts = {}) {
         if (len === 126) { if (buf.length < 4) return; len = buf.readUInt16BE(2); off = 4; }
         else if (len === 127) { if (buf.length < 10) return; len = Number(buf.readBigUInt64BE(2)); off = 10; }
         if (buf.length < off + len) return;
-        if ((buf[0] & 15) === 1) ws.texts.push(buf.slice(off, off + len).toString());
+        if ((buf[0] & 15) === 1) {
+          if (opts.countOnly) { if (buf.slice(off, off + 40).toString().startsWith(opts.countOnly)) ws.count++; }
+          else ws.texts.push(buf.slice(off, off + len).toString());
+        }
         buf = buf.slice(off + len);
       }
     });

@@ -25,6 +25,7 @@ await H.until(() => tab1.evaluate(() => window.mocap.recv.frame > 240), 15000);
 // A window of `s` seconds: frames/s seen by tab1, daemon latency p50 (median of its stats).
 async function measure(s) {
   const f0 = await tab1.evaluate(() => window.mocap.recv.frame), t0 = Date.now();
+  const d0 = (await tab1.evaluate(() => window.mocap.bridge)).dropped;
   const lat = [];
   for (let i = 0; i < s; i++) {
     await H.sleep(1000);
@@ -34,11 +35,12 @@ async function measure(s) {
   }
   const f1 = await tab1.evaluate(() => window.mocap.recv.frame);
   lat.sort((a, b) => a - b);
-  return { rate: (f1 - f0) * 1000 / (Date.now() - t0), p50: lat[lat.length >> 1] };
+  const d1 = (await tab1.evaluate(() => window.mocap.bridge)).dropped;
+  return { rate: (f1 - f0) * 1000 / (Date.now() - t0), p50: lat[lat.length >> 1], dropped: d1 - d0 };
 }
 const rss = () => { try { return +/VmRSS:\s+(\d+)/.exec(fs.readFileSync(`/proc/${web.pid}/status`, 'utf8'))[1]; } catch (e) { return NaN; } };
 const one = await measure(6);
-console.log(`# one tab: ${one.rate.toFixed(1)} frames/s, daemon latency p50 ${one.p50} ms, bridge RSS ${rss()} kB`);
+console.log(`# one tab: ${one.rate.toFixed(1)} frames/s, daemon latency p50 ${one.p50} ms, bridge RSS ${rss()} kB, tab dropped ${one.dropped}`);
 
 const stuck = await H.rawWs(web.url, { read: false });
 stuck.send(JSON.stringify({ op: 'sub', topics: ['frame.load', 'settled.load', 'bands.load', 'event.', 'stats', 'spectrum.load.LeftHand', 'spectrum.load.RightHand'] }));
@@ -47,15 +49,14 @@ stuck.send(JSON.stringify({ op: 'sub', topics: ['frame.load', 'settled.load', 'b
 // measures), so 10 reading tabs in all.
 const readers = [];
 for (let i = 0; i < 9; i++) {
-  const r = await H.rawWs(web.url);
+  const r = await H.rawWs(web.url, { countOnly: '{"topic":"frame.load"' });
   r.send(JSON.stringify({ op: 'sub', topics: ['stream.', 'frame.load', 'settled.load', 'bands.load', 'event.', 'stats', 'spectrum.load.LeftHand'] }));
   readers.push(r);
 }
-const frames = r => r.texts.reduce((n, t) => n + (t.startsWith('{"topic":"frame.load"') ? 1 : 0), 0);
+const frames = r => r.count;
 await H.until(() => readers.every(r => frames(r) > 60), 20000);
 await H.sleep(1000);
 const r0 = readers.map(frames), rt0 = Date.now();
-const drop0 = (await tab1.evaluate(() => window.mocap.bridge)).dropped;
 const many = await measure(8);
 const readerRates = readers.map((r, i) => (frames(r) - r0[i]) * 1000 / (Date.now() - rt0));
 const rssMany = rss();
@@ -67,7 +68,8 @@ H.check(many.rate >= 0.8 * one.rate && many.rate <= 1.2 * one.rate, 'tab update 
   `${many.rate.toFixed(1)} vs ${one.rate.toFixed(1)} frames/s`);
 H.check(many.p50 <= one.p50 * 1.2 || many.p50 - one.p50 <= 0.1, 'daemon latency p50 within 20 % (or 0.1 ms) of the one-tab run', `${many.p50} vs ${one.p50} ms`);
 // the browser tab drops only what it is itself too slow to read (a busy 2-core host)
-H.check(bridge.dropped - drop0 <= 0.05 * many.rate * 8 * 2, 'the browser tab lost at most 5 % while loaded', bridge.dropped - drop0);
+H.check(many.dropped <= 0.05 * many.rate * 8 * 2, 'the browser tab lost at most 5 % of its messages while loaded',
+  `${many.dropped} (one-tab run: ${one.dropped})`);
 H.check(bridge.dropped_all_tabs > 0, 'the never-reading client\'s drops are counted', bridge.dropped_all_tabs);
 H.check(rssMany < 200000, 'bridge memory stays bounded (< 200 MB RSS)', rssMany + ' kB');
 const st = d.ctl('streams').streams.find(s => s.stream === 'load');

@@ -1,8 +1,9 @@
 /* bench/daemon/relay.c — the relay baseline of the live benchmarks: PULL -> parse -> encode -> PUB
  * with no DSP, on the daemon's own code: proto/decode.h (jansson parse + validation, as mocapd's
  * I/O thread) and proto/msg.h encoders (as mocapd's workers). Per input frame of seq k >= 2 it
- * publishes frame.<s> and settled.<s> for instant k-2 (positions as received, raw = the same,
- * speed/accel by central differences over a 3-frame ring, filled all false) and, every
+ * publishes frame.<s> and settled.<s> for instant k-2 (positions as received, raw = the same in
+ * the live one only, speed/accel by central differences over a 3-frame ring, filled all false)
+ * and, every
  * round(0.1 * rate) frames, bands.<s> (RMS fields filled from positions). One thread, no queues.
  */
 #include <getopt.h>
@@ -121,7 +122,8 @@ static void on_frame(void *sock, proto_jsonw *w, rstream *s, uint64_t seq, doubl
 			    s->speed, s->accel, s->filled, mid, s->speed, s->accel };
 	proto_msg_frame(w, s->name, ++s->n_frame, &f);
 	pub(sock, s->t_frame, w);
-	f.tier = DSP_TIER_SETTLED;
+	f.tier = DSP_TIER_SETTLED; /* as mocapd: the settled tier carries no raw fields */
+	f.raw = f.raw_speed = f.raw_accel = NULL;
 	proto_msg_frame(w, s->name, ++s->n_settled, &f);
 	pub(sock, s->t_settled, w);
 	if (s->frames % s->bands_every == 0) {

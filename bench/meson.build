@@ -1,6 +1,6 @@
 # bench/: benchmark() targets, run with `meson test -C build --benchmark` (never in the test suite).
 fs = import('fs')
-foreach d : ['sdft', 'engine', 'formats', 'filter', 'enliven', 'proto', 'daemon', 'clean', 'clients']
+foreach d : ['sdft', 'engine', 'formats', 'filter', 'enliven', 'proto', 'daemon', 'clean', 'clients', 'web']
   if fs.exists(d / 'meson.build')
     subdir(d)
   endif

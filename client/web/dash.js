@@ -124,7 +124,7 @@
     document.body.append(bar, grid);
     for (const s of [2, 5, 10, 20, 30, 60]) $('win').append(el('option', { value: s }, s + ' s'));
     if (REPORT) $('win').append(el('option', { value: 'all' }, 'whole file'));
-    $('win').value = REPORT ? 'all' : '10';
+    $('win').value = REPORT ? 'all' : '20';
     $('win').onchange = () => { dirty = true; };
     if (REPORT) $('viewend').oninput = () => { dirty = true; };
     $('stream').onchange = () => chooseStream($('stream').value);

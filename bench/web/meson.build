@@ -1,0 +1,10 @@
+# bench/web/: the dashboard's drawing rate in headless chromium (report and live), 58 markers.
+node_bench = find_program('node', required : false)
+bench_web_deps = [mocapd_exe]
+foreach n, e : client_exes
+  bench_web_deps += e
+endforeach
+if node_bench.found() and fs.exists('bench_draw.mjs')
+  benchmark('web-draw', node_bench, args : [meson.current_source_dir() / 'bench_draw.mjs'],
+    env : test_env, timeout : 300, depends : bench_web_deps)
+endif

@@ -3,7 +3,8 @@
  * 100,000 frames; argv[1] = frames, argv[2] = markers), then times fmt_reader_open + reading
  * every frame (which includes the CSV time-column pre-pass and the HTR index pass). Values are
  * smooth sinusoids written as the usual writers do (CSV "%.17g", HTR/TRC "%f"-style, BVH "%.4f",
- * C3D Intel floats); prints peak RSS to show memory does not grow with the file. Not a test.
+ * C3D Intel floats); prints peak RSS to show memory does not grow with the file, and compares
+ * each reader's frames/s with the engine's on the same CPU clock (target >= 5x). Not a test.
  */
 #include <math.h>
 #include <stdint.h>
@@ -15,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "dsp/engine.h"
 #include "formats/csv_write.h"
 #include "formats/reader.h"
 
@@ -22,10 +24,11 @@ static long nf = 100000;
 static int nm = 58;
 static char dir[256];
 
+/* Process CPU time: the machines are shared, wall time would include the neighbours. */
 static double now(void)
 {
 	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
 	return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
@@ -239,7 +242,38 @@ static void gen_c3d(const char *path)
 	fclose(f);
 }
 
-static void run(const char *name, void (*gen)(const char *))
+/* Frames per second of the engine (all tiers, defaults) on nm markers, the same CPU clock. */
+static double engine_fps(void)
+{
+	char **names = calloc((size_t)nm, sizeof(char *));
+	for (int m = 0; m < nm; m++) {
+		names[m] = malloc(16);
+		snprintf(names[m], 16, "M%02d", m);
+	}
+	dsp_engine_config cfg;
+	dsp_engine_config_defaults(&cfg);
+	char err[256];
+	dsp_engine *e = dsp_engine_create(120.0, (size_t)nm, (const char *const *)names, NULL, &cfg,
+					  NULL, err, sizeof(err));
+	double *pos = malloc(3 * (size_t)nm * sizeof(double));
+	long frames = nf < 20000 ? nf : 20000;
+	double t0 = now();
+	for (long i = 0; e && i < frames; i++) {
+		for (int m = 0; m < nm; m++)
+			for (int k = 0; k < 3; k++)
+				pos[3 * m + k] = val(m, i, k);
+		dsp_engine_push(e, (uint64_t)i, NAN, pos);
+	}
+	double dt = now() - t0;
+	dsp_engine_destroy(&e);
+	for (int m = 0; m < nm; m++)
+		free(names[m]);
+	free(names);
+	free(pos);
+	return (double)frames / dt;
+}
+
+static double run(const char *name, void (*gen)(const char *))
 {
 	char path[512];
 	snprintf(path, sizeof(path), "%s/bench.%s", dir, name);
@@ -255,7 +289,7 @@ static void run(const char *name, void (*gen)(const char *))
 	if (!r) {
 		printf("%-4s open failed: %s\n", name, err.msg);
 		unlink(path);
-		return;
+		return 0;
 	}
 	size_t n = fmt_reader_info(r)->n_markers;
 	double *pos = malloc(3 * n * sizeof(double)), t, sum = 0;
@@ -277,6 +311,7 @@ static void run(const char *name, void (*gen)(const char *))
 	free(pos);
 	fmt_reader_destroy(&r);
 	unlink(path);
+	return frames / dt;
 }
 
 int main(int argc, char **argv)
@@ -296,11 +331,18 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	printf("formats benchmark: %d markers x %ld frames per file (temp dir %s)\n", nm, nf, dir);
-	run("csv", gen_csv);
-	run("htr", gen_htr);
-	run("bvh", gen_bvh);
-	run("trc", gen_trc);
-	run("c3d", gen_c3d);
+	static const char *const names[5] = { "csv", "htr", "bvh", "trc", "c3d" };
+	double fps[5];
+	fps[0] = run("csv", gen_csv);
+	fps[1] = run("htr", gen_htr);
+	fps[2] = run("bvh", gen_bvh);
+	fps[3] = run("trc", gen_trc);
+	fps[4] = run("c3d", gen_c3d);
 	rmdir(dir);
+	double efps = engine_fps();
+	printf("engine (all tiers, %d markers, 120 Hz): %.0f frames/s (process CPU time)\n", nm, efps);
+	printf("reading / engine speed (target >= 5x, so reading is never the bottleneck):\n");
+	for (int i = 0; i < 5; i++)
+		printf("  %-4s %6.1fx  %s\n", names[i], fps[i] / efps, fps[i] >= 5 * efps ? "met" : "MISSED");
 	return 0;
 }

@@ -51,3 +51,8 @@ if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_
     suite : ['formats'], env : test_env, timeout : 180,
     depends : [client_exes['mocap-convert'], client_exes['mocap-clean']])
 endif
+
+test_fastfloat_exe = executable('test_formats_fastfloat', 'test_fastfloat.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_fastfloat', test_fastfloat_exe, suite : ['formats'], env : test_env, timeout : 120)

@@ -1,0 +1,121 @@
+/* tests/formats/test_fastfloat.c — the fast decimal parser against strtod, bit for bit: random
+ * doubles of every magnitude printed as %.17g, %.16g, %.15g, %.12g, %.6f, %g and %e, random digit
+ * strings with random exponents and leading/trailing zeros, and hand-picked edge cases. Every
+ * input the fast path accepts must give exactly strtod's double; the test also reports how often
+ * the fast path applied (it must be most of the time for writer-like numbers, or it is useless). */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "formats/fastfloat.h"
+#include "tests/testutil.h"
+
+static uint64_t rng = 0x9e3779b97f4a7c15ull;
+static uint64_t next(void)
+{
+	rng ^= rng << 13;
+	rng ^= rng >> 7;
+	rng ^= rng << 17;
+	return rng;
+}
+
+static long taken, tried, wrong;
+
+static void one(const char *s)
+{
+	double got, want = strtod(s, NULL);
+	tried++;
+	if (fmt_fastfloat_parse(s, strlen(s), &got) == 1) {
+		taken++;
+		if (memcmp(&got, &want, sizeof(double)) != 0) {
+			if (wrong < 10)
+				fprintf(stderr, "mismatch: '%s' fast %.17g strtod %.17g\n", s, got, want);
+			wrong++;
+		}
+	}
+}
+
+/* The writers' formats: %.17g (lossless), %.16g, %.15g, %.12g (published JSON), %.6f (HTR/TRC,
+ * ELAN), %g, %e. */
+static void print(char *buf, size_t len, int f, double v)
+{
+	switch (f) {
+	case 0: snprintf(buf, len, "%.17g", v); break;
+	case 1: snprintf(buf, len, "%.16g", v); break;
+	case 2: snprintf(buf, len, "%.15g", v); break;
+	case 3: snprintf(buf, len, "%.12g", v); break;
+	case 4: snprintf(buf, len, "%.6f", v); break;
+	case 5: snprintf(buf, len, "%g", v); break;
+	default: snprintf(buf, len, "%e", v); break;
+	}
+}
+
+int main(void)
+{
+	static const char *const edge[] = {
+		"0", "-0", "0.0", "00000", "1", "-1", "1e0", "1E5", "1e-5", ".5", "5.", "-.5e-3",
+		"+3.25", "123456789012345678", "1234567890123456789", "12345678901234567890",
+		"0.000000000000000000001", "9007199254740993", "9007199254740992.5", "1e27", "1e28",
+		"1e-27", "1e-28", "4.9406564584124654e-324", "1.7976931348623157e308", "2.2250738585072014e-308",
+		"0.1", "0.2", "0.3", "2.675", "1.0000000000000002", "0.99999999999999989",
+		"123.456e-2", "1000000000000000000000", "0.000000000000000000000000000001",
+	};
+	for (size_t i = 0; i < sizeof(edge) / sizeof(edge[0]); i++)
+		one(edge[i]);
+	static const char *const bad[] = { "", "-", "+", ".", "e5", "1e", "1e+", "1.2.3", "1x", "--1",
+					   "nan", "inf", "0x10", " 1", "1 " };
+	int bad_taken = 0;
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		double d;
+		bad_taken += fmt_fastfloat_parse(bad[i], strlen(bad[i]), &d) == 1;
+	}
+	CHECK(bad_taken == 0, "fast path declines malformed text (%d taken)", bad_taken);
+	char buf[128];
+	long writer_tried = 0, writer_taken = 0;
+	for (int i = 0; i < 300000; i++) {
+		uint64_t b = next();
+		double v;
+		memcpy(&v, &b, sizeof(v));
+		if (!isfinite(v))
+			continue;
+		/* also positions-like values */
+		double p = ((double)(next() >> 11) / 9007199254740992.0 - 0.5) * 4000.0;
+		for (int f = 0; f < 7; f++) {
+			print(buf, sizeof(buf), f, v);
+			one(buf);
+			long before = taken;
+			print(buf, sizeof(buf), f, p);
+			one(buf);
+			writer_tried++;
+			writer_taken += taken > before;
+		}
+	}
+	for (int i = 0; i < 300000; i++) {
+		int nd = 1 + (int)(next() % 22), k = 0;
+		if (next() & 1)
+			buf[k++] = '-';
+		int lead = (int)(next() % 3);
+		for (int j = 0; j < lead; j++)
+			buf[k++] = '0';
+		int dot = (int)(next() % (unsigned)(nd + 1));
+		for (int j = 0; j < nd; j++) {
+			if (j == dot)
+				buf[k++] = '.';
+			buf[k++] = (char)('0' + next() % 10);
+		}
+		if (next() & 1)
+			k += snprintf(buf + k, sizeof(buf) - (size_t)k, "e%d", (int)(next() % 80) - 40);
+		buf[k] = 0;
+		one(buf);
+	}
+	CHECK(wrong == 0, "fast path equals strtod bit for bit (%ld of %ld accepted differ)", wrong, taken);
+	CHECK(writer_taken > writer_tried * 9 / 10,
+	      "the fast path takes writer-like position values (%ld of %ld)", writer_taken, writer_tried);
+	fprintf(stderr, "fastfloat: %ld inputs, %ld taken by the fast path (%.1f%%), %ld differ; "
+			"position-like values: %.1f%% fast\n",
+		tried, taken, 100.0 * (double)taken / (double)tried, wrong,
+		100.0 * (double)writer_taken / (double)writer_tried);
+	return test_done("test_fastfloat");
+}

@@ -11,6 +11,7 @@
   const HISTORY_S = 60;          // seconds of history kept per stream
   const LO = -4, HI = 1;         // heatmap levels 0 and 255: log10 of the amplitude in mm
   const REPORT = window.MOCAP_REPORT || null;
+  const CLASSES = ['hand', 'wrist', 'elbow', 'shoulder', 'neck', 'upper_spine', 'waist', 'hips', 'other'];
   const COL = { raw: '#9a9a9a', live: '#1f77b4', settled: '#e67e22', x: '#c0392b', y: '#27ae60', z: '#2e4aa8' };
 
   const M = window.mocap = {
@@ -106,6 +107,7 @@
       el('label', {}, 'marker ', el('select', { id: 'marker' })),
       el('label', {}, 'cut-off ', el('input', { id: 'cutoff', type: 'range', min: '0.1', max: '20', step: '0.05', value: '2' }),
         el('span', { id: 'cutoffv' }, '–')),
+      el('label', {}, 'class ', el('select', { id: 'cls' })),
       el('label', {}, 'window ', el('select', { id: 'win' })),
       REPORT ? el('label', {}, 'view end ', el('input', { id: 'viewend', type: 'range', min: '0', max: '1000', value: '1000' })) : '',
       el('span', { id: 'conn', class: 'conn' }, REPORT ? 'offline report' : 'connecting…'));
@@ -129,6 +131,12 @@
     if (REPORT) $('viewend').oninput = () => { dirty = true; };
     $('stream').onchange = () => chooseStream($('stream').value);
     $('marker').onchange = () => chooseMarker(+$('marker').value);
+    for (const c of CLASSES) $('cls').append(el('option', { value: c }, c));
+    $('cls').onchange = () => {
+      const st = stores[cur];
+      if (st) control({ cmd: 'config', stream: cur, marker: st.info.markers[marker], class: $('cls').value });
+    };
+    if (REPORT) $('cls').disabled = true;
     $('cutoff').oninput = cutoffInput;
     $('cutoff').onchange = cutoffInput;
     if (REPORT) $('cutoff').disabled = true;
@@ -200,6 +208,11 @@
     s.max = max.toFixed(2);
     if (document.activeElement !== s || REPORT) s.value = fc;
     $('cutoffv').textContent = fc.toFixed(2) + ' Hz';
+    const cls = st.info.classes[marker];
+    if (![...$('cls').options].some(o => o.value === cls)) $('cls').append(el('option', { value: cls }, cls));
+    $('cls').value = cls;
+    const opt = $('marker').options[marker];
+    if (opt) opt.textContent = `${st.info.markers[marker]} (${cls})`;
     dirty = true;
   }
 
@@ -268,6 +281,8 @@
       const req = pending[m.id];
       delete pending[m.id];
       if (!m.reply.ok) logEvent('control', cur, (req ? req.cmd + ': ' : '') + m.reply.error);
+      else if (req && req.cmd === 'config' && req.class)
+        logEvent('control', req.stream, `${req.marker}: class ${m.reply.class}, cut-off ${m.reply.cutoff_hz} Hz`);
       else if (req && req.cmd === 'config' && req.cutoff_hz)
         logEvent('control', req.stream, `${req.marker}: cut-off ${m.reply.cutoff_hz} Hz (delay ${(+m.reply.delay_s).toFixed(3)} s)`);
     } else if (m.type === 'error') {

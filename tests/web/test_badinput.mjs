@@ -56,4 +56,9 @@ H.check(d.proc.exitCode === null && web.exitCode === null, 'mocapd and mocap-web
 feed.kill();
 ws.close();
 await b.close();
+// SIGTERM: mocap-web closes its tabs and sockets and exits 0 (under ASan: with no leak report)
+web.kill('SIGTERM');
+const ex = await Promise.race([web.exited, H.sleep(5000).then(() => null)]);
+H.check(ex && ex.code === 0, 'mocap-web exits 0 on SIGTERM', ex ? `code ${ex.code} signal ${ex.sig}` : 'still running after 5 s');
+H.check(!/Sanitizer/.test(web.err), 'no sanitizer report from mocap-web', web.err.slice(0, 300));
 H.done();

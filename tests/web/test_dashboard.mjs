@@ -76,6 +76,11 @@ const cfg = d.ctl('config', 'get', 'sig', other);
 H.check(cfg.ok && Math.abs(cfg.cutoff_hz - want) < 1e-9, 'the daemon reports the new cut-off', cfg.cutoff_hz);
 await page.screenshot({ path: path.join(H.ART, 'dashboard-cutoff.png'), fullPage: true });
 
+// 3b. the class picker: the marker's class changes in the daemon (control call through the bridge)
+await page.selectOption('#cls', 'hand');
+const cls = await H.until(() => { const c = d.ctl('config', 'get', 'sig', other); return c.ok && c.class === 'hand' ? c : null; }, 5000);
+H.check(!!cls, `the class picker changed ${other}'s class to hand in the daemon`, cls ? cls.class + ', ' + cls.cutoff_hz + ' Hz' : 'unchanged');
+
 // 4. kill the feeder: the stream ends (idle timeout 2 s) and the event log says so
 feed.kill('SIGKILL');
 const ended = await H.until(async () => (await M()).events.find(e => e.kind === 'end' && e.stream === 'sig'), 8000);

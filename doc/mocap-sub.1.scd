@@ -82,7 +82,8 @@ line per topic that missed messages:
 *-u*, *--until-end*
 	Stop once every stream seen on the subscribed topics has sent its *end* event
 	(*event.*_S_ is subscribed for this when the topics do not cover it; those events
-	are not written unless subscribed).
+	are not written unless subscribed). A recorder that overflows its queue (see
+	*--hwm*) can miss the *end* event itself; combine with *--duration* to be safe.
 
 *--tier* live|settled
 	The tier of *--csv* and *--elan* (default settled).

@@ -32,9 +32,9 @@ if live_ok
   foreach t : [['live-roundtrip', 'test_live_roundtrip.py', 300],
                ['live-feed', 'test_live_feed.py', 120],
                ['live-zeroloss', 'test_live_zeroloss.py', 600],
-               ['live-kill', 'test_live_kill.py', 120],
+               ['live-kill', 'test_live_kill.py', 180],
                ['live-ctl', 'test_live_ctl.py', 120],
-               ['live-sub', 'test_live_sub.py', 300],
+               ['live-sub', 'test_live_sub.py', 600],
                ['live-cli', 'test_live_cli.py', 120],
                ['live-docs', 'test_live_docs.py', 60]]
     if fs.exists(t[1])

@@ -48,19 +48,37 @@ def missed(d):
             break
         time.sleep(0.1)
     res = {}
+    last = {}
 
     def drain(k, p):
-        res[k] = p.communicate(timeout=300)
+        chunks = []
+        while True:
+            b = p.stdout.read1(1 << 16)
+            if not b:
+                break
+            chunks.append(b)
+            last[k] = time.time()
+        p.wait(60)
+        res[k] = (b"".join(chunks), p.stderr.read())
 
     ths = [threading.Thread(target=drain, args=kv) for kv in subs.items()]
     for t in ths:
         t.start()
-    time.sleep(1.0)
+    # Send the tail only once both recorders have caught up (no output for 1 s): otherwise the
+    # daemon's queue for the small-HWM one may still be full and drop the tail and the end event.
+    deadline = time.time() + 240
+    while time.time() < deadline and not (len(last) == 2 and time.time() - max(last.values()) > 1.0):
+        time.sleep(0.1)
     for i in range(BURST, BURST + TAIL):
         push.send(frame(i))
     push.send(b'{"v":1,"type":"end","stream":"m"}')
     for t in ths:
         t.join(300)
+    if len(res) != 2:
+        for p in subs.values():
+            p.kill()
+        C.check(False, "both recorders ended after the tail", "only %s" % sorted(res))
+        return
     push.close()
     ctx.term()
     total = BURST + TAIL

@@ -113,7 +113,8 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
             while feed.poll() is None:
                 time.sleep(0.5)
                 if time.monotonic() >= t_next:
-                    rss_samples.append((time.monotonic() - t_begin, srv.rss_kb()))
+                    fin = sum(x['frames_in'] for x in srv.streams()) if kind == 'mocapd' else -1
+                    rss_samples.append((time.monotonic() - t_begin, srv.rss_kb(), fin))
                     t_next += rss
         fout = json.loads(feed.communicate()[0])
         out, _ = sub.communicate()
@@ -226,15 +227,20 @@ def soak(a, log):
                    timeout=a.seconds + 120)
     print('soak: 1 stream x 58 markers at 10x (1200 frames/s), %d frames = %.0f min of session time'
           % (frames, frames / 120 / 60))
-    print('%10s %12s' % ('wall s', 'VmRSS kB'))
-    for t, kb in res['rss']:
-        print('%10.0f %12d' % (t, kb))
-    if len(res['rss']) >= 2:
-        start, end = res['rss'][0][1], res['rss'][-1][1]
-        growth = end - start
-        ok = growth <= max(2048, start // 20)
-        print('%-34s %8d kB -> %8d kB  (%+d kB)  target flat (<= max(2 MiB, 5%%)) %s' %
-              ('mocapd RSS start -> end', start, end, growth, mark(ok)))
+    # backlog = frames the feeder has sent (paced: 1200/s after its 1.5 s warm-up, and
+    # ~0.1 s of set-up) that mocapd's engine has not taken yet: queued input costs memory
+    print('%10s %12s %12s %12s' % ('wall s', 'VmRSS kB', 'frames_in', 'backlog'))
+    for t, kb, fin in res['rss']:
+        sent = max(0, min(frames, int((t - 1.6) * 1200)))
+        print('%10.0f %12d %12d %12d' % (t, kb, fin, max(0, sent - fin)))
+    if len(res['rss']) >= 6:
+        kb = [x[1] for x in res['rss']]
+        first, last = statistics.median(kb[1:4]), statistics.median(kb[-3:])
+        growth = last - first
+        ok = growth <= max(2048, first // 20)
+        print('mocapd RSS: first sample %d kB, end %d kB; median of samples 2-4 %d kB -> median of '
+              'the last 3 %d kB (%+d kB); target flat (<= max(2 MiB, 5%%)) %s'
+              % (kb[0], kb[-1], first, last, growth, mark(ok)))
     print('mocapd VmHWM %d kB; frames_in %d of %d; subscriber missed %d; complete %s' % (
         res['hwm_kb'], res['frames_in'], frames, res['missed'], res['complete']))
 

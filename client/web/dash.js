@@ -445,20 +445,8 @@
     if (!src.n) return;
     const g = c.getContext('2d');
     const [w, h] = [c._w, c._h], P = Plot.PAD;
-    // recompute the y scale used by Plot.lines (same rule: data range of base in [t0,t1] + 5 %)
-    let mn = Infinity, mx = -Infinity;
-    const scan = (S, nser) => {
-      const first = Math.max(0, S.n - S.cap);
-      for (let k = first; k < S.n; k++) {
-        const t = S.t[k % S.cap];
-        if (t < t0 || t > t1) continue;
-        for (let s = 0; s < nser; s++) { const v = S.get(s, k % S.cap); if (v < mn) mn = v; if (v > mx) mx = v; }
-      }
-    };
-    scan(base, 2);
-    if (!(mx >= mn)) return;
-    if (mx - mn < 1e-9 * Math.max(1, Math.abs(mx))) { mn -= 0.5; mx += 0.5; }
-    const pad = (mx - mn) * 0.05; mn -= pad; mx += pad;
+    if (!c._scale) return;
+    const [mn, mx] = c._scale;   // the y scale Plot.lines used
     const pw = w - P.l - P.r, ph = h - P.t - P.b;
     const X = t => P.l + (t - t0) / (t1 - t0) * pw, Y = v => P.t + (1 - (v - mn) / (mx - mn)) * ph;
     g.save();
@@ -473,7 +461,7 @@
       const v = src.get(0, k % src.cap);
       if (v !== v) { pen = false; continue; }
       const x = X(t);
-      if (pen && x - lastCol < 0.5) continue;
+      if (pen && x - lastCol < 1) continue;
       if (!pen) g.moveTo(x, Y(v)); else g.lineTo(x, Y(v));
       pen = true; lastCol = x;
     }

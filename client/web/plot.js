@@ -110,70 +110,88 @@ const Plot = (() => {
   /* Time series. src: { n (samples stored), cap (ring size), t: time ring (Float64Array),
    * get(series, i): value at ring slot i (NaN = none) }; o: { t0, t1 (s), series:[{name,color}],
    * title, xlabel, ylabel }. Returns the number of points drawn (0 = nothing to show). */
+  // Scratch per-column aggregates (reused: no allocation per redraw).
+  let colMn = new Float64Array(0), colMx = colMn, colLast = colMn;
+
   function lines(cv, src, o) {
     const { g, w, h } = fit(cv);
     frame(g, w, h, o);
-    const first = Math.max(0, src.n - src.cap);
+    const cap = src.cap, tt = src.t, first = Math.max(0, src.n - cap);
     // Find the slots inside [t0, t1] (times grow with the write index).
-    let lo = first, hi = src.n;
-    const T = k => src.t[k % src.cap];
+    const T = k => tt[k % cap];
+    let lo, hi;
     { let a = first, b = src.n; while (a < b) { const m = (a + b) >> 1; if (T(m) < o.t0) a = m + 1; else b = m; } lo = a; }
     { let a = lo, b = src.n; while (a < b) { const m = (a + b) >> 1; if (T(m) <= o.t1) a = m + 1; else b = m; } hi = a; }
+    const pw = w - PAD.l - PAD.r, ph = h - PAD.t - PAD.b;
+    const ncol = Math.max(1, Math.ceil(pw)), sx = pw / (o.t1 - o.t0);
+    const live = o.series.map((x, i) => x.legendOnly ? -1 : i).filter(i => i >= 0);
+    const decim = (hi - lo) / pw > 1;
+    // Pass 1: the y range, and (when several samples share a pixel column) min/max/last per
+    // column and series, so the data is read once per redraw.
+    if (decim && colMn.length < ncol * live.length) {
+      colMn = new Float64Array(ncol * live.length); colMx = new Float64Array(ncol * live.length);
+      colLast = new Float64Array(ncol * live.length);
+    }
     let ymin = Infinity, ymax = -Infinity;
-    for (let s = 0; s < o.series.length; s++)
-      if (!o.series[s].legendOnly) for (let k = lo; k < hi; k++) {
-        const v = src.get(s, k % src.cap);
+    for (let si = 0; si < live.length; si++) {
+      const s = live[si], base = si * ncol;
+      if (decim) { colMn.fill(Infinity, base, base + ncol); colMx.fill(-Infinity, base, base + ncol); colLast.fill(NaN, base, base + ncol); }
+      for (let k = lo; k < hi; k++) {
+        const slot = k % cap, v = src.get(s, slot);
+        if (v !== v) continue;
         if (v < ymin) ymin = v;
         if (v > ymax) ymax = v;
+        if (decim) {
+          let c = ((tt[slot] - o.t0) * sx) | 0;
+          if (c >= ncol) c = ncol - 1;
+          const q = base + c;
+          if (v < colMn[q]) colMn[q] = v;
+          if (v > colMx[q]) colMx[q] = v;
+          colLast[q] = v;
+        }
       }
+    }
     if (!(ymax >= ymin)) { ymin = 0; ymax = 1; }
     if (ymax - ymin < 1e-9 * Math.max(1, Math.abs(ymax))) { ymin -= 0.5; ymax += 0.5; }
     const padv = (ymax - ymin) * 0.05;
     const A = axes(g, w, h, o.t0, o.t1, ymin - padv, ymax + padv, false);
+    cv._scale = [ymin - padv, ymax + padv];   // for overlays drawn on the same axes
     legend(g, w, o.series);
     g.save();
     g.beginPath(); g.rect(PAD.l, PAD.t, A.pw, A.ph); g.clip();
     let drawn = 0;
-    const perPx = (hi - lo) / A.pw;
-    for (let s = 0; s < o.series.length; s++) {
-      if (o.series[s].legendOnly) continue;
+    for (let si = 0; si < live.length; si++) {
+      const s = live[si], base = si * ncol;
+      if (decim) {
+        // One 1-px rectangle per column from its min to its max, extended to the previous
+        // column's last value so the trace stays connected, all in one filled path: far cheaper
+        // to rasterise than a zig-zag stroke.
+        g.fillStyle = o.series[s].color;
+        g.beginPath();
+        let prev = NaN;
+        for (let c = 0; c < ncol; c++) {
+          let a = colMn[base + c], b = colMx[base + c];
+          if (!(b >= a)) { prev = NaN; continue; }
+          if (prev === prev) { if (prev < a) a = prev; if (prev > b) b = prev; }
+          const y0 = A.Y(b), y1 = A.Y(a);
+          g.rect(PAD.l + c, y0, 1, Math.max(1, y1 - y0));
+          prev = colLast[base + c];
+          drawn++;
+        }
+        g.fill();
+        continue;
+      }
       g.strokeStyle = o.series[s].color;
       g.lineWidth = o.series[s].width || 1;   // 1 px: hairlines are the fast path of software rasterisers
       g.beginPath();
       let pen = false;
-      if (perPx > 1) {
-        // Several samples per pixel column: one 1-px rectangle per column from its min to its
-        // max (extended to the previous column's last value, so the trace stays connected),
-        // all in one filled path: far cheaper to rasterise than a zig-zag stroke.
-        g.fillStyle = o.series[s].color;
-        g.beginPath();
-        let col = -1, mn = 0, mx = 0, has = false, last = NaN, prev = NaN;
-        const flush = () => {
-          if (!has) { prev = NaN; return; }
-          let a = mn, b = mx;
-          if (prev === prev) { if (prev < a) a = prev; if (prev > b) b = prev; }
-          const y0 = A.Y(b), y1 = A.Y(a);
-          g.rect(PAD.l + col, y0, 1, Math.max(1, y1 - y0));
-          prev = last; drawn++;
-        };
-        for (let k = lo; k < hi; k++) {
-          const c = Math.floor(A.X(T(k)) - PAD.l);
-          if (c !== col) { if (col >= 0) flush(); col = c; has = false; }
-          const v = src.get(s, k % src.cap);
-          if (v === v) { last = v; if (!has) { mn = mx = v; has = true; } else { if (v < mn) mn = v; if (v > mx) mx = v; } }
-        }
-        flush();
-        g.fill();
-        continue;
-      } else {
-        for (let k = lo; k < hi; k++) {
-          const v = src.get(s, k % src.cap);
-          if (v !== v) { pen = false; continue; }
-          const x = A.X(T(k)), y = A.Y(v);
-          if (!pen) g.moveTo(x, y); else g.lineTo(x, y);
-          pen = true; drawn++;
-          if ((drawn & 127) === 0) { g.stroke(); g.beginPath(); g.moveTo(x, y); }
-        }
+      for (let k = lo; k < hi; k++) {
+        const v = src.get(s, k % cap);
+        if (v !== v) { pen = false; continue; }
+        const x = A.X(T(k)), y = A.Y(v);
+        if (!pen) g.moveTo(x, y); else g.lineTo(x, y);
+        pen = true; drawn++;
+        if ((drawn & 127) === 0) { g.stroke(); g.beginPath(); g.moveTo(x, y); }
       }
       g.stroke();
     }

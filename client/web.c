@@ -5,13 +5,16 @@
  * Tabs have bounded queues (client/web_client.c): a slow tab loses its oldest data, counted.
  */
 #include <errno.h>
+#include <arpa/inet.h>
 #include <getopt.h>
+#include <netdb.h>
 #include <libwebsockets.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -432,6 +435,29 @@ int main(int argc, char **argv)
 				   listen);
 	memcpy(host, listen, (size_t)(colon - listen));
 	host[colon - listen] = 0;
+	/* lws binds to a numeric address (or an interface name): resolve names like localhost */
+	char iface[INET_ADDRSTRLEN];
+	struct addrinfo hints = { .ai_family = AF_INET, .ai_socktype = SOCK_STREAM }, *ai = NULL;
+	int gai = getaddrinfo(host, NULL, &hints, &ai);
+	if (gai != 0 || !ai) {
+		fprintf(stderr, PROG ": --listen: cannot resolve '%s': %s\n", host, gai_strerror(gai));
+		return 1;
+	}
+	inet_ntop(AF_INET, &((struct sockaddr_in *)(void *)ai->ai_addr)->sin_addr, iface, sizeof(iface));
+	/* lws reports a failed bind only in its log: try the address first */
+	int probe = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0), one = 1;
+	struct sockaddr_in sin = *(struct sockaddr_in *)(void *)ai->ai_addr;
+	sin.sin_port = htons((uint16_t)port);
+	setsockopt(probe, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
+	if (probe < 0 || bind(probe, (struct sockaddr *)&sin, sizeof(sin)) < 0) {
+		fprintf(stderr, PROG ": --listen: cannot listen on %s: %s\n", listen, strerror(errno));
+		if (probe >= 0)
+			close(probe);
+		freeaddrinfo(ai);
+		return 1;
+	}
+	close(probe);
+	freeaddrinfo(ai);
 	if (!root)
 		root = has_index(MOCAP_WEB_DATADIR) || !MOCAP_WEB_SRCDIR[0] ? MOCAP_WEB_DATADIR
 									   : MOCAP_WEB_SRCDIR;
@@ -444,7 +470,7 @@ int main(int argc, char **argv)
 	struct sigaction sa = { .sa_handler = on_signal };
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
-	lws_set_log_level(LLL_ERR, NULL);
+	lws_set_log_level(0, NULL);   /* our own one-line errors instead */
 
 	static struct lws_http_mount mount = {
 		.mountpoint = "/",
@@ -456,7 +482,7 @@ int main(int argc, char **argv)
 	struct lws_context_creation_info info;
 	memset(&info, 0, sizeof(info));
 	info.port = (int)port;
-	info.iface = host;
+	info.iface = iface;
 	info.protocols = protocols;
 	info.mounts = &mount;
 	info.options = LWS_SERVER_OPTION_DISABLE_IPV6;
@@ -473,7 +499,14 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	struct lws_vhost *vh = lws_get_vhost_by_name(B.ctx, "default");
-	int real_port = vh ? lws_get_vhost_listen_port(vh) : (int)port;
+	int real_port = vh ? lws_get_vhost_listen_port(vh) : -1;
+	if (real_port <= 0) {
+		fprintf(stderr, PROG ": --listen: cannot listen on %s (address in use or not on this host)\n",
+			listen);
+		web_relay_destroy(&B.relay);
+		lws_context_destroy(B.ctx);
+		return 1;
+	}
 	printf(PROG ": listening on http://%s:%d/ (web root %s)\n", host, real_port, root);
 	fflush(stdout);
 	lws_sul_schedule(B.ctx, 0, &B.tick, on_tick, 200 * LWS_US_PER_MS);

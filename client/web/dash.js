@@ -150,7 +150,10 @@
   const pending = {};
 
   function logEvent(kind, stream, detail, seq) {
-    const e = { kind, stream, detail, seq, at: new Date().toISOString().slice(11, 19) };
+    // live: wall-clock time of arrival; report: the stream time of the frame concerned
+    const st = stores[stream];
+    const at = REPORT ? (seq != null && st ? 't=' + (seq / st.info.rate).toFixed(2) + ' s' : '') : new Date().toISOString().slice(11, 19);
+    const e = { kind, stream, detail, seq, at };
     M.events.push(e);
     if (M.events.length > 500) M.events.shift();
     const row = el('div', { class: 'ev ev-' + kind }, `${e.at} ${stream || ''} ${kind}${seq != null ? ' @' + seq : ''}: ${detail || ''}`);

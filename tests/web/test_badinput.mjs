@@ -6,6 +6,26 @@ import path from 'node:path';
 import * as H from './harness.mjs';
 
 H.skipWithoutBrowser();
+import { spawnSync } from 'node:child_process';
+import net from 'node:net';
+// command line: help, version, usage errors (2), runtime errors (1) with one clear line
+const run = (...a) => spawnSync(H.bin('mocap-web'), a, { encoding: 'utf8', timeout: 5000 });
+let r = run('--help');
+H.check(r.status === 0 && /--listen/.test(r.stdout), 'mocap-web --help exits 0');
+r = run('--version');
+H.check(r.status === 0 && /^mocap-web \d/.test(r.stdout), 'mocap-web --version', r.stdout.trim());
+r = run('--listen', 'nonsense');
+H.check(r.status === 2 && /--listen: expected ADDR:PORT/.test(r.stderr), 'a bad --listen is a usage error (2)', r.stderr.trim());
+r = run('--bogus');
+H.check(r.status === 2 && /unknown option '--bogus'/.test(r.stderr), 'an unknown option is a usage error (2)', r.stderr.trim());
+r = run('--web-root', '/nonexistent', '--listen', '127.0.0.1:0');
+H.check(r.status === 1 && /--web-root: no index.html in '\/nonexistent'/.test(r.stderr), 'a missing web root is an error (1)', r.stderr.trim());
+const busy = net.createServer().listen(0, '127.0.0.1');
+await new Promise(res => busy.on('listening', res));
+r = run('--listen', '127.0.0.1:' + busy.address().port, '--endpoint', 'ipc:///nonexistent/x', '--control', 'ipc:///nonexistent/y');
+H.check(r.status === 1 && /cannot listen on .*Address already in use/.test(r.stderr) && r.stderr.trim().split('\n').length === 1,
+  'a port in use is one clear error line (1)', r.stderr.trim());
+busy.close();
 const d = new H.Daemon();
 await d.ready();
 const web = await d.web();

@@ -226,6 +226,13 @@ static int csv_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	}
 	r->info.n_frames = rows;
 	r->info.rate = opt->rate > 0 ? opt->rate : (double)(rows - 1) / (prev - t0);
+	if (!(opt->rate > 0)) {
+		/* A derived rate carries the time column's rounding (120.00000000000001 for times
+		 * written as i/120): keep 12 significant digits, as a person would read it. */
+		char b[32];
+		snprintf(b, sizeof(b), "%.12g", r->info.rate);
+		r->info.rate = strtod(b, NULL);
+	}
 	fmt_reader_set_units(r, "mm");
 	return fmt_text_seek(&st->tx, st->data_off, st->data_line, err);
 }

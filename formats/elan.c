@@ -213,7 +213,7 @@ static int write_eaf(fmt_elan *w, const char *tmp)
 	char date[40];
 	iso_now(date, sizeof(date));
 	fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-		   "<ANNOTATION_DOCUMENT AUTHOR=\"mocap-clean\" DATE=\"%s\" FORMAT=\"3.0\" VERSION=\"3.0\" "
+		   "<ANNOTATION_DOCUMENT AUTHOR=\"mocapd\" DATE=\"%s\" FORMAT=\"3.0\" VERSION=\"3.0\" "
 		   "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
 		   "xsi:noNamespaceSchemaLocation=\"http://www.mpi.nl/tools/elan/EAFv3.0.xsd\">\n"
 		   "    <HEADER MEDIA_FILE=\"\" TIME_UNITS=\"milliseconds\">\n",

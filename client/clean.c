@@ -17,6 +17,7 @@
 
 #include "client/clean_out.h"
 #include "client/clean_report.h"
+#include "client/cli.h"
 #include "config.h"
 #include "dsp/engine.h"
 #include "formats/reader.h"
@@ -74,56 +75,7 @@ static void usage(FILE *f)
 		"Exit status: 0 ok, 1 bad input or runtime error, 2 usage error.\n");
 }
 
-static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int usage_error(const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	fprintf(stderr, PROG ": ");
-	vfprintf(stderr, fmt, ap);
-	fprintf(stderr, " (try --help)\n");
-	va_end(ap);
-	return 2;
-}
-
-/* Topic-safe stream name from a path: basename without extension, [A-Za-z0-9_-] only. */
-static void stream_name(const char *path, char *out, size_t len)
-{
-	const char *b = strrchr(path, '/');
-	b = b ? b + 1 : path;
-	size_t k = 0;
-	for (const char *p = b; *p && k + 1 < len; p++) {
-		if (*p == '.' && strchr(p + 1, '.') == NULL && p != b)
-			break;
-		char c = *p;
-		int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-			 c == '_' || c == '-';
-		out[k++] = ok ? c : '_';
-	}
-	if (k == 0)
-		out[k++] = 's';
-	out[k] = 0;
-}
-
-static int valid_stream(const char *s)
-{
-	if (!*s || strlen(s) > 100)
-		return 0;
-	for (const char *p = s; *p; p++) {
-		char c = *p;
-		if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-		      c == '_' || c == '-'))
-			return 0;
-	}
-	return 1;
-}
-
-static double now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#define usage_error(...) cli_usage_error(PROG, __VA_ARGS__)
 
 /* Read every frame once without processing: all errors surface before output starts. */
 static int validate(const char *path, const opts *o)
@@ -199,7 +151,7 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		goto done;
 	}
 	int progress = !o->quiet && isatty(2) && in->n_frames > 0;
-	double last = now_s();
+	double last = cli_now();
 	uint64_t seq = 0;
 	double t;
 	int k;
@@ -211,8 +163,8 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 			goto done;
 		}
 		seq++;
-		if (progress && (seq & 255) == 0 && now_s() - last > 0.2) {
-			last = now_s();
+		if (progress && (seq & 255) == 0 && cli_now() - last > 0.2) {
+			last = cli_now();
 			fprintf(stderr, "\r%s: %3.0f%% (%llu/%llu frames)", path,
 				100.0 * (double)seq / (double)in->n_frames, (unsigned long long)seq,
 				(unsigned long long)in->n_frames);
@@ -324,7 +276,7 @@ int main(int argc, char **argv)
 			break;
 		case 'o': o.out = optarg; break;
 		case O_STREAM:
-			if (!valid_stream(optarg))
+			if (!cli_stream_name_ok(optarg))
 				return usage_error("--stream: '%s' is not a name of letters, digits, '_' or '-'", optarg);
 			o.stream = optarg;
 			break;
@@ -382,7 +334,7 @@ int main(int argc, char **argv)
 	}
 	if (o.report) {
 		char sname[128], rerr[600] = "";
-		stream_name(argv[optind], sname, sizeof(sname));
+		cli_stream_name(argv[optind], sname, sizeof(sname));
 		clean_report_opts ro = { .input = argv[optind], .stream = o.stream ? o.stream : sname,
 					 .format = o.format, .rate = o.rate };
 		int rr = clean_report_write(o.report, &ro, &cfg, rerr, sizeof(rerr));
@@ -399,7 +351,7 @@ int main(int argc, char **argv)
 		if (o.stream)
 			snprintf(names[i], sizeof(names[i]), "%s", o.stream);
 		else
-			stream_name(argv[optind + i], names[i], sizeof(names[i]));
+			cli_stream_name(argv[optind + i], names[i], sizeof(names[i]));
 		for (int k = 0, dup = 1; k < i; k++)
 			if (strcmp(names[k], names[i]) == 0) {
 				size_t l = strlen(names[i]);

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <zmq.h>
 
+#include "client/cli.h"
 #include "config.h"
 
 #define PROG "mocap-ctl"
@@ -44,17 +45,7 @@ static void usage(FILE *f)
 		"2 usage error.\n");
 }
 
-static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int usage_error(const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	fprintf(stderr, PROG ": ");
-	vfprintf(stderr, fmt, ap);
-	fprintf(stderr, " (try --help)\n");
-	va_end(ap);
-	return 2;
-}
+#define usage_error(...) cli_usage_error(PROG, __VA_ARGS__)
 
 /* Build the request from the command words. Returns it (caller owns) or NULL after a usage error
  * was printed. */

@@ -16,13 +16,14 @@
 #include <time.h>
 #include <zmq.h>
 
+#include "client/cli.h"
 #include "config.h"
 #include "formats/reader.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
 #define PROG "mocap-feed"
-#define STREAM_NAME_MAX 101 /* the daemon's limit: [A-Za-z0-9_-]{1,100} plus NUL */
+
 #define SEND_HWM 1000       /* messages queued before a send blocks (bounds the linger flush) */
 #define LINGER_MS 10000     /* at exit, wait this long for queued messages to reach the daemon */
 #define WAIT_NOTICE_MS 2000 /* say "waiting for the daemon" when a send blocks this long */
@@ -81,51 +82,7 @@ static void usage(FILE *f)
 		"2 usage error.\n");
 }
 
-static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int usage_error(const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	fprintf(stderr, PROG ": ");
-	vfprintf(stderr, fmt, ap);
-	fprintf(stderr, " (try --help)\n");
-	va_end(ap);
-	return 2;
-}
-
-static int name_char_ok(char c)
-{
-	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-	       c == '_' || c == '-';
-}
-
-/* The default stream name, as mocap-clean makes it: basename without its last extension, every
- * character outside [A-Za-z0-9_-] replaced by '_' ("s" if nothing is left), at most 100 bytes. */
-static void stream_name(const char *path, char *out, size_t len)
-{
-	const char *b = strrchr(path, '/');
-	b = b ? b + 1 : path;
-	size_t k = 0;
-	for (const char *p = b; *p && k + 1 < len; p++) {
-		if (*p == '.' && p != b && strchr(p + 1, '.') == NULL)
-			break;
-		out[k++] = name_char_ok(*p) ? *p : '_';
-	}
-	if (k == 0)
-		out[k++] = 's';
-	out[k] = 0;
-}
-
-static int valid_stream(const char *s)
-{
-	size_t n = strlen(s);
-	if (n == 0 || n >= STREAM_NAME_MAX)
-		return 0;
-	for (size_t i = 0; i < n; i++)
-		if (!name_char_ok(s[i]))
-			return 0;
-	return 1;
-}
+#define usage_error(...) cli_usage_error(PROG, __VA_ARGS__)
 
 static int parse_positive(const char *s, double *v)
 {
@@ -388,7 +345,7 @@ int main(int argc, char **argv)
 		switch (c) {
 		case 'e': o.endpoint = optarg; break;
 		case 's':
-			if (!valid_stream(optarg))
+			if (!cli_stream_name_ok(optarg))
 				return usage_error("--stream: '%s' is not a name of 1..100 letters, digits, '_' or '-'",
 						   optarg);
 			o.stream = optarg;
@@ -429,11 +386,11 @@ int main(int argc, char **argv)
 	    strncmp(o.endpoint, "inproc://", 9) != 0)
 		return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint",
 				   o.endpoint);
-	char name[STREAM_NAME_MAX];
+	char name[CLI_STREAM_NAME_MAX];
 	if (o.stream)
 		snprintf(name, sizeof(name), "%s", o.stream);
 	else
-		stream_name(o.path, name, sizeof(name));
+		cli_stream_name(o.path, name, sizeof(name));
 
 	struct sigaction sa;
 	memset(&sa, 0, sizeof(sa));

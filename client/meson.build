@@ -21,6 +21,9 @@ client_extra = {
 }
 # (mocap-clean --report inlines them too, so they install even without libwebsockets)
 install_subdir('web', install_dir : get_option('datadir') / 'mocapd')
+# Shared by every tool: usage errors, stream names, clock (client/cli.h).
+client_cli = static_library('mocap_cli', 'cli.c', include_directories : [root_inc, build_inc],
+  dependencies : [proto_dep])
 client_exes = {}
 foreach name, srcs : client_progs
   extra = client_extra.get(name, {'deps' : [], 'args' : []})
@@ -35,6 +38,7 @@ foreach name, srcs : client_progs
       include_directories : [root_inc, build_inc],
       dependencies : [proto_dep, formats_dep, dsp_dep, m_dep, zmq_dep, jansson_dep] + extra['deps'],
       c_args : extra['args'],
+      link_with : client_cli,
       install : true)}
   endif
 endforeach

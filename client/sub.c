@@ -19,6 +19,7 @@
 
 #include "client/sub_out.h"
 #include "client/sub_topics.h"
+#include "client/cli.h"
 #include "config.h"
 
 #define PROG "mocap-sub"
@@ -79,24 +80,7 @@ static void usage(FILE *f)
 		"SIGINT/SIGTERM: flush, close, exit 0. Exit status: 0 ok, 1 runtime error, 2 usage error.\n");
 }
 
-static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int usage_error(const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	fprintf(stderr, PROG ": ");
-	vfprintf(stderr, fmt, ap);
-	fprintf(stderr, " (try --help)\n");
-	va_end(ap);
-	return 2;
-}
-
-static double now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#define usage_error(...) cli_usage_error(PROG, __VA_ARGS__)
 
 static bool prefix_of(const char *p, const char *topic, size_t tlen)
 {
@@ -202,7 +186,7 @@ static int recv_one(state *st)
 
 static int run(state *st, const opts *o)
 {
-	double t0 = now_s();
+	double t0 = cli_now();
 	for (;;) {
 		int k = 0;
 		while (!g_stop && (k = recv_one(st)) > 0) {
@@ -223,7 +207,7 @@ static int run(state *st, const opts *o)
 		}
 		long wait_ms = 200;
 		if (o->duration > 0) {
-			double left = o->duration - (now_s() - t0);
+			double left = o->duration - (cli_now() - t0);
 			if (left <= 0)
 				return 0;
 			if (left * 1e3 < (double)wait_ms)

@@ -1,0 +1,59 @@
+/* client/cli.c — see cli.h. */
+#include "client/cli.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+int cli_usage_error(const char *prog, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fprintf(stderr, "%s: ", prog);
+	vfprintf(stderr, fmt, ap);
+	fprintf(stderr, " (try --help)\n");
+	va_end(ap);
+	return 2;
+}
+
+static int name_char_ok(char c)
+{
+	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+	       c == '_' || c == '-';
+}
+
+void cli_stream_name(const char *path, char *out, size_t len)
+{
+	const char *b = strrchr(path, '/');
+	b = b ? b + 1 : path;
+	size_t k = 0;
+	if (len > CLI_STREAM_NAME_MAX)
+		len = CLI_STREAM_NAME_MAX;
+	for (const char *p = b; *p && k + 1 < len; p++) {
+		if (*p == '.' && p != b && strchr(p + 1, '.') == NULL)
+			break;
+		out[k++] = name_char_ok(*p) ? *p : '_';
+	}
+	if (k == 0)
+		out[k++] = 's';
+	out[k] = 0;
+}
+
+int cli_stream_name_ok(const char *s)
+{
+	size_t n = strlen(s);
+	if (n == 0 || n >= CLI_STREAM_NAME_MAX)
+		return 0;
+	for (size_t i = 0; i < n; i++)
+		if (!name_char_ok(s[i]))
+			return 0;
+	return 1;
+}
+
+double cli_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}

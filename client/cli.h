@@ -1,0 +1,26 @@
+/* client/cli.h — the small pieces every command-line tool of mocapd shares: the one-line usage
+ * error (exit status 2), topic-safe stream names (the rule mocapd applies), a monotonic clock. */
+#ifndef MOCAP_CLIENT_CLI_H
+#define MOCAP_CLIENT_CLI_H
+
+#include <stddef.h>
+
+#include "proto/decode.h"
+
+/* Stream names: 1..63 of [A-Za-z0-9_-] (PROTO_STREAM_NAME_MAX bytes incl. NUL). */
+#define CLI_STREAM_NAME_MAX PROTO_STREAM_NAME_MAX
+
+/* Print "PROG: <message> (try --help)" on stderr; returns 2, the usage exit status. */
+int cli_usage_error(const char *prog, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* The default stream name of a file: its base name without the last extension, every
+ * character outside [A-Za-z0-9_-] replaced by '_', "s" if nothing is left; out[len]. */
+void cli_stream_name(const char *path, char *out, size_t len);
+
+/* 1 when s is a valid stream name (as mocapd accepts it). */
+int cli_stream_name_ok(const char *s);
+
+/* Monotonic seconds. */
+double cli_now(void);
+
+#endif

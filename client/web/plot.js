@@ -21,7 +21,8 @@ const Plot = (() => {
       cv.width = Math.round(w * dpr);
       cv.height = Math.round(h * dpr);
     }
-    const g = cv.getContext('2d');
+    // opaque canvases: the compositor need not blend them (much cheaper without a GPU)
+    const g = cv.getContext('2d', { alpha: false });
     g.setTransform(dpr, 0, 0, dpr, 0, 0);
     return { g, w, h };
   }

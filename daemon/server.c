@@ -19,6 +19,7 @@
 #include "daemon/log.h"
 #include "daemon/notify.h"
 #include "daemon/server_priv.h"
+#include "proto/fastframe.h"
 #include "proto/msg.h"
 
 static int bind_sock(void *s, const char *ep, const char *what)
@@ -256,8 +257,53 @@ static void sniff_stream(const char *data, size_t len, char *name)
 		name[0] = 0;
 }
 
+/* The hot path: a well-formed frame of a known stream, scanned without a JSON tree. Returns 1
+ * when it was handled; 0 sends the message through the full decoder (which also words every
+ * error). */
+static int fast_frame(server *sv, const char *data, size_t len, double now)
+{
+	size_t maxm = sv->cfg->cfg.max_markers;
+	if (len > sv->cfg->cfg.max_message_bytes)
+		return 0;
+	if (sv->scratch_markers < maxm) {
+		double *p = realloc(sv->scratch, 3 * maxm * sizeof(double));
+		if (!p)
+			return 0;
+		sv->scratch = p;
+		sv->scratch_markers = maxm;
+	}
+	char name[PROTO_STREAM_NAME_MAX];
+	uint64_t seq;
+	double t;
+	size_t n;
+	if (!proto_fastframe_scan(data, len, name, &seq, &t, sv->scratch, maxm, &n))
+		return 0;
+	dstream *s = server_find(sv, name);
+	if (!s || n != s->n_markers || (s->have_seq && seq <= s->last_seq))
+		return 0;
+	witem *it = item_new(W_FRAME, s, now);
+	double *pos = malloc(3 * n * sizeof(double));
+	if (!it || !pos) {
+		free(it);
+		free(pos);
+		return 0;
+	}
+	for (size_t i = 0; i < 3 * n; i++)
+		pos[i] = sv->scratch[i] * s->scale;
+	it->pos = pos;
+	it->seq = seq;
+	it->t = t;
+	s->last_input = now;
+	s->have_seq = 1;
+	s->last_seq = seq;
+	server_send_item(sv, s->worker, it);
+	return 1;
+}
+
 static void on_ingest(server *sv, const char *data, size_t len, double now)
 {
+	if (fast_frame(sv, data, len, now))
+		return;
 	char reason[512], name[PROTO_STREAM_NAME_MAX] = "";
 	proto_ingest_type type;
 	json_t *j = proto_ingest_parse(data, len, sv->cfg->cfg.max_message_bytes, &type, name, reason,
@@ -695,6 +741,7 @@ out:
 	for (size_t i = 0; i < sv->n_subtab; i++)
 		free(sv->subs_tab[i].prefix);
 	proto_jsonw_destroy(&sv->buf);
+	free(sv->scratch);
 	cfgref_put(&sv->cfg);
 	if (sv->sigfd >= 0)
 		close(sv->sigfd);

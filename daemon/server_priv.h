@@ -51,6 +51,8 @@ typedef struct server {
 	int ctl_waiting;              /* a control request is with a worker */
 	int quitting, workers_done;
 	proto_jsonw *buf;
+	double *scratch;              /* 3 * scratch_markers doubles for the fast frame scan */
+	size_t scratch_markers;
 	uint64_t watchdog_usec;
 } server;
 

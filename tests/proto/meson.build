@@ -4,6 +4,7 @@ proto_tests = {
   'proto_jsonw' : 'test_jsonw.c',
   'proto_msg' : 'test_msg.c',
   'proto_config' : 'test_config.c',
+  'proto_fastframe' : 'test_fastframe.c',
   'proto_decode' : 'test_decode.c',
   'proto_fuzz' : 'test_fuzz.c',
 }

@@ -1,0 +1,67 @@
+mocap-web(1)
+
+# NAME
+
+mocap-web - live browser dashboard for mocapd
+
+# SYNOPSIS
+
+*mocap-web* [*--endpoint* _EP_] [*--control* _EP_] [*--listen* _ADDR:PORT_] [*--web-root* _DIR_] [*-v*]
+
+# DESCRIPTION
+
+*mocap-web* serves the dashboard page and relays *mocapd*(8)'s topics to each browser tab over
+WebSocket. Every tab subscribes only to what it shows, so the daemon computes spectrum rows only
+while someone looks at a spectrum or heatmap panel. Each tab has a bounded queue (1024 messages
+or 8 MiB; newest data wins, drops are counted and shown); a slow tab never slows the bridge or
+the daemon. Control calls from the page (a marker's cut-off slider, its class) go through the
+bridge to the daemon's control endpoint.
+
+The page shows, for the chosen stream and marker: (a) position per axis, raw vs live vs
+settled; (b) speed and (c) change of speed, raw vs clean; (d) the amplitude spectrum with
+regions 1, 2 and 3 shaded and the cut-off and 12 Hz lines; (e) a scrolling heatmap of the
+spectrum (log colour scale); (f) the amplitude at the probe frequency over time; (g) region-2
+RMS of every marker; (h) the stream's stats and the event log.
+
+*mocap-clean*(1) *--report* _OUT.html_ _FILE_ writes the same panels for a whole recording into
+one self-contained HTML file.
+
+# OPTIONS
+
+*-e*, *--endpoint* _EP_
+	The daemon's publish endpoint (default tcp://127.0.0.1:5571).
+
+*-c*, *--control* _EP_
+	The daemon's control endpoint (default tcp://127.0.0.1:5572).
+
+*-l*, *--listen* _ADDR:PORT_
+	The HTTP address (default 127.0.0.1:8080; port 0 picks a free one). The first line
+	printed is "mocap-web: listening on http://ADDR:PORT/". Keep it on loopback: the
+	bridge has no authentication and anyone reaching it can change cut-offs.
+
+*-w*, *--web-root* _DIR_
+	The page's files (default the installed share/mocapd/web, or the source tree's
+	client/web when run from the build directory).
+
+*-v*, *--verbose*
+	Log tabs opening and closing.
+
+*-h*, *--help*, *-V*, *--version*
+	Help and version.
+
+# BROWSER PROTOCOL
+
+A tab sends {"op":"sub","topics":[...]} (its whole topic set), {"op":"ctl","id":N,"req":{...}}
+(status, streams, config, reset, profile) or {"op":"ping","id":N}; it receives
+{"topic":"<topic>","msg":<the daemon's JSON>} for relayed messages, and hello, subscribed, ctl,
+error, pong and a bridge counters message each second. Bad input (not JSON, binary frames,
+unknown op or command, an unknown topic, more than 32 topics, a message over 256 KiB) is answered
+with {"type":"error",...} to that tab only.
+
+# EXIT STATUS
+
+0 ok, 1 runtime error, 2 usage error.
+
+# SEE ALSO
+
+*mocapd*(8), *mocap-clean*(1), *mocap-sub*(1)

@@ -1,6 +1,6 @@
 /* bench/daemon/relay.c — the relay baseline of the live benchmarks: PULL -> parse -> encode -> PUB
- * with no DSP, on the daemon's own code: proto/decode.h (jansson parse + validation, as mocapd's
- * I/O thread) and proto/msg.h encoders (as mocapd's workers). Per input frame of seq k >= 2 it
+ * with no DSP, on the daemon's own code: proto/fastframe.h for well-formed frames with
+ * proto/decode.h (jansson parse + validation) for everything else, exactly as mocapd's I/O thread and proto/msg.h encoders (as mocapd's workers). Per input frame of seq k >= 2 it
  * publishes frame.<s> and settled.<s> for instant k-2 (positions as received, raw = the same in
  * the live one only, speed/accel by central differences over a 3-frame ring, filled all false)
  * and, every
@@ -16,6 +16,7 @@
 #include <zmq.h>
 
 #include "proto/decode.h"
+#include "proto/fastframe.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -183,6 +184,26 @@ int main(int argc, char **argv)
 		if (zmq_msg_recv(&msg, in, 0) < 0)
 			continue;
 		double t0 = now_mono();
+		{
+			uint64_t fseq;
+			double ft;
+			size_t fn;
+			if (proto_fastframe_scan(zmq_msg_data(&msg), zmq_msg_size(&msg), name, &fseq, &ft, pos,
+						 1024, &fn)) {
+				rstream *fs = NULL;
+				for (size_t i = 0; i < n_streams; i++)
+					if (strcmp(streams[i]->name, name) == 0)
+						fs = streams[i];
+				if (fs && fn == fs->m) {
+					double t1 = now_mono();
+					on_frame(out, w, fs, fseq, ft, pos);
+					frames++;
+					t_decode += t1 - t0;
+					t_encode += now_mono() - t1;
+					continue;
+				}
+			}
+		}
 		proto_ingest_type type;
 		json_t *j = proto_ingest_parse(zmq_msg_data(&msg), zmq_msg_size(&msg), 1u << 20, &type, name,
 					       reason, sizeof(reason));

@@ -85,11 +85,15 @@ static void emit_bands(dsp_engine *e, uint64_t seq, double t)
 				ok = 0;
 				continue;
 			}
+			/* regions (0, fc], (fc, nf], (nf, fs/2]; region 2 is empty when fc >= nf */
 			double fc = e->cutoff[m];
-			double lo2 = fmin(fc, nf);
-			e->r1[c] = dsp_sdft_band_rms(e->sdft, c, 0.0, fc, fs);
-			e->r2[c] = fc < nf ? dsp_sdft_band_rms(e->sdft, c, fc, nf, fs) : 0.0;
-			e->r3[c] = dsp_sdft_band_rms(e->sdft, c, fmax(lo2, nf), fs, fs);
+			const double edges[4] = { 0.0, fc, fmax(fc, nf), fs };
+			double r[3];
+			if (dsp_sdft_bands(e->sdft, c, edges, 4, fs, r) < 0)
+				r[0] = r[1] = r[2] = NAN;
+			e->r1[c] = r[0];
+			e->r2[c] = r[1];
+			e->r3[c] = r[2];
 			for (size_t p = 0; p < np; p++)
 				e->pamp[p * e->ch + c] = dsp_sdft_amplitude(e->sdft, c, e->probe_bin[p]);
 			p2 += e->r2[c] * e->r2[c];

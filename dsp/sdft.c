@@ -597,6 +597,97 @@ double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_h
 	return sqrt(acc / ((double)n * s->sum_w2));
 }
 
+static double range_sum(const double *v, size_t a, size_t b)
+{
+	double acc = 0.0;
+	for (size_t k = a; k <= b; k++)
+		acc += v[k];
+	return acc;
+}
+
+/* Several adjacent bands of one channel at once: the tracked bins are read and the ring's energy
+ * summed once for all of them (band_rms per band would repeat both). Bin ranges, the Parseval
+ * path and its floor are exactly those of dsp_sdft_band_rms. */
+int dsp_sdft_bands(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges, double fs,
+		   double *rms)
+{
+	enum { MAXB = 16, MAXK = 1024 };
+	if (!s || ch >= s->channels || !edges_hz || !rms || n_edges < 2 || n_edges > MAXB + 1 ||
+	    !(fs > 0.0) || !isfinite(fs))
+		return -EINVAL;
+	const size_t n = s->n, half = n / 2;
+	size_t klo[MAXB], khi[MAXB], ktop = 0;
+	int empty[MAXB], para = 0;
+	for (size_t b = 0; b + 1 < n_edges; b++) {
+		const double lo = edges_hz[b], hi = edges_hz[b + 1];
+		if (!(lo >= 0.0) || !isfinite(lo) || !(hi >= lo))
+			return -EINVAL;
+		const double el = lo * (double)n / fs + 1e-9, eh = hi * (double)n / fs + 1e-9;
+		empty[b] = el >= (double)half;
+		if (empty[b])
+			continue;
+		klo[b] = (size_t)floor(el) + 1;
+		if (klo[b] - 1 > s->kmax)
+			return -EDOM;
+		khi[b] = eh >= (double)half ? half : (size_t)floor(eh);
+		if (khi[b] < klo[b]) {
+			empty[b] = 1;
+			continue;
+		}
+		size_t top = khi[b];
+		if (khi[b] > s->kmax) {
+			para = 1;
+			/* Parseval needs the bins below the band, the direct route all tracked ones */
+			top = half - khi[b] < khi[b] - s->kmax ? klo[b] - 1 : s->kmax;
+		}
+		if (top > ktop)
+			ktop = top;
+	}
+	if (ktop >= MAXK) {
+		for (size_t b = 0; b + 1 < n_edges; b++)
+			rms[b] = dsp_sdft_band_rms(s, ch, edges_hz[b], edges_hz[b + 1], fs);
+		return 0;
+	}
+	/* pw[k] = c_k |X_k|^2 over the tracked bins 0..ktop; each band sums its own range (a
+	 * difference of prefix sums would lose a small band to the large low-frequency power) */
+	double complex X[MAXK];
+	double pw[MAXK];
+	win_range(s, ch, 0, ktop, X);
+	for (size_t k = 0; k <= ktop; k++)
+		pw[k] = coef(n, k) * (creal(X[k]) * creal(X[k]) + cimag(X[k]) * cimag(X[k]));
+	double mean = 0.0, e = 0.0;
+	if (para)
+		e = ring_energy(s, ch, &mean);
+	for (size_t b = 0; b + 1 < n_edges; b++) {
+		if (empty[b]) {
+			rms[b] = 0.0;
+			continue;
+		}
+		double p;
+		const size_t lo = klo[b], hi = khi[b];
+		if (hi <= s->kmax) {
+			p = range_sum(pw, lo, hi);
+		} else {
+			const size_t above = hi - s->kmax, rest = half - hi;
+			if (rest < above) {
+				const double total = (double)n * e;
+				p = total - range_sum(pw, 0, lo - 1);
+				if (rest)
+					p -= direct_power(s, ch, mean, hi + 1, half);
+				if (p <= SDFT_PARSEVAL_FLOOR * total)
+					p = 0.0;
+			} else {
+				p = range_sum(pw, lo, s->kmax) +
+				    direct_power(s, ch, mean, s->kmax + 1, hi);
+			}
+		}
+		if (p < 0.0)
+			p = 0.0;
+		rms[b] = sqrt(p / ((double)n * s->sum_w2));
+	}
+	return 0;
+}
+
 void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out)
 {
 	if (!s || ch >= s->channels || !out)

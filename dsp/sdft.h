@@ -69,6 +69,13 @@ double dsp_sdft_amplitude(const dsp_sdft *s, size_t ch, size_t k);
  * from Parseval over the ring: O(N)). Returns NAN if the arguments are out of range. */
 double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_hz, double fs);
 
+/* Band RMS of adjacent bands (edges_hz[b], edges_hz[b+1]], b = 0 .. n_edges-2 (n_edges 2..17),
+ * into rms[n_edges-1]; each value is what dsp_sdft_band_rms gives for that band (to rounding),
+ * but the bins and the ring are read once. 0, -EINVAL on bad arguments, -EDOM when a lower edge
+ * is above kmax. No allocation. */
+int dsp_sdft_bands(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges, double fs,
+		   double *rms);
+
 /* Full amplitude spectrum A[0..N/2] of channel ch (exact, FFTW on the ring; O(N log N)).
  * out must hold n/2+1 doubles. Uses an internal scratch buffer: not thread-safe per bank. */
 void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out);

@@ -4,6 +4,7 @@
  * (band above kmax) equals the all-bins direct formula, spectra equal the direct amplitude.
  */
 #include <complex.h>
+#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -344,6 +345,44 @@ static void test_spectrum(void)
 	}
 }
 
+/* dsp_sdft_bands (several bands in one read) equals dsp_sdft_band_rms band by band, on the
+ * engine's layout {0, fc, 12, fs} and on edges that exercise both Parseval routes. */
+static void test_bands_batch(void)
+{
+	const double sets[][4] = { { 0.0, 2.0, 12.0, 120.0 }, { 0.0, 0.25, 12.0, 60.0 },
+				   { 0.0, 4.0, 4.0, 1000.0 }, { 0.0, 1.0, 12.0, 40.0 },
+				   { 0.25, 3.0, 10.0, 12.0 } };
+	double worst = 0.0;
+	for (int wi = 0; wi < 2; wi++) {
+		const dsp_window win = wi ? DSP_WINDOW_RECT : DSP_WINDOW_HANN;
+		for (size_t n = 480; n <= 481; n++) {
+			dsp_sdft *s = dsp_sdft_create(n, 2, 49, win, 0);
+			hist h = { 0 };
+			ref_rng r = { 9 };
+			feed(s, &h, sig_mix, &r, 0, 2 * n + 13);
+			for (size_t k = 0; k < sizeof(sets) / sizeof(sets[0]); k++) {
+				double got[3];
+				CHECK(dsp_sdft_bands(s, 0, sets[k], 4, 120.0, got) == 0, "bands ok");
+				for (int b = 0; b < 3; b++) {
+					double want = dsp_sdft_band_rms(s, 0, sets[k][b], sets[k][b + 1], 120.0);
+					double d = fabs(got[b] - want) / fmax(want, 1e-300);
+					if (want == 0.0)
+						d = got[b];
+					worst = fmax(worst, d);
+					CHECK(d <= 1e-10, "bands n=%zu %s set %zu band %d: %.17g vs %.17g", n,
+					      wname(win), k, b, got[b], want);
+				}
+			}
+			double e2[2] = { 13.0, 60.0 }, o[1];
+			CHECK(dsp_sdft_bands(s, 0, e2, 2, 120.0, o) == -EDOM, "lower edge above kmax");
+			CHECK(dsp_sdft_bands(s, 0, e2, 1, 120.0, o) == -EINVAL, "one edge");
+			free(h.x);
+			dsp_sdft_destroy(&s);
+		}
+	}
+	fprintf(stderr, "dsp_sdft_bands vs band_rms: worst rel %.3g (tol 1e-10)\n", worst);
+}
+
 int main(void)
 {
 	test_band_noise();
@@ -354,5 +393,6 @@ int main(void)
 	test_spectrum();
 	fprintf(stderr, "worst spectrum/amplitude vs direct |dA|/max A: %.3g (tolerance %.0e)\n",
 		worst_spec, TOL_SPECTRUM);
+	test_bands_batch();
 	return test_done("test_sdft_band");
 }

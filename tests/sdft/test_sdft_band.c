@@ -356,7 +356,7 @@ static void test_bands_batch(void)
 	for (int wi = 0; wi < 2; wi++) {
 		const dsp_window win = wi ? DSP_WINDOW_RECT : DSP_WINDOW_HANN;
 		for (size_t n = 480; n <= 481; n++) {
-			dsp_sdft *s = dsp_sdft_create(n, 2, 49, win, 0);
+			dsp_sdft *s = dsp_sdft_create(n, 1, 49, win, 0);
 			hist h = { 0 };
 			ref_rng r = { 9 };
 			feed(s, &h, sig_mix, &r, 0, 2 * n + 13);

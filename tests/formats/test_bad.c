@@ -13,8 +13,8 @@
 
 static void check_one(const char *dir, const char *file, const char *want)
 {
-	char path[1024], prefix[2048];
-	snprintf(path, sizeof(path), "%s/%s", dir, file);
+	char path[1024], prefix[4096];
+	snprintf(path, sizeof(path), "%.500s/%.500s", dir, file);
 	snprintf(prefix, sizeof(prefix), "%s:%s", path, want);
 	fmt_error err = { "" };
 	fmt_reader *r = fmt_reader_open(path, FMT_AUTO, NULL, &err);

@@ -20,8 +20,9 @@ struct dsp_settle {
 	double *t;              /* cap */
 	double *row;            /* 3n scratch: one emitted instant */
 	unsigned char *frow;    /* n scratch */
-	size_t head;            /* slot of the oldest unsettled instant */
-	size_t count;           /* unsettled instants in the ring */
+	size_t head;            /* slot of the oldest instant held (settled-not-emitted first) */
+	size_t count;           /* instants held: nready settled ones, then unsettled ones */
+	size_t nready;          /* settled instants waiting to be emitted, one per push */
 	size_t bytes;
 };
 
@@ -95,23 +96,31 @@ static void backward(dsp_settle *s, size_t c, size_t count, size_t emit)
 	}
 }
 
-static void emit_oldest(dsp_settle *s, size_t emit, dsp_settle_cb cb, void *ud)
+/* Backward pass over the held (all unsettled) slots; the oldest `settle` become ready. */
+static void settle_block(dsp_settle *s, size_t settle)
 {
 	for (size_t c = 0; c < s->ch; c++)
-		backward(s, c, s->count, emit);
-	for (size_t k = 0; k < emit; k++) {
-		size_t idx = s->head;
-		for (size_t c = 0; c < s->ch; c++)
-			s->row[c] = s->ring[c * s->cap + idx];
-		for (size_t m = 0; m < s->n; m++)
-			s->frow[m] = s->flags[m * s->cap + idx];
-		if (cb)
-			cb(ud, s->seq[idx], s->t[idx], s->row, s->frow);
-		s->head = (s->head + 1) % s->cap;
-		s->count--;
-	}
+		backward(s, c, s->count, settle);
+	s->nready = settle;
 }
 
+static void emit_one(dsp_settle *s, dsp_settle_cb cb, void *ud)
+{
+	size_t idx = s->head;
+	for (size_t c = 0; c < s->ch; c++)
+		s->row[c] = s->ring[c * s->cap + idx];
+	for (size_t m = 0; m < s->n; m++)
+		s->frow[m] = s->flags[m * s->cap + idx];
+	if (cb)
+		cb(ud, s->seq[idx], s->t[idx], s->row, s->frow);
+	s->head = (s->head + 1) % s->cap;
+	s->count--;
+	s->nready--;
+}
+
+/* A block of B settles every B pushes, but its instants are emitted one per push: every
+ * settled instant comes out exactly L+B-1 frames after its input, and no push has to encode
+ * B messages at once (a latency spike for everything behind it). */
 void dsp_settle_push(dsp_settle *s, const double *fwd, uint64_t seq, double t,
 		     const unsigned char *flags, dsp_settle_cb cb, void *ud)
 {
@@ -123,14 +132,21 @@ void dsp_settle_push(dsp_settle *s, const double *fwd, uint64_t seq, double t,
 	s->seq[idx] = seq;
 	s->t[idx] = t;
 	s->count++;
-	if (s->count == s->cap)
-		emit_oldest(s, s->B, cb, ud);
+	if (s->count == s->cap && s->nready == 0)
+		settle_block(s, s->B);
+	if (s->nready)
+		emit_one(s, cb, ud);
 }
 
 void dsp_settle_flush(dsp_settle *s, dsp_settle_cb cb, void *ud)
 {
-	if (s->count)
-		emit_oldest(s, s->count, cb, ud);
+	while (s->nready)
+		emit_one(s, cb, ud);
+	if (s->count) {
+		settle_block(s, s->count);
+		while (s->nready)
+			emit_one(s, cb, ud);
+	}
 	s->head = 0;
 }
 

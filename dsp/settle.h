@@ -4,8 +4,9 @@
  * samples the same filter runs backwards over the ring, started from steady state (zi * f) at the
  * newest sample — or at the newest valid sample of a run that ended inside the ring (a null run
  * that followed is final, so that run's tail is flushed like a stream end) — and the oldest B
- * outputs, at least L samples older than the start, are emitted in time order. Latency L .. L+B-1
- * frames; O(1 + L/B) sections per sample. dsp_settle_flush emits the rest with a backward pass
+ * outputs, at least L samples older than the start, are emitted in time order, one per push, so
+ * every settled instant comes out exactly L+B-1 frames after its input (the block form's upper
+ * bound) and no push carries a burst of B outputs; O(1 + L/B) sections per sample. dsp_settle_flush emits the rest with a backward pass
  * from the last sample (end of stream). Results are written in place over the evicted slots:
  * no allocation after create.
  */
@@ -29,7 +30,7 @@ void dsp_settle_destroy(dsp_settle **s);
 typedef void (*dsp_settle_cb)(void *ud, uint64_t seq, double t, const double *pos,
 			      const unsigned char *flags);
 
-/* Push one instant of forward outputs fwd[3n] (NaN = null) with its tag. May emit B instants. */
+/* Push one instant of forward outputs fwd[3n] (NaN = null) with its tag. Emits at most one. */
 void dsp_settle_push(dsp_settle *s, const double *fwd, uint64_t seq, double t,
 		     const unsigned char *flags, dsp_settle_cb cb, void *ud);
 

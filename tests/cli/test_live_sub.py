@@ -30,7 +30,9 @@ def frame(seq):
 
 
 def missed(d):
-    cmd = [exe("mocap-sub"), "--endpoint", d.publish, "--ndjson", "--until-end", "--topic", "frame.m"]
+    # --duration: a safety net so a recorder that missed the end event never outlives the test
+    cmd = [exe("mocap-sub"), "--endpoint", d.publish, "--ndjson", "--until-end", "--duration", "250",
+           "--topic", "frame.m"]
     subs = {"default": subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE),
             "hwm100": subprocess.Popen(cmd + ["--hwm", "100"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)}
     time.sleep(0.7)

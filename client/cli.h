@@ -3,6 +3,7 @@
 #ifndef MOCAP_CLIENT_CLI_H
 #define MOCAP_CLIENT_CLI_H
 
+#include <signal.h>
 #include <stddef.h>
 
 #include "proto/decode.h"
@@ -19,6 +20,13 @@ void cli_stream_name(const char *path, char *out, size_t len);
 
 /* 1 when s is a valid stream name (as mocapd accepts it). */
 int cli_stream_name_ok(const char *s);
+
+/* Set to 1 by SIGINT/SIGTERM once cli_stop_on_signals() has run. */
+extern volatile sig_atomic_t cli_stop;
+
+/* Catch SIGINT and SIGTERM into cli_stop, without SA_RESTART, so blocking sends, sleeps and
+ * polls return EINTR and the tool's loop can finish cleanly. */
+void cli_stop_on_signals(void);
 
 /* Monotonic seconds. */
 double cli_now(void);

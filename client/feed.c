@@ -49,14 +49,6 @@ typedef struct feeder {
 	const char *endpoint;
 } feeder;
 
-static volatile sig_atomic_t g_stop;
-
-static void on_signal(int sig)
-{
-	(void)sig;
-	g_stop = 1;
-}
-
 static void usage(FILE *f)
 {
 	fprintf(f,
@@ -149,7 +141,7 @@ static int feeder_send(feeder *fd, const char *data, size_t len, long give_up_ms
 			break;
 		int e = zmq_errno();
 		if (e == EINTR) {
-			if (g_stop)
+			if (cli_stop)
 				return 1;
 			continue;
 		}
@@ -207,11 +199,11 @@ static int sleep_until(const struct timespec *start, double offset_s)
 	struct timespec when = *start;
 	ts_add(&when, offset_s);
 	for (;;) {
-		if (g_stop)
+		if (cli_stop)
 			return 1;
 		int r = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &when, NULL);
 		if (r == 0)
-			return g_stop ? 1 : 0;
+			return cli_stop ? 1 : 0;
 		if (r != EINTR)
 			return 0;
 	}
@@ -288,7 +280,7 @@ static int feed(const opts *o, const char *stream)
 		}
 		if (pace > 0 && sleep_until(&start, (double)seq * pace))
 			break;
-		if (g_stop)
+		if (cli_stop)
 			break;
 		if (o->loop)
 			t = (double)seq / rate;
@@ -308,13 +300,13 @@ done:
 		 * 2 s (10 s after a normal run). */
 		proto_jsonw_reset(w);
 		proto_msg_ingest_end(w, stream);
-		int stop = g_stop;
-		g_stop = 0;
+		int stop = cli_stop;
+		cli_stop = 0;
 		if (send_buf(&fd, w, stop ? 2000 : LINGER_MS) != 0)
 			status = 1;
-		g_stop = stop;
+		cli_stop = stop;
 	}
-	feeder_close(&fd, g_stop != 0);
+	feeder_close(&fd, cli_stop != 0);
 	proto_jsonw_destroy(&w);
 	free(pos);
 	fmt_reader_destroy(&r);
@@ -392,12 +384,7 @@ int main(int argc, char **argv)
 	else
 		cli_stream_name(o.path, name, sizeof(name));
 
-	struct sigaction sa;
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_signal; /* no SA_RESTART: blocking sends and sleeps return EINTR */
-	sigemptyset(&sa.sa_mask);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
+	cli_stop_on_signals(); /* blocking sends, sleeps and polls return EINTR */
 	if (!o.dry_run)
 		signal(SIGPIPE, SIG_IGN); /* a --dry-run into a closed pipe ends like any filter */
 	return feed(&o, name);

@@ -40,14 +40,6 @@ typedef struct opts {
 	int hwm;             /* ZMQ_RCVHWM; 0 = unlimited */
 } opts;
 
-static volatile sig_atomic_t g_stop;
-
-static void on_signal(int sig)
-{
-	(void)sig;
-	g_stop = 1;
-}
-
 static void usage(FILE *f)
 {
 	fprintf(f,
@@ -189,12 +181,12 @@ static int run(state *st, const opts *o)
 	double t0 = cli_now();
 	for (;;) {
 		int k = 0;
-		while (!g_stop && (k = recv_one(st)) > 0) {
+		while (!cli_stop && (k = recv_one(st)) > 0) {
 			int h = handle(st, o);
 			if (h != 0)
 				return h < 0 ? 1 : 0;
 		}
-		if (g_stop)
+		if (cli_stop)
 			return 0;
 		if (k < 0 && zmq_errno() != EINTR) {
 			fprintf(stderr, PROG ": receiving: %s\n", zmq_strerror(zmq_errno()));
@@ -374,12 +366,7 @@ int main(int argc, char **argv)
 			zmq_strerror(zmq_errno()));
 		goto done;
 	}
-	struct sigaction sa;
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_signal; /* no SA_RESTART: the poll returns EINTR and the loop ends */
-	sigemptyset(&sa.sa_mask);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
+	cli_stop_on_signals(); /* blocking sends, sleeps and polls return EINTR */
 	signal(SIGPIPE, SIG_IGN);
 	rc = run(&st, &o);
 	char ferr[600] = "";

@@ -18,6 +18,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "client/cli.h"
 #include "client/web_client.h"
 #include "client/web_relay.h"
 #include "config.h"
@@ -58,13 +59,6 @@ typedef struct bridge {
 } bridge;
 
 static bridge B;
-static volatile sig_atomic_t quit;
-
-static void on_signal(int sig)
-{
-	(void)sig;
-	quit = 1;
-}
 
 static int find_tab(const struct lws *wsi)
 {
@@ -229,7 +223,7 @@ static void drain_relay(void)
 
 static void on_tick(lws_sorted_usec_list_t *sul)
 {
-	if (quit) {
+	if (cli_stop) {
 		lws_cancel_service(B.ctx);
 		return;
 	}
@@ -467,9 +461,7 @@ int main(int argc, char **argv)
 	}
 
 	signal(SIGPIPE, SIG_IGN);
-	struct sigaction sa = { .sa_handler = on_signal };
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
+	cli_stop_on_signals();
 	lws_set_log_level(0, NULL);   /* our own one-line errors instead */
 
 	static struct lws_http_mount mount = {
@@ -510,7 +502,7 @@ int main(int argc, char **argv)
 	printf(PROG ": listening on http://%s:%d/ (web root %s)\n", host, real_port, root);
 	fflush(stdout);
 	lws_sul_schedule(B.ctx, 0, &B.tick, on_tick, 200 * LWS_US_PER_MS);
-	while (!quit)
+	while (!cli_stop)
 		if (lws_service(B.ctx, 0) < 0)
 			break;
 	lws_sul_cancel(&B.tick);

@@ -15,6 +15,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import pyutil  # noqa: E402
+
 try:
     import jsonschema
 except ImportError:
@@ -22,16 +25,7 @@ except ImportError:
     sys.exit(77)
 
 synth, clean, schema_dir = sys.argv[1:4]
-failures = 0
-checks = 0
-
-
-def check(cond, what):
-    global failures, checks
-    checks += 1
-    if not cond:
-        failures += 1
-        print("FAIL", what)
+check = pyutil.Checks(quiet=True)
 
 
 validators = {}
@@ -137,5 +131,4 @@ with tempfile.TemporaryDirectory() as tmp:
                                  json.loads(ln)["topic"].split(".")[1] for ln in two.splitlines())
     check(topics["frame.signer"] == F and topics["frame.other"] == 600, "two streams: %s" % dict(topics))
 
-print("%d passed, %d failed" % (checks - failures, failures))
-sys.exit(1 if failures else 0)
+check.finish()

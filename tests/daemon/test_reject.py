@@ -4,23 +4,16 @@ an event (kind "rejected", reason naming the field) on event.<stream> (event._ w
 be named), is counted, and a clean stream fed in parallel publishes byte-for-byte what it
 publishes in a run without any bad input."""
 import json
+import os
 import sys
 import time
 
 import dutil
 
-failures = 0
-checks = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import pyutil  # noqa: E402
 
-
-def check(cond, what):
-    global failures, checks
-    checks += 1
-    if not cond:
-        failures += 1
-        print("FAIL", what)
-    else:
-        print("ok  ", what)
+check = pyutil.Checks(quiet=True)
 
 
 CFG = {"limits": {"max_message_bytes": 20000, "max_streams": 3, "max_markers": 10},
@@ -121,5 +114,4 @@ if last:
     check(rb == n_bad, "stats count the rejections of stream 'bad' (%d == %d)" % (rb, n_bad))
 else:
     check(False, "a stats message listed stream 'bad'")
-print("%d passed, %d failed" % (checks - failures, failures))
-sys.exit(1 if failures else 0)
+check.finish()

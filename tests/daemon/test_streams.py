@@ -14,16 +14,10 @@ import time
 
 import dutil
 
-failures = 0
-checks = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import pyutil  # noqa: E402
 
-
-def check(cond, what):
-    global failures, checks
-    checks += 1
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures += 1
+check = pyutil.Checks()
 
 
 CLEAN = os.path.join(dutil.BUILD, "client", "mocap-clean")
@@ -179,5 +173,4 @@ try:
 finally:
     check(d.stop() == 0, "daemon exits 0")
 
-print("%d passed, %d failed" % (checks - failures, failures))
-sys.exit(1 if failures else 0)
+check.finish()

@@ -14,17 +14,11 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import pyutil  # noqa: E402
+
 synth, clean = sys.argv[1:3]
-failures = 0
-checks = 0
-
-
-def check(cond, what):
-    global failures, checks
-    checks += 1
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures += 1
+check = pyutil.Checks()
 
 
 TIME = re.compile(r"^\d+\.\d{6}$")
@@ -118,5 +112,4 @@ with tempfile.TemporaryDirectory() as tmp:
     p = subprocess.run([clean, rec, "--elan", "-q"], capture_output=True, text=True)
     check(p.returncode == 2 and "DIRECTORY" in p.stderr, "--elan without -o DIR is a usage error")
 
-print("%d passed, %d failed" % (checks - failures, failures))
-sys.exit(1 if failures else 0)
+check.finish()

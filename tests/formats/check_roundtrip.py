@@ -14,22 +14,16 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import pyutil  # noqa: E402
+
 convert, clean = sys.argv[1:3]
 shared = os.environ.get("MOCAP_SHARED", os.path.join(os.path.dirname(__file__), "../../../shared"))
 data = os.path.join(shared, "data")
 if not os.path.isdir(data):
     print("no %s: skip" % data)
     sys.exit(77)
-failures = 0
-checks = 0
-
-
-def check(cond, what):
-    global failures, checks
-    checks += 1
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures += 1
+check = pyutil.Checks()
 
 
 files = sorted(f for f in glob.glob(os.path.join(data, "*", "*")) if not f.endswith(".md"))
@@ -78,5 +72,4 @@ with tempfile.TemporaryDirectory() as tmp:
           % (min(ankles), max(ankles)))
     check(min(ys("Head")) > 1200, "jab.HTR: head above 1.2 m (min %.1f)" % min(ys("Head")))
 
-print("%d passed, %d failed" % (checks - failures, failures))
-sys.exit(1 if failures else 0)
+check.finish()

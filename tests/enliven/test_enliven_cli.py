@@ -16,13 +16,12 @@ argv: mocap-enliven mocap-synth mocap-clean.
 """
 import json, math, os, subprocess, sys, tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import pyutil  # noqa: E402
+
+
 ENL, SYNTH, CLEAN = sys.argv[1:4]
-fails = 0
-def check(cond, msg):
-    global fails
-    print(("ok   " if cond else "FAIL ") + msg)
-    if not cond:
-        fails += 1
+check = pyutil.Checks()
 
 def run(args, **kw):
     r = subprocess.run(args, capture_output=True, text=True, **kw)
@@ -206,5 +205,4 @@ for n in names:
     check(abs(r3a - r3b) <= 0.15 * r2a, "%s region 3 %.3g -> %.3g mm (change <= 0.15 x the "
           "added region 2, %.3g)" % (n, r3b, r3a, r2a))
 
-print("%d failures" % fails)
-sys.exit(1 if fails else 0)
+check.finish()

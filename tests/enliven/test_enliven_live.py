@@ -11,13 +11,12 @@ sys.path.insert(0, os.path.join(os.environ["MOCAP_SOURCE_ROOT"], "tests", "daemo
 import zmq
 from dutil import Daemon
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import pyutil  # noqa: E402
+
+
 ENL, SYNTH = sys.argv[1:3]
-fails = 0
-def check(cond, msg):
-    global fails
-    print(("ok   " if cond else "FAIL ") + msg)
-    if not cond:
-        fails += 1
+check = pyutil.Checks()
 
 tmp = tempfile.mkdtemp(prefix="enliven_live_")
 rec, truth, off = (os.path.join(tmp, n) for n in ("still.csv", "truth.json", "off.json"))
@@ -80,5 +79,4 @@ check(len(got) >= 40 and "hips" in got[-1]["joints"], "PUB stream: %d messages w
 ts = [m["t"] for m in got]
 check(all(abs(b - a - 0.02) < 1e-9 for a, b in zip(ts, ts[1:])), "PUB messages in order, 1/rate apart")
 sub.close(); ctx.term()
-print("%d failures" % fails)
-sys.exit(1 if fails else 0)
+check.finish()

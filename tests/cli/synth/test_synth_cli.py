@@ -14,14 +14,10 @@ import subprocess
 import sys
 import tempfile
 
-FAILS = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+import pyutil  # noqa: E402
 
-
-def check(ok, what):
-    global FAILS
-    if not ok:
-        FAILS += 1
-        print('FAIL', what)
+check = pyutil.Checks(quiet=True)
 
 
 def run(args):
@@ -113,8 +109,7 @@ def main():
             check(m['region3'] == [0.1, 0.1, 0.1], '%s: region3 0.1 mm' % m['name'])
         check(worst <= 1e-12, 'region2 equals sqrt(sum a^2/2) of its terms (rel. %.3g, tol 1e-12)' % worst)
         print('truth: region2 vs terms rel. error %.3g (tol 1e-12)' % worst)
-    print('test_synth_cli: %d failed' % FAILS)
-    return 1 if FAILS else 0
+    check.finish()
 
 
 if __name__ == '__main__':

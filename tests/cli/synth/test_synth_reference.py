@@ -16,14 +16,10 @@ import tempfile
 
 import numpy as np
 
-FAILS = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+import pyutil  # noqa: E402
 
-
-def check(ok, what):
-    global FAILS
-    print(('ok   ' if ok else 'FAIL ') + what)
-    if not ok:
-        FAILS += 1
+check = pyutil.Checks()
 
 
 def load(path):
@@ -103,8 +99,7 @@ def main():
             if both.any():
                 worst = max(worst, float(np.max(np.abs(p - q)[both] / (np.abs(q[both]) + 1e-12))))
     check(nullmis == 0 and worst <= 1e-6, 'bands: null mismatches %d, max rel. diff %.3g (tol 1e-6)' % (nullmis, worst))
-    print('test_synth_reference: %d failed' % FAILS)
-    return 1 if FAILS else 0
+    check.finish()
 
 
 if __name__ == '__main__':

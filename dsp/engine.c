@@ -314,7 +314,7 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 		goto fail;
 	}
 	for (size_t c = 0; c < ch; c++)
-		e->lastraw[c] = NAN;
+		e->lastraw[c] = e->fwd[c] = NAN;
 
 	dsp_engine_info *in = &e->info;
 	in->rate = rate;

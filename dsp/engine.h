@@ -166,7 +166,8 @@ void dsp_engine_reset(dsp_engine *e);
 int dsp_engine_want_spectrum(dsp_engine *e, size_t marker, bool on);
 
 /* Change one marker's cut-off and/or class at run time (cutoff_hz 0 = keep, cls NULL = keep).
- * The filter is redesigned and restarted from steady state at its current value. -EDOM when the
+ * The filter is redesigned and restarted from steady state at its last live output, so the live
+ * position stays continuous. -EDOM when the
  * cut-off is out of (0, rate/2), -ENOENT unknown class. L (settle frames) does not change. */
 int dsp_engine_set_marker(dsp_engine *e, size_t marker, const char *cls, double cutoff_hz);
 

@@ -323,10 +323,14 @@ int dsp_engine_set_marker(dsp_engine *e, size_t marker, const char *cls, double 
 	e->cls[marker] = ci;
 	e->cls_names[marker] = e->cfg.classes.cls[ci].name;
 	int ns2 = 2 * e->nsec;
+	/* Restart at the last live output, not the last raw sample: the published position stays
+	 * continuous (restarting at raw would jump it forward by the old filter's lag plus the noise),
+	 * and the new filter then moves it on with its own dynamics. */
 	for (int a = 0; a < 3; a++) {
 		size_t c = 3 * marker + (size_t)a;
-		if (!isnan(e->lastraw[c]))
-			dsp_sos_reset(&e->sos[marker], e->fstate + c * (size_t)ns2, e->lastraw[c]);
+		double y = !isnan(e->fwd[c]) ? e->fwd[c] : e->lastraw[c];
+		if (!isnan(y))
+			dsp_sos_reset(&e->sos[marker], e->fstate + c * (size_t)ns2, y);
 	}
 	return 0;
 }

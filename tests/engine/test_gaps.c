@@ -266,11 +266,51 @@ static void test_errors(void)
 	collect_free(&c);
 }
 
+/* A run-time cut-off change keeps the live position continuous. Input: a ramp of 100 mm/s
+ * (0.833 mm a frame) on RWRA (wrist class, 2 Hz: the live output trails the ramp by its lag,
+ * about 11 mm). At frame 600 the cut-off drops to 0.25 Hz. Restarting the new filter at the last
+ * raw sample would jump the output forward by that lag; restarting at the last live output keeps
+ * every step between consecutive live positions within 1.1x the ramp's step (a 2nd-order
+ * Butterworth's ramp response overshoots by a few per cent at most). */
+static void test_setcut_continuity(void)
+{
+	const char *names[1] = { "RWRA" };
+	dsp_engine_config cfg;
+	dsp_engine_config_defaults(&cfg);
+	collect c = { 0 };
+	dsp_engine *e = mk(1, names, NULL, &c, &cfg);
+	CHECK(e != NULL, "engine");
+	const double step = 100.0 / RATE;
+	for (int i = 0; i < 1200; i++) {
+		if (i == 600)
+			CHECK(dsp_engine_set_marker(e, 0, NULL, 0.25) == 0, "cut-off 0.25 Hz at frame 600");
+		double p[3] = { step * i, 50.0, -20.0 };
+		CHECK(dsp_engine_push(e, (uint64_t)i, NAN, p) == 0, "push");
+	}
+	dsp_engine_finish(e);
+	double worst = 0, lag = 0;
+	for (size_t k = 1; k < c.n_live; k++) {
+		double d = fabs(c.live[k].pos[0] - c.live[k - 1].pos[0]);
+		if (c.live[k].seq < 600)
+			lag = step * (double)c.live[k].seq - c.live[k].pos[0];
+		worst = fmax(worst, d);
+		if (!(fabs(c.live[k].pos[1] - 50.0) < 1e-9))
+			worst = INFINITY;
+	}
+	CHECK(c.n_live > 1100, "live frames %zu", c.n_live);
+	CHECK(lag > 5.0, "the 2 Hz filter trails the ramp by %.3f mm before the change (> 5)", lag);
+	CHECK(worst <= 1.1 * step, "largest step of the live position %.4f mm <= 1.1 x ramp step %.4f mm",
+	      worst, step);
+	dsp_engine_destroy(&e);
+	collect_free(&c);
+}
+
 int main(void)
 {
 	test_gaps();
 	test_bands();
 	test_seq();
 	test_errors();
+	test_setcut_continuity();
 	return test_done("test_gaps");
 }

@@ -4,22 +4,30 @@ import sys
 
 
 class Checks:
-    """check(cond, what) records one assertion; quiet=True prints only the failures."""
+    """check(cond, what[, detail]) records one assertion and returns cond; quiet=True prints only
+    the failures; name (optional) prefixes the summary line."""
 
-    def __init__(self, quiet=False):
+    def __init__(self, name=None, quiet=False):
+        self.name = name
         self.quiet = quiet
         self.checks = 0
         self.failures = 0
 
-    def __call__(self, cond, what):
+    def __call__(self, cond, what, detail=""):
         self.checks += 1
         if not cond:
             self.failures += 1
         if not cond or not self.quiet:
-            print(("ok   " if cond else "FAIL ") + what)
+            print(("ok   " if cond else "FAIL ") + what + ((": " + detail) if detail else ""),
+                  flush=True)
         return bool(cond)
+
+    check = __call__
 
     def finish(self):
         """Print the summary line and exit: 0 when every check passed, else 1."""
-        print("%d passed, %d failed" % (self.checks - self.failures, self.failures))
+        print("%s%d passed, %d failed" % (self.name + ": " if self.name else "",
+                                          self.checks - self.failures, self.failures))
         sys.exit(1 if self.failures else 0)
+
+    done = finish

@@ -1,7 +1,8 @@
 """tests/cli/live/liveutil.py — helpers for the live-pipeline tests (mocap-feed, mocap-sub,
 mocap-ctl against the real mocapd): start the daemon on ipc:// endpoints in a private temp dir and
-always stop it, run the client tools, start a recorder and wait until it is subscribed, and a
-small check/summary harness. Run with /usr/bin/python3 (python3-zmq for the test-side sockets)."""
+always stop it, run the client tools, start a recorder and wait until it is subscribed, and the
+check/summary harness of tests/pyutil.py. Run with /usr/bin/python3 (python3-zmq for the
+test-side sockets)."""
 import json
 import os
 import shutil
@@ -14,31 +15,13 @@ import time
 BUILD = os.environ.get("MOCAP_BUILD_ROOT") or os.path.join(os.path.dirname(__file__), "../../../build")
 SOURCE = os.environ.get("MOCAP_SOURCE_ROOT") or os.path.join(os.path.dirname(__file__), "../../..")
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+from pyutil import Checks  # noqa: E402,F401  (re-exported for the live tests)
+
 
 def exe(name):
     sub = "daemon" if name == "mocapd" else "client"
     return os.path.join(BUILD, sub, name)
-
-
-class Checks:
-    """Count checks; each prints one line; exit status 1 if any failed."""
-
-    def __init__(self, name):
-        self.name = name
-        self.failed = 0
-        self.n = 0
-
-    def check(self, ok, what, detail=""):
-        self.n += 1
-        if not ok:
-            self.failed += 1
-        print("%s %s%s" % ("ok  " if ok else "FAIL", what, (": " + detail) if detail else ""),
-              flush=True)
-        return ok
-
-    def done(self):
-        print("%s: %d checks, %d failed" % (self.name, self.n, self.failed))
-        sys.exit(1 if self.failed else 0)
 
 
 class Daemon:

@@ -127,8 +127,8 @@
     for (const s of [2, 5, 10, 20, 30, 60]) $('win').append(el('option', { value: s }, s + ' s'));
     if (REPORT) $('win').append(el('option', { value: 'all' }, 'whole file'));
     $('win').value = REPORT ? 'all' : '20';
-    $('win').onchange = () => { dirty = true; };
-    if (REPORT) $('viewend').oninput = () => { dirty = true; };
+    $('win').onchange = () => { winS = $('win').value; dirty = true; };
+    if (REPORT) $('viewend').oninput = () => { viewEnd = +$('viewend').value / 1000; dirty = true; };
     $('stream').onchange = () => chooseStream($('stream').value);
     $('marker').onchange = () => chooseMarker(+$('marker').value);
     for (const c of CLASSES) $('cls').append(el('option', { value: c }, c));
@@ -357,121 +357,97 @@
   }
 
   // ---------- drawing ----------
+  // The time window [winT0, winT1] of panels a-c and f: the last `win` seconds of the live tier
+  // (report: of the file, ending at the "view end" slider).
+  let winT0 = 0, winT1 = 1, winS = REPORT ? 'all' : '20', viewEnd = 1;
   function timeRange(L) {
-    const st = stores[cur];
     const last = L.n ? L.t[(L.n - 1) % L.cap] : 0;
-    const first = L.n ? L.t[Math.max(0, L.n - L.cap) % L.cap] : 0;
-    const w = $('win').value;
     if (REPORT) {
-      const all = [first, last];
-      if (w === 'all') return all;
-      const end = first + (last - first) * (+$('viewend').value / 1000);
-      return [Math.max(first, end - +w), Math.max(first + +w, end)];
+      const first = L.n ? L.t[Math.max(0, L.n - L.cap) % L.cap] : 0;
+      if (winS === 'all') { winT0 = first; winT1 = last; return; }
+      const end = first + (last - first) * viewEnd;
+      winT0 = Math.max(first, end - +winS); winT1 = Math.max(first + +winS, end);
+      return;
     }
-    const lt = st.live.n ? st.live.t[(st.live.n - 1) % st.live.cap] : last;
-    return [lt - +w, lt];
+    winT0 = last - +winS; winT1 = last;
   }
+
+  // The panels' plot options for the current stream and marker: built once per (store, stream
+  // description, marker, probe frequency), so a redraw allocates nothing and the plots keep
+  // their static layers (Plot.* repaint those when handed a different options object).
+  let V = null;
+  function view(st) {
+    const m = marker;
+    if (V && V.st === st && V.info === st.info && V.m === m && V.probeHz === st.probeHz) return V;
+    const nm = st.nm, Lv = st.live, Ls = st.set, B = st.bands;
+    const name = st.info.markers[m], unit = st.info.units || 'mm';
+    const ser = (nameS, color, ring, arr, stride, off) => ({ name: nameS, color, ring, arr, stride, off });
+    const tiers = (raw, live, set, stride, off) => [ser('raw', COL.raw, Lv, raw, stride, off),
+      ser('live', COL.live, Lv, live, stride, off), ser('settled', COL.settled, Ls, set, stride, off)];
+    const fc = st.info.cutoff_hz[m], nf = st.info.noise_floor_hz || 12, fs2 = st.info.rate / 2;
+    V = { st, info: st.info, m, probeHz: st.probeHz,
+      a: ['x', 'y', 'z'].map((ax, a) => ({ title: `${name} ${ax}`, xlabel: 'time (s)', ylabel: ax + ' (' + unit + ')',
+        series: tiers(Lv.raw, Lv.pos, Ls.pos, nm * 3, m * 3 + a) })),
+      b: { title: name + ' speed', xlabel: 'time (s)', ylabel: 'speed (mm/s)', series: tiers(Lv.rspd, Lv.spd, Ls.spd, nm, m) },
+      c: { title: name + ' change of speed', xlabel: 'time (s)', ylabel: 'change of speed (mm/s²)', series: tiers(Lv.racc, Lv.acc, Ls.acc, nm, m) },
+      d: { title: `${name} amplitude spectrum${REPORT ? ' (mean over the file)' : ''}`, xlabel: 'frequency (Hz)', ylabel: 'amplitude (mm)',
+        series: [{ name: 'x', color: COL.x }, { name: 'y', color: COL.y }, { name: 'z', color: COL.z }],
+        shade: [{ f0: 0, f1: fc, color: 'rgba(46,134,193,0.10)', label: 'region 1' },
+                { f0: fc, f1: nf, color: 'rgba(39,174,96,0.12)', label: 'region 2' },
+                { f0: nf, f1: fs2, color: 'rgba(192,57,43,0.08)', label: 'region 3' }],
+        vlines: [{ f: fc, color: '#1f4e79', label: 'fc ' + fc.toFixed(2) + ' Hz' }, { f: nf, color: '#7b241c', label: nf + ' Hz' }] },
+      e: { df: 1, lo: LO, hi: HI, title: name + ' sliding DFT, |A| of x/y/z', xlabel: 'frequency (Hz)', ylabel: 'time (s)' },
+      f: { title: `${name} amplitude at ${st.probeHz != null ? (+st.probeHz).toFixed(2) : (st.info.probes_hz || [5])[0]} Hz`,
+        xlabel: 'time (s)', ylabel: 'amplitude (mm)',
+        series: ['x', 'y', 'z'].map((ax, a) => ser(ax, COL[ax], B, B.probe, nm * 3, m * 3 + a)) },
+      g: { labels: st.info.markers, highlight: m, ylabel: 'RMS (mm)',
+        title: `region-2 RMS (fc … ${nf} Hz)${REPORT ? ', mean over the file' : ', latest window'}` },
+      vals: new Float64Array(nm), noRows: [],
+      cv: { a: ['x', 'y', 'z'].map(ax => $('pa-' + ax)), b: $('pb-c'), c: $('pc-c'), d: $('pd-c'), e: $('pe-c'), f: $('pf-c'), g: $('pg-c') } };
+    return V;
+  }
+
+  // Panels drawn, with the script time of each at the last redraw (ms) in M.panelMs.
+  M.panelMs = { a: 0, b: 0, c: 0, d: 0, e: 0, f: 0, g: 0 };
+  const on = p => !M.skip || !M.skip.includes(p);   // M.skip: panels left out (profiling)
 
   function draw(parts) {
     const st = stores[cur];
     if (!st) return;
-    const all = !parts;
-    const nm = st.nm, m = marker, Lv = st.live, Ls = st.set;
-    const [t0, t1] = timeRange(Lv);
-    const name = st.info.markers[m], unit = st.info.units || 'mm';
-    const merged = { n: Lv.n, cap: Lv.cap, t: Lv.t };
-    let da = 0;
-    const on = p => !M.skip || !M.skip.includes(p);   // M.skip: panels left out (profiling)
+    const all = !parts, v = view(st), nm = st.nm, P = M.panelMs;
+    timeRange(st.live);
+    const t0 = winT0, t1 = winT1;
+    let t = performance.now(), u;
     if (all || parts.t) {
-    if (on('a')) ['x', 'y', 'z'].forEach((ax, a) => {
-      // raw and live share the live ring; settled has its own ring (drawn as a second source)
-      const src = { ...merged, get: (s, i) => s === 0 ? Lv.raw[(i * nm + m) * 3 + a] : Lv.pos[(i * nm + m) * 3 + a] };
-      const c = $('pa-' + ax);
-      da += Plot.lines(c, src, { t0, t1, title: `${name} ${ax}`, xlabel: 'time (s)', ylabel: ax + ' (' + unit + ')',
-        series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }],
-        extra: null });
-      overlay(c, { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.pos[(i * nm + m) * 3 + a] }, t0, t1, COL.settled, src);
-    });
-    M.drawn.a = da;
-    if (on('b')) {
-    const speedSrc = { ...merged, get: (s, i) => s === 0 ? Lv.rspd[i * nm + m] : Lv.spd[i * nm + m] };
-    M.drawn.b = Plot.lines($('pb-c'), speedSrc, { t0, t1, title: name + ' speed', xlabel: 'time (s)', ylabel: 'speed (mm/s)',
-      series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }] });
-    overlay($('pb-c'), { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.spd[i * nm + m] }, t0, t1, COL.settled, speedSrc);
-    }
-    if (on('c')) {
-    const accSrc = { ...merged, get: (s, i) => s === 0 ? Lv.racc[i * nm + m] : Lv.acc[i * nm + m] };
-    M.drawn.c = Plot.lines($('pc-c'), accSrc, { t0, t1, title: name + ' change of speed', xlabel: 'time (s)', ylabel: 'change of speed (mm/s²)',
-      series: [{ name: 'raw', color: COL.raw }, { name: 'live', color: COL.live }, { name: 'settled', color: COL.settled, legendOnly: true }] });
-    overlay($('pc-c'), { n: Ls.n, cap: Ls.cap, t: Ls.t, get: (s, i) => Ls.acc[i * nm + m] }, t0, t1, COL.settled, accSrc);
-    }
+      if (on('a')) {
+        M.drawn.a = Plot.lines(v.cv.a[0], t0, t1, v.a[0]) + Plot.lines(v.cv.a[1], t0, t1, v.a[1]) + Plot.lines(v.cv.a[2], t0, t1, v.a[2]);
+        u = performance.now(); P.a = u - t; t = u;
+      }
+      if (on('b')) { M.drawn.b = Plot.lines(v.cv.b, t0, t1, v.b); u = performance.now(); P.b = u - t; t = u; }
+      if (on('c')) { M.drawn.c = Plot.lines(v.cv.c, t0, t1, v.c); u = performance.now(); P.c = u - t; t = u; }
     }
     if (all || parts.b) {
-
-    // (d) spectrum
-    const fc = st.info.cutoff_hz[m], nf = st.info.noise_floor_hz || 12, fs2 = st.info.rate / 2;
-    const sp = st.spec;
-    if (on('d')) M.drawn.d = Plot.spectrum($('pd-c'), sp ? sp.rows : [], sp ? sp.df : 1, {
-      title: `${name} amplitude spectrum${REPORT ? ' (mean over the file)' : ''}`, xlabel: 'frequency (Hz)', ylabel: 'amplitude (mm)',
-      series: [{ name: 'x', color: COL.x }, { name: 'y', color: COL.y }, { name: 'z', color: COL.z }],
-      shade: [{ f0: 0, f1: fc, color: 'rgba(46,134,193,0.10)', label: 'region 1' },
-              { f0: fc, f1: nf, color: 'rgba(39,174,96,0.12)', label: 'region 2' },
-              { f0: nf, f1: fs2, color: 'rgba(192,57,43,0.08)', label: 'region 3' }],
-      vlines: [{ f: fc, color: '#1f4e79', label: 'fc ' + fc.toFixed(2) + ' Hz' }, { f: nf, color: '#7b241c', label: nf + ' Hz' }] });
-    // (e) heatmap
-    if (on('e')) M.heatRows = st.heat.draw($('pe-c'), { df: st.heatDf || (sp ? sp.df : 1), lo: LO, hi: HI, title: name + ' sliding DFT, |A| of x/y/z',
-      xlabel: 'frequency (Hz)', ylabel: 'time (s)' });
-    M.drawn.e = M.heatRows;
-    // (f) probe
-    const B = st.bands;
-    if (on('f')) M.drawn.f = Plot.lines($('pf-c'), { n: B.n, cap: B.cap, t: B.t, get: (s, i) => B.probe[(i * nm + m) * 3 + s] }, {
-      t0, t1, title: `${name} amplitude at ${st.probeHz != null ? (+st.probeHz).toFixed(2) : (st.info.probes_hz || [5])[0]} Hz`,
-      xlabel: 'time (s)', ylabel: 'amplitude (mm)',
-      series: [{ name: 'x', color: COL.x }, { name: 'y', color: COL.y }, { name: 'z', color: COL.z }] });
-    // (g) region-2 bars
-    const vals = [];
-    const r2 = REPORT ? st.r2mean : st.r2now;
-    for (let k = 0; k < nm; k++) {
-      const v = (r2[k * 3] + r2[k * 3 + 1] + r2[k * 3 + 2]) / 3;
-      vals.push(v === v ? v : NaN);
+      const sp = st.spec;
+      if (on('d')) {
+        M.drawn.d = Plot.spectrum(v.cv.d, sp ? sp.rows : v.noRows, sp ? sp.df : 1, v.d);
+        u = performance.now(); P.d = u - t; t = u;
+      }
+      if (on('e')) {
+        v.e.df = st.heatDf || (sp ? sp.df : 1);
+        M.drawn.e = M.heatRows = st.heat.draw(v.cv.e, v.e);
+        u = performance.now(); P.e = u - t; t = u;
+      }
+      if (on('f')) { M.drawn.f = Plot.lines(v.cv.f, t0, t1, v.f); u = performance.now(); P.f = u - t; t = u; }
+      if (on('g')) {
+        const r2 = REPORT ? st.r2mean : st.r2now, vals = v.vals;
+        for (let k = 0; k < nm; k++) vals[k] = (r2[k * 3] + r2[k * 3 + 1] + r2[k * 3 + 2]) / 3;
+        M.drawn.g = Plot.bars(v.cv.g, vals, v.g);
+        u = performance.now(); P.g = u - t; t = u;
+      }
     }
-    if (on('g')) M.drawn.g = Plot.bars($('pg-c'), st.info.markers, vals, { title: `region-2 RMS (fc … ${nf} Hz)${REPORT ? ', mean over the file' : ', latest window'}`,
-      ylabel: 'RMS (mm)', highlight: m });
-    }
-    const now = performance.now();
-    if (now - statsAt > 500) { statsAt = now; renderStats(); }
+    if (t - statsAt > 500) { statsAt = t; renderStats(); }
   }
   let statsAt = 0;
-
-  // Draw a second ring (the settled tier) into a plot already drawn from `base` (same scales).
-  function overlay(c, src, t0, t1, color, base) {
-    if (!src.n) return;
-    const g = c.getContext('2d');
-    const [w, h] = [c._w, c._h], P = Plot.PAD;
-    if (!c._scale) return;
-    const [mn, mx] = c._scale;   // the y scale Plot.lines used
-    const pw = w - P.l - P.r, ph = h - P.t - P.b;
-    const X = t => P.l + (t - t0) / (t1 - t0) * pw, Y = v => P.t + (1 - (v - mn) / (mx - mn)) * ph;
-    g.save();
-    g.beginPath(); g.rect(P.l, P.t, pw, ph); g.clip();
-    g.strokeStyle = color; g.lineWidth = 1;
-    g.beginPath();
-    let pen = false, lastCol = -1e9;
-    const first = Math.max(0, src.n - src.cap);
-    for (let k = first; k < src.n; k++) {
-      const t = src.t[k % src.cap];
-      if (t < t0 || t > t1) { pen = false; continue; }
-      const v = src.get(0, k % src.cap);
-      if (v !== v) { pen = false; continue; }
-      const x = X(t);
-      if (pen && x - lastCol < 1) continue;
-      if (!pen) g.moveTo(x, Y(v)); else g.lineTo(x, Y(v));
-      pen = true; lastCol = x;
-    }
-    g.stroke();
-    g.restore();
-  }
-
   // Frame loop: draw when something changed; count draws per second.
   let fpsCount = 0, fpsT = performance.now();
   function loop() {

@@ -474,6 +474,11 @@
     };
     requestAnimationFrame(step);
   });
+  // Seconds of history the current stream's live ring holds (60 s once full).
+  M.historyS = () => {
+    const L = stores[cur] && stores[cur].live;
+    return L && L.n ? L.t[(L.n - 1) % L.cap] - L.t[Math.max(0, L.n - L.cap) % L.cap] : 0;
+  };
   M.control = control;
   M.chooseMarker = name => { const i = stores[cur].info.markers.indexOf(name); if (i >= 0) chooseMarker(i); return i; };
   M.setCutoff = v => { $('cutoff').value = v; cutoffInput(); };

@@ -2,19 +2,31 @@
  * Open makes one pass over the time column only (count rows, check that time increases
  * strictly, find the span for the rate (rows-1)/(t_last-t_first)); frames are then streamed
  * row by row from the remembered data offset, so memory does not depend on the file length.
- * Empty cells and "NaN" are missing; a triple with any missing coordinate is a missing marker.
+ * Both passes read through one pread cursor with a large buffer, and a row is tokenized in one
+ * pass: each cell is parsed where it starts and must end at a comma or the end of the line; only
+ * a cell the fast parser declines (blanks, empty, NaN, long or odd numbers) is cut out and given
+ * to the general cell parser. Empty cells and "NaN" are missing; a triple with any missing
+ * coordinate is a missing marker.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
+#include "formats/fastfloat.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
+/* Read-ahead of the data cursor: large reads keep the system-call cost per byte low. */
+#define CSV_READ_AHEAD ((size_t)256 << 10)
+
 typedef struct csv_state {
-	fmt_text tx;            /* the open file */
+	fmt_text tx;            /* the header (closed once it is parsed) */
+	int fd;                 /* the data rows, read through cur; -1 when not open */
+	fmt_cursor cur;         /* data lines */
 	size_t ncols;           /* 1 + 3 * n_markers */
 	off_t data_off;         /* offset of the first line after the header */
 	uint64_t data_line;     /* number of the header line (the next line is data_line + 1) */
@@ -143,32 +155,57 @@ out:
 	return rc;
 }
 
-/* Parse the time cell (text up to the first comma) of the current line. */
-static int parse_time(fmt_reader *r, const fmt_text *tx, double *t, fmt_error *err)
+/* Parse the time cell (text up to the first comma) of line[0..len) (NUL-terminated, readable up
+ * to limit); *next = the byte after the cell (its comma or the line's end). */
+static int parse_time(fmt_reader *r, const char *line, size_t len, const char *limit,
+		      uint64_t lineno, double *t, const char **next, fmt_error *err)
 {
-	const char *e = strchr(tx->line, ',');
-	size_t n = e ? (size_t)(e - tx->line) : tx->len;
+	size_t k = fmt_fastfloat_prefix(line, limit, t);
+	if (k && (k == len || line[k] == ',')) {
+		*next = line + k;
+		return 0;
+	}
+	const char *e = memchr(line, ',', len);
+	size_t n = e ? (size_t)(e - line) : len;
+	*next = line + n;
 	char ex[80];
-	int rc = fmt_parse_cell(tx->line, n, t);
+	int rc = fmt_parse_cell(line, n, t);
 	if (rc == 0)
 		return 0;
 	if (rc == 1)
 		fmt_err_set(err, "%s:%llu: column 'time': missing time", r->path,
-			    (unsigned long long)tx->lineno);
+			    (unsigned long long)lineno);
 	else
 		fmt_err_set(err, "%s:%llu: column 'time': not a number: '%s'", r->path,
-			    (unsigned long long)tx->lineno, fmt_excerpt(ex, 40, tx->line, n));
+			    (unsigned long long)lineno, fmt_excerpt(ex, 40, line, n));
 	return -EINVAL;
 }
 
-static int check_increasing(fmt_reader *r, const fmt_text *tx, double prev, double t,
+static int check_increasing(fmt_reader *r, uint64_t lineno, double prev, double t,
 			    fmt_error *err)
 {
 	if (t > prev)
 		return 0;
 	fmt_err_set(err, "%s:%llu: column 'time': %.17g is not after the previous row's %.17g "
-		    "(time must increase strictly)", r->path, (unsigned long long)tx->lineno, t,
-		    prev);
+		    "(time must increase strictly)", r->path, (unsigned long long)lineno, t, prev);
+	return -EINVAL;
+}
+
+/* Number of comma-separated columns of line[0..len). */
+static size_t row_columns(const char *line, size_t len)
+{
+	size_t ncols = 1;
+	for (const char *c = line, *end = line + len; (c = memchr(c, ',', (size_t)(end - c)));
+	     c++)
+		ncols++;
+	return ncols;
+}
+
+static int columns_error(fmt_reader *r, const csv_state *st, size_t ncols, uint64_t lineno,
+			 fmt_error *err)
+{
+	fmt_err_set(err, "%s:%llu: %zu columns, the header has %zu", r->path,
+		    (unsigned long long)lineno, ncols, st->ncols);
 	return -EINVAL;
 }
 
@@ -178,6 +215,9 @@ static void csv_close(fmt_reader *r)
 	if (!st)
 		return;
 	fmt_text_close(&st->tx);
+	fmt_cursor_free(&st->cur);
+	if (st->fd >= 0)
+		close(st->fd);
 	free(st);
 	r->state = NULL;
 }
@@ -190,6 +230,7 @@ static int csv_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		return -ENOMEM;
 	}
 	r->state = st;
+	st->fd = -1;
 	int rc = fmt_text_open(&st->tx, r->path, err);
 	if (rc < 0)
 		return rc;
@@ -201,17 +242,31 @@ static int csv_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		fmt_err_set(err, "%s: cannot tell the file position (not a regular file?)", r->path);
 		return -ESPIPE;
 	}
+	fmt_text_close(&st->tx);
+	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
+	if (st->fd < 0) {
+		int e = errno;
+		fmt_err_set(err, "%s: %s", r->path, strerror(e));
+		return -e;
+	}
+	if (fmt_cursor_init(&st->cur, st->fd, st->data_off, st->data_line, CSV_READ_AHEAD) < 0) {
+		fmt_err_set(err, "%s: out of memory", r->path);
+		return -ENOMEM;
+	}
 	/* First pass: time column only. */
 	uint64_t rows = 0;
 	double t0 = 0, t = 0, prev = 0;
-	while ((rc = fmt_text_next(&st->tx, err)) > 0) {
-		if (blank_line(st->tx.line))
+	char *line;
+	const char *next;
+	while ((rc = fmt_cursor_next(&st->cur, &line, r->path, err)) > 0) {
+		if (blank_line(line))
 			continue;
-		if ((rc = parse_time(r, &st->tx, &t, err)) < 0)
+		if ((rc = parse_time(r, line, st->cur.line_len, fmt_cursor_limit(&st->cur),
+				      st->cur.lineno, &t, &next, err)) < 0)
 			return rc;
 		if (rows == 0)
 			t0 = t;
-		else if ((rc = check_increasing(r, &st->tx, prev, t, err)) < 0)
+		else if ((rc = check_increasing(r, st->cur.lineno, prev, t, err)) < 0)
 			return rc;
 		prev = t;
 		rows++;
@@ -220,7 +275,7 @@ static int csv_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		return rc;
 	if (rows < 2) {
 		fmt_err_set(err, "%s:%llu: %llu data row%s; at least 2 are needed", r->path,
-			    (unsigned long long)st->tx.lineno, (unsigned long long)rows,
+			    (unsigned long long)st->cur.lineno, (unsigned long long)rows,
 			    rows == 1 ? "" : "s");
 		return -ENODATA;
 	}
@@ -234,61 +289,70 @@ static int csv_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		r->info.rate = strtod(b, NULL);
 	}
 	fmt_reader_set_units(r, "mm");
-	return fmt_text_seek(&st->tx, st->data_off, st->data_line, err);
+	fmt_cursor_seek(&st->cur, st->data_off, st->data_line);
+	return 0;
 }
 
 static int csv_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 {
 	csv_state *st = r->state;
-	fmt_text *tx = &st->tx;
+	char *line;
 	int rc;
 	do {
-		rc = fmt_text_next(tx, err);
+		rc = fmt_cursor_next(&st->cur, &line, r->path, err);
 		if (rc <= 0)
 			return rc;
-	} while (blank_line(tx->line));
-
-	size_t ncols = 1;
-	for (const char *c = tx->line; (c = strchr(c, ',')); c++)
-		ncols++;
-	if (ncols != st->ncols) {
-		fmt_err_set(err, "%s:%llu: %zu columns, the header has %zu", r->path,
-			    (unsigned long long)tx->lineno, ncols, st->ncols);
-		return -EINVAL;
-	}
+	} while (blank_line(line));
+	size_t len = st->cur.line_len;
+	uint64_t ln = st->cur.lineno;
+	const char *end = line + len, *limit = fmt_cursor_limit(&st->cur), *s;
 	double tt;
-	if ((rc = parse_time(r, tx, &tt, err)) < 0)
-		return rc;
-	if (st->have_prev && (rc = check_increasing(r, tx, st->t_prev, tt, err)) < 0)
-		return rc;
-	st->t_prev = tt;
-	st->have_prev = 1;
-	*t = tt;
-
-	const char *s = strchr(tx->line, ',') + 1;
+	if ((rc = parse_time(r, line, len, limit, ln, &tt, &s, err)) < 0 ||
+	    (st->have_prev && (rc = check_increasing(r, ln, st->t_prev, tt, err)) < 0)) {
+		/* a row with the wrong number of columns is reported as that first */
+		size_t nc = row_columns(line, len);
+		return nc != st->ncols ? columns_error(r, st, nc, ln, err) : rc;
+	}
+	s++; /* past the time cell's comma (or past the end: no marker cells) */
 	size_t nm = r->info.n_markers;
 	for (size_t m = 0; m < nm; m++) {
 		int missing = 0;
 		for (int a = 0; a < 3; a++) {
-			const char *e = strchr(s, ',');
-			size_t n = e ? (size_t)(e - s) : strlen(s);
+			if (s > end) /* fewer cells than the header has columns */
+				return columns_error(r, st, row_columns(line, len), ln, err);
 			double v;
-			int c = fmt_parse_cell(s, n, &v);
-			if (c < 0) {
-				char ex[80];
-				fmt_err_set(err, "%s:%llu: column '%s_%c': %s: '%s'", r->path,
-					    (unsigned long long)tx->lineno, r->names[m], AXES[a],
-					    c == -ERANGE ? "number out of range" : "not a number",
-					    fmt_excerpt(ex, 40, s, n));
-				return -EINVAL;
+			size_t k = fmt_fastfloat_prefix(s, limit, &v);
+			const char *e = s + k;
+			if (!k || (e != end && *e != ',')) {
+				e = memchr(s, ',', (size_t)(end - s));
+				if (!e)
+					e = end;
+				size_t n = (size_t)(e - s);
+				int c = fmt_parse_cell(s, n, &v);
+				if (c < 0) {
+					size_t nc = row_columns(line, len);
+					if (nc != st->ncols)
+						return columns_error(r, st, nc, ln, err);
+					char ex[80];
+					fmt_err_set(err, "%s:%llu: column '%s_%c': %s: '%s'", r->path,
+						    (unsigned long long)ln, r->names[m], AXES[a],
+						    c == -ERANGE ? "number out of range" :
+						    "not a number", fmt_excerpt(ex, 40, s, n));
+					return -EINVAL;
+				}
+				missing |= c;
 			}
-			missing |= c;
 			pos[3 * m + (size_t)a] = v;
-			s = e ? e + 1 : s + n;
+			s = e + 1;
 		}
 		if (missing)
 			pos[3 * m] = pos[3 * m + 1] = pos[3 * m + 2] = NAN;
 	}
+	if (s <= end) /* a comma after the last cell: more columns than the header */
+		return columns_error(r, st, row_columns(line, len), ln, err);
+	st->t_prev = tt;
+	st->have_prev = 1;
+	*t = tt;
 	return 1;
 }
 

@@ -220,6 +220,7 @@ int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err
 					    (unsigned long long)c->lineno);
 				return -EINVAL;
 			}
+			c->line_len = n;
 			*line = start;
 			return 1;
 		}
@@ -263,6 +264,13 @@ int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err
 		}
 		c->len += (size_t)got;
 	}
+}
+
+void fmt_cursor_seek(fmt_cursor *c, off_t off, uint64_t lineno_before)
+{
+	c->off = off;
+	c->len = c->pos = 0;
+	c->lineno = lineno_before;
 }
 
 void fmt_cursor_free(fmt_cursor *c)

@@ -75,6 +75,7 @@ typedef struct fmt_cursor {
 	size_t len;         /* valid bytes in buf */
 	size_t pos;         /* start of the next line in buf */
 	uint64_t lineno;    /* number of the line last returned */
+	size_t line_len;    /* strlen of the line last returned */
 } fmt_cursor;
 
 /* Start at file offset off; lineno_before = number of the line that precedes off.
@@ -84,6 +85,16 @@ int fmt_cursor_init(fmt_cursor *c, int fd, off_t off, uint64_t lineno_before, si
 /* Next line (NUL-terminated, LF / CRLF stripped) in *line, valid until the next call.
  * Returns 1, 0 at EOF, or negative errno with err filled ("path:line: ..."). */
 int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err);
+
+/* End of the readable bytes of the buffer that holds the line last returned (beyond its NUL:
+ * fmt_fastfloat_prefix may load up to there). */
+static inline const char *fmt_cursor_limit(const fmt_cursor *c)
+{
+	return c->buf + c->len;
+}
+
+/* Restart at file offset off (lineno_before as for init), keeping the buffer. */
+void fmt_cursor_seek(fmt_cursor *c, off_t off, uint64_t lineno_before);
 
 /* Free the buffer; safe on a zeroed cursor. */
 void fmt_cursor_free(fmt_cursor *c);

@@ -1,8 +1,12 @@
 /* tests/formats/test_fastfloat.c — the fast decimal parser against strtod, bit for bit: random
  * doubles of every magnitude printed as %.17g, %.16g, %.15g, %.12g, %.6f, %g and %e, random digit
- * strings with random exponents and leading/trailing zeros, and hand-picked edge cases. Every
- * input the fast path accepts must give exactly strtod's double; the test also reports how often
- * the fast path applied (it must be most of the time for writer-like numbers, or it is useless). */
+ * strings with random exponents and leading/trailing zeros, 16..19-digit decimals (the 128-bit
+ * path) including ones a hair from halfway between two doubles, and hand-picked edge cases.
+ * Every input the fast path accepts must give exactly strtod's double; the test also reports how
+ * often the fast path applied (it must be most of the time for writer-like numbers, or it is
+ * useless). The prefix form is checked on the same texts followed by a delimiter, in heap
+ * buffers that end right at the limit it is given (ASan sees any load past it): its length must
+ * be strtod's end and its value strtod's. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -21,7 +25,37 @@ static uint64_t next(void)
 	return rng;
 }
 
-static long taken, tried, wrong;
+static long taken, tried, wrong, ptaken, pwrong;
+
+/* s followed by each delimiter, the buffer ending at the given readable limit. */
+static void prefix_one(const char *s)
+{
+	static const char delim[] = { ',', '\t', ' ', '\0', 'x', ']' };
+	size_t n = strlen(s);
+	for (size_t k = 0; k < sizeof(delim); k++) {
+		for (size_t pad = 0; pad < 3; pad++) {
+			char *b = malloc(n + 2 + pad);
+			memcpy(b, s, n);
+			b[n] = delim[k];
+			memset(b + n + 1, 0, pad + 1); /* NUL right after, then pad readable bytes */
+			double got;
+			size_t used = fmt_fastfloat_prefix(b, b + n + 2 + pad, &got);
+			if (used) {
+				char *end;
+				double want = strtod(b, &end);
+				ptaken++;
+				if ((size_t)(end - b) != used || memcmp(&got, &want, sizeof(double)) != 0) {
+					if (pwrong < 10)
+						fprintf(stderr, "prefix mismatch: '%s' + %d: fast %zu %.17g, "
+							"strtod %zu %.17g\n", s, delim[k], used, got,
+							(size_t)(end - b), want);
+					pwrong++;
+				}
+			}
+			free(b);
+		}
+	}
+}
 
 static void one(const char *s)
 {
@@ -35,6 +69,8 @@ static void one(const char *s)
 			wrong++;
 		}
 	}
+	if ((tried & 7) == 0)
+		prefix_one(s);
 }
 
 /* The writers' formats: %.17g (lossless), %.16g, %.15g, %.12g (published JSON), %.6f (HTR/TRC,
@@ -110,12 +146,35 @@ int main(void)
 		buf[k] = 0;
 		one(buf);
 	}
+	/* The 128-bit path: 16..19 significant digits, exponents -27..27; and decimals within a
+	 * few units of the 20th digit of the halfway point between two neighbouring doubles. */
+	for (int i = 0; i < 300000; i++) {
+		int nd = 16 + (int)(next() % 4), k = 0, dot = (int)(next() % (unsigned)(nd + 1));
+		buf[k++] = (char)('1' + next() % 9);
+		for (int j = 1; j < nd; j++) {
+			if (j == dot)
+				buf[k++] = '.';
+			buf[k++] = (char)('0' + next() % 10);
+		}
+		k += snprintf(buf + k, sizeof(buf) - (size_t)k, "e%d", (int)(next() % 55) - 27);
+		one(buf);
+	}
+	for (int i = 0; i < 100000; i++) {
+		double p = ((double)(next() >> 11) / 9007199254740992.0) * 4000.0 + 1e-3;
+		long double mid = ((long double)p + (long double)nextafter(p, INFINITY)) / 2;
+		snprintf(buf, sizeof(buf), "%.18Le", mid); /* 19 digits: at or next to halfway */
+		one(buf);
+		snprintf(buf, sizeof(buf), "%.17Le", mid);
+		one(buf);
+	}
+	CHECK(pwrong == 0, "prefix form equals strtod (length and bits; %ld of %ld differ)", pwrong,
+	      ptaken);
 	CHECK(wrong == 0, "fast path equals strtod bit for bit (%ld of %ld accepted differ)", wrong, taken);
 	CHECK(writer_taken > writer_tried * 9 / 10,
 	      "the fast path takes writer-like position values (%ld of %ld)", writer_taken, writer_tried);
 	fprintf(stderr, "fastfloat: %ld inputs, %ld taken by the fast path (%.1f%%), %ld differ; "
-			"position-like values: %.1f%% fast\n",
+			"position-like values: %.1f%% fast; prefix form %ld taken, %ld differ\n",
 		tried, taken, 100.0 * (double)taken / (double)tried, wrong,
-		100.0 * (double)writer_taken / (double)writer_tried);
+		100.0 * (double)writer_taken / (double)writer_tried, ptaken, pwrong);
 	return test_done("test_fastfloat");
 }

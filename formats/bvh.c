@@ -3,20 +3,28 @@
  * line of channel values per frame, streamed. Joint positions by forward kinematics:
  * local = T(OFFSET + position channels) * R(rotation channels multiplied in listed order),
  * global = global(parent) * local. End Sites are markers named "<parent>_End". BVH states no
- * units: values are taken as millimetres as written (info.units "mm").
+ * units: values are taken as millimetres as written (info.units "mm"). Frame lines come from a
+ * pread cursor with a large buffer and are tokenized in place; a joint's rotation is built one
+ * axis at a time on the two columns each axis mixes (one sincos per channel), and only joints
+ * with children carry a global rotation (an End Site's position needs its parent's alone).
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
+#include "formats/fastfloat.h"
 #include "formats/kin.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
 /* Upper bound on channel values per frame line. */
 #define BVH_MAX_CHANNELS (6 * FMT_MAX_MARKERS)
+/* Read-ahead of the MOTION cursor. */
+#define BVH_READ_AHEAD ((size_t)256 << 10)
 
 enum { CH_XPOS, CH_YPOS, CH_ZPOS, CH_XROT, CH_YROT, CH_ZROT };
 static const char *const CH_NAMES[6] = { "Xposition", "Yposition", "Zposition",
@@ -30,11 +38,14 @@ typedef struct bvh_joint {
 	double offset[3];
 	int nch;                /* channels, 0..6 */
 	unsigned char ch[6];    /* CH_* in listed order */
-	fmt_xform glob;         /* current frame */
+	int has_children;       /* its global rotation is needed (set at open) */
+	fmt_xform glob;         /* current frame (glob.r only when has_children) */
 } bvh_joint;
 
 typedef struct bvh_state {
-	fmt_text tx;            /* the file, positioned in MOTION after the header */
+	fmt_text tx;            /* the header (closed once MOTION's header is read) */
+	int fd;                 /* frame lines, read through cur; -1 when not open */
+	fmt_cursor cur;
 	char *p;                /* rest of the current line for the tokenizer */
 	size_t n, cap;          /* joints */
 	bvh_joint *j;
@@ -319,6 +330,9 @@ static void bvh_close(fmt_reader *r)
 	if (!st)
 		return;
 	fmt_text_close(&st->tx);
+	fmt_cursor_free(&st->cur);
+	if (st->fd >= 0)
+		close(st->fd);
 	for (size_t i = 0; i < st->n; i++)
 		if (!r->names || r->names[i] != st->names[i])
 			free(st->names[i]);
@@ -337,11 +351,33 @@ static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		return -ENOMEM;
 	}
 	r->state = st;
+	st->fd = -1;
 	int rc = fmt_text_open(&st->tx, r->path, err);
 	if (rc < 0)
 		return rc;
 	if ((rc = parse_hierarchy(r, st, err)) < 0 || (rc = parse_motion_header(r, st, err)) < 0)
 		return rc;
+	/* Frame lines through a cursor from the line after "Frame Time:". */
+	off_t data_off = fmt_text_tell(&st->tx);
+	uint64_t data_line = st->tx.lineno;
+	if (data_off < 0) {
+		fmt_err_set(err, "%s: cannot tell the file position (not a regular file?)", r->path);
+		return -ESPIPE;
+	}
+	fmt_text_close(&st->tx);
+	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
+	if (st->fd < 0) {
+		int e = errno;
+		fmt_err_set(err, "%s: %s", r->path, strerror(e));
+		return -e;
+	}
+	if (fmt_cursor_init(&st->cur, st->fd, data_off, data_line, BVH_READ_AHEAD) < 0) {
+		fmt_err_set(err, "%s: out of memory", r->path);
+		return -ENOMEM;
+	}
+	for (size_t i = 0; i < st->n; i++)
+		if (st->j[i].parent >= 0)
+			st->j[st->j[i].parent].has_children = 1;
 	st->vals = malloc((st->nch ? st->nch : 1) * sizeof(double));
 	if (!st->vals) {
 		fmt_err_set(err, "%s: out of memory", r->path);
@@ -369,6 +405,64 @@ static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	return 0;
 }
 
+static int is_sep(char c)
+{
+	return c == ' ' || c == '\t' || c == '\r' || c == '\n';
+}
+
+/* Error for a frame line with n values (n > st->nch: count the rest from p on). */
+static int count_error(fmt_reader *r, bvh_state *st, size_t n, const char *p, fmt_error *err)
+{
+	while (*p) {
+		while (is_sep(*p))
+			p++;
+		if (!*p)
+			break;
+		n++;
+		while (*p && !is_sep(*p))
+			p++;
+	}
+	fmt_err_set(err, "%s:%llu: frame %llu has %zu values, the hierarchy has %zu channels",
+		    r->path, (unsigned long long)st->cur.lineno, (unsigned long long)st->frame + 1,
+		    n, st->nch);
+	return -EINVAL;
+}
+
+/* The channel values of one frame line into st->vals: each token is parsed where it starts
+ * (fast path) and must end at a blank or the line's end; anything else is cut out and given to
+ * the general number parser for the verdict. */
+static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *err)
+{
+	const char *limit = fmt_cursor_limit(&st->cur);
+	size_t k = 0;
+	for (;;) {
+		while (is_sep(*p))
+			p++;
+		if (!*p)
+			break;
+		if (k == st->nch)
+			return count_error(r, st, k, p, err);
+		size_t n = fmt_fastfloat_prefix(p, limit, &st->vals[k]);
+		if (!n || (p[n] && !is_sep(p[n]))) {
+			n = 0;
+			while (p[n] && !is_sep(p[n]))
+				n++;
+			if (fmt_parse_cell(p, n, &st->vals[k]) != 0) {
+				char ex[64];
+				fmt_err_set(err, "%s:%llu: value %zu: not a number: '%s'", r->path,
+					    (unsigned long long)st->cur.lineno, k + 1,
+					    fmt_excerpt(ex, 40, p, n));
+				return -EINVAL;
+			}
+		}
+		p += n;
+		k++;
+	}
+	if (k != st->nch)
+		return count_error(r, st, k, p, err);
+	return 0;
+}
+
 static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 {
 	bvh_state *st = r->state;
@@ -377,67 +471,49 @@ static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	int rc;
 	char *p;
 	do {
-		rc = fmt_text_next(&st->tx, err);
+		rc = fmt_cursor_next(&st->cur, &p, r->path, err);
 		if (rc < 0)
 			return rc;
 		if (rc == 0) {
 			fmt_err_set(err, "%s:%llu: the file ends after %llu frames; Frames: says %llu",
-				    r->path, (unsigned long long)st->tx.lineno,
+				    r->path, (unsigned long long)st->cur.lineno,
 				    (unsigned long long)st->frame, (unsigned long long)st->n_frames);
 			return -EINVAL;
 		}
-		p = st->tx.line;
 		while (*p == ' ' || *p == '\t')
 			p++;
 	} while (!*p);
-	size_t k = 0;
-	char *v;
-	while ((v = fmt_next_token(&p))) {
-		if (k == st->nch) {
-			size_t more = 1;
-			while (fmt_next_token(&p))
-				more++;
-			fmt_err_set(err, "%s:%llu: frame %llu has %zu values, the hierarchy has %zu "
-				    "channels", r->path, (unsigned long long)st->tx.lineno,
-				    (unsigned long long)st->frame + 1, st->nch + more, st->nch);
-			return -EINVAL;
-		}
-		if (fmt_parse_number(v, &st->vals[k]) < 0) {
-			char ex[64];
-			fmt_err_set(err, "%s:%llu: value %zu: not a number: '%s'", r->path,
-				    (unsigned long long)st->tx.lineno, k + 1,
-				    fmt_excerpt(ex, 40, v, strlen(v)));
-			return -EINVAL;
-		}
-		k++;
-	}
-	if (k != st->nch) {
-		fmt_err_set(err, "%s:%llu: frame %llu has %zu values, the hierarchy has %zu channels",
-			    r->path, (unsigned long long)st->tx.lineno,
-			    (unsigned long long)st->frame + 1, k, st->nch);
-		return -EINVAL;
-	}
+	if ((rc = parse_values(r, st, p, err)) < 0)
+		return rc;
 	const double *c = st->vals;
 	for (size_t i = 0; i < st->n; i++) {
 		bvh_joint *j = &st->j[i];
 		fmt_xform local;
-		fmt_kin_identity(&local);
+		local.r[0][0] = 1, local.r[0][1] = 0, local.r[0][2] = 0;
+		local.r[1][0] = 0, local.r[1][1] = 1, local.r[1][2] = 0;
+		local.r[2][0] = 0, local.r[2][1] = 0, local.r[2][2] = 1;
 		memcpy(local.t, j->offset, sizeof(local.t));
 		for (int q = 0; q < j->nch; q++) {
 			double x = *c++;
 			int ch = j->ch[q];
 			if (ch <= CH_ZPOS) {
 				local.t[ch] += x;
-			} else {
-				double m[3][3];
-				fmt_kin_axis_rotation((char)('X' + ch - CH_XROT), x * (M_PI / 180.0), m);
-				fmt_kin_mat_mul(&local.r[0][0], &m[0][0], &local.r[0][0]);
+			} else if (j->has_children) {
+				double sn, cs;
+				sincos(x * (M_PI / 180.0), &sn, &cs);
+				fmt_kin_rotate_axis(local.r, ch - CH_XROT, sn, cs);
 			}
 		}
-		if (j->parent < 0)
+		if (j->parent < 0) {
 			j->glob = local;
-		else
-			fmt_kin_compose(&st->j[j->parent].glob, &local, &j->glob);
+		} else {
+			const fmt_xform *pg = &st->j[j->parent].glob;
+			for (int k = 0; k < 3; k++)
+				j->glob.t[k] = pg->r[k][0] * local.t[0] + pg->r[k][1] * local.t[1] +
+					       pg->r[k][2] * local.t[2] + pg->t[k];
+			if (j->has_children)
+				fmt_kin_mat_mul_into(&pg->r[0][0], &local.r[0][0], &j->glob.r[0][0]);
+		}
 		memcpy(pos + 3 * i, j->glob.t, sizeof(j->glob.t));
 	}
 	*t = (double)st->frame / r->info.rate;

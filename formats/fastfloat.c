@@ -67,6 +67,12 @@ static inline uint64_t eight_digits(uint64_t x)
 	x = (x * 100 + (x >> 16)) & 0x0000ffff0000ffffull;
 	return (x * 10000 + (x >> 32)) & 0xffffffffull;
 }
+
+/* Bit 7 of each byte of x (digits xor '0') set where the byte is not a digit. */
+static inline uint64_t non_digits(uint64_t x)
+{
+	return (((x & 0x7f7f7f7f7f7f7f7full) + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
+}
 #else
 #define FF_SWAR 0
 #endif
@@ -83,9 +89,7 @@ static inline const char *take_digits(const char *p, const char *limit, uint64_t
 	while (limit - p >= 8) {
 		uint64_t w;
 		memcpy(&w, p, 8);
-		uint64_t x = w ^ 0x3030303030303030ull;
-		uint64_t bad = (((x & 0x7f7f7f7f7f7f7f7full) + 0x7676767676767676ull) | x) &
-			       0x8080808080808080ull;
+		uint64_t x = w ^ 0x3030303030303030ull, bad = non_digits(x);
 		if (!bad) {
 			*m = *m * 100000000 + eight_digits(x);
 			p += 8;
@@ -108,6 +112,31 @@ static inline const char *take_digits(const char *p, const char *limit, uint64_t
 	}
 	return p;
 }
+
+#if FF_SWAR
+/* The common shape "ddd.fff" from one load of the eight bytes at p: 1..7 integer digits, the
+ * point, then fraction digits. The point is squeezed out (the bytes after it move down one, the
+ * top byte is marked as no digit) and up to 7 digits are folded at once into *m. Returns the
+ * bytes taken (digits and point; 8 means all seven digit slots were digits and the fraction may
+ * go on) with *frac = fraction digits taken, or 0 when the bytes do not have this shape. */
+static inline unsigned point_chunk(const char *p, uint64_t *m, unsigned *frac)
+{
+	uint64_t w;
+	memcpy(&w, p, 8);
+	uint64_t x = w ^ 0x3030303030303030ull, bad = non_digits(x);
+	if (!bad)
+		return 0;
+	unsigned k = (unsigned)__builtin_ctzll(bad) / 8;
+	if (!k || p[k] != '.')
+		return 0;
+	uint64_t low = ((uint64_t)1 << (8 * k)) - 1;
+	x = (x & low) | ((x >> 8) & ~low) | 0x8000000000000000ull;
+	unsigned k2 = (unsigned)__builtin_ctzll(non_digits(x)) / 8; /* k <= k2 <= 7 */
+	*m = eight_digits(x << (8 * (8 - k2)));
+	*frac = k2 - k;
+	return k2 + 1;
+}
+#endif
 
 /* m * 10^exp10 (m > 0) correctly rounded, or 0 when that is not certain here. */
 static int convert(uint64_t m, int exp10, int neg, double *out)
@@ -197,20 +226,40 @@ static int scan(const char *s, const char *limit, double *out, const char **stop
 		p++;
 	const char *sig = p;
 	uint64_t m = 0;       /* wraps past 19 digits; then nd > 19 declines below */
-	p = take_digits(p, limit, &m);
-	int nd = (int)(p - sig); /* significant digits in m */
-	int exp10 = 0;           /* decimal exponent of m's last digit */
-	int any = p != first;
-	if (*p == '.') {
-		const char *f = ++p;
-		if (nd == 0)
-			while (*p == '0')
-				p++;
-		const char *q = p;
+	int nd;               /* significant digits in m */
+	int exp10;            /* decimal exponent of m's last digit */
+	int any;
+#if FF_SWAR
+	unsigned used, frac;
+	if (limit - p >= 8 && (used = point_chunk(p, &m, &frac))) {
+		p += used;
+		nd = (int)used - 1;
+		exp10 = -(int)frac;
+		any = 1;
+		if (used == 8) {
+			const char *q = p;
+			p = take_digits(p, limit, &m);
+			nd += (int)(p - q);
+			exp10 -= (int)(p - q);
+		}
+	} else
+#endif
+	{
 		p = take_digits(p, limit, &m);
-		nd += (int)(p - q);
-		exp10 = -(int)(p - f);
-		any |= p != f;
+		nd = (int)(p - sig);
+		exp10 = 0;
+		any = p != first;
+		if (*p == '.') {
+			const char *f = ++p;
+			if (nd == 0)
+				while (*p == '0')
+					p++;
+			const char *q = p;
+			p = take_digits(p, limit, &m);
+			nd += (int)(p - q);
+			exp10 = -(int)(p - f);
+			any |= p != f;
+		}
 	}
 	if (!any || nd > 19)
 		return 0;
@@ -241,14 +290,14 @@ int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 {
 	/* A NUL-terminated copy lets the scanner run without a bounds test per byte; no number
 	 * the fast path takes is this long (19 digits, sign, point, exponent). */
-	char buf[40];
-	if (n >= sizeof(buf))
+	char buf[48];
+	if (n >= sizeof(buf) - 8)
 		return 0;
 	memcpy(buf, s, n);
-	buf[n] = '\0';
+	memset(buf + n, 0, 8);
 	const char *stop;
 	double v;
-	if (!scan(buf, buf + n + 1, &v, &stop) || stop != buf + n)
+	if (!scan(buf, buf + n + 8, &v, &stop) || stop != buf + n)
 		return 0;
 	*out = v;
 	return 1;

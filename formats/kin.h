@@ -27,6 +27,34 @@ int fmt_kin_order_check(const char *order);
  * (returns -EINVAL otherwise). */
 int fmt_kin_euler(const char *order, const double xyz[3], double r[3][3]);
 
+/* r = r * R_axis(angle) in place, given s = sin(angle) and c = cos(angle); axis 0, 1, 2 = X, Y, Z.
+ * Only the two columns the rotation mixes are computed, each entry as the same two products and
+ * one sum fmt_kin_mat_mul forms with fmt_kin_axis_rotation's matrix (its other terms are exact
+ * zeros), so the result equals that product bit for bit except possibly for the sign of a zero.
+ * Inline: it runs once per rotation channel per joint per frame. */
+static inline void fmt_kin_rotate_axis(double r[3][3], int axis, double s, double c)
+{
+	/* X mixes columns 1 and 2, Y columns 0 and 2 (its -s sits in row 2), Z columns 0 and 1. */
+	int j = axis == 0 ? 1 : 0, k = axis == 2 ? 1 : 2;
+	double sj = axis == 1 ? -s : s; /* the factor of column k in the new column j */
+	for (int i = 0; i < 3; i++) {
+		double a = r[i][j] * c + r[i][k] * sj;
+		double b = r[i][j] * -sj + r[i][k] * c;
+		r[i][j] = a;
+		r[i][k] = b;
+	}
+}
+
+/* c = a * b (row-major 3x3 as 9 doubles) with the arithmetic of fmt_kin_mat_mul (same products,
+ * summed in the same order), inline for the per-frame paths; c must not alias a or b. */
+static inline void fmt_kin_mat_mul_into(const double *a, const double *b, double *c)
+{
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++)
+			c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
+				       a[3 * i + 2] * b[6 + j];
+}
+
 /* c = a * b for 3x3 matrices stored row-major as 9 doubles (pass &m[0][0]); c may alias a or b. */
 void fmt_kin_mat_mul(const double *a, const double *b, double *c);
 

@@ -222,11 +222,8 @@ static int scan(const char *s, const char *limit, double *out, const char **stop
 	int neg = *p == '-';
 	p += neg | (*p == '+');
 	const char *first = p;
-	while (*p == '0') /* leading zeros are not significant */
-		p++;
-	const char *sig = p;
 	uint64_t m = 0;       /* wraps past 19 digits; then nd > 19 declines below */
-	int nd;               /* significant digits in m */
+	int nd;               /* significant digits in m (here: leading zeros count too) */
 	int exp10;            /* decimal exponent of m's last digit */
 	int any;
 #if FF_SWAR
@@ -245,6 +242,9 @@ static int scan(const char *s, const char *limit, double *out, const char **stop
 	} else
 #endif
 	{
+		while (*p == '0') /* leading zeros are not significant */
+			p++;
+		const char *sig = p;
 		p = take_digits(p, limit, &m);
 		nd = (int)(p - sig);
 		exp10 = 0;

@@ -1,9 +1,11 @@
 /* formats/htr.c — Motion Analysis HTR reader (Hierarchical Translation-Rotation, HTR v1).
  * Open indexes the file once ([Header], [SegmentNames&Hierarchy], [BasePosition], offset and
- * row count of each segment section; stop at [EndOfFile] or EOF). Frames then read one row per
- * segment through a pread cursor per section (bounded memory) and forward kinematics:
- * local = T(base_t + frame_t) R(base_r) R(frame_r), global = global(parent) local; marker =
- * segment origin. */
+ * row count of each segment section; stop at [EndOfFile] or EOF); inside a segment section a
+ * row is counted from its first byte alone (fmt_cursor_skip_rows). Frames then read one row per
+ * segment through a pread cursor per section (bounded read-ahead, HTR_FRAME_READ_AHEAD in all),
+ * parsed in place, and forward kinematics: local = T(base_t + frame_t) R(base_r) R(frame_r),
+ * global = global(parent) local; marker = segment origin, so only segments with children need
+ * their rotation (and its sines and cosines). */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -12,11 +14,16 @@
 #include <strings.h>
 #include <unistd.h>
 
+#include "formats/fastfloat.h"
 #include "formats/kin.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
 enum { SEC_NONE, SEC_HEADER, SEC_HIER, SEC_BASE, SEC_SEG, SEC_END };
+
+/* Buffer of the indexing pass, and the read-ahead of all section cursors together. */
+#define HTR_INDEX_READ_AHEAD ((size_t)256 << 10)
+#define HTR_FRAME_READ_AHEAD ((size_t)4 << 20)
 
 typedef struct htr_seg {
 	int parent;             /* segment index, -1 = GLOBAL */
@@ -32,7 +39,8 @@ typedef struct htr_seg {
 	uint64_t rows;          /* data rows in the section */
 	uint64_t last_line;     /* last line of the section (for "too few rows" errors) */
 	fmt_cursor cur;         /* frame cursor */
-	fmt_xform glob;         /* current frame's global transform */
+	int has_children;       /* its global rotation is needed (set at open) */
+	fmt_xform glob;         /* current frame's global transform (r only with children) */
 } htr_seg;
 
 typedef struct htr_state {
@@ -44,6 +52,7 @@ typedef struct htr_state {
 	size_t *sorted;         /* indices sorted by name, for lookup */
 	size_t *order;          /* parents before children */
 	char euler[4];          /* EulerRotationOrder, upper case */
+	int axis[3];            /* the same as axis numbers 0..2 (X..Z) */
 	double ang;             /* radians per rotation unit */
 	double scale;           /* mm per calibration unit */
 	uint64_t n_frames;      /* NumFrames */
@@ -355,7 +364,7 @@ static int base_line(fmt_reader *r, htr_state *st, char *l, uint64_t line, fmt_e
 	return 0;
 }
 
-static int section_start(fmt_reader *r, htr_state *st, const char *name, fmt_text *tx,
+static int section_start(fmt_reader *r, htr_state *st, const char *name, fmt_cursor *tx,
 			 fmt_error *err)
 {
 	long s = find_seg(st, name);
@@ -374,7 +383,7 @@ static int section_start(fmt_reader *r, htr_state *st, const char *name, fmt_tex
 	}
 	g->have_section = 1;
 	g->sec_line = g->last_line = tx->lineno;
-	g->sec_off = fmt_text_tell(tx);
+	g->sec_off = fmt_cursor_tell(tx);
 	if (g->sec_off < 0) {
 		fmt_err_set(err, "%s: cannot tell the file position", path_of(r));
 		return -ESPIPE;
@@ -384,15 +393,28 @@ static int section_start(fmt_reader *r, htr_state *st, const char *name, fmt_tex
 
 static int index_file(fmt_reader *r, htr_state *st, fmt_error *err)
 {
-	fmt_text tx;
-	int rc = fmt_text_open(&tx, r->path, err);
-	if (rc < 0)
-		return rc;
-	int sec = SEC_NONE, have_hier = 0, have_header = 0, have_base = 0;
+	fmt_cursor tx;
+	if (fmt_cursor_init(&tx, st->fd, 0, 0, HTR_INDEX_READ_AHEAD) < 0) {
+		fmt_err_set(err, "%s: out of memory", path_of(r));
+		return -ENOMEM;
+	}
+	int rc, sec = SEC_NONE, have_hier = 0, have_header = 0, have_base = 0;
 	uint64_t header_at = 0;
 	long cur = -1;
-	while ((rc = fmt_text_next(&tx, err)) > 0) {
-		char *l = fmt_strip_comment(tx.line);
+	for (;;) {
+		if (sec == SEC_SEG) {
+			/* The bulk of the file: rows counted without looking past their first byte. */
+			uint64_t before = st->seg[cur].rows;
+			rc = fmt_cursor_skip_rows(&tx, &st->seg[cur].rows, path_of(r), err);
+			if (st->seg[cur].rows != before)
+				st->seg[cur].last_line = tx.lineno;
+			if (rc <= 0)
+				break;
+		}
+		char *line;
+		if ((rc = fmt_cursor_next(&tx, &line, path_of(r), err)) <= 0)
+			break;
+		char *l = fmt_strip_comment(line);
 		if (tx.lineno == 1 && (unsigned char)l[0] == 0xef && (unsigned char)l[1] == 0xbb &&
 		    (unsigned char)l[2] == 0xbf)
 			l += 3;
@@ -470,7 +492,7 @@ static int index_file(fmt_reader *r, htr_state *st, fmt_error *err)
 			break;
 	}
 	uint64_t last = tx.lineno ? tx.lineno : 1;
-	fmt_text_close(&tx);
+	fmt_cursor_free(&tx);
 	if (rc < 0)
 		return rc;
 	if (sec == SEC_HIER && (rc = finish_hierarchy(r, st, last, err)) < 0)
@@ -550,6 +572,12 @@ static int htr_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	strcpy(st->euler, "ZYX");
 	st->ang = M_PI / 180.0;
 	st->scale = 1.0;
+	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
+	if (st->fd < 0) {
+		int e = errno;
+		fmt_err_set(err, "%s: %s", path_of(r), strerror(e));
+		return -e;
+	}
 	int rc = index_file(r, st, err);
 	if (rc < 0)
 		return rc;
@@ -569,23 +597,58 @@ static int htr_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		for (int k = 0; k < 3; k++)
 			g->base_t[k] *= st->scale;
 	}
-	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
-	if (st->fd < 0) {
-		int e = errno;
-		fmt_err_set(err, "%s: %s", path_of(r), strerror(e));
-		return -e;
-	}
+	/* Read-ahead per section: HTR_FRAME_READ_AHEAD in all, between 4 and 64 KiB each. */
+	size_t ahead = HTR_FRAME_READ_AHEAD / st->n;
+	ahead = ahead < 4096 ? 4096 : ahead > 65536 ? 65536 : ahead;
 	for (size_t i = 0; i < st->n; i++) {
 		htr_seg *g = &st->seg[i];
-		if (fmt_cursor_init(&g->cur, st->fd, g->sec_off, g->sec_line, 4096) < 0) {
+		if (fmt_cursor_init(&g->cur, st->fd, g->sec_off, g->sec_line, ahead) < 0) {
 			fmt_err_set(err, "%s: out of memory", path_of(r));
 			return -ENOMEM;
 		}
 	}
+	for (size_t i = 0; i < st->n; i++)
+		if (st->seg[i].parent >= 0)
+			st->seg[st->seg[i].parent].has_children = 1;
+	for (int k = 0; k < 3; k++)
+		st->axis[k] = st->euler[k] - 'X';
 	r->info.rate = st->rate;
 	r->info.n_frames = st->n_frames;
 	(void)opt;
 	return 0;
+}
+
+static int is_sep(char c)
+{
+	return c == ' ' || c == '\t' || c == '\r';
+}
+
+/* The common row "frame Tx Ty Tz Rx Ry Rz SF" read in place: returns 1 with v filled, 0 when
+ * the line needs the general path (comments, odd tokens, wrong counts: it then decides, with the
+ * same messages as always). */
+static int row_fast(const char *p, const char *limit, double v[6])
+{
+	if (!*p || is_sep(*p) || *p == '#' || *p == '[')
+		return 0;
+	while (*p && !is_sep(*p)) /* frame number: ignored, rows are indexed by position */
+		if (*p++ == '#')
+			return 0;
+	for (int i = 0; i < 6; i++) {
+		while (is_sep(*p))
+			p++;
+		size_t n = fmt_fastfloat_prefix(p, limit, &v[i]);
+		if (!n || !is_sep(p[n]))
+			return 0;
+		p += n;
+	}
+	while (is_sep(*p))
+		p++;
+	while (*p && !is_sep(*p)) /* SF: ignored (some writers put 0) */
+		if (*p++ == '#')
+			return 0;
+	while (is_sep(*p))
+		p++;
+	return *p == '\0';
 }
 
 static int read_row(fmt_reader *r, htr_state *st, size_t i, double v[6], fmt_error *err)
@@ -596,6 +659,8 @@ static int read_row(fmt_reader *r, htr_state *st, size_t i, double v[6], fmt_err
 		int rc = fmt_cursor_next(&g->cur, &line, path_of(r), err);
 		if (rc < 0)
 			return rc;
+		if (rc && row_fast(line, fmt_cursor_limit(&g->cur), v))
+			return 0;
 		char *l = rc ? fmt_strip_comment(line) : NULL;
 		if (l && !*l)
 			continue;
@@ -636,16 +701,30 @@ static int htr_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 		if (rc < 0)
 			return rc;
 		fmt_xform local;
-		double a[3] = { v[3] * st->ang, v[4] * st->ang, v[5] * st->ang };
-		double rf[3][3];
-		fmt_kin_euler(st->euler, a, rf);
-		fmt_kin_mat_mul(&g->base_r[0][0], &rf[0][0], &local.r[0][0]);
 		for (int c = 0; c < 3; c++)
 			local.t[c] = g->base_t[c] + v[c] * st->scale;
-		if (g->parent < 0)
+		if (g->has_children) {
+			/* R(frame) = R_a0 R_a1 R_a2, the last two applied to the two columns they mix
+			 * (bit for bit fmt_kin_euler), then local = R(base) R(frame). A segment
+			 * without children needs no rotation: its origin is all the frame shows. */
+			double rf[3][3], sn, cs;
+			fmt_kin_axis_rotation(st->euler[0], v[3 + st->axis[0]] * st->ang, rf);
+			for (int q = 1; q < 3; q++) {
+				sincos(v[3 + st->axis[q]] * st->ang, &sn, &cs);
+				fmt_kin_rotate_axis(rf, st->axis[q], sn, cs);
+			}
+			fmt_kin_mat_mul_into(&g->base_r[0][0], &rf[0][0], &local.r[0][0]);
+		}
+		if (g->parent < 0) {
 			g->glob = local;
-		else
-			fmt_kin_compose(&st->seg[g->parent].glob, &local, &g->glob);
+		} else {
+			const fmt_xform *pg = &st->seg[g->parent].glob;
+			for (int c = 0; c < 3; c++)
+				g->glob.t[c] = pg->r[c][0] * local.t[0] + pg->r[c][1] * local.t[1] +
+					       pg->r[c][2] * local.t[2] + pg->t[c];
+			if (g->has_children)
+				fmt_kin_mat_mul_into(&pg->r[0][0], &local.r[0][0], &g->glob.r[0][0]);
+		}
 		memcpy(pos + 3 * i, g->glob.t, sizeof(g->glob.t));
 	}
 	*t = (double)st->frame / r->info.rate;

@@ -203,48 +203,60 @@ int fmt_cursor_init(fmt_cursor *c, int fd, off_t off, uint64_t lineno_before, si
 	return c->buf ? 0 : -ENOMEM;
 }
 
-int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err)
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
+/* First '\n' in [p, end), or (nul_too) the first '\n' or NUL; NULL when none. Lines of HTR and
+ * BVH files are short: 16 bytes per compare inline (SSE2 is part of x86-64) costs less than a
+ * call to memchr per line, and finds the NUL in the same pass. */
+static inline char *find_eol(char *p, char *end, int nul_too)
 {
+#ifdef __SSE2__
+	const __m128i nl = _mm_set1_epi8('\n'), zero = _mm_setzero_si128();
+	while (end - p >= 16) {
+		__m128i b = _mm_loadu_si128((const __m128i *)(const void *)p);
+		__m128i hit = _mm_cmpeq_epi8(b, nl);
+		if (nul_too)
+			hit = _mm_or_si128(hit, _mm_cmpeq_epi8(b, zero));
+		unsigned mask = (unsigned)_mm_movemask_epi8(hit);
+		if (mask)
+			return p + __builtin_ctz(mask);
+		p += 16;
+	}
+#endif
+	for (; p < end; p++)
+		if (*p == '\n' || (nul_too && *p == '\0'))
+			return p;
+	return NULL;
+}
+
+/* No full line is buffered: slide the partial line to the front and read more (growing the
+ * buffer for a long line). Returns 1 when there is more to look at, 0 at EOF with nothing left,
+ * negative errno with err filled. A last line without a newline gets one. */
+static int cursor_fill(fmt_cursor *c, const char *path, fmt_error *err)
+{
+	if (c->pos) {
+		memmove(c->buf, c->buf + c->pos, c->len - c->pos);
+		c->off += (off_t)c->pos;
+		c->len -= c->pos;
+		c->pos = 0;
+	}
+	if (c->len + 1 >= c->cap) {
+		if (c->cap >= FMT_TEXT_MAX_LINE) {
+			fmt_err_set(err, "%s:%llu: line longer than %zu bytes", path,
+				    (unsigned long long)c->lineno + 1, FMT_TEXT_MAX_LINE);
+			return -E2BIG;
+		}
+		char *nb = realloc(c->buf, c->cap * 2);
+		if (!nb) {
+			fmt_err_set(err, "%s: out of memory", path);
+			return -ENOMEM;
+		}
+		c->buf = nb;
+		c->cap *= 2;
+	}
 	for (;;) {
-		char *start = c->buf + c->pos;
-		char *nl = memchr(start, '\n', c->len - c->pos);
-		if (nl) {
-			size_t n = (size_t)(nl - start);
-			c->pos += n + 1;
-			if (n && start[n - 1] == '\r')
-				n--;
-			start[n] = '\0';
-			c->lineno++;
-			if (strlen(start) != n) {
-				fmt_err_set(err, "%s:%llu: NUL byte in a text line", path,
-					    (unsigned long long)c->lineno);
-				return -EINVAL;
-			}
-			c->line_len = n;
-			*line = start;
-			return 1;
-		}
-		/* No full line buffered: slide the partial line to the front and read more. */
-		if (c->pos) {
-			memmove(c->buf, c->buf + c->pos, c->len - c->pos);
-			c->off += (off_t)c->pos;
-			c->len -= c->pos;
-			c->pos = 0;
-		}
-		if (c->len + 1 >= c->cap) {
-			if (c->cap >= FMT_TEXT_MAX_LINE) {
-				fmt_err_set(err, "%s:%llu: line longer than %zu bytes", path,
-					    (unsigned long long)c->lineno + 1, FMT_TEXT_MAX_LINE);
-				return -E2BIG;
-			}
-			char *nb = realloc(c->buf, c->cap * 2);
-			if (!nb) {
-				fmt_err_set(err, "%s: out of memory", path);
-				return -ENOMEM;
-			}
-			c->buf = nb;
-			c->cap *= 2;
-		}
 		ssize_t got = pread(c->fd, c->buf + c->len, c->cap - 1 - c->len,
 				    c->off + (off_t)c->len);
 		if (got < 0) {
@@ -256,14 +268,76 @@ int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err
 			return -e;
 		}
 		if (got == 0) {
-			if (c->len == 0)
+			if (c->len == c->pos)
 				return 0;
 			/* last line without a newline: terminate it artificially */
 			c->buf[c->len++] = '\n';
-			continue;
+			return 1;
 		}
 		c->len += (size_t)got;
+		return 1;
 	}
+}
+
+int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err)
+{
+	for (;;) {
+		char *start = c->buf + c->pos;
+		char *nl = find_eol(start, c->buf + c->len, 1);
+		if (nl && *nl == '\0') {
+			fmt_err_set(err, "%s:%llu: NUL byte in a text line", path,
+				    (unsigned long long)c->lineno + 1);
+			return -EINVAL;
+		}
+		if (nl) {
+			size_t n = (size_t)(nl - start);
+			c->pos += n + 1;
+			if (n && start[n - 1] == '\r')
+				n--;
+			start[n] = '\0';
+			c->lineno++;
+			c->line_len = n;
+			*line = start;
+			return 1;
+		}
+		int rc = cursor_fill(c, path, err);
+		if (rc <= 0)
+			return rc;
+	}
+}
+
+int fmt_cursor_skip_rows(fmt_cursor *c, uint64_t *rows, const char *path, fmt_error *err)
+{
+	for (;;) {
+		char *start = c->buf + c->pos, *end = c->buf + c->len;
+		/* Lines up to the first NUL byte (if any) are safe to skip; the line holding it is
+		 * left to fmt_cursor_next, which reports it. */
+		char *safe = memchr(start, '\0', (size_t)(end - start));
+		if (!safe)
+			safe = end;
+		char *nl;
+		while (start < safe && (nl = find_eol(start, safe, 0))) {
+			unsigned char f = (unsigned char)*start;
+			if (f == ' ' || f == '\t' || f == '\r' || f == '\n' || f == '#' || f == '[') {
+				c->pos = (size_t)(start - c->buf);
+				return 1;
+			}
+			(*rows)++;
+			c->lineno++;
+			start = nl + 1;
+		}
+		c->pos = (size_t)(start - c->buf);
+		if (safe != end)
+			return 1;
+		int rc = cursor_fill(c, path, err);
+		if (rc <= 0)
+			return rc;
+	}
+}
+
+off_t fmt_cursor_tell(const fmt_cursor *c)
+{
+	return c->off + (off_t)c->pos;
 }
 
 void fmt_cursor_seek(fmt_cursor *c, off_t off, uint64_t lineno_before)

@@ -86,6 +86,16 @@ int fmt_cursor_init(fmt_cursor *c, int fd, off_t off, uint64_t lineno_before, si
  * Returns 1, 0 at EOF, or negative errno with err filled ("path:line: ..."). */
 int fmt_cursor_next(fmt_cursor *c, char **line, const char *path, fmt_error *err);
 
+/* Skip the lines that are certainly data rows: those whose first byte is not a blank, '#', '[',
+ * CR or an end of line (HTR's segment sections). Each adds 1 to *rows and to c->lineno. Stops
+ * before the first other line (the next fmt_cursor_next returns it, and reports a NUL byte or a
+ * too long line as it would), or at EOF. Returns 1 (stopped; call fmt_cursor_next), 0 at EOF or
+ * negative errno with err filled. */
+int fmt_cursor_skip_rows(fmt_cursor *c, uint64_t *rows, const char *path, fmt_error *err);
+
+/* File offset of the start of the next line. */
+off_t fmt_cursor_tell(const fmt_cursor *c);
+
 /* End of the readable bytes of the buffer that holds the line last returned (beyond its NUL:
  * fmt_fastfloat_prefix may load up to there). */
 static inline const char *fmt_cursor_limit(const fmt_cursor *c)

@@ -166,11 +166,13 @@ static void on_released(void *ud, const dsp_gapfill_frame *f)
 			e->seen[m] = 1;
 		}
 	}
-	dsp_sdft_push(e->sdft, e->sdin);
 	int a = dsp_deriv_push(e->dlive, e->fwd, f->seq, f->t, e->flags);
 	int b = dsp_deriv_push(e->draw, e->raw, f->seq, f->t, e->flags);
 	if (a && b)
 		emit_live(e);
+	/* after the live frame: the sliding DFT only feeds bands and spectra, so a live frame's
+	 * latency does not include it (outputs and their order are unchanged) */
+	dsp_sdft_push(e->sdft, e->sdin);
 	dsp_settle_push(e->settle, e->fwd, f->seq, f->t, e->flags, on_settled, e);
 	e->processed++;
 	if (e->processed % e->bands_every == 0)

@@ -1,5 +1,11 @@
 /* daemon/server.c — the I/O thread (see server.h): sockets, the poll loop, ingest routing,
  * publishing of worker output, idle timeouts, signals (signalfd), shutdown.
+ * Where streams run: a new stream runs on this thread (WORKER_IO), so its frames are parsed, run
+ * through the engine and published without crossing a thread. When ingest outruns this thread (a
+ * full batch of messages was waiting), the streams that had several frames in it move to the
+ * least loaded worker thread (ingest and publishing here, engines there, in parallel); a stream
+ * whose input is back to real time returns once ingest has been quiet for a second (W_RELEASE:
+ * its items wait here until the worker answers WO_RELEASED, so their order holds).
  * Backpressure without loss: an item a worker's queue refuses is kept aside and ingest is not read
  * until it is taken, so feeders' PUSH sockets block instead of anything being dropped; the worker
  * output queue is drained on every turn, so workers never wait on us for long.
@@ -8,10 +14,12 @@
 
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
@@ -41,6 +49,21 @@ dstream *server_find(server *sv, const char *name)
 
 int server_send_item(server *sv, int w, witem *it)
 {
+	if (it && it->s && it->s->releasing) {
+		/* its worker is letting go of it: the item waits for WO_RELEASED, in order */
+		it->next = NULL;
+		if (it->s->held_tail)
+			it->s->held_tail->next = it;
+		else
+			it->s->held = it;
+		it->s->held_tail = it;
+		return 0;
+	}
+	if (w == WORKER_IO) {
+		worker_exec_handle(sv->io_exec, it);
+		witem_free(&it);
+		return 0;
+	}
 	if (sv->pending[w]) {
 		/* Order matters: queue behind the pending one by waiting for it. */
 		while (sv->pending[w]) {
@@ -125,6 +148,11 @@ static void stream_free(dstream *s)
 			free(s->markers[i]);
 	free(s->markers);
 	free(s->want);
+	while (s->held) {
+		witem *it = s->held;
+		s->held = it->next;
+		witem_free(&it);
+	}
 	free(s);
 }
 
@@ -140,12 +168,16 @@ static void registry_remove(server *sv, dstream *s)
 	stream_free(s);
 }
 
+/* The worker thread with the fewest markers: where a stream goes when it leaves the I/O thread. */
 static int least_loaded(server *sv)
 {
 	int best = 0;
 	size_t load[SERVER_WORKERS_MAX] = { 0 };
-	for (size_t i = 0; i < sv->n_streams; i++)
-		load[sv->streams[i]->worker] += sv->streams[i]->n_markers;
+	for (size_t i = 0; i < sv->n_streams; i++) {
+		dstream *s = sv->streams[i];
+		if (!s->gone && s->worker != WORKER_IO)
+			load[s->worker] += s->n_markers;
+	}
 	for (int w = 1; w < sv->n_workers; w++)
 		if (load[w] < load[best])
 			best = w;
@@ -201,7 +233,7 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 	for (size_t i = 0; s->markers && i < desc->n_markers; i++)
 		s->markers[i] = strdup(desc->markers[i]);
 	s->last_input = now;
-	s->worker = least_loaded(sv);
+	s->worker = WORKER_IO; /* until its input outruns this thread (offload) */
 	sv->streams[sv->n_streams++] = s;
 	it->desc = desc;
 	it->cfg = cfgref_get(sv->cfg);
@@ -281,6 +313,23 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 	dstream *s = server_find(sv, name);
 	if (!s || n != s->n_markers || (s->have_seq && seq <= s->last_seq))
 		return 0;
+	if (s->batch != sv->batch) {
+		s->batch = sv->batch;
+		s->batch_n = 0;
+	}
+	s->batch_n++;
+	if (s->worker == WORKER_IO) {
+		/* run here and now: the item and its positions live on this stack frame */
+		for (size_t i = 0; i < 3 * n; i++)
+			sv->scratch[i] *= s->scale;
+		witem fit = { .kind = W_FRAME, .s = s, .t_ingest = now, .seq = seq, .t = t,
+			      .pos = sv->scratch };
+		s->last_input = now;
+		s->have_seq = 1;
+		s->last_seq = seq;
+		worker_exec_handle(sv->io_exec, &fit);
+		return 1;
+	}
 	witem *it = item_new(W_FRAME, s, now);
 	double *pos = malloc(3 * n * sizeof(double));
 	if (!it || !pos) {
@@ -373,15 +422,32 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 	server_send_item(sv, s->worker, it);
 }
 
-/* Read one (possibly multi-part) message; the last part is the payload. */
+/* Ingest outruns this thread (a full batch was waiting): the streams it runs that had more than
+ * one frame in the batch move to worker threads, so parsing and publishing (here) and their
+ * engines (there) run in parallel. A stream paced in real time has one frame in a batch or none. */
+static void offload(server *sv)
+{
+	for (size_t i = 0; i < sv->n_streams; i++) {
+		dstream *s = sv->streams[i];
+		if (s->worker != WORKER_IO || s->closing || s->batch != sv->batch || s->batch_n < 2)
+			continue;
+		s->worker = least_loaded(sv);
+		daemon_log(LOG_INFO, "stream %s: ingest backlog, moved to worker %d", s->name, s->worker);
+	}
+}
+
+/* Read one (possibly multi-part) message at a time, the last part being the payload; up to
+ * SERVER_BATCH of them per call. */
 static void read_ingest(server *sv, void *sock)
 {
-	for (int k = 0; k < 256; k++) {
+	int k = 0;
+	sv->batch++;
+	for (; k < SERVER_BATCH; k++) {
 		zmq_msg_t msg;
 		zmq_msg_init(&msg);
 		if (zmq_msg_recv(&msg, sock, ZMQ_DONTWAIT) < 0) {
 			zmq_msg_close(&msg);
-			return;
+			break;
 		}
 		while (zmq_msg_more(&msg)) {
 			zmq_msg_close(&msg);
@@ -391,9 +457,17 @@ static void read_ingest(server *sv, void *sock)
 		}
 		on_ingest(sv, zmq_msg_data(&msg), zmq_msg_size(&msg), daemon_now());
 		zmq_msg_close(&msg);
+		int full = 0;
 		for (int w = 0; w < sv->n_workers; w++)
-			if (sv->pending[w])
-				return; /* backpressure: stop reading until the worker catches up */
+			full |= sv->pending[w] != NULL;
+		if (full) {
+			sv->backlogs++;
+			return; /* backpressure: stop reading until the worker catches up */
+		}
+	}
+	if (k == SERVER_BATCH) {
+		sv->backlogs++;
+		offload(sv);
 	}
 }
 
@@ -403,6 +477,83 @@ static void record_latency(dstream *s, double lat)
 	s->lat_seen++;
 	if (s->lat_n < LAT_KEEP)
 		s->lat_n++;
+}
+
+/* A message of a stream published (ok) or not: counters, and the latency of live frames. */
+static void published(server *sv, const wout_meta *wm, int ok)
+{
+	if (!ok) {
+		sv->pub_failed++;
+		if (wm->s)
+			atomic_fetch_add(&wm->s->dropped, 1);
+	} else {
+		sv->published++;
+	}
+	if (wm->kind == WO_PUBLISH_LIVE && wm->s)
+		record_latency(wm->s, daemon_now() - wm->t_ingest);
+}
+
+/* Executor outputs other than messages to publish. */
+static void output_other(server *sv, const wout_meta *wm, const char *body, size_t len)
+{
+	switch (wm->kind) {
+	case WO_CTL_REPLY:
+		server_ctl_reply(sv, body, len);
+		break;
+	case WO_OPEN_FAILED:
+	case WO_CLOSED:
+		if (wm->s) {
+			daemon_log(LOG_INFO, "stream %s: %s", wm->s->name,
+				   wm->kind == WO_CLOSED ? "closed" : "not opened");
+			/* freed by reap(): the caller may be walking the stream list */
+			wm->s->closing = 1;
+			wm->s->gone = 1;
+		}
+		break;
+	case WO_RELEASED:
+		if (wm->s) {
+			/* the stream goes on here: first what waited for this */
+			dstream *s = wm->s;
+			s->worker = WORKER_IO;
+			s->releasing = 0;
+			while (s->held) {
+				witem *it = s->held;
+				s->held = it->next;
+				if (!s->held)
+					s->held_tail = NULL;
+				server_send_item(sv, WORKER_IO, it);
+			}
+		}
+		break;
+	case WO_QUIT:
+		sv->workers_done++;
+		break;
+	case WO_PUBLISH:
+	case WO_PUBLISH_LIVE:
+		break;
+	}
+}
+
+/* The I/O thread's own executor: publish at once. */
+static void io_out(void *ud, const wout_meta *wm, const char *topic, size_t topic_len,
+		   const char *json, size_t len)
+{
+	server *sv = ud;
+	if (wm->kind != WO_PUBLISH && wm->kind != WO_PUBLISH_LIVE) {
+		output_other(sv, wm, json, len);
+		return;
+	}
+	int ok = zmq_send(sv->pub, topic, topic_len, ZMQ_SNDMORE) >= 0 &&
+		 zmq_send(sv->pub, json, len, 0) >= 0;
+	published(sv, wm, ok);
+}
+
+/* Free the streams their workers let go of. */
+static void reap(server *sv)
+{
+	for (size_t i = sv->n_streams; i-- > 0;)
+		if (sv->streams[i]->gone)
+			registry_remove(sv, sv->streams[i]);
 }
 
 static void read_out(server *sv)
@@ -422,39 +573,53 @@ static void read_out(server *sv)
 		memset(&wm, 0, sizeof(wm));
 		if (zmq_msg_size(&meta) == sizeof(wm))
 			memcpy(&wm, zmq_msg_data(&meta), sizeof(wm));
-		switch (wm.kind) {
-		case WO_PUBLISH:
-		case WO_PUBLISH_LIVE:
-			if (zmq_msg_send(&topic, sv->pub, ZMQ_SNDMORE) < 0 ||
-			    zmq_msg_send(&body, sv->pub, 0) < 0) {
-				sv->pub_failed++;
-				if (wm.s)
-					atomic_fetch_add(&wm.s->dropped, 1);
-			} else {
-				sv->published++;
-			}
-			if (wm.kind == WO_PUBLISH_LIVE && wm.s)
-				record_latency(wm.s, daemon_now() - wm.t_ingest);
-			break;
-		case WO_CTL_REPLY:
-			server_ctl_reply(sv, zmq_msg_data(&body), zmq_msg_size(&body));
-			break;
-		case WO_OPEN_FAILED:
-		case WO_CLOSED:
-			if (wm.s) {
-				daemon_log(LOG_INFO, "stream %s: %s", wm.s->name,
-					   wm.kind == WO_CLOSED ? "closed" : "not opened");
-				registry_remove(sv, wm.s);
-			}
-			break;
-		case WO_QUIT:
-			sv->workers_done++;
-			break;
-		}
+		if (wm.kind == WO_PUBLISH || wm.kind == WO_PUBLISH_LIVE)
+			published(sv, &wm, zmq_msg_send(&topic, sv->pub, ZMQ_SNDMORE) >= 0 &&
+						   zmq_msg_send(&body, sv->pub, 0) >= 0);
+		else
+			output_other(sv, &wm, zmq_msg_data(&body), zmq_msg_size(&body));
 		zmq_msg_close(&topic);
 		zmq_msg_close(&body);
 		zmq_msg_close(&meta);
 	}
+}
+
+static double thread_cpu_s(void)
+{
+	struct rusage ru;
+	if (getrusage(RUSAGE_THREAD, &ru) < 0)
+		return 0;
+	return (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+	       1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+/* Once a second: a stream on a worker thread whose input no longer outruns real time comes back
+ * to the I/O thread (no thread hops for its frames) when ingest had no backlog for a second and
+ * this thread was less than half busy. One stream per second at most. */
+static void rebalance(server *sv, double now)
+{
+	double cpu = thread_cpu_s(), dt = now - sv->rebalance_t;
+	double busy = dt > 0 ? (cpu - sv->rebalance_cpu) / dt : 1.0;
+	int quiet = sv->backlogs == sv->rebalance_backlogs && busy < 0.5;
+	for (size_t i = 0; i < sv->n_streams; i++) {
+		dstream *s = sv->streams[i];
+		uint64_t fin = atomic_load(&s->frames_in);
+		double rate = dt > 0 ? (double)(fin - s->frames_prev) / dt : 0;
+		s->frames_prev = fin;
+		if (!quiet || s->worker == WORKER_IO || s->closing || s->releasing ||
+		    rate > 1.25 * s->rate + 2)
+			continue;
+		witem *it = item_new(W_RELEASE, s, now);
+		if (!it)
+			continue;
+		server_send_item(sv, s->worker, it);
+		s->releasing = 1;
+		quiet = 0;
+		daemon_log(LOG_INFO, "stream %s: back on the I/O thread", s->name);
+	}
+	sv->rebalance_t = now;
+	sv->rebalance_cpu = cpu;
+	sv->rebalance_backlogs = sv->backlogs;
 }
 
 static int load_config(server *sv, cfgref **out)
@@ -502,6 +667,9 @@ static int setup(server *sv)
 	sv->ctx = zmq_ctx_new();
 	if (!sv->ctx)
 		return -1;
+	/* ZeroMQ's own I/O thread never preempts the one that hands it a message (SCHED_BATCH: no
+	 * wake-up preemption); it runs when that one sleeps, or on the other core */
+	zmq_ctx_set(sv->ctx, ZMQ_THREAD_SCHED_POLICY, SCHED_BATCH);
 	int zero = 0;
 	int one = 1;
 	int64_t maxmsg = (int64_t)(cfg->max_message_bytes * 4 > (64u << 20) ? cfg->max_message_bytes * 4
@@ -591,6 +759,7 @@ static void shutdown_all(server *sv)
 		zmq_pollitem_t it = { sv->out, 0, ZMQ_POLLIN, 0 };
 		zmq_poll(&it, 1, 20);
 		read_out(sv);
+		reap(sv);
 	}
 	if (sv->workers_done < sv->n_workers)
 		daemon_log(LOG_WARNING, "stopping: %d worker(s) did not finish in time",
@@ -620,9 +789,12 @@ int server_run(const server_opts *o)
 	pthread_sigmask(SIG_BLOCK, &mask, NULL);
 	signal(SIGPIPE, SIG_IGN);
 	sv->sigfd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
-	if (sv->sigfd < 0 || !sv->buf || setup(sv) < 0)
+	sv->io_exec = worker_exec_create(WORKER_IO, io_out, sv);
+	if (sv->sigfd < 0 || !sv->buf || !sv->io_exec || setup(sv) < 0)
 		goto out;
 	sv->started = daemon_now();
+	sv->rebalance_t = sv->started;
+	sv->rebalance_cpu = thread_cpu_s();
 	sv->next_stats = sv->started + 1.0;
 	sv->watchdog_usec = notify_watchdog_usec();
 	sv->next_watchdog = sv->started;
@@ -630,6 +802,7 @@ int server_run(const server_opts *o)
 		   sv->cfg->cfg.ingest[0], sv->cfg->cfg.publish, sv->cfg->cfg.control, sv->n_workers);
 	notify_ready();
 	while (!sv->quitting) {
+		reap(sv);
 		zmq_pollitem_t items[4 + PROTO_INGEST_MAX + PROTO_SUBSCRIBE_MAX];
 		int n = 0;
 		items[n++] = (zmq_pollitem_t){ sv->out, 0, ZMQ_POLLIN, 0 };
@@ -696,6 +869,7 @@ int server_run(const server_opts *o)
 		if (now >= sv->next_stats) {
 			server_stats(sv, now);
 			check_idle(sv, now);
+			rebalance(sv, now);
 			sv->next_stats = now + 1.0;
 		}
 		if (sv->watchdog_usec && now >= sv->next_watchdog) {
@@ -740,6 +914,7 @@ out:
 	free(sv->streams);
 	for (size_t i = 0; i < sv->n_subtab; i++)
 		free(sv->subs_tab[i].prefix);
+	worker_exec_destroy(&sv->io_exec);
 	proto_jsonw_destroy(&sv->buf);
 	free(sv->scratch);
 	cfgref_put(&sv->cfg);

@@ -14,6 +14,7 @@
 #define SERVER_WORKERS_MAX 8
 #define SERVER_SUBS_MAX 4096          /* distinct subscription prefixes tracked */
 #define SERVER_EVTOPICS_MAX 256       /* counters of events about unknown streams */
+#define SERVER_BATCH 64               /* ingest messages read per turn; a full one is a backlog */
 
 typedef struct sub_entry {
 	char *prefix;
@@ -33,6 +34,7 @@ typedef struct server {
 	worker workers[SERVER_WORKERS_MAX];
 	int n_workers;
 	witem *pending[SERVER_WORKERS_MAX]; /* item a full worker queue refused: sent first */
+	worker_exec *io_exec;         /* runs the streams of worker WORKER_IO on this thread */
 	int sigfd;
 	cfgref *cfg;                  /* current config; streams hold their own refs */
 	dstream **streams;            /* open or closing */
@@ -54,6 +56,10 @@ typedef struct server {
 	double *scratch;              /* 3 * scratch_markers doubles for the fast frame scan */
 	size_t scratch_markers;
 	uint64_t watchdog_usec;
+	uint64_t batch;               /* read_ingest calls so far */
+	uint64_t backlogs;            /* full ingest batches and backpressure stops, so far */
+	uint64_t rebalance_backlogs;  /* backlogs at the previous rebalance */
+	double rebalance_t, rebalance_cpu; /* time and this thread's CPU seconds then */
 } server;
 
 /* server_ctl.c */
@@ -64,7 +70,7 @@ void server_spectrum_refresh(server *sv, dstream *only);    /* NULL = every stre
 void server_stats(server *sv, double now);
 
 /* server.c */
-int server_send_item(server *sv, int w, witem *it);        /* takes ownership */
+int server_send_item(server *sv, int w, witem *it);        /* takes ownership; w may be WORKER_IO */
 dstream *server_find(server *sv, const char *name);        /* open (not closing) stream */
 void server_publish_event(server *sv, const char *stream, const char *kind, const char *detail);
 int server_reject(server *sv, const char *stream, const char *detail);

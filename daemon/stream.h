@@ -38,6 +38,12 @@ typedef struct dstream {
 	uint64_t last_seq;
 	double last_input;            /* monotonic seconds of the last accepted message */
 	int closing;                  /* END sent to the worker */
+	int gone;                     /* the worker let go of it: freed at the next safe point */
+	int releasing;                /* W_RELEASE sent: items wait in held until WO_RELEASED */
+	struct witem *held, *held_tail;
+	uint64_t batch;               /* read_ingest batch its batch_n counts frames of */
+	unsigned batch_n;
+	uint64_t frames_prev;         /* frames_in at the previous stats */
 	double lat[LAT_KEEP];          /* seconds, ingest -> publish of live frames, this interval */
 	size_t lat_n;                  /* how many of lat[] are used (the newest LAT_KEEP) */
 	uint64_t lat_seen;             /* latencies seen this interval */
@@ -56,6 +62,7 @@ typedef enum witem_kind {
 	W_STREAMMSG,    /* publish stream.<s> again (a subscriber joined) */
 	W_SPECTRUM,     /* want: new per-marker spectrum wishes (owned by the item) */
 	W_CTL,          /* ctl: a control request for this stream (owned) */
+	W_RELEASE,      /* the stream moves to the I/O thread: answer WO_RELEASED, touch it no more */
 	W_QUIT,         /* the worker exits after answering */
 } witem_kind;
 
@@ -72,6 +79,7 @@ typedef struct witem {
 	char detail[256];
 	unsigned char *want;
 	json_t *ctl;
+	struct witem *next;           /* I/O thread: next held item */
 } witem;
 
 void witem_free(witem **it);
@@ -83,6 +91,7 @@ typedef enum wout_kind {
 	WO_CTL_REPLY,       /* part 2 is the control reply JSON */
 	WO_OPEN_FAILED,     /* the engine could not be made; the stream is gone */
 	WO_CLOSED,          /* the worker let go of s */
+	WO_RELEASED,        /* the worker let go of s, which goes on on the I/O thread */
 	WO_QUIT,            /* the worker has exited its loop */
 } wout_kind;
 

@@ -1,5 +1,5 @@
-/* daemon/worker.c — engine worker thread (see worker.h). One wstream per stream it runs: the
- * engine, its encoder buffer, topic strings and the per-topic message counters `n` (from 1).
+/* daemon/worker.c — engine executors and worker threads (see worker.h). One wstream per stream
+ * an executor runs: the engine, topic strings and the per-topic message counters `n` (from 1).
  */
 #include "daemon/worker.h"
 
@@ -20,8 +20,11 @@
 
 enum { T_FRAME, T_SETTLED, T_BANDS, T_EVENT, T_STREAM, T_N };
 
+struct worker_exec;
+
 typedef struct wstream {
 	dstream *s;
+	struct worker_exec *x;        /* the executor handling its current item (streams move) */
 	dsp_engine *e;
 	char units[8];
 	char topic[T_N][PROTO_TOPIC_MAX];
@@ -32,23 +35,20 @@ typedef struct wstream {
 	cfgref *cfg;                  /* the config the stream was opened with (class table) */
 } wstream;
 
-typedef struct wctx {
-	worker *w;
-	void *in, *out;
+struct worker_exec {
+	int index;
+	worker_out_fn out;
+	void *ud;
 	proto_jsonw *buf;
-	wstream *cur;
-} wctx;
+};
+
+typedef worker_exec wctx;
 
 static void send_out(wctx *c, wout_kind kind, dstream *s, double t_ingest, const char *topic,
 		     const char *json, size_t len)
 {
 	wout_meta meta = { kind, s, t_ingest };
-	size_t tl = topic ? strlen(topic) : 0;
-	if (zmq_send(c->out, topic ? topic : "", tl, ZMQ_SNDMORE) < 0 ||
-	    zmq_send(c->out, json ? json : "", json ? len : 0, ZMQ_SNDMORE) < 0 ||
-	    zmq_send(c->out, &meta, sizeof(meta), 0) < 0)
-		daemon_log(LOG_ERR, "worker %d: internal send failed: %s", c->w->index,
-			   zmq_strerror(zmq_errno()));
+	c->out(c->ud, &meta, topic, topic ? strlen(topic) : 0, json, json ? len : 0);
 }
 
 static void publish(wctx *c, wstream *ws, const char *topic, wout_kind kind)
@@ -65,8 +65,8 @@ static void publish(wctx *c, wstream *ws, const char *topic, wout_kind kind)
 
 static void on_frame(void *ud, const dsp_frame_out *f)
 {
-	wctx *c = ud;
-	wstream *ws = c->cur;
+	wstream *ws = ud;
+	wctx *c = ws->x;
 	int t = f->tier == DSP_TIER_LIVE ? T_FRAME : T_SETTLED;
 	proto_msg_frame(c->buf, ws->s->name, ++ws->n[t], f);
 	publish(c, ws, ws->topic[t], t == T_FRAME ? WO_PUBLISH_LIVE : WO_PUBLISH);
@@ -74,16 +74,16 @@ static void on_frame(void *ud, const dsp_frame_out *f)
 
 static void on_bands(void *ud, const dsp_bands_out *b)
 {
-	wctx *c = ud;
-	wstream *ws = c->cur;
+	wstream *ws = ud;
+	wctx *c = ws->x;
 	proto_msg_bands(c->buf, ws->s->name, ++ws->n[T_BANDS], b);
 	publish(c, ws, ws->topic[T_BANDS], WO_PUBLISH);
 }
 
 static void on_spectrum(void *ud, const dsp_spectrum_out *sp)
 {
-	wctx *c = ud;
-	wstream *ws = c->cur;
+	wstream *ws = ud;
+	wctx *c = ws->x;
 	char topic[PROTO_TOPIC_MAX];
 	const char *marker = ws->s->markers[sp->marker];
 	proto_topic(topic, sizeof(topic), PROTO_TOPIC_SPECTRUM, ws->s->name, marker);
@@ -100,8 +100,8 @@ static void event(wctx *c, wstream *ws, const char *kind, int64_t seq, const cha
 
 static void on_event(void *ud, const dsp_event_out *e)
 {
-	wctx *c = ud;
-	wstream *ws = c->cur;
+	wstream *ws = ud;
+	wctx *c = ws->x;
 	event(c, ws, proto_event_kind_name(e->kind), (int64_t)e->seq,
 	      e->marker >= 0 ? ws->s->markers[e->marker] : NULL, e->detail);
 }
@@ -152,9 +152,9 @@ static void do_open(wctx *c, witem *it)
 	proto_topic(ws->topic[T_BANDS], PROTO_TOPIC_MAX, PROTO_TOPIC_BANDS, s->name, NULL);
 	proto_topic(ws->topic[T_EVENT], PROTO_TOPIC_MAX, PROTO_TOPIC_EVENT, s->name, NULL);
 	proto_topic(ws->topic[T_STREAM], PROTO_TOPIC_MAX, PROTO_TOPIC_STREAM, s->name, NULL);
-	dsp_engine_sink sink = { c, on_frame, on_bands, on_spectrum, on_event };
+	dsp_engine_sink sink = { ws, on_frame, on_bands, on_spectrum, on_event };
 	char err[512] = "";
-	c->cur = ws;
+	ws->x = c;
 	ws->e = dsp_engine_create(it->desc->rate, it->desc->n_markers,
 				  (const char *const *)it->desc->markers,
 				  (const char *const *)it->desc->classes, &it->cfg->cfg.engine, &sink, err,
@@ -278,13 +278,14 @@ static json_t *do_ctl(wctx *c, wstream *ws, json_t *req)
 			 "delay_s", in->delay_s[m]);
 }
 
-static void handle(wctx *c, witem *it)
+void worker_exec_handle(worker_exec *c, witem *it)
 {
 	dstream *s = it->s;
 	wstream *ws = s ? s->wpriv : NULL;
-	c->cur = ws;
-	if (ws)
+	if (ws) {
+		ws->x = c;
 		ws->t_ingest = it->t_ingest;
+	}
 	switch (it->kind) {
 	case W_OPEN:
 		do_open(c, it);
@@ -309,7 +310,6 @@ static void handle(wctx *c, witem *it)
 			wstream_free(&ws);
 			s->wpriv = NULL;
 		}
-		c->cur = NULL;
 		send_out(c, WO_CLOSED, s, it->t_ingest, NULL, NULL, 0);
 		break;
 	case W_REJECT:
@@ -335,31 +335,80 @@ static void handle(wctx *c, witem *it)
 		json_decref(rep);
 		break;
 	}
+	case W_RELEASE:
+		send_out(c, WO_RELEASED, s, it->t_ingest, NULL, NULL, 0);
+		break;
 	case W_QUIT:
 		break;
 	}
-	c->cur = NULL;
+}
+
+worker_exec *worker_exec_create(int index, worker_out_fn out, void *ud)
+{
+	worker_exec *x = calloc(1, sizeof(*x));
+	if (!x)
+		return NULL;
+	x->index = index;
+	x->out = out;
+	x->ud = ud;
+	x->buf = proto_jsonw_create(1 << 16);
+	if (!x->buf) {
+		free(x);
+		return NULL;
+	}
+	return x;
+}
+
+void worker_exec_destroy(worker_exec **x)
+{
+	if (!x || !*x)
+		return;
+	proto_jsonw_destroy(&(*x)->buf);
+	free(*x);
+	*x = NULL;
+}
+
+typedef struct wthread {
+	worker *w;
+	void *in, *out;
+} wthread;
+
+/* A worker thread's output: three parts on its PUSH socket to the I/O thread. */
+static void thread_out(void *ud, const wout_meta *meta, const char *topic, size_t topic_len,
+		       const char *json, size_t len)
+{
+	wthread *t = ud;
+	if (zmq_send(t->out, topic ? topic : "", topic_len, ZMQ_SNDMORE) < 0 ||
+	    zmq_send(t->out, json ? json : "", len, ZMQ_SNDMORE) < 0 ||
+	    zmq_send(t->out, meta, sizeof(*meta), 0) < 0)
+		daemon_log(LOG_ERR, "worker %d: internal send failed: %s", t->w->index,
+			   zmq_strerror(zmq_errno()));
 }
 
 static void *worker_main(void *arg)
 {
 	worker *w = arg;
-	wctx c = { .w = w };
+	wthread t = { .w = w };
 	char ep[64];
-	c.in = zmq_socket(w->ctx, ZMQ_PULL);
-	c.out = zmq_socket(w->ctx, ZMQ_PUSH);
-	c.buf = proto_jsonw_create(1 << 16);
+	t.in = zmq_socket(w->ctx, ZMQ_PULL);
+	t.out = zmq_socket(w->ctx, ZMQ_PUSH);
+	worker_exec *x = worker_exec_create(w->index, thread_out, &t);
 	int hwm = 0; /* the I/O thread always drains outputs: never drop them */
-	zmq_setsockopt(c.out, ZMQ_SNDHWM, &hwm, sizeof(hwm));
+	zmq_setsockopt(t.out, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	snprintf(ep, sizeof(ep), "inproc://mocapd-work-%d", w->index);
-	if (!c.in || !c.out || !c.buf || zmq_connect(c.in, ep) < 0 ||
-	    zmq_connect(c.out, "inproc://mocapd-out") < 0) {
+	if (!t.in || !t.out || !x || zmq_connect(t.in, ep) < 0 ||
+	    zmq_connect(t.out, "inproc://mocapd-out") < 0) {
 		daemon_log(LOG_CRIT, "worker %d: cannot start: %s", w->index, zmq_strerror(zmq_errno()));
+		worker_exec_destroy(&x);
+		if (t.in)
+			zmq_close(t.in);
+		if (t.out)
+			zmq_close(t.out);
 		return NULL;
 	}
 	for (;;) {
 		witem *it = NULL;
-		int r = zmq_recv(c.in, &it, sizeof(it), 0);
+		int r = zmq_recv(t.in, &it, sizeof(it), 0);
 		if (r < 0) {
 			if (zmq_errno() == EINTR)
 				continue;
@@ -368,17 +417,17 @@ static void *worker_main(void *arg)
 		if (r != sizeof(it) || !it)
 			continue;
 		int quit = it->kind == W_QUIT;
-		handle(&c, it);
+		worker_exec_handle(x, it);
 		witem_free(&it);
 		if (quit)
 			break;
 	}
-	send_out(&c, WO_QUIT, NULL, 0, NULL, NULL, 0);
-	proto_jsonw_destroy(&c.buf);
+	send_out(x, WO_QUIT, NULL, 0, NULL, NULL, 0);
+	worker_exec_destroy(&x);
 	int linger = 1000;
-	zmq_setsockopt(c.out, ZMQ_LINGER, &linger, sizeof(linger));
-	zmq_close(c.in);
-	zmq_close(c.out);
+	zmq_setsockopt(t.out, ZMQ_LINGER, &linger, sizeof(linger));
+	zmq_close(t.in);
+	zmq_close(t.out);
 	return NULL;
 }
 

@@ -492,6 +492,27 @@ int proto_jsonw_double(proto_jsonw *w, double v)
 	return 0;
 }
 
+int proto_jsonw_doubles(proto_jsonw *w, const double *v, size_t n)
+{
+	if (n == 0)
+		return w->err;
+	if (n > SIZE_MAX / (2 * (PROTO_JSONW_DOUBLE_MAX + 1)) ||
+	    proto_jsonw_reserve(w, n * (PROTO_JSONW_DOUBLE_MAX + 1))) {
+		w->err = w->err ? w->err : -ENOMEM;
+		return w->err;
+	}
+	char *o = w->data + w->len;
+	for (size_t i = 0; i < n; i++) {
+		if (w->comma)
+			*o++ = ',';
+		w->comma = true;
+		/* NaN/Inf print "null" here too; fmt_sig writes at most 31 bytes plus the NUL */
+		o += fmt_sig(v[i], o, 12);
+	}
+	w->len = (size_t)(o - w->data);
+	return 0;
+}
+
 int proto_jsonw_double_exact(proto_jsonw *w, double v)
 {
 	if (!isfinite(v))

@@ -64,6 +64,9 @@ int proto_jsonw_strn(proto_jsonw *w, const char *s, size_t len);
 int proto_jsonw_u64(proto_jsonw *w, uint64_t v);
 int proto_jsonw_i64(proto_jsonw *w, int64_t v);
 int proto_jsonw_double(proto_jsonw *w, double v);   /* 12 significant digits; NaN/Inf -> null */
+/* n values as proto_jsonw_double writes them, one after the other (inside an array): the same
+ * bytes, with one room check for all of them. */
+int proto_jsonw_doubles(proto_jsonw *w, const double *v, size_t n);
 int proto_jsonw_bool(proto_jsonw *w, bool v);
 int proto_jsonw_null(proto_jsonw *w);
 

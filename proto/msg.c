@@ -77,10 +77,8 @@ static void msg_head(proto_jsonw *w, const char *type, const char *stream)
 static void msg_doubles(proto_jsonw *w, const char *key, const double *v, size_t n)
 {
 	proto_jsonw_key(w, key);
-	proto_jsonw_reserve(w, n * (PROTO_JSONW_DOUBLE_MAX + 1) + 2);
 	proto_jsonw_arr_begin(w);
-	for (size_t i = 0; i < n; i++)
-		proto_jsonw_double(w, v[i]);
+	proto_jsonw_doubles(w, v, n);
 	proto_jsonw_arr_end(w);
 }
 

@@ -357,8 +357,57 @@ static void test_exact(void)
 	proto_jsonw_destroy(&w);
 }
 
+/* proto_jsonw_doubles writes exactly what proto_jsonw_double writes value by value, in an array
+ * and after other values (commas), for special values and random ones of any magnitude, and
+ * grows the buffer when the run does not fit. */
+static void test_doubles(void)
+{
+	enum { N = 5000 };
+	static double v[N];
+	const double special[] = { 0.0, -0.0, NAN, INFINITY, -INFINITY, 5e-324, 1.7976931348623157e308,
+				   1e-5, 9.999999999995e-6, 999999999999.5, 1e15, 123.456, -0.1 };
+	const size_t ns = sizeof(special) / sizeof(special[0]);
+	for (size_t i = 0; i < N; i++) {
+		if (i < ns) {
+			v[i] = special[i];
+			continue;
+		}
+		uint64_t bits = rng();
+		memcpy(&v[i], &bits, sizeof(bits));
+		if (i % 2)
+			v[i] = (double)(bits >> 11) / 9007199254740992.0 * pow10d((int)(rng() % 40) - 20);
+	}
+	proto_jsonw *a = proto_jsonw_create(16), *b = proto_jsonw_create(16);
+	CHECK(a && b, "create");
+	if (!a || !b)
+		return;
+	for (int run = 0; run < 2; run++) {
+		size_t n = run ? N : ns;
+		proto_jsonw_reset(a);
+		proto_jsonw_reset(b);
+		proto_jsonw_arr_begin(a);
+		proto_jsonw_arr_begin(b);
+		proto_jsonw_u64(a, 7);
+		proto_jsonw_u64(b, 7);
+		for (size_t i = 0; i < n; i++)
+			proto_jsonw_double(a, v[i]);
+		CHECK(proto_jsonw_doubles(b, v, n) == 0, "doubles: no error");
+		proto_jsonw_doubles(b, v, 0);
+		proto_jsonw_arr_end(a);
+		proto_jsonw_arr_end(b);
+		const char *ta = proto_jsonw_cstr(a), *tb = proto_jsonw_cstr(b);
+		CHECK(ta && tb && a->len == b->len && strcmp(ta, tb) == 0,
+		      "doubles == double one by one (%zu values, %zu vs %zu bytes)", n, a->len, b->len);
+	}
+	CHECK(strncmp(b->data, "[7,0,0,null,null,null,4.94065645841e-324,", 41) == 0,
+	      "special values: %.60s", b->data);
+	proto_jsonw_destroy(&a);
+	proto_jsonw_destroy(&b);
+}
+
 int main(void)
 {
+	test_doubles();
 	test_oom();
 	test_exact();
 	test_fixed_numbers();

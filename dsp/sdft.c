@@ -697,8 +697,12 @@ void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out)
 	for (size_t m = 0; m < n; m++)
 		s->fft_in[m] = ring_y(s, ch, m, mean);
 	fftw_execute(s->plan);
-	for (size_t k = 0; k <= n / 2; k++)
-		out[k] = coef(n, k) * cabs(s->fft_out[k]) / s->sum_w;
+	/* |X| as sqrt(re^2 + im^2): amplitudes of positions in mm neither overflow nor underflow
+	 * here, and hypot's care for that costs more than the FFT */
+	for (size_t k = 0; k <= n / 2; k++) {
+		const double re = creal(s->fft_out[k]), im = cimag(s->fft_out[k]);
+		out[k] = coef(n, k) * sqrt(re * re + im * im) / s->sum_w;
+	}
 }
 
 size_t dsp_sdft_bin_of(size_t n, double hz, double fs)

@@ -493,6 +493,7 @@ static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 		local.r[1][0] = 0, local.r[1][1] = 1, local.r[1][2] = 0;
 		local.r[2][0] = 0, local.r[2][1] = 0, local.r[2][2] = 1;
 		memcpy(local.t, j->offset, sizeof(local.t));
+		int rotated = 0;
 		for (int q = 0; q < j->nch; q++) {
 			double x = *c++;
 			int ch = j->ch[q];
@@ -501,7 +502,10 @@ static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 			} else if (j->has_children) {
 				double sn, cs;
 				sincos(x * (M_PI / 180.0), &sn, &cs);
-				fmt_kin_rotate_axis(local.r, ch - CH_XROT, sn, cs);
+				if (rotated++)
+					fmt_kin_rotate_axis(local.r, ch - CH_XROT, sn, cs);
+				else /* identity times R is R */
+					fmt_kin_axis_matrix(local.r, ch - CH_XROT, sn, cs);
 			}
 		}
 		if (j->parent < 0) {

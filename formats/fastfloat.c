@@ -216,7 +216,8 @@ static int convert(uint64_t m, int exp10, int neg, double *out)
 
 /* The longest number at the start of the NUL-terminated s; 1 with *out and *stop (the first
  * byte after it), 0 to decline. Reads bytes beyond the number's end only below limit. */
-static int scan(const char *s, const char *limit, double *out, const char **stop)
+static inline __attribute__((always_inline)) int scan(const char *s, const char *limit,
+						    double *out, const char **stop)
 {
 	const char *p = s;
 	int neg = *p == '-';
@@ -233,7 +234,7 @@ static int scan(const char *s, const char *limit, double *out, const char **stop
 		nd = (int)used - 1;
 		exp10 = -(int)frac;
 		any = 1;
-		if (used == 8) {
+		if (used == 8 && (unsigned char)(*p - '0') < 10) {
 			const char *q = p;
 			p = take_digits(p, limit, &m);
 			nd += (int)(p - q);

@@ -630,7 +630,9 @@ static int row_fast(const char *p, const char *limit, double v[6])
 {
 	if (!*p || is_sep(*p) || *p == '#' || *p == '[')
 		return 0;
-	while (*p && !is_sep(*p)) /* frame number: ignored, rows are indexed by position */
+	while ((unsigned char)(*p - '0') < 10) /* frame number: ignored, rows are indexed by */
+		p++;                            /* position (any other text: checked below) */
+	while (*p && !is_sep(*p))
 		if (*p++ == '#')
 			return 0;
 	for (int i = 0; i < 6; i++) {

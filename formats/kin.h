@@ -45,6 +45,21 @@ static inline void fmt_kin_rotate_axis(double r[3][3], int axis, double s, doubl
 	}
 }
 
+/* r = R_axis(angle) given s = sin(angle), c = cos(angle); axis 0, 1, 2 = X, Y, Z: the matrix
+ * fmt_kin_axis_rotation makes (and the identity times it, up to the sign of a zero). */
+static inline void fmt_kin_axis_matrix(double r[3][3], int axis, double s, double c)
+{
+	int j = axis == 0 ? 1 : 0, k = axis == 2 ? 1 : 2; /* the two columns it mixes */
+	for (int i = 0; i < 3; i++)
+		r[i][0] = r[i][1] = r[i][2] = 0;
+	r[axis][axis] = 1;
+	double sj = axis == 1 ? -s : s;
+	r[j][j] = c;
+	r[k][j] = sj;
+	r[j][k] = -sj;
+	r[k][k] = c;
+}
+
 /* c = a * b (row-major 3x3 as 9 doubles) with the arithmetic of fmt_kin_mat_mul (same products,
  * summed in the same order), inline for the per-frame paths; c must not alias a or b. */
 static inline void fmt_kin_mat_mul_into(const double *a, const double *b, double *c)

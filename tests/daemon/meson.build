@@ -3,6 +3,7 @@ daemon_tests = {
   'daemon-reject' : 'test_reject.py',
   'daemon-streams' : 'test_streams.py',
   'daemon-control' : 'test_control.py',
+  'daemon-placement' : 'test_placement.py',
 }
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()

@@ -23,7 +23,7 @@ as "mocap-ctl: <the daemon's message>" (it names the field at fault).
 
 *streams*
 	One row per open stream: rate, markers, frames in, live frames out, rejected
-	messages, gap-filled samples, missing seq numbers, worker.
+	messages, gap-filled samples, missing seq numbers, worker (-1: the I/O thread).
 
 *config* (or *config get*)
 	The daemon's effective configuration as indented JSON, the layout of

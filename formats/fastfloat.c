@@ -1,16 +1,15 @@
-/* formats/fastfloat.c — see fastfloat.h. Digits are read by a plain loop that stops at the first
- * byte that is not a digit (the text is NUL-terminated, so no bounds test per digit; the digit
- * count is checked once afterwards), up to eight at a time from one load where eight bytes are
- * readable. Wide conversion (more than 53 bits of digits): integer
- * arithmetic on the 128-bit product of m with 5^q (exact) or with a 64-bit rounded 2^n / 5^q,
- * whose top 64 bits are rounded to 53 unless they sit too near a halfway point to be sure
- * (the idea of Clinger's and Lemire's fast paths). */
+/* formats/fastfloat.c — see fastfloat.h. Digits are read by a loop that stops at the first byte
+ * that is not a digit (the text is NUL-terminated, so no bounds test per digit; the digit count
+ * is checked once afterwards), up to eight at a time from one load where eight bytes are
+ * readable. Wide conversion (more than 53 bits of digits): integer arithmetic on the 128-bit
+ * product of m with 5^q (exact) or with a 64-bit rounded 2^n / 5^q, whose top 64 bits are
+ * rounded to 53 unless they sit too near a halfway point to be sure (the idea of Clinger's and
+ * Lemire's fast paths). No x87, no long double. */
 #include "formats/fastfloat.h"
 
 #include <float.h>
 #include <stdint.h>
 #include <string.h>
-
 
 static const double POW10D[23] = {
 	1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
@@ -289,19 +288,66 @@ static inline __attribute__((always_inline)) int scan(const char *s, const char 
 
 int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 {
-	/* A NUL-terminated copy lets the scanner run without a bounds test per byte; no number
-	 * the fast path takes is this long (19 digits, sign, point, exponent). */
-	char buf[48];
-	if (n >= sizeof(buf) - 8)
+	/* Bounded digit loops: a copy into a NUL-terminated buffer for scan() would be read back
+	 * by its 8-byte loads across several smaller stores, which the CPU cannot forward. */
+	const char *p = s, *end = s + n;
+	int neg = 0;
+	if (p < end && (*p == '+' || *p == '-'))
+		neg = *p++ == '-';
+	uint64_t m = 0;
+	int digits = 0, exp10 = 0, any = 0;
+	while (p < end && *p == '0') { /* leading zeros are not significant */
+		p++;
+		any = 1;
+	}
+	while (p < end && (unsigned char)(*p - '0') < 10) {
+		if (digits == 19)
+			return 0;
+		m = m * 10 + (uint64_t)(*p++ - '0');
+		digits++;
+		any = 1;
+	}
+	if (p < end && *p == '.') {
+		p++;
+		if (digits == 0)
+			while (p < end && *p == '0') {
+				p++;
+				exp10--;
+				any = 1;
+			}
+		while (p < end && (unsigned char)(*p - '0') < 10) {
+			if (digits == 19)
+				return 0;
+			m = m * 10 + (uint64_t)(*p++ - '0');
+			digits++;
+			exp10--;
+			any = 1;
+		}
+	}
+	if (!any)
 		return 0;
-	memcpy(buf, s, n);
-	memset(buf + n, 0, 8);
-	const char *stop;
-	double v;
-	if (!scan(buf, buf + n + 8, &v, &stop) || stop != buf + n)
+	if (p < end && (*p == 'e' || *p == 'E')) {
+		p++;
+		int eneg = 0, e = 0, ed = 0;
+		if (p < end && (*p == '+' || *p == '-'))
+			eneg = *p++ == '-';
+		while (p < end && (unsigned char)(*p - '0') < 10) {
+			if (e < 100000)
+				e = e * 10 + (*p - '0');
+			p++;
+			ed++;
+		}
+		if (!ed)
+			return 0;
+		exp10 += eneg ? -e : e;
+	}
+	if (p != end)
 		return 0;
-	*out = v;
-	return 1;
+	if (m == 0) {
+		*out = neg ? -0.0 : 0.0;
+		return 1;
+	}
+	return convert(m, exp10, neg, out);
 }
 
 size_t fmt_fastfloat_prefix(const char *s, const char *limit, double *out)

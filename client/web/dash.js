@@ -19,6 +19,7 @@
     ws: 'closed', recv: { stream: 0, frame: 0, settled: 0, bands: 0, spectrum: 0, event: 0, stats: 0, ctl: 0, error: 0 },
     drawn: {}, draws: 0, fps: 0, heatRows: 0, subs: [], bridge: null, errors: [], events: [],
     lastCtl: null, lastStream: null, missed: 0, stream: null, marker: null,
+    handled: 0,                  // topic messages handled (parsed and stored), all types
   };
 
   // ---------- per-stream store ----------
@@ -255,6 +256,7 @@
     let m;
     try { m = JSON.parse(ev.data); } catch (e) { M.errors.push('bad JSON from bridge'); return; }
     if (m.topic) {
+      M.handled++;
       const msg = m.msg, type = msg.type;
       if (type === 'stream') { M.recv.stream++; M.lastStream = msg; setStreamInfo(msg); return; }
       if (type === 'stats') { M.recv.stats++; showStats(msg); return; }
@@ -312,16 +314,25 @@
     };
   }
 
-  // Spectrum rows only while panel (d) or (e) is on screen or the tab is visible.
+  // Panels on screen (IntersectionObserver; panel ids are 'p' + letter): the others are not
+  // redrawn until they scroll into view. Spectrum rows are subscribed only while panel (d) or
+  // (e) is on screen and the tab is visible.
+  const onScreen = { a: true, b: true, c: true, d: true, e: true, f: true, g: true, h: true };
   function watchVisibility() {
-    const seen = { pd: true, pe: true };
     const update = () => {
-      const w = !document.hidden && (seen.pd || seen.pe);
-      if (w !== wantSpectrum) { wantSpectrum = w; subscribe(); }
+      const w = !document.hidden && (onScreen.d || onScreen.e);
+      if (!REPORT && w !== wantSpectrum) { wantSpectrum = w; subscribe(); }
     };
     if ('IntersectionObserver' in window) {
-      const io = new IntersectionObserver(es => { for (const e of es) seen[e.target.id] = e.isIntersecting; update(); });
-      io.observe($('pd')); io.observe($('pe'));
+      const io = new IntersectionObserver(es => {
+        for (const e of es) {
+          const k = e.target.id[1];
+          if (e.isIntersecting && !onScreen[k]) dirty = true;
+          onScreen[k] = e.isIntersecting;
+        }
+        update();
+      }, { rootMargin: '100px' });
+      for (const k in onScreen) io.observe($('p' + k));
     }
     document.addEventListener('visibilitychange', update);
   }
@@ -409,7 +420,7 @@
 
   // Panels drawn, with the script time of each at the last redraw (ms) in M.panelMs.
   M.panelMs = { a: 0, b: 0, c: 0, d: 0, e: 0, f: 0, g: 0 };
-  const on = p => !M.skip || !M.skip.includes(p);   // M.skip: panels left out (profiling)
+  const on = p => onScreen[p] && (!M.skip || !M.skip.includes(p));   // M.skip: panels left out (profiling)
 
   function draw(parts) {
     const st = stores[cur];
@@ -545,7 +556,8 @@
   }
 
   build();
-  if (REPORT) loadReport(); else { connect(); watchVisibility(); }
+  if (REPORT) loadReport(); else connect();
+  watchVisibility();
   window.addEventListener('resize', () => { dirty = true; });
   requestAnimationFrame(loop);
 })();

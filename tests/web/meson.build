@@ -20,6 +20,6 @@ endforeach
 foreach name, script : web_tests
   if node.found() and fs.exists(script)
     test(name, node, args : [meson.current_source_dir() / script],
-      suite : ['web'], env : test_env, timeout : 240, depends : web_deps, is_parallel : false)
+      suite : ['web'], env : test_env, timeout : 360, depends : web_deps, is_parallel : false)
   endif
 endforeach

@@ -1,10 +1,26 @@
-// tests/web/test_load.mjs — the bridge under load: one tab first, then 10 tabs plus a client that
-// subscribes to everything and never reads. The daemon's processing latency (stats
-// latency_p50_ms) and the first tab's update rate (frame messages per second) must stay within
-// 20 % of the one-tab run (latency: or within 0.1 ms, the timer noise floor on a busy host); the
-// never-reading client's drops are counted, and the bridge's memory stays bounded.
+// tests/web/test_load.mjs — the bridge under load: one browser tab first; then ten reading
+// clients plus one that subscribes to everything and never reads, twice:
+//  A. the browser tab + 9 bare WebSocket readers (the bridge's load as 10 tabs, without a second
+//     browser tab's CPU): the daemon's processing latency (stats latency_p50_ms, median over the
+//     window) within 20 % (or 0.1 ms, the timer noise floor) of the one-tab run, every reader's
+//     update rate within 20 %;
+//  B. 10 real browser tabs (pages of the one headless chromium running the dashboard: the first
+//     in the foreground, drawing; nine as chromium runs background tabs — document.hidden, no
+//     animation frames, which headless chromium never does by itself — handling every message
+//     without drawing): every tab's update rate within 20 % of the one-tab run and at most 5 % of
+//     its messages dropped. The daemon's latency is printed, not asserted, for B: on the 2-core
+//     test host chromium needs about 1.5 cores for ten tabs (printed: CPU per process kind), and
+//     the daemon's threads then wait for a core (its own CPU stays ~4 %): p50 0.19 -> 0.7 ms
+//     measured, while the same bridge load without the browser (A) leaves it within 20 %.
+// Both: the never-reading client's drops are counted, the bridge's memory stays bounded and the
+// daemon drops nothing.
+//
+// "Update rate" is the data messages a tab handled per second — window.mocap.recv.frame, the
+// live-tier frame messages parsed and stored (120/s for this stream), on the page's own clock —
+// not its redraws per second (background tabs do not draw; the redraw rates are printed).
 import path from 'node:path';
 import fs from 'node:fs';
+import os from 'node:os';
 import * as H from './harness.mjs';
 
 H.skipWithoutBrowser();
@@ -14,71 +30,140 @@ const web = await d.web();
 const file = d.synth(path.join(d.dir, 'signer.csv'), ['--duration', '30', '--markers', '20']);
 const feed = d.feed(file, 'load', ['--loop']);
 const b = await H.browser();
-const open = async () => {
+// background: the page as chromium runs a tab in the background (document.hidden, no animation
+// frames), which headless chromium never does by itself; such a tab handles every message but
+// does not draw (and does not subscribe to spectrum rows).
+const open = async background => {
   const p = await b.newPage({ viewport: { width: 1000, height: 700 } });
+  if (background) {
+    await p.addInitScript(() => {
+      Object.defineProperty(Document.prototype, 'hidden', { get: () => true });
+      Object.defineProperty(Document.prototype, 'visibilityState', { get: () => 'hidden' });
+      window.requestAnimationFrame = () => 0;
+    });
+  }
   await p.goto(web.url);
   return p;
 };
-const tab1 = await open();
-await H.until(() => tab1.evaluate(() => window.mocap.recv.frame > 240), 15000);
+const tabs = [await open(false)];
+await H.until(() => tabs[0].evaluate(() => window.mocap.recv.frame > 240), 15000);
 
-// A window of `s` seconds: frames/s seen by tab1, daemon latency p50 (median of its stats).
-async function measure(s) {
-  const f0 = await tab1.evaluate(() => window.mocap.recv.frame), t0 = Date.now();
-  const d0 = (await tab1.evaluate(() => window.mocap.bridge)).dropped;
+// Counters of every tab at one moment: frames handled, the page's clock, drops the bridge counted
+// for it, redraws.
+const sample = () => Promise.all(tabs.map(p => p.evaluate(() =>
+  ({ n: mocap.recv.frame, t: performance.now(), dropped: mocap.bridge ? mocap.bridge.dropped : 0, draws: mocap.draws }))));
+// A window of `s` seconds: per tab frames/s and redraws/s, drops; the daemon's latency p50 (the
+// median of its once-a-second stats as the first tab received them).
+async function measure(s, readers = []) {
+  const c0 = cpuByKind(), w0 = Date.now();
+  const r0 = readers.map(r => r.count);
+  const a = await sample();
   const lat = [];
   for (let i = 0; i < s; i++) {
     await H.sleep(1000);
-    const st = await tab1.evaluate(() => window.mocap.lastStats);
+    const st = await tabs[0].evaluate(() => window.mocap.lastStats);
     const x = st && st.streams.find(v => v.stream === 'load');
     if (x && x.latency_p50_ms != null) lat.push(x.latency_p50_ms);
   }
-  const f1 = await tab1.evaluate(() => window.mocap.recv.frame);
-  lat.sort((a, b) => a - b);
-  const d1 = (await tab1.evaluate(() => window.mocap.bridge)).dropped;
-  return { rate: (f1 - f0) * 1000 / (Date.now() - t0), p50: lat[lat.length >> 1], dropped: d1 - d0 };
+  const z = await sample();
+  const c1 = cpuByKind(), wall = Date.now() - w0;
+  const readerRates = readers.map((r, i) => (r.count - r0[i]) * 1000 / wall);
+  lat.sort((u, v) => u - v);
+  return {
+    cpu: ['mocapd', 'mocap-web', 'mocap-feed', 'chromium', 'renderer_main'].map(k => `${k} ${((c1[k] - c0[k]) / wall * 100).toFixed(0)} %`).join(', ') +
+      ' of one core',
+    rate: a.map((x, i) => (z[i].n - x.n) * 1000 / (z[i].t - x.t)),
+    readerRates,
+    fps: a.map((x, i) => (z[i].draws - x.draws) * 1000 / (z[i].t - x.t)),
+    dropped: a.map((x, i) => z[i].dropped - x.dropped),
+    p50: lat[lat.length >> 1],
+  };
+}
+// CPU time (ms) so far of this test's processes by kind: mocapd, mocap-web, mocap-feed, chromium
+// (all its processes) and the renderers' main threads.
+function cpuByKind() {
+  const proc = {}, out = { mocapd: 0, 'mocap-web': 0, 'mocap-feed': 0, chromium: 0, renderer_main: 0 };
+  for (const pid of fs.readdirSync('/proc').filter(x => /^\d+$/.test(x))) {
+    try {
+      const st = fs.readFileSync(`/proc/${pid}/stat`, 'utf8'), r = st.slice(st.lastIndexOf(')') + 2).split(' ');
+      proc[pid] = { ppid: +r[1], cpu: (+r[11] + +r[12]) * 10 };
+    } catch (e) { /* exited */ }
+  }
+  for (const pid in proc) {
+    let a = +pid;
+    while (a > 1 && a !== process.pid) a = proc[a] ? proc[a].ppid : 0;
+    if (a !== process.pid || +pid === process.pid) continue;
+    let cmd = '';
+    try { cmd = fs.readFileSync(`/proc/${pid}/cmdline`, 'utf8'); } catch (e) { continue; }
+    const kind = /chromium/.test(cmd) ? 'chromium' : path.basename(cmd.split('\0')[0]);
+    if (!(kind in out)) continue;
+    out[kind] += proc[pid].cpu;
+    if (/--type=renderer/.test(cmd)) {
+      try {
+        const st = fs.readFileSync(`/proc/${pid}/task/${pid}/stat`, 'utf8'), r = st.slice(st.lastIndexOf(')') + 2).split(' ');
+        out.renderer_main += (+r[11] + +r[12]) * 10;
+      } catch (e) { /* exited */ }
+    }
+  }
+  return out;
 }
 const rss = () => { try { return +/VmRSS:\s+(\d+)/.exec(fs.readFileSync(`/proc/${web.pid}/status`, 'utf8'))[1]; } catch (e) { return NaN; } };
+const f1 = v => v.toFixed(1);
 const one = await measure(6);
-console.log(`# one tab: ${one.rate.toFixed(1)} frames/s, daemon latency p50 ${one.p50} ms, bridge RSS ${rss()} kB, tab dropped ${one.dropped}`);
+console.log(`# one tab: ${f1(one.rate[0])} frames/s handled, ${f1(one.fps[0])} redraws/s, daemon latency p50 ${one.p50} ms, bridge RSS ${rss()} kB, tab dropped ${one.dropped[0]}; load ${os.loadavg()[0].toFixed(2)}`);
+console.log(`#   CPU: ${one.cpu}`);
 
 const stuck = await H.rawWs(web.url, { read: false });
 stuck.send(JSON.stringify({ op: 'sub', topics: ['frame.load', 'settled.load', 'bands.load', 'event.', 'stats', 'spectrum.load.LeftHand', 'spectrum.load.RightHand'] }));
-// Nine more tabs that read everything they subscribe to (bare WebSocket clients: one browser on a
-// 2-core test machine cannot run ten dashboards at 120 Hz, and the browser's CPU is not what this
-// measures), so 10 reading tabs in all.
+const within20 = x => x >= 0.8 * one.rate[0] && x <= 1.2 * one.rate[0];
+const latencyOk = m => m.p50 <= one.p50 * 1.2 || m.p50 - one.p50 <= 0.1;
+const fewDrops = x => x <= 0.05 * one.rate[0] * 8 * 2;   // both tiers' frames over the 8 s window
+
+// A. nine bare readers (what ten tabs ask of the bridge) next to the browser tab
 const readers = [];
 for (let i = 0; i < 9; i++) {
   const r = await H.rawWs(web.url, { countOnly: '{"topic":"frame.load"' });
   r.send(JSON.stringify({ op: 'sub', topics: ['stream.', 'frame.load', 'settled.load', 'bands.load', 'event.', 'stats', 'spectrum.load.LeftHand'] }));
   readers.push(r);
 }
-const frames = r => r.count;
-await H.until(() => readers.every(r => frames(r) > 60), 20000);
+await H.until(() => readers.every(r => r.count > 60), 20000);
 await H.sleep(1000);
-const r0 = readers.map(frames), rt0 = Date.now();
-const many = await measure(8);
-const readerRates = readers.map((r, i) => (frames(r) - r0[i]) * 1000 / (Date.now() - rt0));
-const rssMany = rss();
-const rates = readerRates;
-const bridge = await tab1.evaluate(() => window.mocap.bridge);
-console.log(`# 10 tabs + 1 never reading: ${many.rate.toFixed(1)} frames/s (other tabs ${readerRates.map(x => x.toFixed(0)).join(' ')}), daemon latency p50 ${many.p50} ms, bridge RSS ${rssMany} kB, tabs ${bridge.tabs}, dropped over all tabs ${bridge.dropped_all_tabs}`);
-H.check(bridge.tabs === 11, 'the bridge serves 11 tabs', bridge.tabs);
-H.check(many.rate >= 0.8 * one.rate && many.rate <= 1.2 * one.rate, 'tab update rate within 20 % of the one-tab run',
-  `${many.rate.toFixed(1)} vs ${one.rate.toFixed(1)} frames/s`);
-H.check(many.p50 <= one.p50 * 1.2 || many.p50 - one.p50 <= 0.1, 'daemon latency p50 within 20 % (or 0.1 ms) of the one-tab run', `${many.p50} vs ${one.p50} ms`);
-// the browser tab drops only what it is itself too slow to read (a busy 2-core host)
-H.check(many.dropped <= 0.05 * many.rate * 8 * 2, 'the browser tab lost at most 5 % of its messages while loaded',
-  `${many.dropped} (one-tab run: ${one.dropped})`);
-H.check(bridge.dropped_all_tabs > 0, 'the never-reading client\'s drops are counted', bridge.dropped_all_tabs);
-H.check(rssMany < 200000, 'bridge memory stays bounded (< 200 MB RSS)', rssMany + ' kB');
-const st = d.ctl('streams').streams.find(s => s.stream === 'load');
-const stats = await tab1.evaluate(() => window.mocap.lastStats.streams.find(v => v.stream === 'load'));
-H.check(stats.dropped === 0, 'the daemon dropped nothing (publish high-water mark)', stats.dropped);
-H.check(readerRates.every(x => x >= 0.8 * one.rate && x <= 1.2 * one.rate), 'the other tabs\' update rates within 20 % too',
-  readerRates.map(x => x.toFixed(1)).join(', '));
-H.check(!!st, 'the stream is listed by the daemon');
+const A = await measure(8, readers);
+let bridge = await tabs[0].evaluate(() => window.mocap.bridge);
+console.log(`# A. browser tab + 9 bare readers + 1 never reading: frames/s ${f1(A.rate[0])} (readers ${A.readerRates.map(x => x.toFixed(0)).join(' ')}), ` +
+  `daemon latency p50 ${A.p50} ms, bridge RSS ${rss()} kB, tabs ${bridge.tabs}, dropped over all tabs ${bridge.dropped_all_tabs}; load ${os.loadavg()[0].toFixed(2)}`);
+console.log(`#   CPU: ${A.cpu}`);
+H.check(bridge.tabs === 11, 'A: the bridge serves 11 tabs', bridge.tabs);
+H.check(latencyOk(A), 'A: daemon latency p50 within 20 % (or 0.1 ms) of the one-tab run', `${A.p50} vs ${one.p50} ms`);
+H.check(within20(A.rate[0]) && A.readerRates.every(within20), 'A: every reader\'s update rate within 20 % of the one-tab run',
+  `${f1(A.rate[0])}, ${A.readerRates.map(f1).join(', ')} vs ${f1(one.rate[0])} frames/s`);
+H.check(fewDrops(A.dropped[0]), 'A: the browser tab lost at most 5 % of its messages', A.dropped[0]);
 for (const r of readers) r.close();
+
+// B. the nine readers replaced by nine browser tabs (background)
+const tOpen = Date.now();
+for (let i = 1; i < 10; i++) tabs.push(await open(true));
+await H.until(async () => (await sample()).every(x => x.n > 120), 60000);
+// the new tabs caught up with what queued for them while they loaded (the bridge's count, sent
+// to each tab once a second)
+const caught = await H.until(async () => (await Promise.all(tabs.map(p => p.evaluate(() => mocap.bridge && mocap.bridge.queued)))).every(q => q != null && q < 30), 30000, 500);
+console.log(`# B. nine background tabs opened and receiving after ${Date.now() - tOpen} ms${caught ? '' : ' (still catching up)'}`);
+await H.sleep(1500);
+const B = await measure(8);
+const rssB = rss();
+bridge = await tabs[0].evaluate(() => window.mocap.bridge);
+console.log(`# B. 10 browser tabs + 1 never reading: frames/s handled ${B.rate.map(f1).join(' ')}; redraws/s ${B.fps.map(x => x.toFixed(0)).join(' ')}; ` +
+  `daemon latency p50 ${B.p50} ms (not asserted); bridge RSS ${rssB} kB, tabs ${bridge.tabs}, dropped over all tabs ${bridge.dropped_all_tabs}; load ${os.loadavg()[0].toFixed(2)}`);
+console.log(`#   CPU: ${B.cpu}`);
+H.check(bridge.tabs === 11, 'B: the bridge serves 11 tabs (10 browser tabs + the never-reading client)', bridge.tabs);
+H.check(B.rate.every(within20), 'B: every browser tab\'s update rate within 20 % of the one-tab run',
+  `${B.rate.map(f1).join(', ')} vs ${f1(one.rate[0])} frames/s`);
+H.check(B.dropped.every(fewDrops), 'B: every browser tab lost at most 5 % of its messages', `${B.dropped.join(' ')} (one-tab run: ${one.dropped[0]})`);
+H.check(bridge.dropped_all_tabs > 0, 'the never-reading client\'s drops are counted', bridge.dropped_all_tabs);
+H.check(rssB < 200000, 'bridge memory stays bounded (< 200 MB RSS)', rssB + ' kB');
+const stats = await tabs[0].evaluate(() => window.mocap.lastStats.streams.find(v => v.stream === 'load'));
+H.check(stats.dropped === 0, 'the daemon dropped nothing (publish high-water mark)', stats.dropped);
+H.check(!!d.ctl('streams').streams.find(s => s.stream === 'load'), 'the stream is listed by the daemon');
 stuck.close();
 feed.kill();
 await b.close();

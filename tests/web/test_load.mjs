@@ -33,7 +33,7 @@ const b = await H.browser();
 // background: the page as chromium runs a tab in the background (document.hidden, no animation
 // frames), which headless chromium never does by itself; such a tab handles every message but
 // does not draw (and does not subscribe to spectrum rows).
-const open = async background => {
+const page = async background => {
   const p = await b.newPage({ viewport: { width: 1000, height: 700 } });
   if (background) {
     await p.addInitScript(() => {
@@ -42,11 +42,19 @@ const open = async background => {
       window.requestAnimationFrame = () => 0;
     });
   }
-  await p.goto(web.url);
   return p;
 };
-const tabs = [await open(false)];
+// every page made now, while the host is quiet; the nine background ones load the dashboard at B
+const tabs = [await page(false)];
+const later = [];
+for (let i = 1; i < 10; i++) later.push(await page(true));
+await tabs[0].goto(web.url);
 await H.until(() => tabs[0].evaluate(() => window.mocap.recv.frame > 240), 15000);
+// a tab has caught up with what queued for it while it loaded (the bridge's count, sent to each
+// tab once a second)
+const caughtUp = () => H.until(async () => (await Promise.all(tabs.map(p => p.evaluate(() => mocap.bridge && mocap.bridge.queued))))
+  .every(q => q != null && q < 30), 30000, 500);
+await caughtUp();
 
 // Counters of every tab at one moment: frames handled, the page's clock, drops the bridge counted
 // for it, redraws.
@@ -142,12 +150,11 @@ for (const r of readers) r.close();
 
 // B. the nine readers replaced by nine browser tabs (background)
 const tOpen = Date.now();
-for (let i = 1; i < 10; i++) tabs.push(await open(true));
+await Promise.all(later.map(p => p.goto(web.url)));
+tabs.push(...later);
 await H.until(async () => (await sample()).every(x => x.n > 120), 60000);
-// the new tabs caught up with what queued for them while they loaded (the bridge's count, sent
-// to each tab once a second)
-const caught = await H.until(async () => (await Promise.all(tabs.map(p => p.evaluate(() => mocap.bridge && mocap.bridge.queued)))).every(q => q != null && q < 30), 30000, 500);
-console.log(`# B. nine background tabs opened and receiving after ${Date.now() - tOpen} ms${caught ? '' : ' (still catching up)'}`);
+const caught = await caughtUp();
+console.log(`# B. nine background tabs loaded and caught up after ${Date.now() - tOpen} ms${caught ? '' : ' (still catching up)'}`);
 await H.sleep(1500);
 const B = await measure(8);
 const rssB = rss();

@@ -9,9 +9,10 @@
 //     animation frames, which headless chromium never does by itself — handling every message
 //     without drawing): every tab's update rate within 20 % of the one-tab run and at most 5 % of
 //     its messages dropped. The daemon's latency is printed, not asserted, for B: on the 2-core
-//     test host chromium needs about 1.5 cores for ten tabs (printed: CPU per process kind), and
-//     the daemon's threads then wait for a core (its own CPU stays ~4 %): p50 0.19 -> 0.7 ms
-//     measured, while the same bridge load without the browser (A) leaves it within 20 %.
+//     test host chromium takes about 1.4-1.6 cores for ten tabs (printed: CPU per process kind),
+//     and when other work shares the host the daemon's threads wait for a core (its own CPU stays
+//     3-5 %): measured from unchanged (0.05 -> 0.04 ms) to 0.19 -> 0.70 ms and 0.19 -> 2.1 ms at
+//     host load 12-16, while the same bridge load without the browser (A) stays within 20 %.
 // Both: the never-reading client's drops are counted, the bridge's memory stays bounded and the
 // daemon drops nothing.
 //

@@ -546,6 +546,10 @@ static void io_out(void *ud, const wout_meta *wm, const char *topic, size_t topi
 	int ok = zmq_send(sv->pub, topic, topic_len, ZMQ_SNDMORE) >= 0 &&
 		 zmq_send(sv->pub, json, len, 0) >= 0;
 	published(sv, wm, ok);
+	/* a live frame is out of our hands: let ZeroMQ's I/O thread (SCHED_BATCH, see setup), if
+	 * it waits for this CPU, send it before the settled tier, bands and spectra are made */
+	if (wm->kind == WO_PUBLISH_LIVE)
+		sched_yield();
 }
 
 /* Free the streams their workers let go of. */
@@ -667,8 +671,9 @@ static int setup(server *sv)
 	sv->ctx = zmq_ctx_new();
 	if (!sv->ctx)
 		return -1;
-	/* ZeroMQ's own I/O thread never preempts the one that hands it a message (SCHED_BATCH: no
-	 * wake-up preemption); it runs when that one sleeps, or on the other core */
+	/* ZeroMQ's own I/O thread does not preempt the one that hands it a message (SCHED_BATCH: no
+	 * wake-up preemption): it runs on the other core, when this one sleeps, or when it yields
+	 * after publishing a live frame (io_out) */
 	zmq_ctx_set(sv->ctx, ZMQ_THREAD_SCHED_POLICY, SCHED_BATCH);
 	int zero = 0;
 	int one = 1;

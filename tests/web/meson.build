@@ -17,9 +17,10 @@ web_deps = [mocapd_exe]
 foreach n, e : client_exes
   web_deps += e
 endforeach
+# web-load opens ten browser pages: minutes on a host loaded by other work
 foreach name, script : web_tests
   if node.found() and fs.exists(script)
     test(name, node, args : [meson.current_source_dir() / script],
-      suite : ['web'], env : test_env, timeout : 360, depends : web_deps, is_parallel : false)
+      suite : ['web'], env : test_env, timeout : name == 'web-load' ? 600 : 240, depends : web_deps, is_parallel : false)
   endif
 endforeach

@@ -20,6 +20,7 @@
     drawn: {}, draws: 0, fps: 0, heatRows: 0, subs: [], bridge: null, errors: [], events: [],
     lastCtl: null, lastStream: null, missed: 0, stream: null, marker: null,
     handled: 0,                  // topic messages handled (parsed and stored), all types
+    lastT: null,                 // stream time (s) of the newest live-tier frame handled
   };
 
   // ---------- per-stream store ----------
@@ -271,7 +272,7 @@
         const key = m.topic;
         if (st.lastN[key] && msg.n > st.lastN[key] + 1) M.missed += msg.n - st.lastN[key] - 1;
         st.lastN[key] = msg.n;
-        if (msg.tier === 'settled') M.recv.settled++; else M.recv.frame++;
+        if (msg.tier === 'settled') M.recv.settled++; else { M.recv.frame++; M.lastT = msg.t != null ? msg.t : msg.seq / st.info.rate; }
         st.frame(msg);
       } else if (type === 'bands') { M.recv.bands++; st.band(msg); }
       else if (type === 'spectrum') {

@@ -8,14 +8,14 @@
 //     in the foreground, drawing; nine as chromium runs background tabs — document.hidden, no
 //     animation frames, which headless chromium never does by itself — handling every message
 //     without drawing): every tab's update rate within 20 % of the one-tab run and at most 5 % of
-//     its messages dropped. The daemon's latency is printed, not asserted, for B: on the 2-core
-//     test host chromium takes about 1.4-1.6 cores for ten tabs (printed: CPU per process kind),
-//     and when other work shares the host the daemon's threads wait for a core (its own CPU stays
-//     3-5 %): measured from unchanged (0.05 -> 0.04 ms) to 0.19 -> 0.70 ms and 0.19 -> 2.1 ms at
-//     host load 12-16, while the same bridge load without the browser (A) stays within 20 %.
+//     its messages dropped, and the daemon's latency as in A. Chromium takes about 1.5 of the
+//     2-core test host's cores for ten tabs (printed: CPU per process kind); on a quiet host the
+//     daemon's p50 stays put (measured 0.045 -> 0.042 ms), but when other work keeps the host
+//     busy its threads wait for a core (its own CPU stays 3-5 %): 0.19 -> 0.70 ms and 0.19 -> 2.1
+//     ms measured at host load 12-16, and the tabs may fall to 80 frames/s.
 // Both: the never-reading client's drops are counted, the bridge's memory stays bounded and the
-// daemon drops nothing. B's rates are not judged when the host was overloaded by other work
-// before B began (load average above 4 per core): printed.
+// daemon drops nothing. B's rates and latency are not judged when the host was overloaded by
+// other work before B began (load average above 4 per core): printed.
 //
 // "Update rate" is the data messages a tab handled per second — window.mocap.recv.frame, the
 // live-tier frame messages parsed and stored (120/s for this stream), on the page's own clock —
@@ -49,10 +49,12 @@ const page = async background => {
 const tabs = [await page(false)];
 await tabs[0].goto(web.url);
 await H.until(() => tabs[0].evaluate(() => window.mocap.recv.frame > 240), 15000);
-// a tab has caught up with what queued for it while it loaded (the bridge's count, sent to each
-// tab once a second)
-const caughtUp = () => H.until(async () => (await Promise.all(tabs.map(p => p.evaluate(() => mocap.bridge && mocap.bridge.queued))))
-  .every(q => q != null && q < 30), 30000, 500);
+// every tab has caught up with what queued for it (in the bridge, the sockets and the browser)
+// while it loaded: its newest frame (stream time) within 0.25 s of the newest any tab handled
+const caughtUp = () => H.until(async () => {
+  const t = await Promise.all(tabs.map(p => p.evaluate(() => mocap.lastT)));
+  return t.every(x => x != null && x >= Math.max(...t) - 0.25);
+}, 30000, 500);
 await caughtUp();
 
 // Counters of every tab at one moment: frames handled, the page's clock, drops the bridge counted
@@ -162,19 +164,20 @@ const B = await measure(8);
 const rssB = rss();
 bridge = await tabs[0].evaluate(() => window.mocap.bridge);
 console.log(`# B. 10 browser tabs + 1 never reading: frames/s handled ${B.rate.map(f1).join(' ')}; redraws/s ${B.fps.map(x => x.toFixed(0)).join(' ')}; ` +
-  `daemon latency p50 ${B.p50} ms (not asserted); bridge RSS ${rssB} kB, tabs ${bridge.tabs}, dropped over all tabs ${bridge.dropped_all_tabs}; load ${os.loadavg()[0].toFixed(2)}`);
+  `daemon latency p50 ${B.p50} ms; bridge RSS ${rssB} kB, tabs ${bridge.tabs}, dropped over all tabs ${bridge.dropped_all_tabs}; load ${os.loadavg()[0].toFixed(2)}`);
 console.log(`#   CPU: ${B.cpu}`);
 H.check(bridge.tabs === 11, 'B: the bridge serves 11 tabs (10 browser tabs + the never-reading client)', bridge.tabs);
 // On a host already overloaded by other work (load average above 4 per core when B started,
-// before its nine tabs) ten tabs cannot get the ~1.5 cores they need; then B's rates are printed,
-// not judged (measured on the shared 2-core host at load 11-25: all ten at 108-132/s in 4 runs
+// before its nine tabs) ten tabs cannot get the ~1.5 cores they need; then B's rates and latency
+// are printed, not judged (measured on the shared 2-core host at load 11-25: all ten at 108-132/s in 4 runs
 // of 6; at 80/s with drops, or not loaded within 6 min at load 25, in the others).
 if (loadB > 4 * os.cpus().length) {
-  console.log(`# B: rates NOT ASSERTED: host load ${loadB.toFixed(1)} on ${os.cpus().length} CPUs before the nine tabs (limit ${4 * os.cpus().length})`);
+  console.log(`# B: rates and latency NOT ASSERTED: host load ${loadB.toFixed(1)} on ${os.cpus().length} CPUs before the nine tabs (limit ${4 * os.cpus().length})`);
 } else {
   H.check(B.rate.every(within20), 'B: every browser tab\'s update rate within 20 % of the one-tab run',
     `${B.rate.map(f1).join(', ')} vs ${f1(one.rate[0])} frames/s`);
   H.check(B.dropped.every(fewDrops), 'B: every browser tab lost at most 5 % of its messages', `${B.dropped.join(' ')} (one-tab run: ${one.dropped[0]})`);
+  H.check(latencyOk(B), 'B: daemon latency p50 within 20 % (or 0.1 ms) of the one-tab run', `${B.p50} vs ${one.p50} ms`);
 }
 H.check(bridge.dropped_all_tabs > 0, 'the never-reading client\'s drops are counted', bridge.dropped_all_tabs);
 H.check(rssB < 200000, 'bridge memory stays bounded (< 200 MB RSS)', rssB + ' kB');

@@ -242,7 +242,36 @@ static void gen_c3d(const char *path)
 	fclose(f);
 }
 
-/* Frames per second of the engine (all tiers, defaults) on nm markers, the same CPU clock. */
+/* Frames per second of the engine (all tiers, defaults) on nm markers, the same CPU clock. The
+ * input is computed before the clock starts (1200 frames replayed with a growing offset, so no
+ * sin() is timed), after a warm-up run; best of 3 runs of 20000 frames, as bench/engine does. */
+static double engine_run(char **names, const double *in, long period, long frames)
+{
+	dsp_engine_config cfg;
+	dsp_engine_config_defaults(&cfg);
+	char err[256];
+	dsp_engine *e = dsp_engine_create(120.0, (size_t)nm, (const char *const *)names, NULL, &cfg,
+					  NULL, err, sizeof(err));
+	if (!e) {
+		fprintf(stderr, "engine: %s\n", err);
+		return -1;
+	}
+	size_t ch = 3 * (size_t)nm;
+	double *pos = malloc(ch * sizeof(double));
+	double t0 = now();
+	for (long i = 0; i < frames; i++) {
+		const double *src = in + (size_t)(i % period) * ch;
+		double off = (double)(i / period) * 0.01;
+		for (size_t c = 0; c < ch; c++)
+			pos[c] = src[c] + off;
+		dsp_engine_push(e, (uint64_t)i, NAN, pos);
+	}
+	double dt = now() - t0;
+	dsp_engine_destroy(&e);
+	free(pos);
+	return dt;
+}
+
 static double engine_fps(void)
 {
 	char **names = calloc((size_t)nm, sizeof(char *));
@@ -250,27 +279,25 @@ static double engine_fps(void)
 		names[m] = malloc(16);
 		snprintf(names[m], 16, "M%02d", m);
 	}
-	dsp_engine_config cfg;
-	dsp_engine_config_defaults(&cfg);
-	char err[256];
-	dsp_engine *e = dsp_engine_create(120.0, (size_t)nm, (const char *const *)names, NULL, &cfg,
-					  NULL, err, sizeof(err));
-	double *pos = malloc(3 * (size_t)nm * sizeof(double));
-	long frames = nf < 20000 ? nf : 20000;
-	double t0 = now();
-	for (long i = 0; e && i < frames; i++) {
+	const long period = 1200;
+	double *in = malloc((size_t)period * 3 * (size_t)nm * sizeof(double));
+	for (long i = 0; i < period; i++)
 		for (int m = 0; m < nm; m++)
 			for (int k = 0; k < 3; k++)
-				pos[3 * m + k] = val(m, i, k);
-		dsp_engine_push(e, (uint64_t)i, NAN, pos);
+				in[(size_t)i * 3 * (size_t)nm + 3 * (size_t)m + (size_t)k] = val(m, i, k);
+	long frames = nf < 20000 ? nf : 20000;
+	double best = 1e30;
+	engine_run(names, in, period, frames < 2400 ? frames : 2400); /* warm-up */
+	for (int r = 0; r < 3; r++) {
+		double dt = engine_run(names, in, period, frames);
+		if (dt > 0 && dt < best)
+			best = dt;
 	}
-	double dt = now() - t0;
-	dsp_engine_destroy(&e);
 	for (int m = 0; m < nm; m++)
 		free(names[m]);
 	free(names);
-	free(pos);
-	return (double)frames / dt;
+	free(in);
+	return (double)frames / best;
 }
 
 static double run(const char *name, void (*gen)(const char *))
@@ -340,7 +367,7 @@ int main(int argc, char **argv)
 	fps[4] = run("c3d", gen_c3d);
 	rmdir(dir);
 	double efps = engine_fps();
-	printf("engine (all tiers, %d markers, 120 Hz): %.0f frames/s (process CPU time)\n", nm, efps);
+	printf("engine (all tiers, %d markers, 120 Hz, input precomputed, best of 3): %.0f frames/s (process CPU time)\n", nm, efps);
 	printf("reading / engine speed (target >= 5x, so reading is never the bottleneck):\n");
 	for (int i = 0; i < 5; i++)
 		printf("  %-4s %6.1fx  %s\n", names[i], fps[i] / efps, fps[i] >= 5 * efps ? "met" : "MISSED");

@@ -72,6 +72,12 @@ class Server:
                     return int(line.split()[1])
         return -1
 
+    def cpu_s(self):
+        """User + system CPU seconds of the server process so far (all its threads)."""
+        with open('/proc/%d/stat' % self.p.pid) as f:
+            fields = f.read().rsplit(')', 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
     def stop(self):
         self.p.send_signal(signal.SIGTERM)
         try:
@@ -105,6 +111,7 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
                     '--warmup', '1.5']  # stream set-up (engines, FFTW plans, butter) off the clock
         if stamps:
             feed_cmd += ['--stamps', st]
+        cpu0 = srv.cpu_s()
         feed = subprocess.Popen(feed_cmd, stdout=subprocess.PIPE, text=True)
         rss_samples = []
         if rss is not None:
@@ -118,7 +125,9 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
                     t_next += rss
         fout = json.loads(feed.communicate()[0])
         out, _ = sub.communicate()
+        cpu1 = srv.cpu_s()
         res = json.loads(out)
+        res['server_cpu_s'] = cpu1 - cpu0
         res['feeder'] = fout
         res['rss'] = rss_samples
         if kind == 'mocapd':
@@ -137,6 +146,10 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
     elapsed = res['t_last_frame'] - res['t_first_send']
     res['elapsed'] = elapsed
     res['mfps'] = streams * frames * MARKERS / elapsed if elapsed > 0 else float('nan')
+    # marker-frames per CPU-second of the server itself: what it costs, whatever bounds the
+    # wall rate (on 2 cores the feeder and subscriber share the machine with it)
+    res['cpu_mfps'] = (streams * frames * MARKERS / res['server_cpu_s'] if res['server_cpu_s'] > 0
+                       else float('nan'))
     res['complete'] = res['frame'] == streams * (frames - 2) and res['missed'] == 0
     if kind == 'mocapd':
         res['complete'] = res['complete'] and res['frames_in'] == streams * frames
@@ -158,17 +171,20 @@ def throughput(a, log):
             for kind in ('mocapd', 'relay', 'python'):
                 res = run_once(a, kind, streams, fr[kind], log=log)
                 rows.setdefault((label, kind), []).append(res)
-                print('  rep %d %-8s %-7s %6d frames  %10.0f marker-frames/s  complete=%s' %
-                      (r + 1, label, kind, streams * fr[kind], res['mfps'], res['complete']),
-                      flush=True)
+                print('  rep %d %-8s %-7s %6d frames  %10.0f marker-frames/s  server CPU %6.2f s'
+                      '  complete=%s' % (r + 1, label, kind, streams * fr[kind], res['mfps'],
+                                         res['server_cpu_s'], res['complete']), flush=True)
     print()
-    print('%-8s %-7s %16s %16s %9s' % ('streams', 'server', 'marker-frames/s', 'frames/s', 'loss'))
+    print('%-8s %-7s %16s %16s %9s %22s' % ('streams', 'server', 'marker-frames/s', 'frames/s',
+                                             'loss', 'marker-frames/CPU-s'))
     for label, streams, fr in plan:
         for kind in ('mocapd', 'relay', 'python'):
             v = statistics.median(x['mfps'] for x in rows[(label, kind)])
+            c = statistics.median(x['cpu_mfps'] for x in rows[(label, kind)])
             lost = sum(0 if x['complete'] else 1 for x in rows[(label, kind)])
-            print('%-8s %-7s %16.0f %16.0f %9s' % (label, kind, v, v / MARKERS,
-                                                   'none' if lost == 0 else '%d runs' % lost))
+            print('%-8s %-7s %16.0f %16.0f %9s %22.0f' % (label, kind, v, v / MARKERS,
+                                                          'none' if lost == 0 else '%d runs' % lost,
+                                                          c))
     print()
     print('%-8s %-22s %10s %10s %s' % ('streams', 'ratio (median of reps)', 'value', 'target', ''))
     for label, streams, fr in plan:
@@ -177,6 +193,10 @@ def throughput(a, log):
         rp = statistics.median(m[i]['mfps'] / rows[(label, 'python')][i]['mfps'] for i in range(reps))
         print('%-8s %-22s %10.2f %10s %s' % (label, 'mocapd / relay', rr, '>= 0.7', mark(rr >= 0.7)))
         print('%-8s %-22s %10.1f %10s %s' % (label, 'mocapd / python', rp, '>= 30', mark(rp >= 30)))
+        cp = statistics.median(m[i]['cpu_mfps'] / rows[(label, 'python')][i]['cpu_mfps']
+                               for i in range(reps))
+        print('%-8s %-22s %10.1f %10s %s' % (label, '  same, per server CPU', cp, '', '(not the target;'
+                                             ' the cost of each server alone)'))
     zero = all(x['complete'] for k, v in rows.items() if k[1] == 'mocapd' for x in v)
     print('%-8s %-22s %10s %10s %s' % ('all', 'mocapd ingest loss', 'none' if zero else 'LOSS',
                                        'none', mark(zero)))

@@ -2,8 +2,8 @@
 // clients plus one that subscribes to everything and never reads, twice:
 //  A. the browser tab + 9 bare WebSocket readers (the bridge's load as 10 tabs, without a second
 //     browser tab's CPU): the daemon's processing latency (stats latency_p50_ms, median over the
-//     window) within 20 % (or 0.1 ms, the timer noise floor) of the one-tab run, every reader's
-//     update rate within 20 %;
+//     window) within 20 % (or 30 us: one wake-up that waits for a core on the 2-core test host)
+//     of the one-tab run, every reader's update rate within 20 %;
 //  B. 10 real browser tabs (pages of the one headless chromium running the dashboard: the first
 //     in the foreground, drawing; nine as chromium runs background tabs — document.hidden, no
 //     animation frames, which headless chromium never does by itself — handling every message
@@ -125,7 +125,7 @@ console.log(`#   CPU: ${one.cpu}`);
 const stuck = await H.rawWs(web.url, { read: false });
 stuck.send(JSON.stringify({ op: 'sub', topics: ['frame.load', 'settled.load', 'bands.load', 'event.', 'stats', 'spectrum.load.LeftHand', 'spectrum.load.RightHand'] }));
 const within20 = x => x >= 0.8 * one.rate[0] && x <= 1.2 * one.rate[0];
-const latencyOk = m => m.p50 <= one.p50 * 1.2 || m.p50 - one.p50 <= 0.1;
+const latencyOk = m => m.p50 <= one.p50 * 1.2 || m.p50 - one.p50 <= 0.03;
 const fewDrops = x => x <= 0.05 * one.rate[0] * 8 * 2;   // both tiers' frames over the 8 s window
 
 // A. nine bare readers (what ten tabs ask of the bridge) next to the browser tab
@@ -143,7 +143,7 @@ console.log(`# A. browser tab + 9 bare readers + 1 never reading: frames/s ${f1(
   `daemon latency p50 ${A.p50} ms, bridge RSS ${rss()} kB, tabs ${bridge.tabs}, dropped over all tabs ${bridge.dropped_all_tabs}; load ${os.loadavg()[0].toFixed(2)}`);
 console.log(`#   CPU: ${A.cpu}`);
 H.check(bridge.tabs === 11, 'A: the bridge serves 11 tabs', bridge.tabs);
-H.check(latencyOk(A), 'A: daemon latency p50 within 20 % (or 0.1 ms) of the one-tab run', `${A.p50} vs ${one.p50} ms`);
+H.check(latencyOk(A), 'A: daemon latency p50 within 20 % (or 0.03 ms) of the one-tab run', `${A.p50} vs ${one.p50} ms`);
 H.check(within20(A.rate[0]) && A.readerRates.every(within20), 'A: every reader\'s update rate within 20 % of the one-tab run',
   `${f1(A.rate[0])}, ${A.readerRates.map(f1).join(', ')} vs ${f1(one.rate[0])} frames/s`);
 H.check(fewDrops(A.dropped[0]), 'A: the browser tab lost at most 5 % of its messages', A.dropped[0]);
@@ -177,7 +177,7 @@ if (loadB > 4 * os.cpus().length) {
   H.check(B.rate.every(within20), 'B: every browser tab\'s update rate within 20 % of the one-tab run',
     `${B.rate.map(f1).join(', ')} vs ${f1(one.rate[0])} frames/s`);
   H.check(B.dropped.every(fewDrops), 'B: every browser tab lost at most 5 % of its messages', `${B.dropped.join(' ')} (one-tab run: ${one.dropped[0]})`);
-  H.check(latencyOk(B), 'B: daemon latency p50 within 20 % (or 0.1 ms) of the one-tab run', `${B.p50} vs ${one.p50} ms`);
+  H.check(latencyOk(B), 'B: daemon latency p50 within 20 % (or 0.03 ms) of the one-tab run', `${B.p50} vs ${one.p50} ms`);
 }
 H.check(bridge.dropped_all_tabs > 0, 'the never-reading client\'s drops are counted', bridge.dropped_all_tabs);
 H.check(rssB < 200000, 'bridge memory stays bounded (< 200 MB RSS)', rssB + ' kB');

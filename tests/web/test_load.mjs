@@ -127,6 +127,10 @@ const stuck = await H.rawWs(web.url, { read: false });
 stuck.send(JSON.stringify({ op: 'sub', topics: ['frame.load', 'settled.load', 'bands.load', 'event.', 'stats', 'spectrum.load.LeftHand', 'spectrum.load.RightHand'] }));
 const within20 = x => x >= 0.8 * one.rate[0] && x <= 1.2 * one.rate[0];
 const latencyOk = m => m.p50 <= one.p50 * 1.2 || m.p50 - one.p50 <= 0.03;
+// Under AddressSanitizer the daemon runs ~3x slower (p50 0.12 ms for one tab) and freed memory
+// sits in ASan's quarantine (up to 256 MB), so the memory bound there allows the quarantine too.
+const sanitized = (process.env.MOCAP_SANITIZE || 'none') !== 'none';
+const rssLimitKb = sanitized ? 200000 + 262144 : 200000;
 const fewDrops = x => x <= 0.05 * one.rate[0] * 8 * 2;   // both tiers' frames over the 8 s window
 
 // A. nine bare readers (what ten tabs ask of the bridge) next to the browser tab
@@ -182,13 +186,13 @@ if (cpus >= 4) {
 } else {
   console.log(`# B: tab rates ${B.rate.every(within20) ? 'within' : 'NOT within'} 20 % of the one-tab run, drops ${B.dropped.every(fewDrops) ? 'within' : 'NOT within'} 5 % — printed, not asserted on ${cpus} CPUs (asserted from 4)`);
 }
-if (loadB > 4 * cpus) {
-  console.log(`# B: daemon latency NOT ASSERTED: host load ${loadB.toFixed(1)} on ${cpus} CPUs before the nine tabs (limit ${4 * cpus})`);
+if (loadB > 4 * cpus || sanitized) {
+  console.log(`# B: daemon latency NOT ASSERTED: ${sanitized ? 'sanitizer build' : `host load ${loadB.toFixed(1)} on ${cpus} CPUs before the nine tabs (limit ${4 * cpus})`}: ${B.p50} vs ${one.p50} ms`);
 } else {
   H.check(latencyOk(B), 'B: daemon latency p50 within 20 % (or 0.03 ms) of the one-tab run', `${B.p50} vs ${one.p50} ms`);
 }
 H.check(bridge.dropped_all_tabs > 0, 'the never-reading client\'s drops are counted', bridge.dropped_all_tabs);
-H.check(rssB < 200000, 'bridge memory stays bounded (< 200 MB RSS)', rssB + ' kB');
+H.check(rssB < rssLimitKb, `bridge memory stays bounded (< ${rssLimitKb / 1000} MB RSS${sanitized ? ', ASan quarantine included' : ''})`, rssB + ' kB');
 const stats = await tabs[0].evaluate(() => window.mocap.lastStats.streams.find(v => v.stream === 'load'));
 H.check(stats.dropped === 0, 'the daemon dropped nothing (publish high-water mark)', stats.dropped);
 H.check(!!d.ctl('streams').streams.find(s => s.stream === 'load'), 'the stream is listed by the daemon');

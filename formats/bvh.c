@@ -358,23 +358,8 @@ static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	if ((rc = parse_hierarchy(r, st, err)) < 0 || (rc = parse_motion_header(r, st, err)) < 0)
 		return rc;
 	/* Frame lines through a cursor from the line after "Frame Time:". */
-	off_t data_off = fmt_text_tell(&st->tx);
-	uint64_t data_line = st->tx.lineno;
-	if (data_off < 0) {
-		fmt_err_set(err, "%s: cannot tell the file position (not a regular file?)", r->path);
-		return -ESPIPE;
-	}
-	fmt_text_close(&st->tx);
-	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
-	if (st->fd < 0) {
-		int e = errno;
-		fmt_err_set(err, "%s: %s", r->path, strerror(e));
-		return -e;
-	}
-	if (fmt_cursor_init(&st->cur, st->fd, data_off, data_line, BVH_READ_AHEAD) < 0) {
-		fmt_err_set(err, "%s: out of memory", r->path);
-		return -ENOMEM;
-	}
+	if ((rc = fmt_text_to_cursor(&st->tx, &st->fd, &st->cur, BVH_READ_AHEAD, NULL, NULL, err)) < 0)
+		return rc;
 	for (size_t i = 0; i < st->n; i++)
 		if (st->j[i].parent >= 0)
 			st->j[st->j[i].parent].has_children = 1;

@@ -236,23 +236,9 @@ static int csv_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		return rc;
 	if ((rc = parse_header(r, st, err)) < 0)
 		return rc;
-	st->data_off = fmt_text_tell(&st->tx);
-	st->data_line = st->tx.lineno;
-	if (st->data_off < 0) {
-		fmt_err_set(err, "%s: cannot tell the file position (not a regular file?)", r->path);
-		return -ESPIPE;
-	}
-	fmt_text_close(&st->tx);
-	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
-	if (st->fd < 0) {
-		int e = errno;
-		fmt_err_set(err, "%s: %s", r->path, strerror(e));
-		return -e;
-	}
-	if (fmt_cursor_init(&st->cur, st->fd, st->data_off, st->data_line, CSV_READ_AHEAD) < 0) {
-		fmt_err_set(err, "%s: out of memory", r->path);
-		return -ENOMEM;
-	}
+	if ((rc = fmt_text_to_cursor(&st->tx, &st->fd, &st->cur, CSV_READ_AHEAD, &st->data_off,
+				     &st->data_line, err)) < 0)
+		return rc;
 	/* First pass: time column only. */
 	uint64_t rows = 0;
 	double t0 = 0, t = 0, prev = 0;

@@ -7,6 +7,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -365,4 +366,32 @@ char *fmt_strip_comment(char *s)
 	while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
 		s[--n] = '\0';
 	return s;
+}
+
+int fmt_text_to_cursor(fmt_text *t, int *fd, fmt_cursor *c, size_t cap, off_t *off,
+		       uint64_t *lineno_before, fmt_error *err)
+{
+	const char *path = t->path;
+	off_t o = fmt_text_tell(t);
+	uint64_t line = t->lineno;
+	if (o < 0) {
+		fmt_err_set(err, "%s: cannot tell the file position (not a regular file?)", path);
+		return -ESPIPE;
+	}
+	fmt_text_close(t);
+	*fd = open(path, O_RDONLY | O_CLOEXEC);
+	if (*fd < 0) {
+		int e = errno;
+		fmt_err_set(err, "%s: %s", path, strerror(e));
+		return -e;
+	}
+	if (fmt_cursor_init(c, *fd, o, line, cap) < 0) {
+		fmt_err_set(err, "%s: out of memory", path);
+		return -ENOMEM;
+	}
+	if (off)
+		*off = o;
+	if (lineno_before)
+		*lineno_before = line;
+	return 0;
 }

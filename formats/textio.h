@@ -109,6 +109,14 @@ void fmt_cursor_seek(fmt_cursor *c, off_t off, uint64_t lineno_before);
 /* Free the buffer; safe on a zeroed cursor. */
 void fmt_cursor_free(fmt_cursor *c);
 
+/* Hand a header read with fmt_text over to a cursor: the cursor starts at the line after the one
+ * t read last, on its own descriptor of t->path (opened O_RDONLY, stored in *fd: owned by the
+ * caller, also when a later step fails); t is closed. *off / *lineno_before (either may be
+ * NULL) get where the cursor starts. Returns 0, -ESPIPE (not a regular file), -errno of open or
+ * -ENOMEM, with err filled ("path: ..."). */
+int fmt_text_to_cursor(fmt_text *t, int *fd, fmt_cursor *c, size_t cap, off_t *off,
+		       uint64_t *lineno_before, fmt_error *err);
+
 /* Cut s at the first '#' (comment) and trim trailing blanks; returns s advanced past leading
  * blanks. */
 char *fmt_strip_comment(char *s);

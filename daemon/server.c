@@ -1,5 +1,5 @@
 /* daemon/server.c — the I/O thread (see server.h): sockets, the poll loop, ingest routing,
- * publishing of worker output, idle timeouts, signals (signalfd), shutdown.
+ * idle timeouts, signals (signalfd), shutdown; publishing of what engines make is server_out.c.
  * Where streams run: a new stream runs on this thread (WORKER_IO), so its frames are parsed, run
  * through the engine and published without crossing a thread. When ingest outruns this thread (a
  * full batch of messages was waiting), the streams that had several frames in it move to the
@@ -471,121 +471,12 @@ static void read_ingest(server *sv, void *sock)
 	}
 }
 
-static void record_latency(dstream *s, double lat)
-{
-	s->lat[s->lat_seen % LAT_KEEP] = lat;
-	s->lat_seen++;
-	if (s->lat_n < LAT_KEEP)
-		s->lat_n++;
-}
-
-/* A message of a stream published (ok) or not: counters, and the latency of live frames. */
-static void published(server *sv, const wout_meta *wm, int ok)
-{
-	if (!ok) {
-		sv->pub_failed++;
-		if (wm->s)
-			atomic_fetch_add(&wm->s->dropped, 1);
-	} else {
-		sv->published++;
-	}
-	if (wm->kind == WO_PUBLISH_LIVE && wm->s)
-		record_latency(wm->s, daemon_now() - wm->t_ingest);
-}
-
-/* Executor outputs other than messages to publish. */
-static void output_other(server *sv, const wout_meta *wm, const char *body, size_t len)
-{
-	switch (wm->kind) {
-	case WO_CTL_REPLY:
-		server_ctl_reply(sv, body, len);
-		break;
-	case WO_OPEN_FAILED:
-	case WO_CLOSED:
-		if (wm->s) {
-			daemon_log(LOG_INFO, "stream %s: %s", wm->s->name,
-				   wm->kind == WO_CLOSED ? "closed" : "not opened");
-			/* freed by reap(): the caller may be walking the stream list */
-			wm->s->closing = 1;
-			wm->s->gone = 1;
-		}
-		break;
-	case WO_RELEASED:
-		if (wm->s) {
-			/* the stream goes on here: first what waited for this */
-			dstream *s = wm->s;
-			s->worker = WORKER_IO;
-			s->releasing = 0;
-			while (s->held) {
-				witem *it = s->held;
-				s->held = it->next;
-				if (!s->held)
-					s->held_tail = NULL;
-				server_send_item(sv, WORKER_IO, it);
-			}
-		}
-		break;
-	case WO_QUIT:
-		sv->workers_done++;
-		break;
-	case WO_PUBLISH:
-	case WO_PUBLISH_LIVE:
-		break;
-	}
-}
-
-/* The I/O thread's own executor: publish at once. */
-static void io_out(void *ud, const wout_meta *wm, const char *topic, size_t topic_len,
-		   const char *json, size_t len)
-{
-	server *sv = ud;
-	if (wm->kind != WO_PUBLISH && wm->kind != WO_PUBLISH_LIVE) {
-		output_other(sv, wm, json, len);
-		return;
-	}
-	int ok = zmq_send(sv->pub, topic, topic_len, ZMQ_SNDMORE) >= 0 &&
-		 zmq_send(sv->pub, json, len, 0) >= 0;
-	published(sv, wm, ok);
-	/* a live frame is out of our hands: let ZeroMQ's I/O thread (SCHED_BATCH, see setup), if
-	 * it waits for this CPU, send it before the settled tier, bands and spectra are made */
-	if (wm->kind == WO_PUBLISH_LIVE)
-		sched_yield();
-}
-
 /* Free the streams their workers let go of. */
 static void reap(server *sv)
 {
 	for (size_t i = sv->n_streams; i-- > 0;)
 		if (sv->streams[i]->gone)
 			registry_remove(sv, sv->streams[i]);
-}
-
-static void read_out(server *sv)
-{
-	for (int k = 0; k < 1024; k++) {
-		zmq_msg_t topic, body, meta;
-		zmq_msg_init(&topic);
-		if (zmq_msg_recv(&topic, sv->out, ZMQ_DONTWAIT) < 0) {
-			zmq_msg_close(&topic);
-			return;
-		}
-		zmq_msg_init(&body);
-		zmq_msg_init(&meta);
-		zmq_msg_recv(&body, sv->out, 0);
-		zmq_msg_recv(&meta, sv->out, 0);
-		wout_meta wm;
-		memset(&wm, 0, sizeof(wm));
-		if (zmq_msg_size(&meta) == sizeof(wm))
-			memcpy(&wm, zmq_msg_data(&meta), sizeof(wm));
-		if (wm.kind == WO_PUBLISH || wm.kind == WO_PUBLISH_LIVE)
-			published(sv, &wm, zmq_msg_send(&topic, sv->pub, ZMQ_SNDMORE) >= 0 &&
-						   zmq_msg_send(&body, sv->pub, 0) >= 0);
-		else
-			output_other(sv, &wm, zmq_msg_data(&body), zmq_msg_size(&body));
-		zmq_msg_close(&topic);
-		zmq_msg_close(&body);
-		zmq_msg_close(&meta);
-	}
 }
 
 static double thread_cpu_s(void)
@@ -673,7 +564,7 @@ static int setup(server *sv)
 		return -1;
 	/* ZeroMQ's own I/O thread does not preempt the one that hands it a message (SCHED_BATCH: no
 	 * wake-up preemption): it runs on the other core, when this one sleeps, or when it yields
-	 * after publishing a live frame (io_out) */
+	 * after publishing a live frame (server_io_out) */
 	zmq_ctx_set(sv->ctx, ZMQ_THREAD_SCHED_POLICY, SCHED_BATCH);
 	int zero = 0;
 	int one = 1;
@@ -763,7 +654,7 @@ static void shutdown_all(server *sv)
 			}
 		zmq_pollitem_t it = { sv->out, 0, ZMQ_POLLIN, 0 };
 		zmq_poll(&it, 1, 20);
-		read_out(sv);
+		server_read_out(sv);
 		reap(sv);
 	}
 	if (sv->workers_done < sv->n_workers)
@@ -794,7 +685,7 @@ int server_run(const server_opts *o)
 	pthread_sigmask(SIG_BLOCK, &mask, NULL);
 	signal(SIGPIPE, SIG_IGN);
 	sv->sigfd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
-	sv->io_exec = worker_exec_create(WORKER_IO, io_out, sv);
+	sv->io_exec = worker_exec_create(WORKER_IO, server_io_out, sv);
 	if (sv->sigfd < 0 || !sv->buf || !sv->io_exec || setup(sv) < 0)
 		goto out;
 	sv->started = daemon_now();
@@ -843,7 +734,7 @@ int server_run(const server_opts *o)
 			break;
 		}
 		if (items[0].revents & ZMQ_POLLIN)
-			read_out(sv);
+			server_read_out(sv);
 		if (items[1].revents & ZMQ_POLLIN)
 			for (int k = 0; k < 256; k++) {
 				zmq_msg_t m;

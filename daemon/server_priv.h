@@ -75,4 +75,10 @@ dstream *server_find(server *sv, const char *name);        /* open (not closing)
 void server_publish_event(server *sv, const char *stream, const char *kind, const char *detail);
 int server_reject(server *sv, const char *stream, const char *detail);
 
+/* server_out.c */
+/* The I/O thread's own executor callback (worker_exec_create(WORKER_IO, ...)): publish at once. */
+void server_io_out(void *ud, const wout_meta *wm, const char *topic, size_t topic_len,
+		   const char *json, size_t len);
+void server_read_out(server *sv);                          /* drain the workers' output queue */
+
 #endif

@@ -318,33 +318,35 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 		s->batch_n = 0;
 	}
 	s->batch_n++;
-	if (s->worker == WORKER_IO) {
-		/* run here and now: the item and its positions live on this stack frame */
-		for (size_t i = 0; i < 3 * n; i++)
-			sv->scratch[i] *= s->scale;
-		witem fit = { .kind = W_FRAME, .s = s, .t_ingest = now, .seq = seq, .t = t,
-			      .pos = sv->scratch };
-		s->last_input = now;
-		s->have_seq = 1;
-		s->last_seq = seq;
-		worker_exec_handle(sv->io_exec, &fit);
-		return 1;
-	}
-	witem *it = item_new(W_FRAME, s, now);
-	double *pos = malloc(3 * n * sizeof(double));
-	if (!it || !pos) {
-		free(it);
-		free(pos);
-		return 0;
+	witem *it = NULL;
+	double *pos = NULL;
+	if (s->worker != WORKER_IO) {
+		/* allocate first: on failure the full decoder takes the message, with the stream's
+		 * sequence state untouched */
+		it = item_new(W_FRAME, s, now);
+		pos = malloc(3 * n * sizeof(double));
+		if (!it || !pos) {
+			free(it);
+			free(pos);
+			return 0;
+		}
 	}
 	for (size_t i = 0; i < 3 * n; i++)
-		pos[i] = sv->scratch[i] * s->scale;
-	it->pos = pos;
-	it->seq = seq;
-	it->t = t;
+		sv->scratch[i] *= s->scale;
 	s->last_input = now;
 	s->have_seq = 1;
 	s->last_seq = seq;
+	if (!it) {
+		/* run here and now: the item and its positions live on this stack frame */
+		witem fit = { .kind = W_FRAME, .s = s, .t_ingest = now, .seq = seq, .t = t,
+			      .pos = sv->scratch };
+		worker_exec_handle(sv->io_exec, &fit);
+		return 1;
+	}
+	memcpy(pos, sv->scratch, 3 * n * sizeof(double));
+	it->pos = pos;
+	it->seq = seq;
+	it->t = t;
 	server_send_item(sv, s->worker, it);
 	return 1;
 }

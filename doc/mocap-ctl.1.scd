@@ -34,8 +34,9 @@ as "mocap-ctl: <the daemon's message>" (it names the field at fault).
 
 *config set* _STREAM_ _MARKER_ *cutoff_hz* _VALUE_ | *class* _NAME_ [...]
 	Change a marker at run time (both keys may be given). Its filter is redesigned and
-	restarts from steady state at its last live output (the position stays continuous), and the daemon publishes a new *stream.*_S_ message;
-	the settled latency does not change. Prints the marker as *config get* does.
+	restarts from steady state at its last live output (the position stays continuous),
+	and the daemon publishes a new *stream.*_S_ message; the settled latency does not
+	change. Prints the marker as *config get* does.
 
 *reset* _STREAM_
 	Restart every marker of the stream from steady state.

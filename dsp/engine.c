@@ -295,6 +295,8 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	e->r1 = track(e, ch, sizeof(double));
 	e->r2 = track(e, ch, sizeof(double));
 	e->r3 = track(e, ch, sizeof(double));
+	e->ren = track(e, ch, sizeof(double));
+	e->rmean = track(e, ch, sizeof(double));
 	e->pamp = track(e, (cfg->n_probes ? cfg->n_probes : 1) * ch, sizeof(double));
 	e->spec = track(e, 3 * (e->N / 2 + 1), sizeof(double));
 	e->want = track(e, n, 1);
@@ -307,7 +309,7 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	e->dset = dsp_deriv_create(n, e->dt);
 	e->sdft = dsp_sdft_create(e->N, ch, e->kmax, cfg->window, 0);
 	if (!e->fstate || !e->fwd || !e->raw || !e->sdin || !e->lastraw || !e->flags ||
-	    !e->isnull || !e->r1 || !e->r2 || !e->r3 || !e->pamp || !e->spec || !e->want ||
+	    !e->isnull || !e->r1 || !e->r2 || !e->r3 || !e->ren || !e->rmean || !e->pamp || !e->spec || !e->want ||
 	    !e->prof_sum || !e->prof_cnt || !e->gap || !e->settle || !e->dlive || !e->draw ||
 	    !e->dset || !e->sdft) {
 		errf(err, errlen, "out of memory for %zu markers", n);
@@ -366,6 +368,8 @@ void dsp_engine_destroy(dsp_engine **ep)
 	free(e->r1);
 	free(e->r2);
 	free(e->r3);
+	free(e->ren);
+	free(e->rmean);
 	free(e->pamp);
 	free(e->spec);
 	free(e->want);

@@ -38,6 +38,7 @@ struct dsp_engine {
 	double *fwd, *raw, *sdin, *lastraw;
 	unsigned char *flags, *isnull;
 	double *r1, *r2, *r3, *pamp, *spec;
+	double *ren, *rmean;    /* [ch] ring energy and mean per channel, each bands tick */
 	unsigned char *want;
 	double *prof_sum;
 	uint64_t *prof_cnt;

@@ -73,6 +73,8 @@ static void emit_bands(dsp_engine *e, uint64_t seq, double t)
 {
 	size_t np = e->cfg.n_probes;
 	double fs = e->rate, nf = e->cfg.noise_floor_hz;
+	/* region 3 reaches above the tracked bins: every channel's ring energy in one pass */
+	dsp_sdft_energies(e->sdft, 0, e->ch, e->ren, e->rmean);
 	for (size_t m = 0; m < e->n; m++) {
 		double p2 = 0;
 		int ok = 1;
@@ -89,7 +91,7 @@ static void emit_bands(dsp_engine *e, uint64_t seq, double t)
 			double fc = e->cutoff[m];
 			const double edges[4] = { 0.0, fc, fmax(fc, nf), fs };
 			double r[3];
-			if (dsp_sdft_bands(e->sdft, c, edges, 4, fs, r) < 0)
+			if (dsp_sdft_bands_at(e->sdft, c, edges, 4, fs, e->ren[c], e->rmean[c], r) < 0)
 				r[0] = r[1] = r[2] = NAN;
 			e->r1[c] = r[0];
 			e->r2[c] = r[1];

@@ -528,28 +528,103 @@ static double tracked_power(const dsp_sdft *s, size_t ch, size_t k0, size_t k1)
 /* One pass over the ring: the exact window mean and sum_m y[m]^2, y = w (x - mean). The sums
  * are taken about x0 = S[0]/N (running sum plus pending samples), within rounding of the mean,
  * so expanding the square about the exact mean loses nothing to cancellation. */
-static double ring_energy(const dsp_sdft *s, size_t ch, double *mean_out)
+/* x0 = S[0]/N of channel ch: the running sum plus the pending samples, over N. */
+static inline double energy_x0(const dsp_sdft *s, size_t ch)
 {
-	const size_t n = s->n, C = s->channels;
-	double x0 = s->s_re[ch * s->stride];
+	double v = s->s_re[ch * s->stride];
 	for (size_t b = 0; b < s->npend; b++)
-		x0 += s->pend_d[b * C + ch];
-	x0 /= (double)n;
-	double su = 0.0, swu = 0.0, swuu = 0.0, sww = 0.0;
-	size_t r = s->pos;
-	for (size_t m = 0; m < n; m++) {
-		const double u = s->ring[r * C + ch] - x0, w2 = s->win[m] * s->win[m];
-		su += u;
-		swu += w2 * u;
-		swuu += w2 * u * u;
-		sww += w2;
-		if (++r == n)
-			r = 0;
-	}
-	const double dm = su / (double)n;
+		v += s->pend_d[b * s->channels + ch];
+	return v / (double)s->n;
+}
+
+static inline void energy_finish(const dsp_sdft *s, double x0, double su, double swu, double swuu,
+				 double sww, double *e_out, double *mean_out)
+{
+	const double dm = su / (double)s->n;
 	const double e = swuu - 2.0 * dm * swu + dm * dm * sww;
 	*mean_out = x0 + dm;
-	return e > 0.0 ? e : 0.0;
+	*e_out = e > 0.0 ? e : 0.0;
+}
+
+/* ring_energy of one channel: window order m = 0 .. n-1 is ring slots pos .. n-1, 0 .. pos-1. */
+static void energy_one(const dsp_sdft *s, size_t ch, double *e_out, double *mean_out)
+{
+	const size_t n = s->n, C = s->channels;
+	const double x0 = energy_x0(s, ch);
+	double su = 0.0, swu = 0.0, swuu = 0.0, sww = 0.0;
+	size_t m = 0;
+	for (int part = 0; part < 2; part++) {
+		const size_t r0 = part ? 0 : s->pos, r1 = part ? s->pos : n;
+		for (size_t r = r0; r < r1; r++, m++) {
+			const double u = s->ring[r * C + ch] - x0, w2 = s->win[m] * s->win[m];
+			su += u;
+			swu += w2 * u;
+			swuu += w2 * u * u;
+			sww += w2;
+		}
+	}
+	energy_finish(s, x0, su, swu, swuu, sww, e_out, mean_out);
+}
+
+/* The same for the four channels ch0 .. ch0+3 side by side, two per 16-byte vector: each
+ * channel's sums see the same operations in the same order as energy_one (bit for bit), but the
+ * four are independent and come from one row of the time-major ring, so they overlap instead
+ * of each waiting on its own chain of additions. */
+typedef double sdft_v2d __attribute__((vector_size(16)));
+
+static void energy_four(const dsp_sdft *s, size_t ch0, double *e_out, double *mean_out)
+{
+	const size_t n = s->n, C = s->channels;
+	double x0[4];
+	for (int j = 0; j < 4; j++)
+		x0[j] = energy_x0(s, ch0 + (size_t)j);
+	const sdft_v2d xa = { x0[0], x0[1] }, xb = { x0[2], x0[3] };
+	sdft_v2d sua = { 0, 0 }, sub = { 0, 0 }, swua = { 0, 0 }, swub = { 0, 0 };
+	sdft_v2d swuua = { 0, 0 }, swuub = { 0, 0 };
+	double sww = 0.0;
+	size_t m = 0;
+	for (int part = 0; part < 2; part++) {
+		const size_t r0 = part ? 0 : s->pos, r1 = part ? s->pos : n;
+		for (size_t r = r0; r < r1; r++, m++) {
+			const double *row = s->ring + r * C + ch0;
+			sdft_v2d va, vb;
+			memcpy(&va, row, sizeof(va));
+			memcpy(&vb, row + 2, sizeof(vb));
+			const double w2 = s->win[m] * s->win[m];
+			const sdft_v2d w = { w2, w2 };
+			const sdft_v2d ua = va - xa, ub = vb - xb;
+			sua += ua;
+			sub += ub;
+			swua += w * ua;
+			swub += w * ub;
+			swuua += w * ua * ua;
+			swuub += w * ub * ub;
+			sww += w2;
+		}
+	}
+	const double su[4] = { sua[0], sua[1], sub[0], sub[1] };
+	const double swu[4] = { swua[0], swua[1], swub[0], swub[1] };
+	const double swuu[4] = { swuua[0], swuua[1], swuub[0], swuub[1] };
+	for (int j = 0; j < 4; j++)
+		energy_finish(s, x0[j], su[j], swu[j], swuu[j], sww, e_out + j, mean_out + j);
+}
+
+static double ring_energy(const dsp_sdft *s, size_t ch, double *mean_out)
+{
+	double e;
+	energy_one(s, ch, &e, mean_out);
+	return e;
+}
+
+void dsp_sdft_energies(const dsp_sdft *s, size_t ch0, size_t nch, double *energy, double *mean)
+{
+	if (!s || ch0 > s->channels || nch > s->channels - ch0 || !energy || !mean)
+		return;
+	size_t j = 0;
+	for (; j + 4 <= nch; j += 4)
+		energy_four(s, ch0 + j, energy + j, mean + j);
+	for (; j < nch; j++)
+		energy_one(s, ch0 + j, energy + j, mean + j);
 }
 
 double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_hz, double fs)
@@ -608,8 +683,8 @@ static double range_sum(const double *v, size_t a, size_t b)
 /* Several adjacent bands of one channel at once: the tracked bins are read and the ring's energy
  * summed once for all of them (band_rms per band would repeat both). Bin ranges, the Parseval
  * path and its floor are exactly those of dsp_sdft_band_rms. */
-int dsp_sdft_bands(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges, double fs,
-		   double *rms)
+static int bands_core(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges,
+		      double fs, const double *given, double *rms)
 {
 	enum { MAXB = 16, MAXK = 1024 };
 	if (!s || ch >= s->channels || !edges_hz || !rms || n_edges < 2 || n_edges > MAXB + 1 ||
@@ -656,8 +731,12 @@ int dsp_sdft_bands(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t 
 	for (size_t k = 0; k <= ktop; k++)
 		pw[k] = coef(n, k) * (creal(X[k]) * creal(X[k]) + cimag(X[k]) * cimag(X[k]));
 	double mean = 0.0, e = 0.0;
-	if (para)
+	if (para && given) {
+		e = given[0];
+		mean = given[1];
+	} else if (para) {
 		e = ring_energy(s, ch, &mean);
+	}
 	for (size_t b = 0; b + 1 < n_edges; b++) {
 		if (empty[b]) {
 			rms[b] = 0.0;
@@ -686,6 +765,19 @@ int dsp_sdft_bands(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t 
 		rms[b] = sqrt(p / ((double)n * s->sum_w2));
 	}
 	return 0;
+}
+
+int dsp_sdft_bands(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges, double fs,
+		   double *rms)
+{
+	return bands_core(s, ch, edges_hz, n_edges, fs, NULL, rms);
+}
+
+int dsp_sdft_bands_at(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges,
+		      double fs, double energy, double mean, double *rms)
+{
+	const double given[2] = { energy, mean };
+	return bands_core(s, ch, edges_hz, n_edges, fs, given, rms);
 }
 
 void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out)

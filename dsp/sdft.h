@@ -76,6 +76,17 @@ double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_h
 int dsp_sdft_bands(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges, double fs,
 		   double *rms);
 
+/* The window's energy sum_m (w[m] (x[m] - mean))^2 about its exact mean, and that mean, of
+ * channels ch0 .. ch0+nch-1 into energy[nch] and mean[nch]: what dsp_sdft_bands reads from the
+ * ring for a band above kmax, bit for bit, for many channels in one pass (O(N nch), several
+ * channels' sums at once). Meaningful for ready channels. No allocation. */
+void dsp_sdft_energies(const dsp_sdft *s, size_t ch0, size_t nch, double *energy, double *mean);
+
+/* dsp_sdft_bands with channel ch's energy and mean from dsp_sdft_energies (of the same state):
+ * the same result, bit for bit, without the pass over the ring. */
+int dsp_sdft_bands_at(const dsp_sdft *s, size_t ch, const double *edges_hz, size_t n_edges,
+		      double fs, double energy, double mean, double *rms);
+
 /* Full amplitude spectrum A[0..N/2] of channel ch (exact, FFTW on the ring; O(N log N)).
  * out must hold n/2+1 doubles. Uses an internal scratch buffer: not thread-safe per bank. */
 void dsp_sdft_spectrum(dsp_sdft *s, size_t ch, double *out);

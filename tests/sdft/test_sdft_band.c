@@ -383,6 +383,68 @@ static void test_bands_batch(void)
 	fprintf(stderr, "dsp_sdft_bands vs band_rms: worst rel %.3g (tol 1e-10)\n", worst);
 }
 
+/* dsp_sdft_energies (several channels per pass) + dsp_sdft_bands_at equal dsp_sdft_bands bit
+ * for bit on every channel, for channel counts that use the 4-wide blocks and the rest, with the
+ * ring wrapped and samples pending; and the energy equals a naive two-pass sum within 1e-12. */
+static void test_energies_block(void)
+{
+	const double edges[4] = { 0.0, 1.5, 12.0, 120.0 };
+	double worst = 0.0;
+	size_t checked = 0;
+	for (size_t C = 1; C <= 13; C += 6) {           /* 1, 7, 13 channels */
+		for (size_t extra = 0; extra < 3; extra++) { /* 0..2 samples pending in the block */
+			const size_t n = 480 + extra;
+			dsp_sdft *s = dsp_sdft_create(n, C, 49, DSP_WINDOW_HANN, 0);
+			ref_rng r = { 17 + C };
+			double *x = malloc(C * sizeof(double));
+			double *hist_x = malloc((3 * n + extra) * C * sizeof(double));
+			const size_t T = 2 * n + 101 + extra;
+			for (size_t t = 0; t < T; t++) {
+				for (size_t c = 0; c < C; c++) {
+					x[c] = 300.0 * sin(0.01 * (double)t + (double)c) +
+					       0.1 * (ref_rng_uniform(&r) - 0.5) + 50.0 * (double)c;
+					hist_x[t * C + c] = x[c];
+				}
+				dsp_sdft_push(s, x);
+			}
+			double *en = malloc(C * sizeof(double)), *mn = malloc(C * sizeof(double));
+			dsp_sdft_energies(s, 0, C, en, mn);
+			for (size_t c = 0; c < C; c++) {
+				double a[3], b[3];
+				CHECK(dsp_sdft_bands(s, c, edges, 4, 120.0, a) == 0, "bands");
+				CHECK(dsp_sdft_bands_at(s, c, edges, 4, 120.0, en[c], mn[c], b) == 0,
+				      "bands_at");
+				for (int k = 0; k < 3; k++)
+					CHECK(a[k] == b[k], "C=%zu n=%zu ch %zu band %d: %.17g vs %.17g", C,
+					      n, c, k, a[k], b[k]);
+				/* naive: exact mean of the last n samples, then sum (w (x - mean))^2 */
+				double mean = 0.0, e = 0.0;
+				for (size_t m = 0; m < n; m++)
+					mean += hist_x[(T - n + m) * C + c];
+				mean /= (double)n;
+				for (size_t m = 0; m < n; m++) {
+					const double w = 0.5 - 0.5 * cos(2.0 * M_PI * (double)m / (double)n);
+					const double y = w * (hist_x[(T - n + m) * C + c] - mean);
+					e += y * y;
+				}
+				const double d = fabs(en[c] - e) / e;
+				worst = fmax(worst, d);
+				CHECK(d <= 1e-12 && fabs(mn[c] - mean) <= 1e-12 * fabs(mean),
+				      "C=%zu ch %zu energy %.17g vs naive %.17g, mean %.17g vs %.17g", C, c,
+				      en[c], e, mn[c], mean);
+				checked++;
+			}
+			free(en);
+			free(mn);
+			free(x);
+			free(hist_x);
+			dsp_sdft_destroy(&s);
+		}
+	}
+	fprintf(stderr, "dsp_sdft_energies: %zu channels, bands_at == bands bit for bit, energy vs "
+		"naive worst rel %.3g (tol 1e-12)\n", checked, worst);
+}
+
 int main(void)
 {
 	test_band_noise();
@@ -394,5 +456,6 @@ int main(void)
 	fprintf(stderr, "worst spectrum/amplitude vs direct |dA|/max A: %.3g (tolerance %.0e)\n",
 		worst_spec, TOL_SPECTRUM);
 	test_bands_batch();
+	test_energies_block();
 	return test_done("test_sdft_band");
 }

@@ -3,7 +3,7 @@
  * 100,000 frames; argv[1] = frames, argv[2] = markers), then times fmt_reader_open + reading
  * every frame (which includes the CSV time-column pre-pass and the HTR index pass). Values are
  * smooth sinusoids written as the usual writers do (CSV "%.17g", HTR/TRC "%f"-style, BVH "%.4f",
- * C3D Intel floats); prints peak RSS to show memory does not grow with the file, and compares
+ * C3D Intel floats; MOCAP_BENCH_KEEP=1 keeps the files for profiling); prints peak RSS to show memory does not grow with the file, and compares
  * each reader's frames/s with the engine's on the same CPU clock (target >= 5x). Not a test.
  */
 #include <math.h>
@@ -23,6 +23,7 @@
 static long nf = 100000;
 static int nm = 58;
 static char dir[256];
+static int keep; /* MOCAP_BENCH_KEEP set: leave the generated files for profiling */
 
 /* Process CPU time: the machines are shared, wall time would include the neighbours. */
 static double now(void)
@@ -337,7 +338,8 @@ static double run(const char *name, void (*gen)(const char *))
 	fflush(stdout);
 	free(pos);
 	fmt_reader_destroy(&r);
-	unlink(path);
+	if (!keep)
+		unlink(path);
 	return frames / dt;
 }
 
@@ -351,6 +353,7 @@ int main(int argc, char **argv)
 		fprintf(stderr, "usage: bench_formats [FRAMES>=2 [MARKERS 1..255]]\n");
 		return 2;
 	}
+	keep = getenv("MOCAP_BENCH_KEEP") != NULL;
 	const char *base = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
 	snprintf(dir, sizeof(dir), "%s/mocap-bench-XXXXXX", base);
 	if (!mkdtemp(dir)) {
@@ -365,7 +368,8 @@ int main(int argc, char **argv)
 	fps[2] = run("bvh", gen_bvh);
 	fps[3] = run("trc", gen_trc);
 	fps[4] = run("c3d", gen_c3d);
-	rmdir(dir);
+	if (!keep)
+		rmdir(dir);
 	double efps = engine_fps();
 	printf("engine (all tiers, %d markers, 120 Hz, input precomputed, best of 3): %.0f frames/s (process CPU time)\n", nm, efps);
 	printf("reading / engine speed (target >= 5x, so reading is never the bottleneck):\n");

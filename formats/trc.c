@@ -3,18 +3,27 @@
  * Units matched by name); marker names on line 4 every third column from the third; X1 Y1 Z1
  * on line 5. Data rows (blank lines skipped): Frame#, Time, x y z per marker, tab-separated;
  * padded cells, trailing tabs, empty = missing, a short row leaves its last markers missing.
- * Positions are scaled from Units (mm, cm, m) to mm. */
+ * Positions are scaled from Units (mm, cm, m) to mm. The header is read with fmt_text, the rows
+ * through a pread cursor with a large buffer (no stdio per line); a cell the fast parser takes
+ * whole, up to its tab or the line's end, is not searched for its end first. */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
+#include "formats/fastfloat.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
+/* Read-ahead of the data cursor: large reads keep the system-call cost per byte low. */
+#define TRC_READ_AHEAD ((size_t)256 << 10)
+
 typedef struct trc_state {
-	fmt_text tx;            /* the file, positioned after line 5 */
+	fmt_text tx;            /* the header, lines 1-5 (closed once they are parsed) */
+	int fd;                 /* the data rows, read through cur; -1 when not open */
+	fmt_cursor cur;         /* data lines */
 	double scale;           /* mm per unit */
 	uint64_t n_frames;      /* NumFrames */
 	uint64_t frame;         /* rows returned */
@@ -74,6 +83,7 @@ static int trc_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		return -ENOMEM;
 	}
 	r->state = st;
+	st->fd = -1;
 	int rc = fmt_text_open(&st->tx, r->path, err);
 	if (rc < 0)
 		return rc;
@@ -187,7 +197,26 @@ static int trc_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	if ((rc = need_line(r, st, "the coordinate labels (line 5)", err)) < 0)
 		return rc;
 	(void)opt;
-	return 0;
+	return fmt_text_to_cursor(&st->tx, &st->fd, &st->cur, TRC_READ_AHEAD, NULL, NULL, err);
+}
+
+/* Parse the cell at s (NUL-terminated line, readable up to limit) into *v: 0 for a number, 1
+ * for missing, negative for not a number; *next = the start of the next cell or NULL after the
+ * last one, *len = the cell's length. A cell the fast parser takes whole (ending at a tab or the
+ * line's end) needs no search for its end. */
+static inline int cell(const char *s, const char *limit, double *v, const char **next,
+		       size_t *len)
+{
+	size_t k = fmt_fastfloat_prefix(s, limit, v);
+	if (k && (s[k] == '\t' || s[k] == '\0')) {
+		*next = s[k] ? s + k + 1 : NULL;
+		*len = k;
+		return 0;
+	}
+	const char *e = strchr(s, '\t');
+	*len = e ? (size_t)(e - s) : strlen(s);
+	*next = e ? e + 1 : NULL;
+	return fmt_parse_cell(s, *len, v);
 }
 
 static int trc_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
@@ -196,61 +225,62 @@ static int trc_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	if (st->frame >= st->n_frames)
 		return 0; /* rows beyond NumFrames are ignored */
 	int rc;
+	char *line;
 	do {
-		rc = fmt_text_next(&st->tx, err);
+		rc = fmt_cursor_next(&st->cur, &line, r->path, err);
 		if (rc < 0)
 			return rc;
 		if (rc == 0) {
 			fmt_err_set(err, "%s:%llu: the file ends after %llu frames; NumFrames says %llu",
-				    r->path, (unsigned long long)st->tx.lineno,
+				    r->path, (unsigned long long)st->cur.lineno,
 				    (unsigned long long)st->frame, (unsigned long long)st->n_frames);
 			return -EINVAL;
 		}
-	} while (strspn(st->tx.line, " \t") == st->tx.len);
+	} while (strspn(line, " \t") == st->cur.line_len);
 	size_t nm = r->info.n_markers;
-	const char *s = st->tx.line;
+	uint64_t ln = st->cur.lineno;
+	const char *s = line, *limit = fmt_cursor_limit(&st->cur);
 	char ex[64];
 	/* field 0: frame number (ignored); field 1: time */
 	const char *e = strchr(s, '\t');
 	if (!e) {
 		fmt_err_set(err, "%s:%llu: expected tab-separated Frame# and Time", r->path,
-			    (unsigned long long)st->tx.lineno);
+			    (unsigned long long)ln);
 		return -EINVAL;
 	}
 	s = e + 1;
-	e = strchr(s, '\t');
-	size_t len = e ? (size_t)(e - s) : strlen(s);
 	double tt;
-	int c = fmt_parse_cell(s, len, &tt);
+	size_t len;
+	const char *next;
+	int c = cell(s, limit, &tt, &next, &len);
 	if (c < 0) {
 		fmt_err_set(err, "%s:%llu: column 2 (Time): not a number: '%s'", r->path,
-			    (unsigned long long)st->tx.lineno, fmt_excerpt(ex, 40, s, len));
+			    (unsigned long long)ln, fmt_excerpt(ex, 40, s, len));
 		return -EINVAL;
 	}
 	if (c == 0)
 		*t = tt; /* else: keep index / rate */
-	s = e ? e + 1 : NULL;
+	s = next;
+	double scale = st->scale;
 	for (size_t m = 0; m < nm; m++) {
 		int missing = 0;
 		for (int a = 0; a < 3; a++) {
 			double v = NAN;
 			if (s) {
-				e = strchr(s, '\t');
-				len = e ? (size_t)(e - s) : strlen(s);
-				c = fmt_parse_cell(s, len, &v);
+				c = cell(s, limit, &v, &next, &len);
 				if (c < 0) {
 					fmt_err_set(err, "%s:%llu: column %zu (%s %c): not a number: '%s'",
-						    r->path, (unsigned long long)st->tx.lineno,
+						    r->path, (unsigned long long)ln,
 						    3 + 3 * m + (size_t)a, r->names[m], 'X' + a,
 						    fmt_excerpt(ex, 40, s, len));
 					return -EINVAL;
 				}
-				s = e ? e + 1 : NULL;
+				s = next;
 			} else {
 				c = 1;
 			}
 			missing |= c;
-			pos[3 * m + (size_t)a] = v * st->scale;
+			pos[3 * m + (size_t)a] = v * scale;
 		}
 		if (missing)
 			pos[3 * m] = pos[3 * m + 1] = pos[3 * m + 2] = NAN;
@@ -261,7 +291,7 @@ static int trc_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 		len = e ? (size_t)(e - s) : strlen(s);
 		if (strspn(s, " ") < len) {
 			fmt_err_set(err, "%s:%llu: more than %zu columns (2 + 3 x NumMarkers %zu)",
-				    r->path, (unsigned long long)st->tx.lineno, 2 + 3 * nm, nm);
+				    r->path, (unsigned long long)ln, 2 + 3 * nm, nm);
 			return -EINVAL;
 		}
 	}
@@ -275,6 +305,9 @@ static void trc_close(fmt_reader *r)
 	if (!st)
 		return;
 	fmt_text_close(&st->tx);
+	fmt_cursor_free(&st->cur);
+	if (st->fd >= 0)
+		close(st->fd);
 	free(st);
 	r->state = NULL;
 }

@@ -5,7 +5,8 @@
  * global = global(parent) * local. End Sites are markers named "<parent>_End". BVH states no
  * units: values are taken as millimetres as written (info.units "mm"). Frame lines come from a
  * pread cursor with a large buffer and are tokenized in place; a joint's rotation is built one
- * axis at a time on the two columns each axis mixes (one sincos per channel), and only joints
+ * axis at a time on the two columns each axis mixes (one fmt_kin_sincosd per channel: exact
+ * reduction of degrees, within 2 ulp, not libm's bits), and only joints
  * with children carry a global rotation (an End Site's position needs its parent's alone).
  */
 #include <errno.h>
@@ -486,7 +487,7 @@ static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 				local.t[ch] += x;
 			} else if (j->has_children) {
 				double sn, cs;
-				sincos(x * (M_PI / 180.0), &sn, &cs);
+				fmt_kin_sincosd(x, &sn, &cs);
 				if (rotated++)
 					fmt_kin_rotate_axis(local.r, ch - CH_XROT, sn, cs);
 				else /* identity times R is R */

@@ -54,6 +54,7 @@ typedef struct htr_state {
 	char euler[4];          /* EulerRotationOrder, upper case */
 	int axis[3];            /* the same as axis numbers 0..2 (X..Z) */
 	double ang;             /* radians per rotation unit */
+	int deg;                /* RotationUnits Degrees: frame sines by fmt_kin_sincosd */
 	double scale;           /* mm per calibration unit */
 	uint64_t n_frames;      /* NumFrames */
 	long long n_segments;   /* NumSegments, -1 if absent */
@@ -288,8 +289,10 @@ static int header_line(fmt_reader *r, htr_state *st, char *l, uint64_t line, fmt
 	} else if (fmt_streq_ci(key, "RotationUnits")) {
 		if (fmt_streq_ci(val, "Degrees")) {
 			st->ang = M_PI / 180.0;
+			st->deg = 1;
 		} else if (fmt_streq_ci(val, "Radians")) {
 			st->ang = 1.0;
+			st->deg = 0;
 		} else {
 			fmt_err_set(err, "%s:%llu: RotationUnits '%s': expected Degrees or Radians",
 				    path_of(r), (unsigned long long)line, val);
@@ -571,6 +574,7 @@ static int htr_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	st->n_segments = -1;
 	strcpy(st->euler, "ZYX");
 	st->ang = M_PI / 180.0;
+	st->deg = 1;
 	st->scale = 1.0;
 	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
 	if (st->fd < 0) {
@@ -707,14 +711,19 @@ static int htr_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 			local.t[c] = g->base_t[c] + v[c] * st->scale;
 		if (g->has_children) {
 			/* R(frame) = R_a0 R_a1 R_a2, the last two applied to the two columns they mix
-			 * (bit for bit fmt_kin_euler), then local = R(base) R(frame). A segment
+			 * (fmt_kin_euler's arithmetic; in degrees with fmt_kin_sincosd's sines, within
+			 * 2 ulp of exact, not libm's bits), then local = R(base) R(frame). A segment
 			 * without children needs no rotation: its origin is all the frame shows. */
-			double rf[3][3], sn, cs;
-			fmt_kin_axis_rotation(st->euler[0], v[3 + st->axis[0]] * st->ang, rf);
-			for (int q = 1; q < 3; q++) {
-				sincos(v[3 + st->axis[q]] * st->ang, &sn, &cs);
-				fmt_kin_rotate_axis(rf, st->axis[q], sn, cs);
+			double rf[3][3], sn[3], cs[3];
+			for (int q = 0; q < 3; q++) {
+				if (st->deg)
+					fmt_kin_sincosd(v[3 + st->axis[q]], &sn[q], &cs[q]);
+				else
+					sincos(v[3 + st->axis[q]], &sn[q], &cs[q]);
 			}
+			fmt_kin_axis_matrix(rf, st->axis[0], sn[0], cs[0]);
+			for (int q = 1; q < 3; q++)
+				fmt_kin_rotate_axis(rf, st->axis[q], sn[q], cs[q]);
 			fmt_kin_mat_mul_into(&g->base_r[0][0], &rf[0][0], &local.r[0][0]);
 		}
 		if (g->parent < 0) {

@@ -6,6 +6,10 @@
 #ifndef MOCAP_FORMATS_KIN_H
 #define MOCAP_FORMATS_KIN_H
 
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
 typedef struct fmt_xform {
 	double r[3][3];   /* rotation, row-major: r[row][col] */
 	double t[3];      /* translation (same units as the positions) */
@@ -68,6 +72,54 @@ static inline void fmt_kin_mat_mul_into(const double *a, const double *b, double
 		for (int j = 0; j < 3; j++)
 			c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
 				       a[3 * i + 2] * b[6 + j];
+}
+
+/* *s = sin(deg degrees), *c = cos(deg degrees), within 2 units in the last place of the exact
+ * values (tests/formats/test_kin.c measures it against long double over many angles, large
+ * ones too), exact at multiples of 90 (cos 90 = 0, where libm's cos(M_PI / 2) is 6e-17; the
+ * sign of a zero may differ). Not bit-identical to libm's sincos(deg * M_PI / 180). The reduction is exact: deg = 90 n + r with
+ * |r| <= 45 (plus a rounding of deg / 90 when n is large), since 90 n and deg - 90 n are
+ * representable when |deg| < 2^53 (larger ones are first taken modulo 360 by fmod, also exact);
+ * then t = r * pi / 180 and Taylor series of sin and cos on |t| <= pi / 4 (truncation below
+ * 1e-19), whose quadrant is chosen by bit masks rather than branches. Non-finite deg gives NaN.
+ * Inline: the skeleton readers call it for every rotation channel of every frame. */
+static inline void fmt_kin_sincosd(double deg, double *s, double *c)
+{
+	if (!(fabs(deg) < 1e15)) {
+		deg = fmod(deg, 360.0); /* exact; NaN for inf and NaN */
+		if (deg != deg) {
+			*s = *c = deg;
+			return;
+		}
+	}
+	/* nd = deg / 90 rounded to an integer (adding and removing 1.5 * 2^52 leaves the nearest
+	 * integer for |q| < 2^51: here |q| < 1.2e13), without a branch on the sign */
+	double q = deg * (1.0 / 90.0);
+	double nd = (q + 6755399441055744.0) - 6755399441055744.0;
+	double r = deg - 90.0 * nd;
+	uint64_t n = (uint64_t)(int64_t)nd; /* only n mod 4 matters: two's complement keeps it */
+	double t = r * 0.017453292519943295; /* pi / 180 */
+	double z = t * t, z2 = z * z, z4 = z2 * z2;
+	/* sin t = t + t z (S3 + S5 z + ... + S17 z^7), cos t = 1 + z (C2 + C4 z + ... + C16 z^7);
+	 * Sk = +-1/k!, Ck = +-1/k!, rounded to double. Estrin's scheme: four independent pairs. */
+	double sp = (-0.16666666666666666 + 0.008333333333333333 * z) +
+		    (-0.0001984126984126984 + 2.7557319223985893e-06 * z) * z2 +
+		    ((-2.505210838544172e-08 + 1.6059043836821613e-10 * z) +
+		     (-7.647163731819816e-13 + 2.8114572543455206e-15 * z) * z2) * z4;
+	double cp = (-0.5 + 0.041666666666666664 * z) +
+		    (-0.001388888888888889 + 2.48015873015873e-05 * z) * z2 +
+		    ((-2.755731922398589e-07 + 2.08767569878681e-09 * z) +
+		     (-1.1470745597729725e-11 + 4.779477332387385e-14 * z) * z2) * z4;
+	double sv = t + t * z * sp, cv = 1.0 + z * cp;
+	/* quadrant n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) */
+	uint64_t bs, bc, swap = -(uint64_t)(n & 1);
+	memcpy(&bs, &sv, sizeof(bs));
+	memcpy(&bc, &cv, sizeof(bc));
+	uint64_t os = (bs & ~swap) | (bc & swap), oc = (bc & ~swap) | (bs & swap);
+	os ^= ((n >> 1) & 1) << 63;
+	oc ^= (((n + 1) >> 1) & 1) << 63;
+	memcpy(s, &os, sizeof(os));
+	memcpy(c, &oc, sizeof(oc));
 }
 
 /* c = a * b for 3x3 matrices stored row-major as 9 doubles (pass &m[0][0]); c may alias a or b. */

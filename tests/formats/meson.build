@@ -4,6 +4,7 @@ formats_tests = {
   'formats_htr' : 'test_htr.c',
   'formats_bvh' : 'test_bvh.c',
   'formats_trc' : 'test_trc.c',
+  'formats_kin' : 'test_kin.c',
 }
 foreach name, src : formats_tests
   exe = executable('test_' + name, src,

@@ -339,19 +339,23 @@ int proto_jsonw_i64(proto_jsonw *w, int64_t v)
 	return 0;
 }
 
-/* The 12 decimal digits of r (1e11 <= r < 1e12) into d[12]: two 6-digit halves in 32-bit
- * arithmetic, two digits per table lookup. */
-static inline void digits12(uint64_t r, char *d)
+/* The 12 decimal digits of r (1e11 <= r < 1e12) as text: bytes 0..7 in *hi, 8..11 in the low
+ * half of *lo (memory order, little-endian words): two 6-digit halves in 32-bit arithmetic, two
+ * digits per table lookup, put together in registers (text assembled from small stores and read
+ * back by one wide load would stall on store forwarding). */
+static inline void digits12(uint64_t r, uint64_t *hi, uint64_t *lo)
 {
-	uint32_t hi = (uint32_t)(r / 1000000u), lo = (uint32_t)(r % 1000000u);
-	uint32_t h[2] = { hi, lo };
-	for (int k = 0; k < 2; k++) {
-		uint32_t x = h[k], a = x / 10000u, b = x % 10000u;
-		char *o = d + 6 * k;
-		memcpy(o, digits2 + 2 * a, 2);
-		memcpy(o + 2, digits2 + 2 * (b / 100u), 2);
-		memcpy(o + 4, digits2 + 2 * (b % 100u), 2);
-	}
+	uint32_t h = (uint32_t)(r / 1000000u), l = (uint32_t)(r % 1000000u);
+	uint16_t p[6];
+	uint32_t a = h / 10000u, b = h % 10000u, c = l / 10000u, d = l % 10000u;
+	memcpy(&p[0], digits2 + 2 * a, 2);
+	memcpy(&p[1], digits2 + 2 * (b / 100u), 2);
+	memcpy(&p[2], digits2 + 2 * (b % 100u), 2);
+	memcpy(&p[3], digits2 + 2 * c, 2);
+	memcpy(&p[4], digits2 + 2 * (d / 100u), 2);
+	memcpy(&p[5], digits2 + 2 * (d % 100u), 2);
+	*hi = (uint64_t)p[0] | (uint64_t)p[1] << 16 | (uint64_t)p[2] << 32 | (uint64_t)p[3] << 48;
+	*lo = (uint64_t)p[4] | (uint64_t)p[5] << 16;
 }
 
 /* a * 10^s for a > 0 finite, s in [-297, 335] (the range the formatter needs). */
@@ -424,14 +428,24 @@ __attribute__((always_inline)) static inline size_t fmt_sig(double v, char *out,
 	 * compiler inlines) may read past the significant ones; out has PROTO_JSONW_DOUBLE_MAX
 	 * bytes, of which at most 31 are written here. */
 	char dg[32];
-	if (P == 12)
-		digits12(r, dg);
-	else
-		digits15(r, dg);
-	memcpy(dg + P, "0000000000000000", 16);
 	size_t nd = (size_t)P;
-	while (nd > 1 && dg[nd - 1] == '0')
-		nd--;
+	if (P == 12) {
+		/* one 16-byte store of the digits and '0' padding; nd from the words themselves */
+		uint64_t hi, lo;
+		digits12(r, &hi, &lo);
+		const uint64_t zhi = hi ^ UINT64_C(0x3030303030303030), zlo = lo ^ UINT64_C(0x30303030);
+		nd = zlo ? 12 - (size_t)(__builtin_clzll(zlo) - 32) / 8
+			 : 8 - (size_t)__builtin_clzll(zhi) / 8;
+		lo |= UINT64_C(0x3030303000000000);
+		memcpy(dg, &hi, 8);
+		memcpy(dg + 8, &lo, 8);
+		memcpy(dg + 16, "0000000000000000", 16);
+	} else {
+		digits15(r, dg);
+		memcpy(dg + P, "0000000000000000", 16);
+		while (nd > 1 && dg[nd - 1] == '0')
+			nd--;
+	}
 	if (e < -5 || e >= 15) {
 		o[0] = dg[0];
 		o[1] = '.';

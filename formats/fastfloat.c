@@ -4,7 +4,9 @@
  * readable. Wide conversion (more than 53 bits of digits): integer arithmetic on the 128-bit
  * product of m with 5^q (exact) or with a 64-bit rounded 2^n / 5^q, whose top 64 bits are
  * rounded to 53 unless they sit too near a halfway point to be sure (the idea of Clinger's and
- * Lemire's fast paths). No x87, no long double. */
+ * Lemire's fast paths). No x87, no long double. The writers' "i.f" shape (no exponent, up to
+ * 7 + 16 digits) is read first without branches on its lengths (point_number), where 25 bytes
+ * are readable; everything else by the general digit loops. */
 #include "formats/fastfloat.h"
 
 #include <float.h>
@@ -53,8 +55,12 @@ static const uint64_t RECIP5[28] = {
 };
 #endif
 
-static const uint64_t POW10U[9] = { 1, 10, 100, 1000, 10000, 100000, 1000000, 10000000,
-				    100000000 };
+static const uint64_t POW10U[20] = {
+	1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull, 10000000ull, 100000000ull,
+	1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull, 10000000000000ull,
+	100000000000000ull, 1000000000000000ull, 10000000000000000ull, 100000000000000000ull,
+	1000000000000000000ull, 10000000000000000000ull,
+};
 
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
 #define FF_SWAR 1
@@ -137,18 +143,10 @@ static inline unsigned point_chunk(const char *p, uint64_t *m, unsigned *frac)
 }
 #endif
 
-/* m * 10^exp10 (m > 0) correctly rounded, or 0 when that is not certain here. */
-static int convert(uint64_t m, int exp10, int neg, double *out)
+/* m * 10^exp10 (m > 0) correctly rounded by 128-bit integer arithmetic, or 0 when that is not
+ * certain here. Out of line: the numbers of the short formats never get here. */
+static __attribute__((noinline)) int convert_wide(uint64_t m, int exp10, int neg, double *out)
 {
-#if FLT_EVAL_METHOD == 0
-	/* Both operands exact, one correctly rounded IEEE operation (no x87 double rounding). */
-	if (m <= (uint64_t)1 << 53 && exp10 >= -22 && exp10 <= 22) {
-		double d = (double)m;
-		d = exp10 < 0 ? d / POW10D[-exp10] : d * POW10D[exp10];
-		*out = neg ? -d : d;
-		return 1;
-	}
-#endif
 #ifdef __SIZEOF_INT128__
 	/* Trailing zeros of m cost range, not accuracy: fold them into the exponent. */
 	while (exp10 < -27 && m % 10 == 0) {
@@ -213,6 +211,71 @@ static int convert(uint64_t m, int exp10, int neg, double *out)
 #endif
 }
 
+/* m * 10^exp10 (m > 0) correctly rounded, or 0 when that is not certain here. Inline: the
+ * Clinger case is a few instructions, a call around them cost as much again. */
+static inline __attribute__((always_inline)) int convert(uint64_t m, int exp10, int neg,
+							 double *out)
+{
+#if FLT_EVAL_METHOD == 0
+	/* Both operands exact, one correctly rounded IEEE operation (no x87 double rounding). */
+	if (m <= (uint64_t)1 << 53 && exp10 >= -22 && exp10 <= 22) {
+		double d = (double)m;
+		d = exp10 < 0 ? d / POW10D[-exp10] : d * POW10D[exp10];
+		*out = neg ? -d : d;
+		return 1;
+	}
+#endif
+	return convert_wide(m, exp10, neg, out);
+}
+
+#if FF_SWAR
+/* The writers' shape "i.f" without exponent, 1..7 integer digits and 1..16 fraction digits, 19
+ * digits at most ("%f", "%.4f", and most of "%.17g"), read without a branch on the lengths: one
+ * load finds the point, two loads just after it hold the fraction (their first non-digit ends
+ * it), and the three parts are folded independently: m = int * 10^nf + fa * 10^n1 + fb. Needs
+ * 25 readable bytes at p (the caller checks). Returns 1 with *out and *stop, 0 when the text
+ * has another shape (the general scan decides), -1 when the conversion declines (strtod's). */
+static inline int point_number(const char *p, int neg, double *out, const char **stop)
+{
+	uint64_t w, y0, y1;
+	memcpy(&w, p, 8);
+	uint64_t x = w ^ 0x3030303030303030ull, bad = non_digits(x);
+	if (!bad)
+		return 0;
+	unsigned k = (unsigned)__builtin_ctzll(bad) / 8;
+	if (!k || p[k] != '.')
+		return 0;
+	const char *f = p + k + 1;
+	memcpy(&y0, f, 8);
+	memcpy(&y1, f + 8, 8);
+	y0 ^= 0x3030303030303030ull;
+	y1 ^= 0x3030303030303030ull;
+	uint64_t b0 = non_digits(y0), b1 = non_digits(y1);
+	unsigned nf;
+	if (b0)
+		nf = (unsigned)__builtin_ctzll(b0) / 8;
+	else if (b1)
+		nf = 8 + (unsigned)__builtin_ctzll(b1) / 8;
+	else if ((unsigned char)(f[16] - '0') >= 10)
+		nf = 16;
+	else
+		return 0;
+	if (!nf || k + nf > 19 || (f[nf] | 0x20) == 'e')
+		return 0;
+	unsigned n0 = nf < 8 ? nf : 8, n1 = nf - n0, s1 = 8 * (8 - n1);
+	uint64_t ip = eight_digits(x << (8 * (8 - k)));
+	uint64_t fa = eight_digits(y0 << (8 * (8 - n0)));
+	uint64_t fb = eight_digits((y1 << (s1 / 2)) << (s1 - s1 / 2)); /* n1 = 0: shifted out */
+	uint64_t m = ip * POW10U[nf] + fa * POW10U[n1] + fb; /* < 10^(k + nf) <= 10^19 */
+	*stop = f + nf;
+	if (m == 0) {
+		*out = neg ? -0.0 : 0.0;
+		return 1;
+	}
+	return convert(m, -(int)nf, neg, out) ? 1 : -1;
+}
+#endif
+
 /* The longest number at the start of the NUL-terminated s; 1 with *out and *stop (the first
  * byte after it), 0 to decline. Reads bytes beyond the number's end only below limit. */
 static inline __attribute__((always_inline)) int scan(const char *s, const char *limit,
@@ -227,6 +290,11 @@ static inline __attribute__((always_inline)) int scan(const char *s, const char 
 	int exp10;            /* decimal exponent of m's last digit */
 	int any;
 #if FF_SWAR
+	if (limit - p >= 25) {
+		int r = point_number(p, neg, out, stop);
+		if (r)
+			return r > 0;
+	}
 	unsigned used, frac;
 	if (limit - p >= 8 && (used = point_chunk(p, &m, &frac))) {
 		p += used;

@@ -6,7 +6,8 @@
  * often the fast path applied (it must be most of the time for writer-like numbers, or it is
  * useless). The prefix form is checked on the same texts followed by a delimiter, in heap
  * buffers that end right at the limit it is given (ASan sees any load past it): its length must
- * be strtod's end and its value strtod's. */
+ * be strtod's end and its value strtod's; also in long buffers whose bytes after the cell are
+ * more number-like text ("i.f" shapes of every length around the branch-free path's limits). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -54,6 +55,39 @@ static void prefix_one(const char *s)
 			}
 			free(b);
 		}
+	}
+}
+
+/* s, a delimiter and 40 random bytes of number-like text (digits, '.', 'e', signs, commas,
+ * blanks) before the NUL and the limit: the readers' case, where the buffer goes on after the
+ * cell and the wide loads of the fast path see the next cells. */
+static void prefix_tail(const char *s)
+{
+	static const char delim[] = { ',', '\t', ' ', 'e', 'E', '.', '-', '0' };
+	static const char tail[] = "0123456789.eE-+, ";
+	size_t n = strlen(s);
+	for (size_t k = 0; k < sizeof(delim); k++) {
+		char *b = malloc(n + 42);
+		memcpy(b, s, n);
+		b[n] = delim[k];
+		for (size_t j = 0; j < 40; j++)
+			b[n + 1 + j] = tail[next() % (sizeof(tail) - 1)];
+		b[n + 41] = '\0';
+		double got;
+		size_t used = fmt_fastfloat_prefix(b, b + n + 42, &got);
+		if (used) {
+			char *end;
+			double want = strtod(b, &end);
+			ptaken++;
+			if ((size_t)(end - b) != used || memcmp(&got, &want, sizeof(double)) != 0) {
+				if (pwrong < 10)
+					fprintf(stderr, "prefix mismatch: '%s' + tail '%s': fast %zu %.17g, "
+						"strtod %zu %.17g\n", s, b + n, used, got,
+						(size_t)(end - b), want);
+				pwrong++;
+			}
+		}
+		free(b);
 	}
 }
 
@@ -167,6 +201,31 @@ int main(void)
 		snprintf(buf, sizeof(buf), "%.17Le", mid);
 		one(buf);
 	}
+	/* "i.f" with 1..9 integer and 0..20 fraction digits, around the limits of the branch-free
+	 * shape (7 integer digits, 16 fraction digits, 19 in all), signs and leading zeros, in
+	 * long buffers: the prefix form's value and length against strtod's. */
+	long shape_before = ptaken;
+	for (int i = 0; i < 200000; i++) {
+		int ni = 1 + (int)(next() % 9), nf = (int)(next() % 21), k = 0;
+		if (next() % 3 == 0)
+			buf[k++] = next() & 1 ? '-' : '+';
+		for (int j = 0; j < ni; j++)
+			buf[k++] = (char)('0' + (j == 0 && next() % 4 == 0 ? 0 : next() % 10));
+		buf[k++] = '.';
+		for (int j = 0; j < nf; j++)
+			buf[k++] = (char)('0' + (next() % 5 == 0 ? 0 : next() % 10));
+		buf[k] = 0;
+		prefix_tail(buf);
+		if (i % 16 == 0)
+			one(buf);
+	}
+	for (int i = 0; i < 50000; i++) { /* writer texts in long buffers too */
+		double p = ((double)(next() >> 11) / 9007199254740992.0 - 0.5) * 4000.0;
+		print(buf, sizeof(buf), (int)(next() % 7), p);
+		prefix_tail(buf);
+	}
+	CHECK(ptaken - shape_before > 1000000, "long-buffer prefix checks taken: %ld",
+	      ptaken - shape_before);
 	CHECK(pwrong == 0, "prefix form equals strtod (length and bits; %ld of %ld differ)", pwrong,
 	      ptaken);
 	CHECK(wrong == 0, "fast path equals strtod bit for bit (%ld of %ld accepted differ)", wrong, taken);

@@ -3,7 +3,7 @@
 bench_feeder -> server -> bench_sub, where server is mocapd, bench_relay (parse+encode, no DSP) or
 bench/reference_daemon.py (pyzmq+numpy/scipy). Free ports come from binding port 0. Modes:
   throughput  marker-frames/s at full speed, 1 x 58 and 20 x 58 markers, the three servers side by
-              side, repeated 3x (medians); ratios per repetition, then their median
+              side, repeated 5x (medians); ratios per repetition, then their median
   latency     one 58-marker stream paced at 120 Hz, one subscriber to everything: the daemon's own
               ingest->publish p50/p99 (stats topic) and the feeder->subscriber wall latency
   soak        one hour of session time at 10x (1200 frames/s for 360 s): mocapd VmRSS start/end
@@ -161,10 +161,11 @@ def mark(ok):
 
 
 def throughput(a, log):
-    # frames per stream: mocapd and relay long enough for a few seconds; Python far fewer
-    plan = [('1 x 58', 1, {'mocapd': 12000, 'relay': 12000, 'python': 1200}),
-            ('20 x 58', 20, {'mocapd': 600, 'relay': 600, 'python': 120})]
-    reps = a.repeat
+    # frames per stream: every run a few seconds long (mocapd and relay ~2 s, Python ~6 s),
+    # so a run is not one scheduling hiccup; five repetitions, each ratio taken within one
+    plan = [('1 x 58', 1, {'mocapd': 24000, 'relay': 24000, 'python': 2400}),
+            ('20 x 58', 20, {'mocapd': 1200, 'relay': 1200, 'python': 120})]
+    reps = a.repeat if a.repeat else 5
     rows = {}
     for r in range(reps):
         for label, streams, fr in plan:
@@ -272,7 +273,8 @@ def main():
     ap.add_argument('--sub', required=True)
     ap.add_argument('--relay', required=True)
     ap.add_argument('--reference', required=True)
-    ap.add_argument('--repeat', type=int, default=3)
+    ap.add_argument('--repeat', type=int, default=0,
+                    help='repetitions (default: throughput 5, soak and latency 1)')
     ap.add_argument('--seconds', type=float, default=None,
                     help='latency: session length (default 45); soak: wall seconds (default 360)')
     ap.add_argument('mode', choices=['throughput', 'latency', 'soak'])

@@ -5,18 +5,21 @@
  * product of m with 5^q (exact) or with a 64-bit rounded 2^n / 5^q, whose top 64 bits are
  * rounded to 53 unless they sit too near a halfway point to be sure (the idea of Clinger's and
  * Lemire's fast paths). No x87, no long double. The writers' "i.f" shape (no exponent, up to
- * 7 + 16 digits) is read first without branches on its lengths (point_number), where 25 bytes
- * are readable; everything else by the general digit loops. */
+ * 7 + 16 digits) is read inline in fastfloat.h without branches on its lengths, where 25 bytes
+ * are readable; everything else here by the general digit loops. */
 #include "formats/fastfloat.h"
 
 #include <float.h>
 #include <stdint.h>
 #include <string.h>
 
-static const double POW10D[23] = {
-	1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
-	1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
-};
+/* The shared pieces of fastfloat.h under short names. */
+#define POW10D FMT_FASTFLOAT_POW10D
+#define POW10U FMT_FASTFLOAT_POW10U
+#define eight_digits fmt_fastfloat_eight_digits
+#define non_digits fmt_fastfloat_non_digits
+#define convert fmt_fastfloat_convert
+#define FF_SWAR FMT_FASTFLOAT_SWAR
 
 #ifdef __SIZEOF_INT128__
 __extension__ typedef unsigned __int128 u128;
@@ -53,33 +56,6 @@ static const uint64_t RECIP5[28] = {
 	0xf1c90080baf72cb1ull, 0xc16d9a0095928a27ull, 0x9abe14cd44753b53ull,
 	0xf79687aed3eec551ull, 0xc612062576589ddbull, 0x9e74d1b791e07e48ull,
 };
-#endif
-
-static const uint64_t POW10U[20] = {
-	1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull, 10000000ull, 100000000ull,
-	1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull, 10000000000000ull,
-	100000000000000ull, 1000000000000000ull, 10000000000000000ull, 100000000000000000ull,
-	1000000000000000000ull, 10000000000000000000ull,
-};
-
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-#define FF_SWAR 1
-/* Value of the eight digits x (each byte 0..9, first digit in the low byte): d0 * 10 + d1 per
- * 16-bit lane (<= 99), then * 100 per 32-bit lane (<= 9999), then * 10000; no lane overflows. */
-static inline uint64_t eight_digits(uint64_t x)
-{
-	x = (x * 10 + (x >> 8)) & 0x00ff00ff00ff00ffull;
-	x = (x * 100 + (x >> 16)) & 0x0000ffff0000ffffull;
-	return (x * 10000 + (x >> 32)) & 0xffffffffull;
-}
-
-/* Bit 7 of each byte of x (digits xor '0') set where the byte is not a digit. */
-static inline uint64_t non_digits(uint64_t x)
-{
-	return (((x & 0x7f7f7f7f7f7f7f7full) + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
-}
-#else
-#define FF_SWAR 0
 #endif
 
 /* Append the digits at p to *m (which wraps after 19 digits; the caller counts them) and return
@@ -143,9 +119,7 @@ static inline unsigned point_chunk(const char *p, uint64_t *m, unsigned *frac)
 }
 #endif
 
-/* m * 10^exp10 (m > 0) correctly rounded by 128-bit integer arithmetic, or 0 when that is not
- * certain here. Out of line: the numbers of the short formats never get here. */
-static __attribute__((noinline)) int convert_wide(uint64_t m, int exp10, int neg, double *out)
+int fmt_fastfloat_wide(uint64_t m, int exp10, int neg, double *out)
 {
 #ifdef __SIZEOF_INT128__
 	/* Trailing zeros of m cost range, not accuracy: fold them into the exponent. */
@@ -211,71 +185,6 @@ static __attribute__((noinline)) int convert_wide(uint64_t m, int exp10, int neg
 #endif
 }
 
-/* m * 10^exp10 (m > 0) correctly rounded, or 0 when that is not certain here. Inline: the
- * Clinger case is a few instructions, a call around them cost as much again. */
-static inline __attribute__((always_inline)) int convert(uint64_t m, int exp10, int neg,
-							 double *out)
-{
-#if FLT_EVAL_METHOD == 0
-	/* Both operands exact, one correctly rounded IEEE operation (no x87 double rounding). */
-	if (m <= (uint64_t)1 << 53 && exp10 >= -22 && exp10 <= 22) {
-		double d = (double)m;
-		d = exp10 < 0 ? d / POW10D[-exp10] : d * POW10D[exp10];
-		*out = neg ? -d : d;
-		return 1;
-	}
-#endif
-	return convert_wide(m, exp10, neg, out);
-}
-
-#if FF_SWAR
-/* The writers' shape "i.f" without exponent, 1..7 integer digits and 1..16 fraction digits, 19
- * digits at most ("%f", "%.4f", and most of "%.17g"), read without a branch on the lengths: one
- * load finds the point, two loads just after it hold the fraction (their first non-digit ends
- * it), and the three parts are folded independently: m = int * 10^nf + fa * 10^n1 + fb. Needs
- * 25 readable bytes at p (the caller checks). Returns 1 with *out and *stop, 0 when the text
- * has another shape (the general scan decides), -1 when the conversion declines (strtod's). */
-static inline int point_number(const char *p, int neg, double *out, const char **stop)
-{
-	uint64_t w, y0, y1;
-	memcpy(&w, p, 8);
-	uint64_t x = w ^ 0x3030303030303030ull, bad = non_digits(x);
-	if (!bad)
-		return 0;
-	unsigned k = (unsigned)__builtin_ctzll(bad) / 8;
-	if (!k || p[k] != '.')
-		return 0;
-	const char *f = p + k + 1;
-	memcpy(&y0, f, 8);
-	memcpy(&y1, f + 8, 8);
-	y0 ^= 0x3030303030303030ull;
-	y1 ^= 0x3030303030303030ull;
-	uint64_t b0 = non_digits(y0), b1 = non_digits(y1);
-	unsigned nf;
-	if (b0)
-		nf = (unsigned)__builtin_ctzll(b0) / 8;
-	else if (b1)
-		nf = 8 + (unsigned)__builtin_ctzll(b1) / 8;
-	else if ((unsigned char)(f[16] - '0') >= 10)
-		nf = 16;
-	else
-		return 0;
-	if (!nf || k + nf > 19 || (f[nf] | 0x20) == 'e')
-		return 0;
-	unsigned n0 = nf < 8 ? nf : 8, n1 = nf - n0, s1 = 8 * (8 - n1);
-	uint64_t ip = eight_digits(x << (8 * (8 - k)));
-	uint64_t fa = eight_digits(y0 << (8 * (8 - n0)));
-	uint64_t fb = eight_digits((y1 << (s1 / 2)) << (s1 - s1 / 2)); /* n1 = 0: shifted out */
-	uint64_t m = ip * POW10U[nf] + fa * POW10U[n1] + fb; /* < 10^(k + nf) <= 10^19 */
-	*stop = f + nf;
-	if (m == 0) {
-		*out = neg ? -0.0 : 0.0;
-		return 1;
-	}
-	return convert(m, -(int)nf, neg, out) ? 1 : -1;
-}
-#endif
-
 /* The longest number at the start of the NUL-terminated s; 1 with *out and *stop (the first
  * byte after it), 0 to decline. Reads bytes beyond the number's end only below limit. */
 static inline __attribute__((always_inline)) int scan(const char *s, const char *limit,
@@ -290,11 +199,6 @@ static inline __attribute__((always_inline)) int scan(const char *s, const char 
 	int exp10;            /* decimal exponent of m's last digit */
 	int any;
 #if FF_SWAR
-	if (limit - p >= 25) {
-		int r = point_number(p, neg, out, stop);
-		if (r)
-			return r > 0;
-	}
 	unsigned used, frac;
 	if (limit - p >= 8 && (used = point_chunk(p, &m, &frac))) {
 		p += used;
@@ -418,7 +322,7 @@ int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 	return convert(m, exp10, neg, out);
 }
 
-size_t fmt_fastfloat_prefix(const char *s, const char *limit, double *out)
+size_t fmt_fastfloat_prefix_general(const char *s, const char *limit, double *out)
 {
 	const char *stop;
 	if (!scan(s, limit, out, &stop))

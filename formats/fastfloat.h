@@ -11,7 +11,10 @@
 #ifndef MOCAP_FORMATS_FASTFLOAT_H
 #define MOCAP_FORMATS_FASTFLOAT_H
 
+#include <float.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
 
 /* Parse s[0..n) (no surrounding blanks). Returns 1 with *out set when the fast path applies and
  * the result is certainly the correctly rounded double (as strtod gives); 0 when the caller must
@@ -25,7 +28,128 @@ int fmt_fastfloat_parse(const char *s, size_t n, double *out);
  * itself and uses fmt_fastfloat_parse / strtod). A prefix that ends in an incomplete exponent
  * ("1e", "1e+") is declined, not shortened. [s, limit) must be readable (limit >= the NUL + 1):
  * digits are loaded eight at a time where they fit below limit; bytes after the number's end
- * may be loaded but do not change the result. */
-size_t fmt_fastfloat_prefix(const char *s, const char *limit, double *out);
+ * may be loaded but do not change the result. Inline (the common shape; the rest out of line):
+ * the readers call it for every number. */
+static inline size_t fmt_fastfloat_prefix(const char *s, const char *limit, double *out);
+
+/* The general form of fmt_fastfloat_prefix (any shape), out of line. */
+size_t fmt_fastfloat_prefix_general(const char *s, const char *limit, double *out);
+
+/* m * 10^exp10 (m > 0, -27 <= exp10 <= 27 after folding trailing zeros) correctly rounded by
+ * 128-bit integer arithmetic into *out (sign from neg): 1, or 0 when that is not certain (near
+ * halfway, subnormal, overflow, no 128-bit integers). */
+int fmt_fastfloat_wide(uint64_t m, int exp10, int neg, double *out);
+
+/* The inline part: what the readers call for every number. */
+
+static const double FMT_FASTFLOAT_POW10D[23] = {
+	1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+	1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+};
+
+static const uint64_t FMT_FASTFLOAT_POW10U[20] = {
+	1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull, 10000000ull, 100000000ull,
+	1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull, 10000000000000ull,
+	100000000000000ull, 1000000000000000ull, 10000000000000000ull, 100000000000000000ull,
+	1000000000000000000ull, 10000000000000000000ull,
+};
+
+/* m * 10^exp10 (m > 0) correctly rounded, or 0 when that is not certain. Clinger's case: both
+ * operands exact doubles, one correctly rounded IEEE operation (no x87 double rounding). */
+static inline __attribute__((always_inline)) int fmt_fastfloat_convert(uint64_t m, int exp10,
+									 int neg, double *out)
+{
+#if FLT_EVAL_METHOD == 0
+	if (m <= (uint64_t)1 << 53 && exp10 >= -22 && exp10 <= 22) {
+		double d = (double)m;
+		d = exp10 < 0 ? d / FMT_FASTFLOAT_POW10D[-exp10] : d * FMT_FASTFLOAT_POW10D[exp10];
+		*out = neg ? -d : d;
+		return 1;
+	}
+#endif
+	return fmt_fastfloat_wide(m, exp10, neg, out);
+}
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define FMT_FASTFLOAT_SWAR 1
+/* Value of the eight digits x (each byte 0..9, first digit in the low byte): d0 * 10 + d1 per
+ * 16-bit lane (<= 99), then * 100 per 32-bit lane (<= 9999), then * 10000; no lane overflows. */
+static inline uint64_t fmt_fastfloat_eight_digits(uint64_t x)
+{
+	x = (x * 10 + (x >> 8)) & 0x00ff00ff00ff00ffull;
+	x = (x * 100 + (x >> 16)) & 0x0000ffff0000ffffull;
+	return (x * 10000 + (x >> 32)) & 0xffffffffull;
+}
+
+/* Bit 7 of each byte of x (digits xor '0') set where the byte is not a digit: x = byte ^ '0' is
+ * 0..9 exactly for a digit, (x & 0x7f) + 0x76 reaches bit 7 iff x & 0x7f >= 10 and x's own bit 7
+ * catches the rest (no carry between bytes). */
+static inline uint64_t fmt_fastfloat_non_digits(uint64_t x)
+{
+	return (((x & 0x7f7f7f7f7f7f7f7full) + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
+}
+
+/* The writers' shape "i.f" without exponent, 1..7 integer digits and 1..16 fraction digits, 19
+ * digits at most ("%f", "%.4f", and most of "%.17g"), read without a branch on the lengths: one
+ * load finds the point, two loads just after it hold the fraction (their first non-digit ends
+ * it), and the three parts are folded independently: m = int * 10^nf + fa * 10^n1 + fb. Needs
+ * 25 readable bytes at p. Returns 1 with *out and *stop, 0 when the text has another shape (the
+ * general scan decides), -1 when the conversion declines (strtod's). */
+static inline int fmt_fastfloat_point_number(const char *p, int neg, double *out,
+					     const char **stop)
+{
+	uint64_t w, y0, y1;
+	memcpy(&w, p, 8);
+	uint64_t x = w ^ 0x3030303030303030ull, bad = fmt_fastfloat_non_digits(x);
+	if (!bad)
+		return 0;
+	unsigned k = (unsigned)__builtin_ctzll(bad) / 8;
+	if (!k || p[k] != '.')
+		return 0;
+	const char *f = p + k + 1;
+	memcpy(&y0, f, 8);
+	memcpy(&y1, f + 8, 8);
+	y0 ^= 0x3030303030303030ull;
+	y1 ^= 0x3030303030303030ull;
+	uint64_t b0 = fmt_fastfloat_non_digits(y0), b1 = fmt_fastfloat_non_digits(y1);
+	unsigned nf;
+	if (b0)
+		nf = (unsigned)__builtin_ctzll(b0) / 8;
+	else if (b1)
+		nf = 8 + (unsigned)__builtin_ctzll(b1) / 8;
+	else if ((unsigned char)(f[16] - '0') >= 10)
+		nf = 16;
+	else
+		return 0;
+	if (!nf || k + nf > 19 || (f[nf] | 0x20) == 'e')
+		return 0;
+	unsigned n0 = nf < 8 ? nf : 8, n1 = nf - n0, s1 = 8 * (8 - n1);
+	uint64_t ip = fmt_fastfloat_eight_digits(x << (8 * (8 - k)));
+	uint64_t fa = fmt_fastfloat_eight_digits(y0 << (8 * (8 - n0)));
+	uint64_t fb = fmt_fastfloat_eight_digits((y1 << (s1 / 2)) << (s1 - s1 / 2)); /* n1 = 0 */
+	uint64_t m = ip * FMT_FASTFLOAT_POW10U[nf] + fa * FMT_FASTFLOAT_POW10U[n1] + fb;
+	*stop = f + nf; /* m < 10^(k + nf) <= 10^19 */
+	if (m == 0) {
+		*out = neg ? -0.0 : 0.0;
+		return 1;
+	}
+	return fmt_fastfloat_convert(m, -(int)nf, neg, out) ? 1 : -1;
+}
+#else
+#define FMT_FASTFLOAT_SWAR 0
+#endif
+
+static inline size_t fmt_fastfloat_prefix(const char *s, const char *limit, double *out)
+{
+#if FMT_FASTFLOAT_SWAR
+	const char *p = s + (*s == '-' || *s == '+'), *stop;
+	if (limit - p >= 25) {
+		int r = fmt_fastfloat_point_number(p, *s == '-', out, &stop);
+		if (r)
+			return r > 0 ? (size_t)(stop - s) : 0;
+	}
+#endif
+	return fmt_fastfloat_prefix_general(s, limit, out);
+}
 
 #endif

@@ -90,28 +90,53 @@ static inline uint64_t fmt_fastfloat_non_digits(uint64_t x)
 }
 
 /* The writers' shape "i.f" without exponent, 1..7 integer digits and 1..16 fraction digits, 19
- * digits at most ("%f", "%.4f", and most of "%.17g"), read without a branch on the lengths: one
- * load finds the point, two loads just after it hold the fraction (their first non-digit ends
- * it), and the three parts are folded independently: m = int * 10^nf + fa * 10^n1 + fb. Needs
- * 25 readable bytes at p. Returns 1 with *out and *stop, 0 when the text has another shape (the
- * general scan decides), -1 when the conversion declines (strtod's). */
+ * digits at most ("%f", "%.4f", and most of "%.17g"), read without a loop over the digits and
+ * no branch on their count beyond short / long. The first 16 bytes are loaded at once; the
+ * point (the first non-digit, at k) is squeezed out of them, leaving up to 15 digit slots
+ * d0 (8) and d1 (7, its top byte marked as no digit). A number that ends within them (14
+ * digits at most, always Clinger's case) is folded from one or two words. A longer one takes
+ * two loads just after the point, whose first non-digit ends the fraction, and the parts are
+ * folded independently: m = int * 10^nf + fa * 10^n1 + fb. Needs 25 readable bytes at p.
+ * Returns 1 with *out and *stop, 0 when the text has another shape (the general scan
+ * decides), -1 when the conversion declines (strtod's). */
 static inline int fmt_fastfloat_point_number(const char *p, int neg, double *out,
 					     const char **stop)
 {
-	uint64_t w, y0, y1;
-	memcpy(&w, p, 8);
-	uint64_t x = w ^ 0x3030303030303030ull, bad = fmt_fastfloat_non_digits(x);
+	uint64_t w0, w1, y0, y1;
+	memcpy(&w0, p, 8);
+	memcpy(&w1, p + 8, 8);
+	uint64_t x = w0 ^ 0x3030303030303030ull, x1 = w1 ^ 0x3030303030303030ull;
+	uint64_t bad = fmt_fastfloat_non_digits(x);
 	if (!bad)
 		return 0;
 	unsigned k = (unsigned)__builtin_ctzll(bad) / 8;
-	if (!k || p[k] != '.')
+	if (!k || ((x >> (8 * k)) & 0xff) != ('.' ^ '0'))
 		return 0;
+	uint64_t low = ((uint64_t)1 << (8 * k)) - 1;
+	uint64_t d0 = (x & low) | ((x >> 8) & ~low) | (x1 << 56);
+	uint64_t d1 = (x1 >> 8) | 0x8000000000000000ull;
+	uint64_t b0 = fmt_fastfloat_non_digits(d0), b1 = fmt_fastfloat_non_digits(d1);
+	unsigned nd = b0 ? (unsigned)__builtin_ctzll(b0) / 8 : 8 + (unsigned)__builtin_ctzll(b1) / 8;
+	if (nd < 15) { /* the short case: the number ends at byte nd + 1 */
+		unsigned nf = nd - k;
+		unsigned t = (unsigned)((nd < 8 ? d0 >> (8 * nd) : d1 >> (8 * (nd - 8))) & 0xff);
+		if (!nf || ((t ^ '0') | 0x20) == 'e')
+			return 0;
+		uint64_t m = nd <= 8 ? fmt_fastfloat_eight_digits(d0 << (8 * (8 - nd))) :
+			fmt_fastfloat_eight_digits(d0) * FMT_FASTFLOAT_POW10U[nd - 8] +
+			fmt_fastfloat_eight_digits(d1 << (8 * (16 - nd)));
+		*stop = p + nd + 1;
+		double d = (double)m / FMT_FASTFLOAT_POW10D[nf]; /* m < 10^14, nf <= 14: exact */
+		*out = neg ? -d : d;
+		return 1;
+	}
 	const char *f = p + k + 1;
 	memcpy(&y0, f, 8);
 	memcpy(&y1, f + 8, 8);
 	y0 ^= 0x3030303030303030ull;
 	y1 ^= 0x3030303030303030ull;
-	uint64_t b0 = fmt_fastfloat_non_digits(y0), b1 = fmt_fastfloat_non_digits(y1);
+	b0 = fmt_fastfloat_non_digits(y0);
+	b1 = fmt_fastfloat_non_digits(y1);
 	unsigned nf;
 	if (b0)
 		nf = (unsigned)__builtin_ctzll(b0) / 8;

@@ -9,6 +9,9 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 typedef struct fmt_xform {
 	double r[3][3];   /* rotation, row-major: r[row][col] */
@@ -77,12 +80,13 @@ static inline void fmt_kin_mat_mul_into(const double *a, const double *b, double
 /* *s = sin(deg degrees), *c = cos(deg degrees), within 2 units in the last place of the exact
  * values (tests/formats/test_kin.c measures it against long double over many angles, large
  * ones too), exact at multiples of 90 (cos 90 = 0, where libm's cos(M_PI / 2) is 6e-17; the
- * sign of a zero may differ). Not bit-identical to libm's sincos(deg * M_PI / 180). The reduction is exact: deg = 90 n + r with
- * |r| <= 45 (plus a rounding of deg / 90 when n is large), since 90 n and deg - 90 n are
- * representable when |deg| < 2^53 (larger ones are first taken modulo 360 by fmod, also exact);
- * then t = r * pi / 180 and Taylor series of sin and cos on |t| <= pi / 4 (truncation below
- * 1e-19), whose quadrant is chosen by bit masks rather than branches. Non-finite deg gives NaN.
- * Inline: the skeleton readers call it for every rotation channel of every frame. */
+ * sign of a zero may differ). Not bit-identical to libm's sincos(deg * M_PI / 180). The
+ * reduction is exact: deg = 90 n + r with |r| <= 45 (plus a rounding of deg / 90 when n is
+ * large), since 90 n and deg - 90 n are representable when |deg| < 2^53 (larger ones are first
+ * taken modulo 360 by fmod, also exact); then t = r * pi / 180 and Taylor series of sin and cos
+ * on |t| <= pi / 4 (truncation below 1e-19), whose quadrant is chosen by bit masks rather than
+ * branches. Non-finite deg gives NaN. Inline: the skeleton readers call it for every rotation
+ * channel of every frame. */
 static inline void fmt_kin_sincosd(double deg, double *s, double *c)
 {
 	if (!(fabs(deg) < 1e15)) {
@@ -101,7 +105,26 @@ static inline void fmt_kin_sincosd(double deg, double *s, double *c)
 	double t = r * 0.017453292519943295; /* pi / 180 */
 	double z = t * t, z2 = z * z, z4 = z2 * z2;
 	/* sin t = t + t z (S3 + S5 z + ... + S17 z^7), cos t = 1 + z (C2 + C4 z + ... + C16 z^7);
-	 * Sk = +-1/k!, Ck = +-1/k!, rounded to double. Estrin's scheme: four independent pairs. */
+	 * Sk = +-1/k!, Ck = +-1/k!, rounded to double. Estrin's scheme: four independent pairs,
+	 * and with SSE2 the sine's and the cosine's terms side by side in one register (the same
+	 * operations in the same order, so the same bits). */
+	double sv, cv;
+#ifdef __SSE2__
+	__m128d zz = _mm_set1_pd(z), zz2 = _mm_set1_pd(z2);
+	__m128d p01 = _mm_add_pd(_mm_setr_pd(-0.16666666666666666, -0.5),
+				 _mm_mul_pd(_mm_setr_pd(0.008333333333333333, 0.041666666666666664), zz));
+	__m128d p23 = _mm_add_pd(_mm_setr_pd(-0.0001984126984126984, -0.001388888888888889),
+				 _mm_mul_pd(_mm_setr_pd(2.7557319223985893e-06, 2.48015873015873e-05), zz));
+	__m128d p45 = _mm_add_pd(_mm_setr_pd(-2.505210838544172e-08, -2.755731922398589e-07),
+				 _mm_mul_pd(_mm_setr_pd(1.6059043836821613e-10, 2.08767569878681e-09), zz));
+	__m128d p67 = _mm_add_pd(_mm_setr_pd(-7.647163731819816e-13, -1.1470745597729725e-11),
+				 _mm_mul_pd(_mm_setr_pd(2.8114572543455206e-15, 4.779477332387385e-14), zz));
+	__m128d lo = _mm_add_pd(p01, _mm_mul_pd(p23, zz2)), hi = _mm_add_pd(p45, _mm_mul_pd(p67, zz2));
+	__m128d pc = _mm_add_pd(lo, _mm_mul_pd(hi, _mm_set1_pd(z4)));
+	__m128d res = _mm_add_pd(_mm_setr_pd(t, 1.0), _mm_mul_pd(_mm_setr_pd(t * z, z), pc));
+	sv = _mm_cvtsd_f64(res);
+	cv = _mm_cvtsd_f64(_mm_unpackhi_pd(res, res));
+#else
 	double sp = (-0.16666666666666666 + 0.008333333333333333 * z) +
 		    (-0.0001984126984126984 + 2.7557319223985893e-06 * z) * z2 +
 		    ((-2.505210838544172e-08 + 1.6059043836821613e-10 * z) +
@@ -110,7 +133,9 @@ static inline void fmt_kin_sincosd(double deg, double *s, double *c)
 		    (-0.001388888888888889 + 2.48015873015873e-05 * z) * z2 +
 		    ((-2.755731922398589e-07 + 2.08767569878681e-09 * z) +
 		     (-1.1470745597729725e-11 + 4.779477332387385e-14 * z) * z2) * z4;
-	double sv = t + t * z * sp, cv = 1.0 + z * cp;
+	sv = t + t * z * sp;
+	cv = 1.0 + z * cp;
+#endif
 	/* quadrant n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) */
 	uint64_t bs, bc, swap = -(uint64_t)(n & 1);
 	memcpy(&bs, &sv, sizeof(bs));

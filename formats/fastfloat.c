@@ -5,8 +5,8 @@
  * product of m with 5^q (exact) or with a 64-bit rounded 2^n / 5^q, whose top 64 bits are
  * rounded to 53 unless they sit too near a halfway point to be sure (the idea of Clinger's and
  * Lemire's fast paths). No x87, no long double. The writers' "i.f" shape (no exponent, up to
- * 7 + 16 digits) is read inline in fastfloat.h without branches on its lengths, where 25 bytes
- * are readable; everything else here by the general digit loops. */
+ * 7 integer digits, 19 in all) is read inline in fastfloat.h without loops over its digits,
+ * where 24 bytes are readable; everything else here by the general digit loops. */
 #include "formats/fastfloat.h"
 
 #include <float.h>

@@ -89,20 +89,18 @@ static inline uint64_t fmt_fastfloat_non_digits(uint64_t x)
 	return (((x & 0x7f7f7f7f7f7f7f7full) + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
 }
 
-/* The writers' shape "i.f" without exponent, 1..7 integer digits and 1..16 fraction digits, 19
- * digits at most ("%f", "%.4f", and most of "%.17g"), read without a loop over the digits and
- * no branch on their count beyond short / long. The first 16 bytes are loaded at once; the
- * point (the first non-digit, at k) is squeezed out of them, leaving up to 15 digit slots
- * d0 (8) and d1 (7, its top byte marked as no digit). A number that ends within them (14
- * digits at most, always Clinger's case) is folded from one or two words. A longer one takes
- * two loads just after the point, whose first non-digit ends the fraction, and the parts are
- * folded independently: m = int * 10^nf + fa * 10^n1 + fb. Needs 25 readable bytes at p.
- * Returns 1 with *out and *stop, 0 when the text has another shape (the general scan
- * decides), -1 when the conversion declines (strtod's). */
+/* The writers' shape "i.f" without exponent, 1..7 integer digits, 19 digits at most ("%f",
+ * "%.4f", "%.17g" mostly), read without a loop over the digits and no branch on their count
+ * beyond short / long. The first 16 bytes are loaded at once; the point (the first non-digit,
+ * at k) is squeezed out of them, leaving 15 digit slots d0 (8) and d1 (7, its top byte marked
+ * as no digit). A number that ends within them (14 digits at most, always Clinger's case) is
+ * folded from one or two words; a longer one takes up to 4 more digits from bytes 16..23.
+ * Needs 24 readable bytes at p. Returns 1 with *out and *stop, 0 when the text has another
+ * shape (the general scan decides), -1 when the conversion declines (strtod's). */
 static inline int fmt_fastfloat_point_number(const char *p, int neg, double *out,
 					     const char **stop)
 {
-	uint64_t w0, w1, y0, y1;
+	uint64_t w0, w1;
 	memcpy(&w0, p, 8);
 	memcpy(&w1, p + 8, 8);
 	uint64_t x = w0 ^ 0x3030303030303030ull, x1 = w1 ^ 0x3030303030303030ull;
@@ -130,35 +128,26 @@ static inline int fmt_fastfloat_point_number(const char *p, int neg, double *out
 		*out = neg ? -d : d;
 		return 1;
 	}
-	const char *f = p + k + 1;
-	memcpy(&y0, f, 8);
-	memcpy(&y1, f + 8, 8);
-	y0 ^= 0x3030303030303030ull;
-	y1 ^= 0x3030303030303030ull;
-	b0 = fmt_fastfloat_non_digits(y0);
-	b1 = fmt_fastfloat_non_digits(y1);
-	unsigned nf;
-	if (b0)
-		nf = (unsigned)__builtin_ctzll(b0) / 8;
-	else if (b1)
-		nf = 8 + (unsigned)__builtin_ctzll(b1) / 8;
-	else if ((unsigned char)(f[16] - '0') >= 10)
-		nf = 16;
-	else
+	/* the long case: all 15 slots are digits; up to 4 more (19 in all) from the next load */
+	uint64_t w2;
+	memcpy(&w2, p + 16, 8);
+	uint64_t x2 = w2 ^ 0x3030303030303030ull, b2 = fmt_fastfloat_non_digits(x2);
+	if (!b2)
 		return 0;
-	if (!nf || k + nf > 19 || (f[nf] | 0x20) == 'e')
+	unsigned extra = (unsigned)__builtin_ctzll(b2) / 8, s2 = 8 * (8 - extra);
+	unsigned t = (unsigned)((x2 >> (8 * extra)) & 0xff);
+	if (extra > 4 || ((t ^ '0') | 0x20) == 'e')
 		return 0;
-	unsigned n0 = nf < 8 ? nf : 8, n1 = nf - n0, s1 = 8 * (8 - n1);
-	uint64_t ip = fmt_fastfloat_eight_digits(x << (8 * (8 - k)));
-	uint64_t fa = fmt_fastfloat_eight_digits(y0 << (8 * (8 - n0)));
-	uint64_t fb = fmt_fastfloat_eight_digits((y1 << (s1 / 2)) << (s1 - s1 / 2)); /* n1 = 0 */
-	uint64_t m = ip * FMT_FASTFLOAT_POW10U[nf] + fa * FMT_FASTFLOAT_POW10U[n1] + fb;
-	*stop = f + nf; /* m < 10^(k + nf) <= 10^19 */
+	nd = 15 + extra;
+	uint64_t m = fmt_fastfloat_eight_digits(d0) * FMT_FASTFLOAT_POW10U[7 + extra] +
+		     fmt_fastfloat_eight_digits(d1 << 8) * FMT_FASTFLOAT_POW10U[extra] +
+		     fmt_fastfloat_eight_digits((x2 << (s2 / 2)) << (s2 - s2 / 2)); /* extra 0 */
+	*stop = p + nd + 1; /* m < 10^nd <= 10^19 */
 	if (m == 0) {
 		*out = neg ? -0.0 : 0.0;
 		return 1;
 	}
-	return fmt_fastfloat_convert(m, -(int)nf, neg, out) ? 1 : -1;
+	return fmt_fastfloat_convert(m, -(int)(nd - k), neg, out) ? 1 : -1;
 }
 #else
 #define FMT_FASTFLOAT_SWAR 0
@@ -168,7 +157,7 @@ static inline size_t fmt_fastfloat_prefix(const char *s, const char *limit, doub
 {
 #if FMT_FASTFLOAT_SWAR
 	const char *p = s + (*s == '-' || *s == '+'), *stop;
-	if (limit - p >= 25) {
+	if (limit - p >= 24) {
 		int r = fmt_fastfloat_point_number(p, *s == '-', out, &stop);
 		if (r)
 			return r > 0 ? (size_t)(stop - s) : 0;

@@ -201,9 +201,9 @@ int main(void)
 		snprintf(buf, sizeof(buf), "%.17Le", mid);
 		one(buf);
 	}
-	/* "i.f" with 1..9 integer and 0..20 fraction digits, around the limits of the branch-free
-	 * shape (7 integer digits, 16 fraction digits, 19 in all), signs and leading zeros, in
-	 * long buffers: the prefix form's value and length against strtod's. */
+	/* "i.f" with 1..9 integer and 0..20 fraction digits, around the limits of the loop-free
+	 * shape (7 integer digits; 14 digits in the first 16 bytes, 19 in all), signs and leading
+	 * zeros, in long buffers: the prefix form's value and length against strtod's. */
 	long shape_before = ptaken;
 	for (int i = 0; i < 200000; i++) {
 		int ni = 1 + (int)(next() % 9), nf = (int)(next() % 21), k = 0;

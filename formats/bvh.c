@@ -474,36 +474,36 @@ static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	const double *c = st->vals;
 	for (size_t i = 0; i < st->n; i++) {
 		bvh_joint *j = &st->j[i];
-		fmt_xform local;
-		local.r[0][0] = 1, local.r[0][1] = 0, local.r[0][2] = 0;
-		local.r[1][0] = 0, local.r[1][1] = 1, local.r[1][2] = 0;
-		local.r[2][0] = 0, local.r[2][1] = 0, local.r[2][2] = 1;
-		memcpy(local.t, j->offset, sizeof(local.t));
+		const fmt_xform *pg = j->parent < 0 ? NULL : &st->j[j->parent].glob;
+		double lt[3];
+		memcpy(lt, j->offset, sizeof(lt));
+		/* global rotation = parent's * R(channel 1) * R(channel 2) ...: each rotation applied
+		 * to the two columns it mixes of the parent's matrix (a root's first one set) */
 		int rotated = 0;
+		if (j->has_children && pg)
+			memcpy(j->glob.r, pg->r, sizeof(j->glob.r));
+		else if (j->has_children)
+			fmt_kin_identity(&j->glob);
 		for (int q = 0; q < j->nch; q++) {
 			double x = *c++;
 			int ch = j->ch[q];
 			if (ch <= CH_ZPOS) {
-				local.t[ch] += x;
+				lt[ch] += x;
 			} else if (j->has_children) {
 				double sn, cs;
 				fmt_kin_sincosd(x, &sn, &cs);
-				if (rotated++)
-					fmt_kin_rotate_axis(local.r, ch - CH_XROT, sn, cs);
+				if (pg || rotated++)
+					fmt_kin_rotate_axis(j->glob.r, ch - CH_XROT, sn, cs);
 				else /* identity times R is R */
-					fmt_kin_axis_matrix(local.r, ch - CH_XROT, sn, cs);
+					fmt_kin_axis_matrix(j->glob.r, ch - CH_XROT, sn, cs);
 			}
 		}
-		if (j->parent < 0) {
-			j->glob = local;
-		} else {
-			const fmt_xform *pg = &st->j[j->parent].glob;
+		if (!pg)
+			memcpy(j->glob.t, lt, sizeof(lt));
+		else
 			for (int k = 0; k < 3; k++)
-				j->glob.t[k] = pg->r[k][0] * local.t[0] + pg->r[k][1] * local.t[1] +
-					       pg->r[k][2] * local.t[2] + pg->t[k];
-			if (j->has_children)
-				fmt_kin_mat_mul_into(&pg->r[0][0], &local.r[0][0], &j->glob.r[0][0]);
-		}
+				j->glob.t[k] = pg->r[k][0] * lt[0] + pg->r[k][1] * lt[1] +
+					       pg->r[k][2] * lt[2] + pg->t[k];
 		memcpy(pos + 3 * i, j->glob.t, sizeof(j->glob.t));
 	}
 	*t = (double)st->frame / r->info.rate;

@@ -706,36 +706,35 @@ static int htr_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 		int rc = read_row(r, st, i, v, err);
 		if (rc < 0)
 			return rc;
-		fmt_xform local;
+		const fmt_xform *pg = g->parent < 0 ? NULL : &st->seg[g->parent].glob;
+		double lt[3];
 		for (int c = 0; c < 3; c++)
-			local.t[c] = g->base_t[c] + v[c] * st->scale;
+			lt[c] = g->base_t[c] + v[c] * st->scale;
 		if (g->has_children) {
-			/* R(frame) = R_a0 R_a1 R_a2, the last two applied to the two columns they mix
-			 * (fmt_kin_euler's arithmetic; in degrees with fmt_kin_sincosd's sines, within
-			 * 2 ulp of exact, not libm's bits), then local = R(base) R(frame). A segment
-			 * without children needs no rotation: its origin is all the frame shows. */
-			double rf[3][3], sn[3], cs[3];
+			/* global rotation = parent's R(base) R_a0 R_a1 R_a2, each frame rotation applied
+			 * to the two columns it mixes (in degrees with fmt_kin_sincosd's sines, within
+			 * 2 ulp of exact, not libm's bits). A segment without children needs no
+			 * rotation: its origin is all the frame shows. */
+			double sn[3], cs[3];
 			for (int q = 0; q < 3; q++) {
 				if (st->deg)
 					fmt_kin_sincosd(v[3 + st->axis[q]], &sn[q], &cs[q]);
 				else
 					sincos(v[3 + st->axis[q]], &sn[q], &cs[q]);
 			}
-			fmt_kin_axis_matrix(rf, st->axis[0], sn[0], cs[0]);
-			for (int q = 1; q < 3; q++)
-				fmt_kin_rotate_axis(rf, st->axis[q], sn[q], cs[q]);
-			fmt_kin_mat_mul_into(&g->base_r[0][0], &rf[0][0], &local.r[0][0]);
+			if (pg)
+				fmt_kin_mat_mul_into(&pg->r[0][0], &g->base_r[0][0], &g->glob.r[0][0]);
+			else
+				memcpy(g->glob.r, g->base_r, sizeof(g->glob.r));
+			for (int q = 0; q < 3; q++)
+				fmt_kin_rotate_axis(g->glob.r, st->axis[q], sn[q], cs[q]);
 		}
-		if (g->parent < 0) {
-			g->glob = local;
-		} else {
-			const fmt_xform *pg = &st->seg[g->parent].glob;
+		if (!pg)
+			memcpy(g->glob.t, lt, sizeof(lt));
+		else
 			for (int c = 0; c < 3; c++)
-				g->glob.t[c] = pg->r[c][0] * local.t[0] + pg->r[c][1] * local.t[1] +
-					       pg->r[c][2] * local.t[2] + pg->t[c];
-			if (g->has_children)
-				fmt_kin_mat_mul_into(&pg->r[0][0], &local.r[0][0], &g->glob.r[0][0]);
-		}
+				g->glob.t[c] = pg->r[c][0] * lt[0] + pg->r[c][1] * lt[1] +
+					       pg->r[c][2] * lt[2] + pg->t[c];
 		memcpy(pos + 3 * i, g->glob.t, sizeof(g->glob.t));
 	}
 	*t = (double)st->frame / r->info.rate;

@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "proto/decode.h"
+#include "proto/fastframe.h"
 #include "proto/msg.h"
 
 static double now_s(void)
@@ -169,10 +170,25 @@ int main(void)
 		json_decref(j);
 	}
 	double t_idec = now_s() - t0;
+	/* the daemon's hot path for the same message: proto_fastframe_scan (best of 5 rounds) */
+	double t_scan = 1e30;
+	for (int r = 0; r < 5; r++) {
+		t0 = now_s();
+		for (int k = 0; k < NIN; k++) {
+			char stream[PROTO_STREAM_NAME_MAX];
+			uint64_t seq;
+			double t;
+			size_t np;
+			bad += !proto_fastframe_scan(w->data, w->len, stream, &seq, &t, back, NM, &np);
+			sink += (size_t)(back[k % (3 * NM)] > 0);
+		}
+		t_scan = fmin(t_scan, now_s() - t0);
+	}
 	printf("ingest frame (%d markers, %zu bytes): encode lossless %.2f us (17-digit random "
-	       "values), %.2f us (6-decimal file values), parse+decode %.2f us (%.0f frames/s)%s\n",
+	       "values), %.2f us (6-decimal file values), parse+decode %.2f us (%.0f frames/s), "
+	       "fast scan (mocapd) %.2f us (%.0f frames/s)%s\n",
 	       NM, ilen, 1e6 * t_ienc / NIN, 1e6 * t_ienc6 / NIN, 1e6 * t_idec / NIN, NIN / t_idec,
-	       bad ? " DECODE ERRORS" : "");
+	       1e6 * t_scan / NIN, NIN / t_scan, bad ? " DECODE ERRORS" : "");
 	proto_jsonw_destroy(&w);
 	free(v);
 	return sink == 0; /* keeps the loops */

@@ -176,9 +176,10 @@ static inline uint64_t fmt_fastfloat_non_digits(uint64_t x)
  * as no digit). A number that ends within them (14 digits at most, always Clinger's case) is
  * folded from one or two words; a longer one takes up to 4 more digits from bytes 16..23.
  * Needs 24 readable bytes at p. Returns 1 with *out and *stop, 0 when the text has another
- * shape (the general scan decides), -1 when the conversion declines (strtod's). */
-static inline int fmt_fastfloat_point_number(const char *p, int neg, double *out,
-					     const char **stop)
+ * shape (the general scan decides), -1 when the conversion declines (strtod's). Always inline:
+ * gcc kept it out of line in the readers with two call sites (CSV, TRC), a few percent slower. */
+static inline __attribute__((always_inline)) int
+fmt_fastfloat_point_number(const char *p, int neg, double *out, const char **stop)
 {
 	uint64_t w0, w1;
 	memcpy(&w0, p, 8);

@@ -566,45 +566,41 @@ static void energy_one(const dsp_sdft *s, size_t ch, double *e_out, double *mean
 	energy_finish(s, x0, su, swu, swuu, sww, e_out, mean_out);
 }
 
-/* The same for the four channels ch0 .. ch0+3 side by side, two per 16-byte vector: each
- * channel's sums see the same operations in the same order as energy_one (bit for bit), but the
- * four are independent and come from one row of the time-major ring, so they overlap instead
- * of each waiting on its own chain of additions. */
-typedef double sdft_v2d __attribute__((vector_size(16)));
+/* The same for the four channels ch0 .. ch0+3 side by side in one 32-byte vector (two 16-byte
+ * halves where the CPU has no AVX: the function is built for both, picked at load time): each
+ * channel's sums see the same operations in the same order as energy_one (bit for bit; no FMA
+ * contraction, the clones differ only in vector width), but the four are independent and come
+ * from one row of the time-major ring, so they overlap instead of each waiting on its own chain
+ * of additions. */
+typedef double sdft_v4d __attribute__((vector_size(32)));
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 static void energy_four(const dsp_sdft *s, size_t ch0, double *e_out, double *mean_out)
 {
 	const size_t n = s->n, C = s->channels;
 	double x0[4];
 	for (int j = 0; j < 4; j++)
 		x0[j] = energy_x0(s, ch0 + (size_t)j);
-	const sdft_v2d xa = { x0[0], x0[1] }, xb = { x0[2], x0[3] };
-	sdft_v2d sua = { 0, 0 }, sub = { 0, 0 }, swua = { 0, 0 }, swub = { 0, 0 };
-	sdft_v2d swuua = { 0, 0 }, swuub = { 0, 0 };
+	const sdft_v4d xv = { x0[0], x0[1], x0[2], x0[3] };
+	sdft_v4d su = { 0, 0, 0, 0 }, swu = { 0, 0, 0, 0 }, swuu = { 0, 0, 0, 0 };
 	double sww = 0.0;
 	size_t m = 0;
 	for (int part = 0; part < 2; part++) {
 		const size_t r0 = part ? 0 : s->pos, r1 = part ? s->pos : n;
 		for (size_t r = r0; r < r1; r++, m++) {
-			const double *row = s->ring + r * C + ch0;
-			sdft_v2d va, vb;
-			memcpy(&va, row, sizeof(va));
-			memcpy(&vb, row + 2, sizeof(vb));
+			sdft_v4d v;
+			memcpy(&v, s->ring + r * C + ch0, sizeof(v));
 			const double w2 = s->win[m] * s->win[m];
-			const sdft_v2d w = { w2, w2 };
-			const sdft_v2d ua = va - xa, ub = vb - xb;
-			sua += ua;
-			sub += ub;
-			swua += w * ua;
-			swub += w * ub;
-			swuua += w * ua * ua;
-			swuub += w * ub * ub;
+			const sdft_v4d w = { w2, w2, w2, w2 };
+			const sdft_v4d u = v - xv;
+			su += u;
+			swu += w * u;
+			swuu += w * u * u;
 			sww += w2;
 		}
 	}
-	const double su[4] = { sua[0], sua[1], sub[0], sub[1] };
-	const double swu[4] = { swua[0], swua[1], swub[0], swub[1] };
-	const double swuu[4] = { swuua[0], swuua[1], swuub[0], swuub[1] };
 	for (int j = 0; j < 4; j++)
 		energy_finish(s, x0[j], su[j], swu[j], swuu[j], sww, e_out + j, mean_out + j);
 }

@@ -70,27 +70,39 @@ void dsp_settle_destroy(dsp_settle **sp)
 	*sp = NULL;
 }
 
-/* Backward pass of one channel over the `count` unsettled slots (oldest at head); the oldest
- * `emit` of them receive their settled value in place. */
-static void backward(dsp_settle *s, size_t c, size_t count, size_t emit)
+/* Channels a backward pass walks side by side: two markers' x, y, z. */
+#define SETTLE_GROUP 6
+
+/* Backward pass of channels c0 .. c0+nc-1 (nc <= SETTLE_GROUP) over the `count` unsettled
+ * slots (oldest at head); the oldest `emit` of them receive their settled value in place. Each
+ * channel sees exactly the steps it would alone (same bits); side by side, their recursions
+ * (each a chain of dependent multiply-adds) overlap instead of running one after another. */
+static void backward_group(dsp_settle *s, size_t c0, size_t nc, size_t count, size_t emit)
 {
-	const dsp_sos *f = s->flt[c / 3];
-	double *r = s->ring + c * s->cap;
-	double st[2 * DSP_SOS_MAX_SECTIONS];
-	int live = 0; /* a backward run is in progress */
+	const dsp_sos *f[SETTLE_GROUP];
+	double *r[SETTLE_GROUP];
+	double st[SETTLE_GROUP][2 * DSP_SOS_MAX_SECTIONS];
+	int live[SETTLE_GROUP]; /* a backward run is in progress */
+	for (size_t j = 0; j < nc; j++) {
+		f[j] = s->flt[(c0 + j) / 3];
+		r[j] = s->ring + (c0 + j) * s->cap;
+		live[j] = 0;
+	}
 	size_t idx = (s->head + count - 1) % s->cap;
 	for (size_t k = count; k-- > 0;) {
-		double v = r[idx];
-		if (isnan(v)) {
-			live = 0;
-		} else {
-			if (!live) {
-				dsp_sos_reset(f, st, v);
-				live = 1;
+		for (size_t j = 0; j < nc; j++) {
+			double v = r[j][idx];
+			if (isnan(v)) {
+				live[j] = 0;
+				continue;
 			}
-			double y = dsp_sos_step(f, st, v);
+			if (!live[j]) {
+				dsp_sos_reset(f[j], st[j], v);
+				live[j] = 1;
+			}
+			double y = dsp_sos_step(f[j], st[j], v);
 			if (k < emit)
-				r[idx] = y;
+				r[j][idx] = y;
 		}
 		idx = idx ? idx - 1 : s->cap - 1;
 	}
@@ -99,8 +111,9 @@ static void backward(dsp_settle *s, size_t c, size_t count, size_t emit)
 /* Backward pass over the held (all unsettled) slots; the oldest `settle` become ready. */
 static void settle_block(dsp_settle *s, size_t settle)
 {
-	for (size_t c = 0; c < s->ch; c++)
-		backward(s, c, s->count, settle);
+	for (size_t c = 0; c < s->ch; c += SETTLE_GROUP)
+		backward_group(s, c, s->ch - c < SETTLE_GROUP ? s->ch - c : SETTLE_GROUP, s->count,
+			       settle);
 	s->nready = settle;
 }
 

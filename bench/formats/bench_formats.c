@@ -1,7 +1,7 @@
 /* bench/formats/bench_formats.c — parse speed of every reader (MB/s, frames/s).
  * Generates one synthetic file per format in a temporary directory (default 58 markers x
  * 100,000 frames; argv[1] = frames, argv[2] = markers), then times fmt_reader_open + reading
- * every frame (which includes the CSV time-column pre-pass and the HTR index pass). Values are
+ * every frame (which includes the CSV time-column pre-pass and the HTR index pass), best of 3 passes. Values are
  * smooth sinusoids written as the usual writers do (CSV "%.17g", HTR/TRC "%f"-style, BVH "%.4f",
  * C3D Intel floats; MOCAP_BENCH_KEEP=1 keeps the files for profiling); prints peak RSS to show memory does not grow with the file, and compares
  * each reader's frames/s with the engine's on the same CPU clock (target >= 5x). Not a test.
@@ -311,33 +311,42 @@ static double run(const char *name, void (*gen)(const char *))
 	struct stat sb;
 	stat(path, &sb);
 	double mb = sb.st_size / 1e6;
-	t0 = now();
-	fmt_error err;
-	fmt_reader *r = fmt_reader_open(path, FMT_AUTO, NULL, &err);
-	if (!r) {
-		printf("%-4s open failed: %s\n", name, err.msg);
-		unlink(path);
-		return 0;
-	}
-	size_t n = fmt_reader_info(r)->n_markers;
-	double *pos = malloc(3 * n * sizeof(double)), t, sum = 0;
+	/* best of 3 passes, like the engine's figure: the same statistic on both sides */
+	double dt = 1e30, sum = 0;
 	long frames = 0;
-	int rc;
-	while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
-		sum += pos[0] + pos[3 * n - 1];
-		frames++;
+	size_t n = 0;
+	for (int pass = 0; pass < 3; pass++) {
+		t0 = now();
+		fmt_error err;
+		fmt_reader *r = fmt_reader_open(path, FMT_AUTO, NULL, &err);
+		if (!r) {
+			printf("%-4s open failed: %s\n", name, err.msg);
+			unlink(path);
+			return 0;
+		}
+		n = fmt_reader_info(r)->n_markers;
+		double *pos = malloc(3 * n * sizeof(double)), t;
+		int rc;
+		sum = 0;
+		frames = 0;
+		while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
+			sum += pos[0] + pos[3 * n - 1];
+			frames++;
+		}
+		double d = now() - t0;
+		if (d < dt)
+			dt = d;
+		if (rc < 0)
+			printf("%-4s read error: %s\n", name, err.msg);
+		free(pos);
+		fmt_reader_destroy(&r);
 	}
-	double dt = now() - t0;
-	if (rc < 0)
-		printf("%-4s read error: %s\n", name, err.msg);
 	struct rusage ru;
 	getrusage(RUSAGE_SELF, &ru);
 	printf("%-4s %8.1f MB %7ld frames x %3zu markers: read %7.3f s = %7.1f MB/s %9.0f "
-	       "frames/s, peak RSS so far %ld MB (generate %.2f s; checksum %.6g)\n", name, mb,
-	       frames, n, dt, mb / dt, frames / dt, ru.ru_maxrss / 1024, tgen, sum);
+	       "frames/s (best of 3), peak RSS so far %ld MB (generate %.2f s; checksum %.6g)\n",
+	       name, mb, frames, n, dt, mb / dt, frames / dt, ru.ru_maxrss / 1024, tgen, sum);
 	fflush(stdout);
-	free(pos);
-	fmt_reader_destroy(&r);
 	if (!keep)
 		unlink(path);
 	return frames / dt;

@@ -3,12 +3,16 @@
  * Frames are encoded once (proto_msg_ingest_frame, lossless numbers) for one 4 s period of the
  * synthetic signal; each send only writes the header (stream, seq, t) in front of the cached
  * "pos" text. With --stamps FILE the CLOCK_MONOTONIC send time of frame seq of stream s is written
- * to doubles[s * frames + seq] of that file (mmap, shared with bench_sub for wall latency).
+ * to doubles[s * frames + seq - prime] of that file (mmap, shared with bench_sub for wall latency).
+ * With --prime N each stream first gets N untimed frames (seq 0 .. N-1: windows filled, every
+ * tier running), then the feeder waits for SIGUSR1 (the driver sends it once the subscriber has
+ * seen them all) before the timed frames seq N .. N+frames-1: a steady state for every server.
  */
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,13 +52,14 @@ static void usage(void)
 			"       [--rate HZ] [--pace HZ] [--stamps FILE] [--prefix NAME] [--end] [--warmup S]\n"
 			"  --rate: the stream's declared rate (120); --pace: frames/s per stream sent\n"
 			"  (0 = as fast as the daemon takes them, the default); --warmup: seconds between\n"
-			"  the stream messages and the first frame (0.3)\n");
+			"  the stream messages and the first frame (0.3); --prime N: N untimed frames per\n"
+			"  stream first, then wait for SIGUSR1 before the timed ones\n");
 }
 
 int main(int argc, char **argv)
 {
 	const char *ep = NULL, *stamps_path = NULL, *prefix = "b";
-	long n_streams = 1, n_markers = 58, frames = 10000;
+	long n_streams = 1, n_markers = 58, frames = 10000, prime = 0;
 	double rate = 120.0, pace = 0.0, warmup = 0.3;
 	int send_end = 0;
 	static const struct option lo[] = {
@@ -63,7 +68,7 @@ int main(int argc, char **argv)
 		{ "rate", required_argument, 0, 'r' },     { "pace", required_argument, 0, 'p' },
 		{ "stamps", required_argument, 0, 't' },   { "prefix", required_argument, 0, 'x' },
 		{ "end", no_argument, 0, 'E' },            { "warmup", required_argument, 0, 'w' },
-		{ 0, 0, 0, 0 },
+		{ "prime", required_argument, 0, 'P' },    { 0, 0, 0, 0 },
 	};
 	int c;
 	while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
@@ -78,15 +83,21 @@ int main(int argc, char **argv)
 		case 'x': prefix = optarg; break;
 		case 'E': send_end = 1; break;
 		case 'w': warmup = strtod(optarg, NULL); break;
+		case 'P': prime = strtol(optarg, NULL, 10); break;
 		default: usage(); return 2;
 		}
 	}
 	if (!ep || n_streams < 1 || n_markers < 1 || frames < 1 || !(rate > 0) || pace < 0 ||
-	    !(warmup >= 0) || warmup > 60) {
+	    !(warmup >= 0) || warmup > 60 || prime < 0) {
 		usage();
 		return 2;
 	}
-	size_t S = (size_t)n_streams, M = (size_t)n_markers, F = (size_t)frames;
+	size_t S = (size_t)n_streams, M = (size_t)n_markers, F = (size_t)frames, N0 = (size_t)prime;
+	sigset_t go;
+	sigemptyset(&go);
+	sigaddset(&go, SIGUSR1);
+	if (N0)
+		sigprocmask(SIG_BLOCK, &go, NULL); /* taken by sigwait below, not lost before it */
 
 	/* Cached "pos":[...]} tails, one per frame of the period. */
 	proto_jsonw *w = proto_jsonw_create(0);
@@ -170,8 +181,15 @@ int main(int argc, char **argv)
 	struct timespec next;
 	clock_gettime(CLOCK_MONOTONIC, &next);
 	long step_ns = pace > 0 ? (long)(1e9 / pace) : 0;
-	for (size_t f = 0; f < F; f++) {
-		if (step_ns) {
+	for (size_t f = 0; f < N0 + F; f++) {
+		if (N0 && f == N0) {
+			/* primed: wait for the go (the subscriber saw the priming frames' outputs) */
+			int sig;
+			sigwait(&go, &sig);
+			t0 = now_mono();
+			clock_gettime(CLOCK_MONOTONIC, &next);
+		}
+		if (step_ns && f >= N0) {
 			clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
 			next.tv_nsec += step_ns;
 			while (next.tv_nsec >= 1000000000L) {
@@ -185,8 +203,8 @@ int main(int argc, char **argv)
 			int h = snprintf(msg, 256, "{\"v\":1,\"type\":\"frame\",\"stream\":\"%s%zu\",\"seq\":%zu,\"t\":%.17g,",
 					 prefix, s, f, (double)f / rate);
 			memcpy(msg + h, tl, tlen);
-			if (stamps)
-				stamps[s * F + f] = now_mono();
+			if (stamps && f >= N0)
+				stamps[s * F + f - N0] = now_mono();
 			while (zmq_send(sock, msg, (size_t)h + tlen, 0) < 0 && zmq_errno() == EINTR)
 				;
 		}

@@ -3,7 +3,8 @@
 bench_feeder -> server -> bench_sub, where server is mocapd, bench_relay (parse+encode, no DSP) or
 bench/reference_daemon.py (pyzmq+numpy/scipy). Free ports come from binding port 0. Modes:
   throughput  marker-frames/s at full speed, 1 x 58 and 20 x 58 markers, the three servers side by
-              side, repeated 5x (medians); ratios per repetition, then their median
+              side, repeated 5x (medians); ratios per repetition, then their median; timed
+              after 480 untimed frames per stream (windows full: the steady state)
   latency     one 58-marker stream paced at 120 Hz, one subscriber to everything: the daemon's own
               ingest->publish p50/p99 (stats topic) and the feeder->subscriber wall latency
   soak        one hour of session time at 10x (1200 frames/s for 360 s): mocapd VmRSS start/end
@@ -23,6 +24,7 @@ import time
 import zmq
 
 MARKERS = 58
+PRIME = 480  # untimed frames per stream before a throughput run: one 4-s window at 120 Hz
 SUB_TOPICS = ['frame.', 'settled.', 'bands.', 'stats', 'event.', 'stream.']  # all but spectra
 
 
@@ -88,8 +90,10 @@ class Server:
 
 
 def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=None, rss=None,
-             timeout=300):
-    """One feeder -> server -> subscriber run. Returns the subscriber's summary plus extras."""
+             timeout=300, prime=0):
+    """One feeder -> server -> subscriber run. Returns the subscriber's summary plus extras.
+    prime > 0: each stream first gets that many untimed frames (4-s windows filled, every tier
+    running); the clock and the server's CPU count start once their outputs are all in."""
     tmp = tempfile.mkdtemp(prefix='mocap-bench-')
     st = os.path.join(tmp, 'stamps')
     stats = os.path.join(tmp, 'stats.ndjson')
@@ -97,7 +101,8 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
         f.truncate(streams * frames * 8)
     srv = Server(kind, a, log)
     try:
-        sub_cmd = [a.sub, '--endpoint', ep(srv.pub), '--expect', str(streams * (frames - 2)),
+        sub_cmd = [a.sub, '--endpoint', ep(srv.pub), '--expect',
+                   str(streams * (frames - 2 + (prime if prime > 2 else 0))), '--prime', str(prime),
                    '--streams', str(streams), '--frames', str(frames), '--timeout', str(timeout),
                    '--idle', '10', '--stats-out', stats]
         if stamps:
@@ -108,11 +113,18 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
         sub.stderr.readline()  # "ready"
         feed_cmd = [a.feeder, '--endpoint', ep(srv.ing), '--streams', str(streams), '--markers',
                     str(MARKERS), '--frames', str(frames), '--pace', str(pace),
-                    '--warmup', '1.5']  # stream set-up (engines, FFTW plans, butter) off the clock
+                    '--warmup', '1.5',  # stream set-up (engines, FFTW plans, butter) off the clock
+                    '--prime', str(prime)]
         if stamps:
             feed_cmd += ['--stamps', st]
         cpu0 = srv.cpu_s()
         feed = subprocess.Popen(feed_cmd, stdout=subprocess.PIPE, text=True)
+        if prime > 2:
+            line = sub.stderr.readline()  # "primed": all priming frames are through
+            if 'primed' not in line:
+                raise RuntimeError('%s: priming did not complete (%r)' % (kind, line))
+            cpu0 = srv.cpu_s()
+            feed.send_signal(signal.SIGUSR1)
         rss_samples = []
         if rss is not None:
             t_begin = time.monotonic()
@@ -150,9 +162,10 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
     # wall rate (on 2 cores the feeder and subscriber share the machine with it)
     res['cpu_mfps'] = (streams * frames * MARKERS / res['server_cpu_s'] if res['server_cpu_s'] > 0
                        else float('nan'))
-    res['complete'] = res['frame'] == streams * (frames - 2) and res['missed'] == 0
+    res['complete'] = (res['frame'] == streams * (frames - 2 + (prime if prime > 2 else 0)) and
+                       res['missed'] == 0)
     if kind == 'mocapd':
-        res['complete'] = res['complete'] and res['frames_in'] == streams * frames
+        res['complete'] = res['complete'] and res['frames_in'] == streams * (frames + prime)
     return res
 
 
@@ -162,7 +175,10 @@ def mark(ok):
 
 def throughput(a, log):
     # frames per stream: every run a few seconds long (mocapd and relay ~2 s, Python ~6 s),
-    # so a run is not one scheduling hiccup; five repetitions, each ratio taken within one
+    # so a run is not one scheduling hiccup; five repetitions, each ratio taken within one.
+    # Every stream is primed with PRIME untimed frames first, so all three servers are timed in
+    # the same steady state: 4-s windows full, bands computed every 0.1 s (Python's baseline
+    # starts its bands only then; with 120 frames a stream it would never compute one).
     plan = [('1 x 58', 1, {'mocapd': 24000, 'relay': 24000, 'python': 2400}),
             ('20 x 58', 20, {'mocapd': 1200, 'relay': 1200, 'python': 120})]
     reps = a.repeat if a.repeat else 5
@@ -170,7 +186,7 @@ def throughput(a, log):
     for r in range(reps):
         for label, streams, fr in plan:
             for kind in ('mocapd', 'relay', 'python'):
-                res = run_once(a, kind, streams, fr[kind], log=log)
+                res = run_once(a, kind, streams, fr[kind], log=log, prime=PRIME)
                 rows.setdefault((label, kind), []).append(res)
                 print('  rep %d %-8s %-7s %6d frames  %10.0f marker-frames/s  server CPU %6.2f s'
                       '  complete=%s' % (r + 1, label, kind, streams * fr[kind], res['mfps'],

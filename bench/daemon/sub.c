@@ -82,7 +82,7 @@ int main(int argc, char **argv)
 	const char *topics[32];
 	int n_topics = 0;
 	long long expect = 0;
-	long n_streams = 1, frames = 0, lag = 2;
+	long n_streams = 1, frames = 0, lag = 2, prime = 0;
 	double timeout = 120.0, idle = 5.0;
 	static const struct option lo[] = {
 		{ "endpoint", required_argument, 0, 'e' }, { "topic", required_argument, 0, 'T' },
@@ -90,7 +90,7 @@ int main(int argc, char **argv)
 		{ "streams", required_argument, 0, 'S' },  { "frames", required_argument, 0, 'F' },
 		{ "lag", required_argument, 0, 'l' },      { "timeout", required_argument, 0, 't' },
 		{ "idle", required_argument, 0, 'i' },     { "stats-out", required_argument, 0, 'o' },
-		{ 0, 0, 0, 0 },
+		{ "prime", required_argument, 0, 'P' },    { 0, 0, 0, 0 },
 	};
 	int c;
 	while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
@@ -105,16 +105,22 @@ int main(int argc, char **argv)
 		case 't': timeout = strtod(optarg, NULL); break;
 		case 'i': idle = strtod(optarg, NULL); break;
 		case 'o': stats_out = optarg; break;
+		case 'P': prime = strtol(optarg, NULL, 10); break;
 		default:
 			fprintf(stderr, "usage: bench_sub --endpoint EP [--topic P]... [--expect N]\n"
 					"       [--stamps FILE --streams S --frames F [--lag 2]] [--timeout S]\n"
-					"       [--idle S] [--stats-out FILE]\n");
+					"       [--idle S] [--stats-out FILE] [--prime N]\n"
+					"  --prime N: the feeder's N untimed frames per stream come first; \"primed\"\n"
+					"  on stderr once the frame messages of all of them are in\n");
 			return 2;
 		}
 	}
-	if (!ep || n_streams < 1 || n_streams > MAX_STREAMS || (stamps_path && frames < 1))
+	if (!ep || n_streams < 1 || n_streams > MAX_STREAMS || (stamps_path && frames < 1) ||
+	    prime < 0)
 		return 2;
 	size_t S = (size_t)n_streams, F = (size_t)frames;
+	/* frame messages the priming inputs complete: seq 0 .. prime-1-lag of each stream */
+	unsigned long long primed_at = prime > lag ? (unsigned long long)S * (unsigned long long)(prime - lag) : 0;
 	const double *stamps = NULL;
 	if (stamps_path) {
 		int fd = open(stamps_path, O_RDONLY);
@@ -222,8 +228,13 @@ int main(int argc, char **argv)
 			if (t_first == 0)
 				t_first = now;
 			t_last_frame = now;
-			long long seq = field_int(msg, lim, "\"seq\"");
-			if (stamps && si >= 0 && (size_t)si < S && seq >= 0 && (size_t)(seq + lag) < F &&
+			if (primed_at && count[0] == primed_at) {
+				fprintf(stderr, "primed\n");
+				fflush(stderr);
+				t_first = 0; /* the timed part starts now */
+			}
+			long long seq = field_int(msg, lim, "\"seq\"") - prime;
+			if (stamps && si >= 0 && (size_t)si < S && seq + lag >= 0 && (size_t)(seq + lag) < F &&
 			    n_lat < lat_cap) {
 				double ts = stamps[(size_t)si * F + (size_t)(seq + lag)];
 				if (ts > 0)

@@ -28,6 +28,25 @@ static uint64_t next(void)
 
 static long taken, tried, wrong, ptaken, pwrong;
 
+/* The prefix parser on b (s and what follows it, readable up to limit) against strtod: when it
+ * takes a number, its length must be strtod's end and its value strtod's, bit for bit. */
+static void prefix_check(const char *b, const char *limit, const char *s, const char *after)
+{
+	double got;
+	size_t used = fmt_fastfloat_prefix(b, limit, &got);
+	if (!used)
+		return;
+	char *end;
+	double want = strtod(b, &end);
+	ptaken++;
+	if ((size_t)(end - b) != used || memcmp(&got, &want, sizeof(double)) != 0) {
+		if (pwrong < 10)
+			fprintf(stderr, "prefix mismatch: '%s' + '%s': fast %zu %.17g, strtod %zu %.17g\n",
+				s, after, used, got, (size_t)(end - b), want);
+		pwrong++;
+	}
+}
+
 /* s followed by each delimiter, the buffer ending at the given readable limit. */
 static void prefix_one(const char *s)
 {
@@ -39,20 +58,9 @@ static void prefix_one(const char *s)
 			memcpy(b, s, n);
 			b[n] = delim[k];
 			memset(b + n + 1, 0, pad + 1); /* NUL right after, then pad readable bytes */
-			double got;
-			size_t used = fmt_fastfloat_prefix(b, b + n + 2 + pad, &got);
-			if (used) {
-				char *end;
-				double want = strtod(b, &end);
-				ptaken++;
-				if ((size_t)(end - b) != used || memcmp(&got, &want, sizeof(double)) != 0) {
-					if (pwrong < 10)
-						fprintf(stderr, "prefix mismatch: '%s' + %d: fast %zu %.17g, "
-							"strtod %zu %.17g\n", s, delim[k], used, got,
-							(size_t)(end - b), want);
-					pwrong++;
-				}
-			}
+			char what[32];
+			snprintf(what, sizeof(what), "%d", delim[k]);
+			prefix_check(b, b + n + 2 + pad, s, what);
 			free(b);
 		}
 	}
@@ -73,20 +81,7 @@ static void prefix_tail(const char *s)
 		for (size_t j = 0; j < 40; j++)
 			b[n + 1 + j] = tail[next() % (sizeof(tail) - 1)];
 		b[n + 41] = '\0';
-		double got;
-		size_t used = fmt_fastfloat_prefix(b, b + n + 42, &got);
-		if (used) {
-			char *end;
-			double want = strtod(b, &end);
-			ptaken++;
-			if ((size_t)(end - b) != used || memcmp(&got, &want, sizeof(double)) != 0) {
-				if (pwrong < 10)
-					fprintf(stderr, "prefix mismatch: '%s' + tail '%s': fast %zu %.17g, "
-						"strtod %zu %.17g\n", s, b + n, used, got,
-						(size_t)(end - b), want);
-				pwrong++;
-			}
-		}
+		prefix_check(b, b + n + 42, s, b + n);
 		free(b);
 	}
 }

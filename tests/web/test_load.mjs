@@ -2,8 +2,9 @@
 // clients plus one that subscribes to everything and never reads, twice:
 //  A. the browser tab + 9 bare WebSocket readers (the bridge's load as 10 tabs, without a second
 //     browser tab's CPU): the daemon's processing latency (stats latency_p50_ms, median over the
-//     window) within 20 % (or 30 us: one wake-up that waits for a core on the 2-core test host)
-//     of the one-tab run, every reader's update rate within 20 %;
+//     window) within 20 % (or 30 us: one wake-up that waits for a core on the 2-core test host;
+//     90 us under ASan, which runs the daemon ~3x slower) of the one-tab run, every reader's
+//     update rate within 20 %;
 //  B. 10 real browser tabs (pages of the one headless chromium running the dashboard: the first
 //     in the foreground, drawing; nine as chromium runs background tabs — document.hidden, no
 //     animation frames, which headless chromium never does by itself — handling every message
@@ -126,10 +127,13 @@ console.log(`#   CPU: ${one.cpu}`);
 const stuck = await H.rawWs(web.url, { read: false });
 stuck.send(JSON.stringify({ op: 'sub', topics: ['frame.load', 'settled.load', 'bands.load', 'event.', 'stats', 'spectrum.load.LeftHand', 'spectrum.load.RightHand'] }));
 const within20 = x => x >= 0.8 * one.rate[0] && x <= 1.2 * one.rate[0];
-const latencyOk = m => m.p50 <= one.p50 * 1.2 || m.p50 - one.p50 <= 0.03;
-// Under AddressSanitizer the daemon runs ~3x slower (p50 0.12 ms for one tab) and freed memory
-// sits in ASan's quarantine (up to 256 MB), so the memory bound there allows the quarantine too.
+// Under AddressSanitizer the daemon runs ~3x slower (p50 0.12 ms for one tab, 0.12 -> 0.16 ms
+// measured with ten readers while other tests ran beside it), so a wake-up that waits for a core
+// costs ~3x too: the absolute allowance there is 0.09 ms. Freed memory sits in ASan's quarantine
+// (up to 256 MB), so the memory bound there allows the quarantine too.
 const sanitized = (process.env.MOCAP_SANITIZE || 'none') !== 'none';
+const slackMs = sanitized ? 0.09 : 0.03;
+const latencyOk = m => m.p50 <= one.p50 * 1.2 || m.p50 - one.p50 <= slackMs;
 const rssLimitKb = sanitized ? 200000 + 262144 : 200000;
 const fewDrops = x => x <= 0.05 * one.rate[0] * 8 * 2;   // both tiers' frames over the 8 s window
 
@@ -148,7 +152,7 @@ console.log(`# A. browser tab + 9 bare readers + 1 never reading: frames/s ${f1(
   `daemon latency p50 ${A.p50} ms, bridge RSS ${rss()} kB, tabs ${bridge.tabs}, dropped over all tabs ${bridge.dropped_all_tabs}; load ${os.loadavg()[0].toFixed(2)}`);
 console.log(`#   CPU: ${A.cpu}`);
 H.check(bridge.tabs === 11, 'A: the bridge serves 11 tabs', bridge.tabs);
-H.check(latencyOk(A), 'A: daemon latency p50 within 20 % (or 0.03 ms) of the one-tab run', `${A.p50} vs ${one.p50} ms`);
+H.check(latencyOk(A), `A: daemon latency p50 within 20 % (or ${slackMs} ms) of the one-tab run`, `${A.p50} vs ${one.p50} ms`);
 H.check(within20(A.rate[0]) && A.readerRates.every(within20), 'A: every reader\'s update rate within 20 % of the one-tab run',
   `${f1(A.rate[0])}, ${A.readerRates.map(f1).join(', ')} vs ${f1(one.rate[0])} frames/s`);
 H.check(fewDrops(A.dropped[0]), 'A: the browser tab lost at most 5 % of its messages', A.dropped[0]);
@@ -189,7 +193,7 @@ if (cpus >= 4) {
 if (loadB > 4 * cpus || sanitized) {
   console.log(`# B: daemon latency NOT ASSERTED: ${sanitized ? 'sanitizer build' : `host load ${loadB.toFixed(1)} on ${cpus} CPUs before the nine tabs (limit ${4 * cpus})`}: ${B.p50} vs ${one.p50} ms`);
 } else {
-  H.check(latencyOk(B), 'B: daemon latency p50 within 20 % (or 0.03 ms) of the one-tab run', `${B.p50} vs ${one.p50} ms`);
+  H.check(latencyOk(B), `B: daemon latency p50 within 20 % (or ${slackMs} ms) of the one-tab run`, `${B.p50} vs ${one.p50} ms`);
 }
 H.check(bridge.dropped_all_tabs > 0, 'the never-reading client\'s drops are counted', bridge.dropped_all_tabs);
 H.check(rssB < rssLimitKb, `bridge memory stays bounded (< ${rssLimitKb / 1000} MB RSS${sanitized ? ', ASan quarantine included' : ''})`, rssB + ' kB');

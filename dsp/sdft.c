@@ -546,7 +546,8 @@ static inline void energy_finish(const dsp_sdft *s, double x0, double su, double
 	*e_out = e > 0.0 ? e : 0.0;
 }
 
-/* ring_energy of one channel: window order m = 0 .. n-1 is ring slots pos .. n-1, 0 .. pos-1. */
+/* The ring energy of one channel (windowed, about the exact mean) and that mean; window order
+ * m = 0 .. n-1 is ring slots pos .. n-1, then 0 .. pos-1. */
 static void energy_one(const dsp_sdft *s, size_t ch, double *e_out, double *mean_out)
 {
 	const size_t n = s->n, C = s->channels;
@@ -605,13 +606,6 @@ static void energy_four(const dsp_sdft *s, size_t ch0, double *e_out, double *me
 		energy_finish(s, x0[j], su[j], swu[j], swuu[j], sww, e_out + j, mean_out + j);
 }
 
-static double ring_energy(const dsp_sdft *s, size_t ch, double *mean_out)
-{
-	double e;
-	energy_one(s, ch, &e, mean_out);
-	return e;
-}
-
 void dsp_sdft_energies(const dsp_sdft *s, size_t ch0, size_t nch, double *energy, double *mean)
 {
 	if (!s || ch0 > s->channels || nch > s->channels - ch0 || !energy || !mean)
@@ -645,7 +639,8 @@ double dsp_sdft_band_rms(const dsp_sdft *s, size_t ch, double lo_hz, double hi_h
 		acc = tracked_power(s, ch, klo, khi);
 	} else {
 		double mean;
-		const double e = ring_energy(s, ch, &mean);
+		double e;
+		energy_one(s, ch, &e, &mean);
 		const size_t above = khi - s->kmax, rest = half - khi;
 		if (rest < above) {
 			/* Parseval: sum_{k=0}^{N/2} c_k |X_k|^2 = N sum y^2; take away the tracked
@@ -731,7 +726,7 @@ static int bands_core(const dsp_sdft *s, size_t ch, const double *edges_hz, size
 		e = given[0];
 		mean = given[1];
 	} else if (para) {
-		e = ring_energy(s, ch, &mean);
+		energy_one(s, ch, &e, &mean);
 	}
 	for (size_t b = 0; b + 1 < n_edges; b++) {
 		if (empty[b]) {

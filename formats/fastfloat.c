@@ -196,6 +196,21 @@ static inline __attribute__((always_inline)) int scan(const char *s, const char 
 	return convert(m, exp10, neg, out);
 }
 
+/* Digits at *p (below end) appended to *m, counting *digits: how many were taken, or -1 past
+ * 19 significant digits. */
+static int bounded_digits(const char **p, const char *end, uint64_t *m, int *digits)
+{
+	int k = 0;
+	while (*p < end && (unsigned char)(**p - '0') < 10) {
+		if (*digits == 19)
+			return -1;
+		*m = *m * 10 + (uint64_t)(*(*p)++ - '0');
+		++*digits;
+		k++;
+	}
+	return k;
+}
+
 int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 {
 	/* Bounded digit loops: a copy into a NUL-terminated buffer for scan() would be read back
@@ -210,13 +225,10 @@ int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 		p++;
 		any = 1;
 	}
-	while (p < end && (unsigned char)(*p - '0') < 10) {
-		if (digits == 19)
-			return 0;
-		m = m * 10 + (uint64_t)(*p++ - '0');
-		digits++;
-		any = 1;
-	}
+	int k = bounded_digits(&p, end, &m, &digits);
+	if (k < 0)
+		return 0;
+	any |= k > 0;
 	if (p < end && *p == '.') {
 		p++;
 		if (digits == 0)
@@ -225,14 +237,11 @@ int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 				exp10--;
 				any = 1;
 			}
-		while (p < end && (unsigned char)(*p - '0') < 10) {
-			if (digits == 19)
-				return 0;
-			m = m * 10 + (uint64_t)(*p++ - '0');
-			digits++;
-			exp10--;
-			any = 1;
-		}
+		k = bounded_digits(&p, end, &m, &digits);
+		if (k < 0)
+			return 0;
+		exp10 -= k;
+		any |= k > 0;
 	}
 	if (!any)
 		return 0;

@@ -3,7 +3,8 @@
  * followed by analog samples (skipped). Processors 84 Intel (LE IEEE), 85 DEC (LE words, VAX F
  * floats), 86 MIPS (BE IEEE); float data when the scale is negative, else int16 * scale; a
  * negative residual = missing. Every offset and size is checked against the file size before
- * it is read; frames are read with pread. */
+ * it is read; frames are read with pread, whole frames at a time into a read-ahead buffer of
+ * C3D_READ_AHEAD bytes (at least one frame). */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -19,6 +20,7 @@
 enum { PROC_INTEL = 84, PROC_DEC = 85, PROC_MIPS = 86 };
 #define C3D_BLOCK 512
 #define C3D_MAX_PARAMS 8192
+#define C3D_READ_AHEAD ((size_t)256 << 10)
 
 typedef struct c3d_param {
 	int group;                  /* group id (1..127) */
@@ -44,7 +46,10 @@ typedef struct c3d_state {
 	size_t frame_bytes;         /* bytes per frame */
 	uint64_t n_frames;          /* frames to read */
 	uint64_t frame;             /* next frame */
-	unsigned char *buf;         /* one frame */
+	unsigned char *buf;         /* buf_frames frames read ahead */
+	size_t buf_frames;          /* capacity of buf in frames (>= 1) */
+	uint64_t buf_first;         /* index of the frame at buf */
+	size_t buf_have;            /* frames in buf */
 	unsigned char *pbuf;        /* parameter section */
 	c3d_param *params;          /* parsed records */
 	size_t nparams;
@@ -91,18 +96,28 @@ static int err_off(fmt_reader *r, fmt_error *err, off_t off, int rc, const char 
 	return rc;
 }
 
-static int pread_all(c3d_state *st, void *buf, size_t n, off_t off)
+/* Read up to n bytes at off into buf: the count read (short only at end of file), or negative
+ * errno. */
+static ssize_t pread_upto(c3d_state *st, void *buf, size_t n, off_t off)
 {
 	size_t got = 0;
 	while (got < n) {
 		ssize_t k = pread(st->fd, (char *)buf + got, n - got, off + (off_t)got);
 		if (k < 0 && errno == EINTR)
 			continue;
-		if (k <= 0)
-			return k < 0 ? -errno : -EIO;
+		if (k < 0)
+			return -errno;
+		if (k == 0)
+			break;
 		got += (size_t)k;
 	}
-	return 0;
+	return (ssize_t)got;
+}
+
+static int pread_all(c3d_state *st, void *buf, size_t n, off_t off)
+{
+	ssize_t k = pread_upto(st, buf, n, off);
+	return k < 0 ? (int)k : (size_t)k < n ? -EIO : 0;
 }
 
 /* Parse the parameter section (already in st->pbuf, len bytes, file offset base). */
@@ -401,7 +416,12 @@ static int c3d_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 			       find_param(st, "POINT", "LABELS")->off : 0,
 			       rc == -EEXIST ? -EINVAL : rc, rc == -ENOMEM ? "out of memory" : msg);
 	}
-	st->buf = malloc(st->frame_bytes);
+	st->buf_frames = C3D_READ_AHEAD / st->frame_bytes;
+	if (st->buf_frames < 1)
+		st->buf_frames = 1;
+	if (st->buf_frames > st->n_frames)
+		st->buf_frames = (size_t)st->n_frames;
+	st->buf = malloc(st->buf_frames * st->frame_bytes);
 	if (!st->buf)
 		return err_off(r, err, st->data_off, -ENOMEM, "out of memory for one frame");
 	r->info.rate = rate;
@@ -420,10 +440,20 @@ static int c3d_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	c3d_state *st = r->state;
 	if (st->frame >= st->n_frames)
 		return 0;
-	off_t off = st->data_off + (off_t)(st->frame * st->frame_bytes);
-	if (pread_all(st, st->buf, st->frame_bytes, off) < 0)
-		return err_off(r, err, off, -EIO, "read error (file shorter than when opened?)");
-	const unsigned char *p = st->buf;
+	if (st->frame - st->buf_first >= st->buf_have) {
+		/* refill: the next whole frames, up to the buffer's capacity */
+		uint64_t left = st->n_frames - st->frame;
+		size_t n = left < st->buf_frames ? (size_t)left : st->buf_frames;
+		off_t off = st->data_off + (off_t)(st->frame * st->frame_bytes);
+		/* frames read whole are used even when the file has shrunk since it was opened */
+		ssize_t k = pread_upto(st, st->buf, n * st->frame_bytes, off);
+		st->buf_first = st->frame;
+		st->buf_have = k > 0 ? (size_t)k / st->frame_bytes : 0;
+		if (!st->buf_have)
+			return err_off(r, err, off, -EIO,
+				       "read error (file shorter than when opened?)");
+	}
+	const unsigned char *p = st->buf + (size_t)(st->frame - st->buf_first) * st->frame_bytes;
 	double k = st->unit * (st->is_float ? 1.0 : st->scale);
 	for (size_t m = 0; m < st->npoints; m++) {
 		double x, y, z, res;

@@ -3,7 +3,10 @@
  * 2 analog words per frame to skip, point 1 missing (residual -1) at frame 2. The values are
  * multiples of 0.25, exact in both encodings, so the tolerance is 0. Then the >65535-frame
  * conventions: 70000 frames announced by TRIAL:ACTUAL_END_FIELD or by POINT:FRAMES as a float
- * (header saturated at 65535); the test appends the frames to the checked-in heads.
+ * (header saturated at 65535); the test appends the frames to the checked-in heads. The reader
+ * reads whole frames 256 KiB at a time, so the 70000 frames (24 bytes each) take several refills
+ * that do not fall on the >65535 boundary; a file cut short after it was opened (mid-frame, in
+ * the second refill) still gives every frame before the cut, then one error.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -62,7 +65,7 @@ static void check_small(const char *dir, const char *name)
 	fmt_reader_destroy(&r);
 }
 
-static void check_big(const char *dir, const char *head)
+static void check_big(const char *dir, const char *head, int cut)
 {
 	enum { NF = 70000 };
 	char src[1024], dst[1024];
@@ -94,6 +97,7 @@ static void check_big(const char *dir, const char *head)
 			}
 		}
 	}
+	long data_end = ftell(out);
 	fclose(out);
 	fmt_error err;
 	fmt_reader *r = fmt_reader_open(dst, FMT_AUTO, NULL, &err);
@@ -102,13 +106,25 @@ static void check_big(const char *dir, const char *head)
 		CHECK(fmt_reader_info(r)->n_frames == NF, "%s: announced %llu frames, want 70000",
 		      head, (unsigned long long)fmt_reader_info(r)->n_frames);
 		double pos[9], t;
-		int f = 0, bad = 0;
-		while (fmt_reader_next(r, pos, &t, &err) == 1) {
+		int f = 0, bad = 0, rc;
+		/* cut: after 5000 frames (the first refill held 10922), the file loses all but
+		 * 15000 frames and half of the next */
+		enum { CUT_AT = 15000 };
+		while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
 			if (pos[0] != f % 100 || pos[1] != f / 100 % 100 || pos[5] != 1)
 				bad++;
 			f++;
+			if (cut && f == 5000)
+				CHECK(truncate(dst, data_end - (long)(NF - CUT_AT) * 24 + 12) == 0,
+				      "truncate %s", dst);
 		}
-		CHECK(f == NF, "%s: read %d frames", head, f);
+		if (cut) {
+			CHECK(f == CUT_AT && rc < 0 && strstr(err.msg, "shorter than when opened"),
+			      "%s cut: %d frames (want %d), rc %d: %s", head, f, CUT_AT, rc,
+			      rc ? err.msg : "");
+		} else {
+			CHECK(f == NF && rc == 0, "%s: read %d frames, rc %d", head, f, rc);
+		}
 		CHECK(bad == 0, "%s: %d frames with wrong values", head, bad);
 		fmt_reader_destroy(&r);
 	}
@@ -125,7 +141,8 @@ int main(int argc, char **argv)
 				"dec_float.c3d", "mips_int.c3d", "mips_float.c3d" };
 	for (size_t i = 0; i < sizeof(files) / sizeof(files[0]); i++)
 		check_small(argv[1], files[i]);
-	check_big(argv[1], "trial70000_head.c3d");
-	check_big(argv[1], "frames70000_head.c3d");
+	check_big(argv[1], "trial70000_head.c3d", 0);
+	check_big(argv[1], "frames70000_head.c3d", 0);
+	check_big(argv[1], "frames70000_head.c3d", 1);
 	return test_done("test_c3d");
 }

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "formats/fastfloat.h"
+#include "formats/numrow.h"
 #include "formats/kin.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
@@ -428,9 +429,10 @@ static int count_error(fmt_reader *r, bvh_state *st, size_t n, const char *p, fm
 	return -EINVAL;
 }
 
-/* The channel values of one frame line into st->vals: each token is parsed where it starts
- * (fast path) and must end at a blank or the line's end; anything else is cut out and given to
- * the general number parser for the verdict. */
+/* The channel values of one frame line into st->vals: runs of plain decimals many at a time
+ * (fmt_numrow_parse), other tokens one by one where they start (fast path; each must end at a
+ * blank or the line's end); anything else is cut out and given to the general number parser
+ * for the verdict. */
 static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *err)
 {
 	const char *limit = fmt_cursor_limit(&st->cur);
@@ -442,6 +444,14 @@ static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *
 			break;
 		if (k == st->nch)
 			return count_error(r, st, k, p, err);
+		const char *e;
+		size_t got = fmt_numrow_parse(p, limit, FMT_NUMROW_BLANKS, st->vals + k, st->nch - k,
+					      &e);
+		if (got) {
+			k += got;
+			p = e;
+			continue;
+		}
 		size_t n = fmt_fastfloat_prefix(p, limit, &st->vals[k]);
 		if (!n || (p[n] && !is_sep(p[n]))) {
 			n = 0;

@@ -21,6 +21,7 @@
 
 #include "formats/fastfloat.h"
 #include "formats/htr_priv.h"
+#include "formats/numrow.h"
 
 static void htr_close(fmt_reader *r)
 {
@@ -154,13 +155,22 @@ static int row_fast(const char *p, const char *limit, double v[6])
 	p = token_end(p, limit); /* frame number: ignored, rows are indexed by position (any */
 	if (*p == '#')           /* other text: checked by the general path) */
 		return 0;
-	for (int i = 0; i < 6; i++) {
-		while (is_sep(*p))
-			p++;
-		size_t n = fmt_fastfloat_prefix(p, limit, &v[i]);
-		if (!n || !is_sep(p[n]))
+	while (is_sep(*p))
+		p++;
+	const char *e;
+	if (fmt_numrow_parse(p, limit, FMT_NUMROW_BLANKS, v, 6, &e) == 6) { /* all six at once */
+		p = e;
+		if (!is_sep(*p))
 			return 0;
-		p += n;
+	} else {
+		for (int i = 0; i < 6; i++) {
+			while (is_sep(*p))
+				p++;
+			size_t n = fmt_fastfloat_prefix(p, limit, &v[i]);
+			if (!n || !is_sep(p[n]))
+				return 0;
+			p += n;
+		}
 	}
 	while (is_sep(*p))
 		p++;

@@ -19,12 +19,16 @@ test_bad_exe = executable('test_formats_bad', 'test_bad.c',
   dependencies : [formats_dep, m_dep])
 test('formats_bad', test_bad_exe, args : [meson.current_source_dir() / 'bad'],
   suite : ['formats'], env : test_env, timeout : 60)
+test('formats_bad_scalar', test_bad_exe, args : [meson.current_source_dir() / 'bad'],
+  suite : ['formats'], env : test_env_scalar, timeout : 60)
 
 test_real_exe = executable('test_formats_real', 'test_real.c',
   include_directories : [root_inc, build_inc],
   dependencies : [formats_dep, m_dep])
 test('formats_real', test_real_exe, args : [meson.current_source_dir() / 'ref'],
   suite : ['formats'], env : test_env, timeout : 120)
+test('formats_real_scalar', test_real_exe, args : [meson.current_source_dir() / 'ref'],
+  suite : ['formats'], env : test_env_scalar, timeout : 120)
 
 test_c3d_exe = executable('test_formats_c3d', 'test_c3d.c',
   include_directories : [root_inc, build_inc],
@@ -44,6 +48,8 @@ test_mutate_exe = executable('test_formats_mutate', 'test_mutate.c',
   dependencies : [formats_dep, m_dep])
 test('formats_mutate', test_mutate_exe, args : [meson.current_source_dir()],
   suite : ['formats'], env : test_env, timeout : 300)
+test('formats_mutate_scalar', test_mutate_exe, args : [meson.current_source_dir()],
+  suite : ['formats'], env : test_env_scalar, timeout : 300)
 
 # Real files: direct vs via marker CSV through the engine; jab.HTR stands on the floor.
 if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_key('mocap-clean')
@@ -70,3 +76,10 @@ test_outfile_exe = executable('test_formats_outfile', 'test_outfile.c',
   include_directories : [root_inc, build_inc],
   dependencies : [formats_dep])
 test('formats_outfile', test_outfile_exe, suite : ['formats'], env : test_env)
+
+test_numrow_exe = executable('test_formats_numrow', 'test_numrow.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_numrow', test_numrow_exe, suite : ['formats'], env : test_env, timeout : 60)
+test('formats_numrow_off', test_numrow_exe, suite : ['formats'], env : test_env_scalar,
+  timeout : 60)

@@ -1,0 +1,214 @@
+/* formats/numrow.c — fmt_numrow_parse: a row's plain decimals many at a time (see numrow.h).
+ *
+ * Per 64-byte window at p (80 readable bytes: a number's 16-byte load may start at byte 63):
+ * bit masks of the digits, points, minus signs, separators and NULs. A token starts at bit pos
+ * and ends at the next separator or NUL (len bytes; 1..16 accepted). Its shape is checked on
+ * the masks: only digits, at most one point with a digit on each side, a minus sign only first,
+ * 1..15 digits. Its value: the 16 bytes from its start, each minus '0', non-digits zeroed; one
+ * shuffle moves the fraction digits to the top lanes (the last digit to lane 15) and the integer
+ * digits to the lanes just below them (skipping the point), lanes without a source cleared
+ * (pshufb clears lanes whose index is negative); then pairs x10, x100, x10000 (multiply-adds)
+ * leave the two 8-digit halves, m = hi * 10^8 + lo, and the double is m / 10^f (f fraction
+ * digits) with the sign as its bit. A token that does not end inside the window starts the next
+ * window (tokens longer than 16 bytes are not ours anyway).
+ */
+#include "formats/numrow.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+
+static const double NUMROW_POW10[16] = {
+	1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+};
+
+/* Loaded 16 bytes at a time from an offset: NUMROW_IOTA + len holds j + len - 16 in lane j
+ * (the shuffle's source lanes for a right-aligned token of len bytes), NUMROW_LOWER + 16 - b
+ * holds -1 in the lanes j < b (those take their digit from one lane lower: the point). */
+static const signed char NUMROW_IOTA[32] = {
+	-16, -15, -14, -13, -12, -11, -10, -9, -8, -7, -6, -5, -4, -3, -2, -1,
+	0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
+};
+static const signed char NUMROW_LOWER[32] = {
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+};
+static const uint64_t NUMROW_SIGN[2][2] = { { 0, 0 }, { (uint64_t)1 << 63, 0 } };
+
+#define NUMROW_AVX2 __attribute__((target("avx2,bmi,bmi2")))
+
+/* A window's bit masks (bit i = byte p[i]). */
+typedef struct numrow_masks {
+	uint64_t dig, pt, sp, nul;
+} numrow_masks;
+
+NUMROW_AVX2 static inline uint64_t numrow_eq2(__m256i a, __m256i b, char c)
+{
+	__m256i k = _mm256_set1_epi8(c);
+	uint32_t lo = (uint32_t)_mm256_movemask_epi8(_mm256_cmpeq_epi8(a, k));
+	uint32_t hi = (uint32_t)_mm256_movemask_epi8(_mm256_cmpeq_epi8(b, k));
+	return (uint64_t)hi << 32 | lo;
+}
+
+NUMROW_AVX2 static inline __attribute__((always_inline)) numrow_masks
+numrow_window_avx2(const char *p, fmt_numrow_sep sep)
+{
+	__m256i a = _mm256_loadu_si256((const __m256i *)(const void *)p);
+	__m256i b = _mm256_loadu_si256((const __m256i *)(const void *)(p + 32));
+	__m256i c0 = _mm256_set1_epi8('0'), nine = _mm256_set1_epi8(9);
+	__m256i da = _mm256_sub_epi8(a, c0), db = _mm256_sub_epi8(b, c0);
+	numrow_masks m;
+	m.dig = (uint64_t)(uint32_t)_mm256_movemask_epi8(
+			_mm256_cmpeq_epi8(_mm256_min_epu8(db, nine), db)) << 32 |
+		(uint32_t)_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_min_epu8(da, nine), da));
+	m.pt = numrow_eq2(a, b, '.');
+	m.nul = numrow_eq2(a, b, '\0');
+	if (sep == FMT_NUMROW_BLANKS)
+		m.sp = numrow_eq2(a, b, ' ') | numrow_eq2(a, b, '\t') | numrow_eq2(a, b, '\r');
+	else
+		m.sp = numrow_eq2(a, b, sep == FMT_NUMROW_TAB ? '\t' : ',');
+	return m;
+}
+
+/* The value of the token of len bytes at t with nf digits after its point (point: 1 when it has
+ * one), its sign neg: see the file comment. m < 10^15 < 2^52, so m | 2^52's exponent bits read
+ * as a double is 2^52 + m exactly. */
+NUMROW_AVX2 static inline __attribute__((always_inline)) void
+numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, double *out)
+{
+	__m128i d = _mm_subs_epu8(_mm_loadu_si128((const __m128i *)(const void *)t),
+				  _mm_set1_epi8('0')); /* '-' and '.' saturate to 0 */
+	unsigned b = point ? 16 - nf : 0;
+	__m128i idx = _mm_add_epi8(
+		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_IOTA + len)),
+		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_LOWER + 16 - b)));
+	__m128i x = _mm_shuffle_epi8(d, idx);
+	x = _mm_maddubs_epi16(x, _mm_set1_epi16(0x010a));
+	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00010064));
+	x = _mm_packs_epi32(x, x);
+	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00012710)); /* dword 0: high 8 digits, 1: low 8 */
+	__m128i m = _mm_add_epi64(_mm_mul_epu32(x, _mm_set1_epi64x(100000000)),
+				  _mm_srli_epi64(x, 32));
+	__m128d r = _mm_sub_sd(_mm_castsi128_pd(_mm_or_si128(m, _mm_set1_epi64x(0x4330000000000000))),
+			       _mm_set_sd(4503599627370496.0));
+	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[nf]));
+	r = _mm_xor_pd(r, _mm_loadu_pd((const double *)(const void *)NUMROW_SIGN[neg]));
+	_mm_store_sd(out, r);
+}
+
+/* The run for one separator kind (a constant after inlining). Bytes classified per window: num
+ * (digits and points), pt (points), sp (separators), term (separators and NULs); the minus sign
+ * and the row's end are read as bytes. */
+NUMROW_AVX2 static inline __attribute__((always_inline)) size_t
+numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, size_t max,
+	   const char **end)
+{
+	const char *p = s, *done = s;
+	double *o = out, *o_end = out + max;
+	int first = 1;
+	while (o < o_end && limit - p >= 80) {
+		numrow_masks w = numrow_window_avx2(p, sep);
+		uint64_t num = w.dig | w.pt, term = w.sp | w.nul;
+		unsigned pos = 0;
+		if (sep == FMT_NUMROW_BLANKS && !first) /* a window may open inside a blank run */
+			pos = ~w.sp ? (unsigned)__builtin_ctzll(~w.sp) : 64;
+		first = 0;
+		while (pos < 64) {
+			uint64_t rest = term >> pos;
+			if (!rest)
+				break; /* the token ends in a later window */
+			unsigned len = (unsigned)__builtin_ctzll(rest);
+			if (len - 1 > 15)
+				goto stop; /* empty or longer than 16 bytes */
+			uint64_t tok = _bzhi_u64(~(uint64_t)0, len) << pos; /* pos + len < 64 */
+			uint64_t neg = p[pos] == '-', ptk = w.pt & tok;
+			if ((tok & ~num) != neg << pos || (ptk & (ptk - 1)))
+				goto stop; /* another byte, a '-' not first, two points */
+			unsigned nd = len - (unsigned)neg - (ptk != 0);
+			unsigned nf = ptk ? pos + len - 1 - (unsigned)__builtin_ctzll(ptk) : 0;
+			if (nd - 1 > 14 || (ptk && (nf == 0 || nf == nd)))
+				goto stop; /* no digit, 16 digits, none after or before the point */
+			numrow_value(p + pos, len, nf, ptk != 0, neg, o++);
+			pos += len;
+			done = p + pos;
+			if (o == o_end || !p[pos])
+				goto stop;
+			if (sep == FMT_NUMROW_BLANKS) {
+				uint64_t ns = ~w.sp >> pos; /* 0: blanks to the window end */
+				pos = ns ? pos + (unsigned)__builtin_ctzll(ns) : 64;
+			} else {
+				pos++;
+			}
+		}
+		if (pos == 0)
+			goto stop; /* a token of 64 bytes or more */
+		p += pos;
+	}
+stop:
+	*end = done;
+	return (size_t)(o - out);
+}
+
+#define NUMROW_VARIANT(name, sep)                                                              \
+	NUMROW_AVX2 static size_t name(const char *s, const char *limit, double *out,         \
+				       size_t max, const char **end)                          \
+	{                                                                                      \
+		return numrow_run(s, limit, sep, out, max, end);                               \
+	}
+NUMROW_VARIANT(numrow_blanks, FMT_NUMROW_BLANKS)
+NUMROW_VARIANT(numrow_tab, FMT_NUMROW_TAB)
+NUMROW_VARIANT(numrow_comma, FMT_NUMROW_COMMA)
+
+/* 1 with AVX2 (and BMI1/2), 0 without or when MOCAP_NUMROW=off is in the environment (tests and
+ * benchmarks compare the readers with and without it). An AVX-512BW form (one 64-byte compare
+ * per class) measured 20 % slower than this one on the AMD EPYC of our hosts, so there is none. */
+static int numrow_use = -1; /* set once, before main (no race) */
+
+__attribute__((constructor)) static void numrow_init(void)
+{
+	const char *e = getenv("MOCAP_NUMROW");
+	numrow_use = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") &&
+		     __builtin_cpu_supports("bmi2") && !(e && !strcmp(e, "off"));
+}
+
+int fmt_numrow_available(void)
+{
+	if (numrow_use < 0)
+		numrow_init();
+	return numrow_use;
+}
+
+size_t fmt_numrow_parse(const char *s, const char *limit, fmt_numrow_sep sep, double *out,
+			size_t max, const char **end)
+{
+	switch (numrow_use * 3 + (int)sep) {
+	case 3: return numrow_blanks(s, limit, out, max, end);
+	case 4: return numrow_tab(s, limit, out, max, end);
+	case 5: return numrow_comma(s, limit, out, max, end);
+	default:
+		*end = s;
+		return 0;
+	}
+}
+
+#else
+
+int fmt_numrow_available(void)
+{
+	return 0;
+}
+
+size_t fmt_numrow_parse(const char *s, const char *limit, fmt_numrow_sep sep, double *out,
+			size_t max, const char **end)
+{
+	(void)limit;
+	(void)sep;
+	(void)out;
+	(void)max;
+	*end = s;
+	return 0;
+}
+
+#endif

@@ -370,6 +370,11 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	printf("formats benchmark: %d markers x %ld frames per file (temp dir %s)\n", nm, nf, dir);
+	/* The engine is timed before and after the readers and the faster figure is the yardstick:
+	 * in one process its speed was seen to differ by up to 1.5x between the two (cache
+	 * placement of its buffers after the readers' work), and the target must hold against
+	 * the fast engine. */
+	double efps0 = engine_fps();
 	static const char *const names[5] = { "csv", "htr", "bvh", "trc", "c3d" };
 	double fps[5];
 	fps[0] = run("csv", gen_csv);
@@ -379,8 +384,10 @@ int main(int argc, char **argv)
 	fps[4] = run("c3d", gen_c3d);
 	if (!keep)
 		rmdir(dir);
-	double efps = engine_fps();
-	printf("engine (all tiers, %d markers, 120 Hz, input precomputed, best of 3): %.0f frames/s (process CPU time)\n", nm, efps);
+	double efps1 = engine_fps(), efps = efps0 > efps1 ? efps0 : efps1;
+	printf("engine (all tiers, %d markers, 120 Hz, input precomputed, best of 3): %.0f frames/s "
+	       "before the readers, %.0f after; the faster is used (process CPU time)\n", nm, efps0,
+	       efps1);
 	printf("reading / engine speed (target >= 5x, so reading is never the bottleneck):\n");
 	for (int i = 0; i < 5; i++)
 		printf("  %-4s %6.1fx  %s\n", names[i], fps[i] / efps, fps[i] >= 5 * efps ? "met" : "MISSED");

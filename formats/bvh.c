@@ -42,6 +42,11 @@ typedef struct bvh_joint {
 	unsigned char ch[6];    /* CH_* in listed order */
 	int has_children;       /* its global rotation is needed (set at open) */
 	fmt_xform glob;         /* current frame (glob.r only when has_children) */
+	double col[3][4];       /* the vector form's glob.r: columns, padded to 4 */
+	double tv[4];           /* the vector form's glob.t, padded */
+	size_t ch_off;          /* index of its first channel in a frame's values */
+	size_t rot_off;         /* index of its first needed sine (joints with children) */
+	int depth;              /* 0 for a ROOT */
 } bvh_joint;
 
 typedef struct bvh_state {
@@ -59,7 +64,11 @@ typedef struct bvh_state {
 	double *rot;            /* 3 * nch: their angles, sines, cosines this frame */
 	uint64_t n_frames;      /* Frames: */
 	uint64_t frame;         /* frames returned */
+	int fk_vec;             /* forward kinematics with AVX2 (bvh_fk_avx2) */
+	size_t *order;          /* joints by depth (parents first): the vector form's order */
 } bvh_state;
+
+static int bvh_fk_avx2_available(void);
 
 /* Next whitespace token across lines, or NULL at EOF (*rc = 0) or on error (*rc < 0). */
 static char *tok(bvh_state *st, int *rc, fmt_error *err)
@@ -345,6 +354,7 @@ static void bvh_close(fmt_reader *r)
 	free(st->j);
 	free(st->vals);
 	free(st->rot_idx);
+	free(st->order);
 	free(st->rot);
 	free(st);
 	r->state = NULL;
@@ -380,10 +390,29 @@ static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		fmt_err_set(err, "%s: out of memory", r->path);
 		return -ENOMEM;
 	}
-	for (size_t i = 0, ci = 0; i < st->n; i++)
-		for (int q = 0; q < st->j[i].nch; q++, ci++)
-			if (st->j[i].has_children && st->j[i].ch[q] > CH_ZPOS)
+	st->fk_vec = bvh_fk_avx2_available();
+	st->order = malloc(st->n * sizeof(size_t));
+	if (!st->order) {
+		fmt_err_set(err, "%s: out of memory", r->path);
+		return -ENOMEM;
+	}
+	int max_depth = 0;
+	for (size_t i = 0, ci = 0; i < st->n; i++) {
+		bvh_joint *j = &st->j[i];
+		j->ch_off = ci;
+		j->rot_off = st->nrot;
+		j->depth = j->parent < 0 ? 0 : st->j[j->parent].depth + 1; /* parents come first */
+		if (j->depth > max_depth)
+			max_depth = j->depth;
+		for (int q = 0; q < j->nch; q++, ci++)
+			if (j->has_children && j->ch[q] > CH_ZPOS)
 				st->rot_idx[st->nrot++] = ci;
+	}
+	size_t no = 0;
+	for (int d = 0; d <= max_depth; d++)
+		for (size_t i = 0; i < st->n; i++)
+			if (st->j[i].depth == d)
+				st->order[no++] = i;
 	if ((rc = fmt_reader_alloc_markers(r, st->n, 1, err)) < 0)
 		return rc;
 	for (size_t i = 0; i < st->n; i++) {
@@ -473,33 +502,10 @@ static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *
 	return 0;
 }
 
-static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
+/* Forward kinematics of one frame from st->vals and the sines / cosines of its rotation
+ * channels (joints with children, in channel order) into pos. */
+static void bvh_fk_scalar(bvh_state *st, const double *sn, const double *cs, double *pos)
 {
-	bvh_state *st = r->state;
-	if (st->frame >= st->n_frames)
-		return 0; /* lines after the announced frames are ignored */
-	int rc;
-	char *p;
-	do {
-		rc = fmt_cursor_next(&st->cur, &p, r->path, err);
-		if (rc < 0)
-			return rc;
-		if (rc == 0) {
-			fmt_err_set(err, "%s:%llu: the file ends after %llu frames; Frames: says %llu",
-				    r->path, (unsigned long long)st->cur.lineno,
-				    (unsigned long long)st->frame, (unsigned long long)st->n_frames);
-			return -EINVAL;
-		}
-		while (*p == ' ' || *p == '\t')
-			p++;
-	} while (!*p);
-	if ((rc = parse_values(r, st, p, err)) < 0)
-		return rc;
-	/* all sines and cosines of the frame in one batch */
-	double *ang = st->rot, *sn = st->rot + st->nch, *cs = st->rot + 2 * st->nch;
-	for (size_t k = 0; k < st->nrot; k++)
-		ang[k] = st->vals[st->rot_idx[k]];
-	fmt_kin_sincosd_n(ang, st->nrot, sn, cs);
 	const double *c = st->vals;
 	for (size_t i = 0; i < st->n; i++) {
 		bvh_joint *j = &st->j[i];
@@ -535,6 +541,133 @@ static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 					       pg->r[k][2] * lt[2] + pg->t[k];
 		memcpy(pos + 3 * i, j->glob.t, sizeof(j->glob.t));
 	}
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define BVH_AVX2 __attribute__((target("avx2")))
+
+/* bvh_fk_scalar with the rotation's columns as 4-lane vectors (rows 0..2): each rotation is two
+ * column updates of two products and a sum, the translation three products and sums, in the
+ * scalar form's order (no FMA in the target): the same bits. A root's first rotation is the
+ * exact axis matrix, as there. Joints are taken by depth, not in file order: consecutive ones
+ * are then mostly siblings and cousins, independent of each other, so the processor overlaps
+ * them instead of waiting on each parent-to-child chain. */
+BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double *cs0,
+				 double *pos)
+{
+	for (size_t o = 0; o < st->n; o++) {
+		size_t i = st->order[o];
+		bvh_joint *j = &st->j[i];
+		const double *c = st->vals + j->ch_off, *sn = sn0 + j->rot_off, *cs = cs0 + j->rot_off;
+		const bvh_joint *pj = j->parent < 0 ? NULL : &st->j[j->parent];
+		double lt[4] = { j->offset[0], j->offset[1], j->offset[2], 0 };
+		__m256d col[3];
+		int rotated = 0;
+		if (pj)
+			for (int q = 0; q < 3; q++)
+				col[q] = _mm256_loadu_pd(pj->col[q]);
+		else
+			for (int q = 0; q < 3; q++)
+				col[q] = _mm256_setr_pd(q == 0, q == 1, q == 2, 0);
+		for (int q = 0; q < j->nch; q++) {
+			double x = *c++;
+			int ch = j->ch[q];
+			if (ch <= CH_ZPOS) {
+				lt[ch] += x;
+			} else if (j->has_children) {
+				int ax = ch - CH_XROT, cj = ax == 0 ? 1 : 0, ck = ax == 2 ? 1 : 2;
+				double sj = ax == 1 ? -*sn : *sn;
+				if (!pj && !rotated) { /* identity times R is R: the axis matrix */
+					double m[3][4] = { { 0 } };
+					m[ax][ax] = 1;
+					m[cj][cj] = *cs;
+					m[cj][ck] = sj;
+					m[ck][cj] = -sj;
+					m[ck][ck] = *cs;
+					for (int k = 0; k < 3; k++)
+						col[k] = _mm256_loadu_pd(m[k]);
+				} else {
+					__m256d vc = _mm256_set1_pd(*cs), vs = _mm256_set1_pd(sj);
+					__m256d vn = _mm256_set1_pd(-sj);
+					__m256d a = _mm256_add_pd(_mm256_mul_pd(col[cj], vc),
+								  _mm256_mul_pd(col[ck], vs));
+					__m256d b = _mm256_add_pd(_mm256_mul_pd(col[cj], vn),
+								  _mm256_mul_pd(col[ck], vc));
+					col[cj] = a;
+					col[ck] = b;
+				}
+				rotated = 1;
+				sn++;
+				cs++;
+			}
+		}
+		__m256d t;
+		if (pj) {
+			t = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(pj->col[0]), _mm256_set1_pd(lt[0])),
+					  _mm256_mul_pd(_mm256_loadu_pd(pj->col[1]), _mm256_set1_pd(lt[1])));
+			t = _mm256_add_pd(t, _mm256_mul_pd(_mm256_loadu_pd(pj->col[2]),
+							   _mm256_set1_pd(lt[2])));
+			t = _mm256_add_pd(t, _mm256_loadu_pd(pj->tv));
+		} else {
+			t = _mm256_loadu_pd(lt);
+		}
+		if (j->has_children)
+			for (int q = 0; q < 3; q++)
+				_mm256_storeu_pd(j->col[q], col[q]);
+		_mm256_storeu_pd(j->tv, t);
+		_mm_storeu_pd(pos + 3 * i, _mm256_castpd256_pd128(t));
+		_mm_store_sd(pos + 3 * i + 2, _mm256_extractf128_pd(t, 1));
+	}
+}
+
+static int bvh_fk_avx2_available(void)
+{
+	return __builtin_cpu_supports("avx2") && fmt_numrow_available();
+}
+#else
+static void bvh_fk_avx2(bvh_state *st, const double *sn, const double *cs, double *pos)
+{
+	bvh_fk_scalar(st, sn, cs, pos);
+}
+
+static int bvh_fk_avx2_available(void)
+{
+	return 0;
+}
+#endif
+
+static int bvh_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
+{
+	bvh_state *st = r->state;
+	if (st->frame >= st->n_frames)
+		return 0; /* lines after the announced frames are ignored */
+	int rc;
+	char *p;
+	do {
+		rc = fmt_cursor_next(&st->cur, &p, r->path, err);
+		if (rc < 0)
+			return rc;
+		if (rc == 0) {
+			fmt_err_set(err, "%s:%llu: the file ends after %llu frames; Frames: says %llu",
+				    r->path, (unsigned long long)st->cur.lineno,
+				    (unsigned long long)st->frame, (unsigned long long)st->n_frames);
+			return -EINVAL;
+		}
+		while (*p == ' ' || *p == '\t')
+			p++;
+	} while (!*p);
+	if ((rc = parse_values(r, st, p, err)) < 0)
+		return rc;
+	/* all sines and cosines of the frame in one batch */
+	double *ang = st->rot, *sn = st->rot + st->nch, *cs = st->rot + 2 * st->nch;
+	for (size_t k = 0; k < st->nrot; k++)
+		ang[k] = st->vals[st->rot_idx[k]];
+	fmt_kin_sincosd_n(ang, st->nrot, sn, cs);
+	if (st->fk_vec)
+		bvh_fk_avx2(st, sn, cs, pos);
+	else
+		bvh_fk_scalar(st, sn, cs, pos);
 	*t = (double)st->frame / r->info.rate;
 	st->frame++;
 	return 1;

@@ -12,6 +12,10 @@ foreach name, src : formats_tests
     include_directories : [root_inc, build_inc],
     dependencies : [formats_dep, m_dep])
   test(name, exe, suite : ['formats'], env : test_env, timeout : 60)
+  if name != 'formats_kin'
+    # the readers' AVX2 paths off (MOCAP_NUMROW=off): the scalar paths give the same answers
+    test(name + '_scalar', exe, suite : ['formats'], env : test_env_scalar, timeout : 60)
+  endif
 endforeach
 
 test_bad_exe = executable('test_formats_bad', 'test_bad.c',

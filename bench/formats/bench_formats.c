@@ -1,7 +1,9 @@
 /* bench/formats/bench_formats.c — parse speed of every reader (MB/s, frames/s).
  * Generates one synthetic file per format in a temporary directory (default 58 markers x
  * 100,000 frames; argv[1] = frames, argv[2] = markers), then times fmt_reader_open + reading
- * every frame (which includes the CSV time-column pre-pass and the HTR index pass), best of 3 passes. Values are
+ * every frame (which includes the CSV time-column pre-pass and the HTR index pass). Each reader
+ * pass is paired with an engine timing just before it (5 pairs per format); the ratio quoted is
+ * the median of the pairs' ratios (the shared machine's speed drifts). Values are
  * smooth sinusoids written as the usual writers do (CSV "%.17g", HTR/TRC "%f"-style, BVH "%.4f",
  * C3D Intel floats; MOCAP_BENCH_KEEP=1 keeps the files for profiling); prints peak RSS to show memory does not grow with the file, and compares
  * each reader's frames/s with the engine's on the same CPU clock (target >= 5x). Not a test.
@@ -245,7 +247,7 @@ static void gen_c3d(const char *path)
 
 /* Frames per second of the engine (all tiers, defaults) on nm markers, the same CPU clock. The
  * input is computed before the clock starts (1200 frames replayed with a growing offset, so no
- * sin() is timed), after a warm-up run; best of 3 runs of 20000 frames, as bench/engine does. */
+ * sin() is timed); one timing per call (the caller pairs it with a reader pass). */
 static double engine_run(char **names, const double *in, long period, long frames)
 {
 	dsp_engine_config cfg;
@@ -273,35 +275,86 @@ static double engine_run(char **names, const double *in, long period, long frame
 	return dt;
 }
 
-static double engine_fps(void)
+/* The engine's input and names, made once (engine_setup) and reused by every timing. */
+static char **eng_names;
+static double *eng_in;
+static const long eng_period = 1200;
+
+static void engine_setup(void)
 {
-	char **names = calloc((size_t)nm, sizeof(char *));
+	eng_names = calloc((size_t)nm, sizeof(char *));
 	for (int m = 0; m < nm; m++) {
-		names[m] = malloc(16);
-		snprintf(names[m], 16, "M%02d", m);
+		eng_names[m] = malloc(16);
+		snprintf(eng_names[m], 16, "M%02d", m);
 	}
-	const long period = 1200;
-	double *in = malloc((size_t)period * 3 * (size_t)nm * sizeof(double));
-	for (long i = 0; i < period; i++)
+	eng_in = malloc((size_t)eng_period * 3 * (size_t)nm * sizeof(double));
+	for (long i = 0; i < eng_period; i++)
 		for (int m = 0; m < nm; m++)
 			for (int k = 0; k < 3; k++)
-				in[(size_t)i * 3 * (size_t)nm + 3 * (size_t)m + (size_t)k] = val(m, i, k);
-	long frames = nf < 20000 ? nf : 20000;
-	double best = 1e30;
-	engine_run(names, in, period, frames < 2400 ? frames : 2400); /* warm-up */
-	for (int r = 0; r < 3; r++) {
-		double dt = engine_run(names, in, period, frames);
-		if (dt > 0 && dt < best)
-			best = dt;
-	}
-	for (int m = 0; m < nm; m++)
-		free(names[m]);
-	free(names);
-	free(in);
-	return (double)frames / best;
+				eng_in[(size_t)i * 3 * (size_t)nm + 3 * (size_t)m + (size_t)k] =
+					val(m, i, k);
+	long frames = nf < 2400 ? nf : 2400;
+	engine_run(eng_names, eng_in, eng_period, frames); /* warm-up */
 }
 
-static double run(const char *name, void (*gen)(const char *))
+static void engine_teardown(void)
+{
+	for (int m = 0; m < nm; m++)
+		free(eng_names[m]);
+	free(eng_names);
+	free(eng_in);
+}
+
+/* One timing of the engine: frames/s over min(frames, 20000) frames. */
+static double engine_fps_once(void)
+{
+	long frames = nf < 20000 ? nf : 20000;
+	double dt = engine_run(eng_names, eng_in, eng_period, frames);
+	return dt > 0 ? (double)frames / dt : 0;
+}
+
+/* One pass of a reader over path: frames/s (open included), or 0 on an error. */
+static double read_pass(const char *name, const char *path, long *frames_out, size_t *n_out,
+			double *sum_out)
+{
+	double t0 = now();
+	fmt_error err;
+	fmt_reader *r = fmt_reader_open(path, FMT_AUTO, NULL, &err);
+	if (!r) {
+		printf("%-4s open failed: %s\n", name, err.msg);
+		return 0;
+	}
+	size_t n = fmt_reader_info(r)->n_markers;
+	double *pos = malloc(3 * n * sizeof(double)), t, sum = 0;
+	long frames = 0;
+	int rc;
+	while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
+		sum += pos[0] + pos[3 * n - 1];
+		frames++;
+	}
+	double d = now() - t0;
+	if (rc < 0)
+		printf("%-4s read error: %s\n", name, err.msg);
+	free(pos);
+	fmt_reader_destroy(&r);
+	*frames_out = frames;
+	*n_out = n;
+	*sum_out = sum;
+	return rc < 0 || d <= 0 ? 0 : (double)frames / d;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+#define PAIRS 5
+
+/* Reader frames/s (best pass) and its ratio to the engine: the median over PAIRS pairs of one
+ * engine timing and one reader pass taken right after each other, so that both halves of a
+ * ratio see the same state of the shared machine (its speed drifts by 1.5x over minutes). */
+static double run(const char *name, void (*gen)(const char *), double *ratio, double *eng_best)
 {
 	char path[512];
 	snprintf(path, sizeof(path), "%s/bench.%s", dir, name);
@@ -311,45 +364,34 @@ static double run(const char *name, void (*gen)(const char *))
 	struct stat sb;
 	stat(path, &sb);
 	double mb = sb.st_size / 1e6;
-	/* best of 3 passes, like the engine's figure: the same statistic on both sides */
-	double dt = 1e30, sum = 0;
+	double best = 0, ebest = 0, rat[PAIRS], sum = 0;
 	long frames = 0;
 	size_t n = 0;
-	for (int pass = 0; pass < 3; pass++) {
-		t0 = now();
-		fmt_error err;
-		fmt_reader *r = fmt_reader_open(path, FMT_AUTO, NULL, &err);
-		if (!r) {
-			printf("%-4s open failed: %s\n", name, err.msg);
+	for (int k = 0; k < PAIRS; k++) {
+		double e = engine_fps_once();
+		double f = read_pass(name, path, &frames, &n, &sum);
+		if (f <= 0) {
 			unlink(path);
 			return 0;
 		}
-		n = fmt_reader_info(r)->n_markers;
-		double *pos = malloc(3 * n * sizeof(double)), t;
-		int rc;
-		sum = 0;
-		frames = 0;
-		while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
-			sum += pos[0] + pos[3 * n - 1];
-			frames++;
-		}
-		double d = now() - t0;
-		if (d < dt)
-			dt = d;
-		if (rc < 0)
-			printf("%-4s read error: %s\n", name, err.msg);
-		free(pos);
-		fmt_reader_destroy(&r);
+		rat[k] = e > 0 ? f / e : 0;
+		best = f > best ? f : best;
+		ebest = e > ebest ? e : ebest;
 	}
+	qsort(rat, PAIRS, sizeof(double), cmp_double);
+	*ratio = rat[PAIRS / 2];
+	*eng_best = ebest;
 	struct rusage ru;
 	getrusage(RUSAGE_SELF, &ru);
-	printf("%-4s %8.1f MB %7ld frames x %3zu markers: read %7.3f s = %7.1f MB/s %9.0f "
-	       "frames/s (best of 3), peak RSS so far %ld MB (generate %.2f s; checksum %.6g)\n",
-	       name, mb, frames, n, dt, mb / dt, frames / dt, ru.ru_maxrss / 1024, tgen, sum);
+	printf("%-4s %8.1f MB %7ld frames x %3zu markers: %7.1f MB/s %9.0f frames/s (best of %d), "
+	       "engine %6.0f frames/s (best), reading/engine %4.1fx (median of %d pairs, %.1f-%.1f); "
+	       "peak RSS %ld MB (generate %.2f s; checksum %.6g)\n",
+	       name, mb, frames, n, mb * best / (double)frames, best, PAIRS, ebest, *ratio, PAIRS,
+	       rat[0], rat[PAIRS - 1], ru.ru_maxrss / 1024, tgen, sum);
 	fflush(stdout);
 	if (!keep)
 		unlink(path);
-	return frames / dt;
+	return best;
 }
 
 int main(int argc, char **argv)
@@ -370,26 +412,19 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	printf("formats benchmark: %d markers x %ld frames per file (temp dir %s)\n", nm, nf, dir);
-	/* The engine is timed before and after the readers and the faster figure is the yardstick:
-	 * in one process its speed was seen to differ by up to 1.5x between the two (cache
-	 * placement of its buffers after the readers' work), and the target must hold against
-	 * the fast engine. */
-	double efps0 = engine_fps();
+	engine_setup();
 	static const char *const names[5] = { "csv", "htr", "bvh", "trc", "c3d" };
-	double fps[5];
-	fps[0] = run("csv", gen_csv);
-	fps[1] = run("htr", gen_htr);
-	fps[2] = run("bvh", gen_bvh);
-	fps[3] = run("trc", gen_trc);
-	fps[4] = run("c3d", gen_c3d);
+	void (*const gens[5])(const char *) = { gen_csv, gen_htr, gen_bvh, gen_trc, gen_c3d };
+	double ratio[5] = { 0 }, eng[5] = { 0 };
+	for (int i = 0; i < 5; i++)
+		run(names[i], gens[i], &ratio[i], &eng[i]);
+	engine_teardown();
 	if (!keep)
 		rmdir(dir);
-	double efps1 = engine_fps(), efps = efps0 > efps1 ? efps0 : efps1;
-	printf("engine (all tiers, %d markers, 120 Hz, input precomputed, best of 3): %.0f frames/s "
-	       "before the readers, %.0f after; the faster is used (process CPU time)\n", nm, efps0,
-	       efps1);
+	printf("engine: all tiers, %d markers, 120 Hz, input precomputed, min(frames, 20000) per "
+	       "timing (process CPU time)\n", nm);
 	printf("reading / engine speed (target >= 5x, so reading is never the bottleneck):\n");
 	for (int i = 0; i < 5; i++)
-		printf("  %-4s %6.1fx  %s\n", names[i], fps[i] / efps, fps[i] >= 5 * efps ? "met" : "MISSED");
+		printf("  %-4s %6.1fx  %s\n", names[i], ratio[i], ratio[i] >= 5 ? "met" : "MISSED");
 	return 0;
 }

@@ -562,14 +562,17 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 		const double *c = st->vals + j->ch_off, *sn = sn0 + j->rot_off, *cs = cs0 + j->rot_off;
 		const bvh_joint *pj = j->parent < 0 ? NULL : &st->j[j->parent];
 		double lt[4] = { j->offset[0], j->offset[1], j->offset[2], 0 };
-		__m256d col[3];
+		__m256d c0, c1, c2; /* named, not an array: kept in registers */
 		int rotated = 0;
-		if (pj)
-			for (int q = 0; q < 3; q++)
-				col[q] = _mm256_loadu_pd(pj->col[q]);
-		else
-			for (int q = 0; q < 3; q++)
-				col[q] = _mm256_setr_pd(q == 0, q == 1, q == 2, 0);
+		if (pj) {
+			c0 = _mm256_loadu_pd(pj->col[0]);
+			c1 = _mm256_loadu_pd(pj->col[1]);
+			c2 = _mm256_loadu_pd(pj->col[2]);
+		} else {
+			c0 = _mm256_setr_pd(1, 0, 0, 0);
+			c1 = _mm256_setr_pd(0, 1, 0, 0);
+			c2 = _mm256_setr_pd(0, 0, 1, 0);
+		}
 		for (int q = 0; q < j->nch; q++) {
 			double x = *c++;
 			int ch = j->ch[q];
@@ -585,17 +588,25 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 					m[cj][ck] = sj;
 					m[ck][cj] = -sj;
 					m[ck][ck] = *cs;
-					for (int k = 0; k < 3; k++)
-						col[k] = _mm256_loadu_pd(m[k]);
+					c0 = _mm256_loadu_pd(m[0]);
+					c1 = _mm256_loadu_pd(m[1]);
+					c2 = _mm256_loadu_pd(m[2]);
 				} else {
 					__m256d vc = _mm256_set1_pd(*cs), vs = _mm256_set1_pd(sj);
 					__m256d vn = _mm256_set1_pd(-sj);
-					__m256d a = _mm256_add_pd(_mm256_mul_pd(col[cj], vc),
-								  _mm256_mul_pd(col[ck], vs));
-					__m256d b = _mm256_add_pd(_mm256_mul_pd(col[cj], vn),
-								  _mm256_mul_pd(col[ck], vc));
-					col[cj] = a;
-					col[ck] = b;
+#define BVH_ROT(J, K)                                                                  \
+	do {                                                                           \
+		__m256d a_ = _mm256_add_pd(_mm256_mul_pd(J, vc), _mm256_mul_pd(K, vs)); \
+		K = _mm256_add_pd(_mm256_mul_pd(J, vn), _mm256_mul_pd(K, vc));         \
+		J = a_;                                                                \
+	} while (0)
+					if (ax == 0)
+						BVH_ROT(c1, c2);
+					else if (ax == 1)
+						BVH_ROT(c0, c2);
+					else
+						BVH_ROT(c0, c1);
+#undef BVH_ROT
 				}
 				rotated = 1;
 				sn++;
@@ -612,9 +623,11 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 		} else {
 			t = _mm256_loadu_pd(lt);
 		}
-		if (j->has_children)
-			for (int q = 0; q < 3; q++)
-				_mm256_storeu_pd(j->col[q], col[q]);
+		if (j->has_children) {
+			_mm256_storeu_pd(j->col[0], c0);
+			_mm256_storeu_pd(j->col[1], c1);
+			_mm256_storeu_pd(j->col[2], c2);
+		}
 		_mm256_storeu_pd(j->tv, t);
 		_mm_storeu_pd(pos + 3 * i, _mm256_castpd256_pd128(t));
 		_mm_store_sd(pos + 3 * i + 2, _mm256_extractf128_pd(t, 1));

@@ -129,9 +129,18 @@ void fmt_kin_sincosd_n(const double *deg, size_t n, double *s, double *c)
 		oc ^= (((q + 1) >> 1) & 1) << 63;
 		memcpy(s + i, &os, sizeof(os));
 		memcpy(c + i, &oc, sizeof(oc));
-		for (size_t j = i; j < i + 4; j++) /* huge or not finite: the scalar's fmod path */
-			if (!(fabs(deg[j]) < 1e15))
-				fmt_kin_sincosd(deg[j], &s[j], &c[j]);
+		/* huge or not finite (|d| < 1e15 false, NaN included): the scalar's fmod path; one
+		 * vector compare for the four, the lanes' mask words or-ed */
+		kin_v4u du;
+		memcpy(&du, &d, sizeof(du));
+		kin_v4d ad;
+		kin_v4u au = du & 0x7fffffffffffffffull;
+		memcpy(&ad, &au, sizeof(ad));
+		kin_v4u ok = (kin_v4u)(ad < 1e15);
+		if (~(ok[0] & ok[1] & ok[2] & ok[3]))
+			for (size_t j = i; j < i + 4; j++)
+				if (!(fabs(deg[j]) < 1e15))
+					fmt_kin_sincosd(deg[j], &s[j], &c[j]);
 	}
 	for (; i < n; i++)
 		fmt_kin_sincosd(deg[i], &s[i], &c[i]);

@@ -6,6 +6,7 @@
 #define MOCAP_TESTS_TESTUTIL_H
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -42,6 +43,15 @@ static inline int test_tmpdir(char *dir, size_t n, const char *tag)
 		return -1;
 	}
 	return 0;
+}
+
+/* xorshift64: the next pseudo-random 64-bit value of *state (never 0 if the seed is not). */
+static inline uint64_t test_xorshift(uint64_t *state)
+{
+	*state ^= *state << 13;
+	*state ^= *state >> 7;
+	*state ^= *state << 17;
+	return *state;
 }
 
 static inline int test_done(const char *name)

@@ -14,10 +14,7 @@
 static uint64_t rs = 0x2545F4914F6CDD1Dull;
 static uint64_t rnd(void)
 {
-	rs ^= rs << 13;
-	rs ^= rs >> 7;
-	rs ^= rs << 17;
-	return rs;
+	return test_xorshift(&rs);
 }
 
 static const char *const tokens[] = { "{", "}", "[", "]", ",", ":", "\"", "null", "true", "1e999",

@@ -98,9 +98,11 @@ static inline int fmt_fastfloat_round(uint64_t hi, uint64_t lo, int e2, unsigned
 		t = lo << (lz - 64);
 	}
 	unsigned low = (unsigned)(t & 0x7ff);
-	if (low + slack >= 0x400 && low <= 0x400 + slack)
+	/* both tests without a data-dependent branch: low is about uniform, so "low >= 0x400 -
+	 * slack" and "low > 0x400" as branches were mispredicted half the time */
+	if (low - (0x400 - slack) <= 2 * slack) /* within slack of 0x400 (unsigned wrap below) */
 		return 0;
-	uint64_t mant = (t >> 11) + (low > 0x400); /* in [2^52, 2^53] */
+	uint64_t mant = (t >> 11) + ((low + 0x3ff) >> 11); /* + (low > 0x400); in [2^52, 2^53] */
 	int e = e2 + 64 - lz + 11;                  /* x = mant * 2^e */
 	if (mant >> 53) {
 		mant >>= 1;

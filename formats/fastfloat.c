@@ -190,7 +190,7 @@ static inline __attribute__((always_inline)) int scan(const char *s, const char 
 	}
 	*stop = p;
 	if (m == 0) {
-		*out = neg ? -0.0 : 0.0;
+		*out = fmt_fastfloat_signed(0.0, neg);
 		return 1;
 	}
 	return convert(m, exp10, neg, out);
@@ -263,7 +263,7 @@ int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 	if (p != end)
 		return 0;
 	if (m == 0) {
-		*out = neg ? -0.0 : 0.0;
+		*out = fmt_fastfloat_signed(0.0, neg);
 		return 1;
 	}
 	return convert(m, exp10, neg, out);

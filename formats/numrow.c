@@ -1,18 +1,21 @@
 /* formats/numrow.c — fmt_numrow_parse: a row's plain decimals many at a time (see numrow.h).
  *
  * Per 64-byte window at p (80 readable bytes: a number's 16-byte load may start at byte 63):
- * bit masks of the digits, points, minus signs, separators and NULs. A token starts at bit pos
- * and ends at the next separator or NUL (len bytes; 1..16 accepted). Its shape is checked on
- * the masks: only digits, at most one point with a digit on each side, a minus sign only first,
- * 1..15 digits. Its value: the 16 bytes from its start, each minus '0', non-digits zeroed; one
- * shuffle moves the fraction digits to the top lanes (the last digit to lane 15) and the integer
- * digits to the lanes just below them (skipping the point), lanes without a source cleared
- * (pshufb clears lanes whose index is negative); then pairs x10, x100, x10000 (multiply-adds)
- * leave the two 8-digit halves, m = hi * 10^8 + lo, and the double is m / 10^f (f fraction
- * digits) with the sign as its bit. A token that does not end inside the window starts the next
- * window (tokens longer than 16 bytes are not ours anyway).
+ * bit masks of the digits, points, separators and NULs. A token starts at bit pos and ends at
+ * the next separator or NUL (len bytes; 1..24 accepted). Its shape is checked on the masks:
+ * only digits, at most one point with a digit on each side, a minus sign only first, 1..19
+ * digits. Its value (up to 16 bytes and 15 digits): the 16 bytes from its start, each minus '0'
+ * (saturating: '-' and '.' become 0); one shuffle moves the fraction digits to the top lanes
+ * (the last digit to lane 15) and the integer digits to the lanes just below them (skipping the
+ * point), lanes without a source cleared (pshufb clears lanes whose index is negative); then
+ * pairs x10, x100, x10000 (multiply-adds) leave the two 8-digit halves, m = hi * 10^8 + lo, and
+ * the double is m / 10^f (f fraction digits) with the sign as its bit. A longer token is folded
+ * as its last 16 bytes and the bytes before them, then converted as numrow.h says. A token that
+ * does not end inside the window starts the next window (tokens of 64 bytes are not ours).
  */
 #include "formats/numrow.h"
+
+#include "formats/fastfloat.h"
 
 #include <stdint.h>
 #include <stdlib.h>
@@ -72,15 +75,14 @@ numrow_window_avx2(const char *p, fmt_numrow_sep sep)
 	return m;
 }
 
-/* The value of the token of len bytes at t with nf digits after its point (point: 1 when it has
- * one), its sign neg: see the file comment. m < 10^15 < 2^52, so m | 2^52's exponent bits read
- * as a double is 2^52 + m exactly. */
-NUMROW_AVX2 static inline __attribute__((always_inline)) void
-numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, double *out)
+/* The digits of the len (<= 16) bytes at t, right-aligned, with the point squeezed out when b
+ * > 0 (lanes j < b take their digit from one lane lower: b = 16 - digits after the point):
+ * dword 0 = the value of the top 8 digit lanes, dword 1 = of the low 8 (see the file comment). */
+NUMROW_AVX2 static inline __attribute__((always_inline)) __m128i
+numrow_fold(const char *t, unsigned len, unsigned b)
 {
 	__m128i d = _mm_subs_epu8(_mm_loadu_si128((const __m128i *)(const void *)t),
 				  _mm_set1_epi8('0')); /* '-' and '.' saturate to 0 */
-	unsigned b = point ? 16 - nf : 0;
 	__m128i idx = _mm_add_epi8(
 		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_IOTA + len)),
 		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_LOWER + 16 - b)));
@@ -88,7 +90,16 @@ numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, 
 	x = _mm_maddubs_epi16(x, _mm_set1_epi16(0x010a));
 	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00010064));
 	x = _mm_packs_epi32(x, x);
-	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00012710)); /* dword 0: high 8 digits, 1: low 8 */
+	return _mm_madd_epi16(x, _mm_set1_epi32(0x00012710));
+}
+
+/* The value of a token of len <= 16 bytes with at most 15 digits, nf of them after its point
+ * (point: 1 when it has one), its sign neg. m < 10^15 < 2^52, so m | 2^52's exponent bits read
+ * as a double is 2^52 + m exactly. */
+NUMROW_AVX2 static inline __attribute__((always_inline)) void
+numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, double *out)
+{
+	__m128i x = numrow_fold(t, len, point ? 16 - nf : 0);
 	__m128i m = _mm_add_epi64(_mm_mul_epu32(x, _mm_set1_epi64x(100000000)),
 				  _mm_srli_epi64(x, 32));
 	__m128d r = _mm_sub_sd(_mm_castsi128_pd(_mm_or_si128(m, _mm_set1_epi64x(0x4330000000000000))),
@@ -96,6 +107,32 @@ numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, 
 	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[nf]));
 	r = _mm_xor_pd(r, _mm_loadu_pd((const double *)(const void *)NUMROW_SIGN[neg]));
 	_mm_store_sd(out, r);
+}
+
+/* The value of a longer token (16 < len <= 24 bytes, or 16 digits; at most 19 digits), its point
+ * at k (len when none): the last 16 bytes and the h = len - 16 before them folded apart, m =
+ * head * 10^(tail digits) + tail < 10^19. Up to 2^53 Clinger's division; above, the 128-bit
+ * product of fmt_fastfloat_wide_frac, which declines near-halfway cases (returns 0: the run
+ * stops before this token and strtod decides). */
+NUMROW_AVX2 static inline __attribute__((always_inline)) int
+numrow_value_long(const char *t, unsigned len, unsigned k, unsigned nf, uint64_t neg,
+		  double *out)
+{
+	unsigned h = len - 16, in_tail = k >= h && k < len;
+	__m128i xt = numrow_fold(t + h, 16, in_tail ? 16 - nf : 0);
+	__m128i xh = numrow_fold(t, h, k < h ? 16 - (h - 1 - k) : 0);
+	uint64_t qt = (uint64_t)_mm_cvtsi128_si64(xt), qh = (uint64_t)_mm_cvtsi128_si64(xh);
+	uint64_t tail = (qt & 0xffffffffu) * 100000000u + (qt >> 32);
+	uint64_t m = (qh >> 32) * FMT_FASTFLOAT_POW10U[16 - in_tail] + tail;
+	if (m <= (uint64_t)1 << 53) {
+		double r = (double)(int64_t)m / FMT_FASTFLOAT_POW10D[nf]; /* nf <= 19: exact 10^nf */
+		uint64_t bits;
+		memcpy(&bits, &r, sizeof(bits));
+		bits |= neg << 63;
+		memcpy(out, &bits, sizeof(bits));
+		return 1;
+	}
+	return nf && fmt_fastfloat_wide_frac(m, nf, (int)neg, out);
 }
 
 /* The run for one separator kind (a constant after inlining). Bytes classified per window: num
@@ -120,17 +157,22 @@ numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, si
 			if (!rest)
 				break; /* the token ends in a later window */
 			unsigned len = (unsigned)__builtin_ctzll(rest);
-			if (len - 1 > 15)
-				goto stop; /* empty or longer than 16 bytes */
+			if (len - 1 > 23)
+				goto stop; /* empty or longer than 24 bytes */
 			uint64_t tok = _bzhi_u64(~(uint64_t)0, len) << pos; /* pos + len < 64 */
 			uint64_t neg = p[pos] == '-', ptk = w.pt & tok;
 			if ((tok & ~num) != neg << pos || (ptk & (ptk - 1)))
 				goto stop; /* another byte, a '-' not first, two points */
 			unsigned nd = len - (unsigned)neg - (ptk != 0);
-			unsigned nf = ptk ? pos + len - 1 - (unsigned)__builtin_ctzll(ptk) : 0;
-			if (nd - 1 > 14 || (ptk && (nf == 0 || nf == nd)))
-				goto stop; /* no digit, 16 digits, none after or before the point */
-			numrow_value(p + pos, len, nf, ptk != 0, neg, o++);
+			unsigned k = ptk ? (unsigned)__builtin_ctzll(ptk) - pos : len;
+			unsigned nf = ptk ? len - 1 - k : 0;
+			if (nd - 1 > 18 || (ptk && (nf == 0 || nf == nd)))
+				goto stop; /* no digit, 20 digits, none after or before the point */
+			if (len <= 16 && nd <= 15)
+				numrow_value(p + pos, len, nf, ptk != 0, neg, o);
+			else if (!numrow_value_long(p + pos, len, k, nf, neg, o))
+				goto stop;
+			o++;
 			pos += len;
 			done = p + pos;
 			if (o == o_end || !p[pos])

@@ -1,16 +1,18 @@
 /* formats/numrow.h — the numbers of a text row many at a time (AVX2 where the CPU has it).
  *
  * The text readers' rows are mostly plain decimals as writers print them ("%f", "%.4f",
- * "%.5f", frame numbers): an optional '-', 1..15 digits with at most one '.' between two of
- * them. fmt_numrow_parse reads a run of such numbers from a row: the row's bytes are classified
- * 64 at a time (digits, points, minus signs, separators, the row's end) into bit masks, each
- * token's extent and shape come from those masks with a few bit operations, and its digits are
- * right-aligned and the point squeezed out by one byte shuffle, then folded by three
- * multiply-adds. m <= 10^15 - 1 < 2^53 and at most 15 fraction digits, so the value is m / 10^f
- * by one IEEE division, correctly rounded (Clinger's fast path): bit for bit what strtod gives,
- * signed zeros included. Anything else (another shape, an empty cell, a long token, the last 80
- * bytes before the readable limit, a CPU without AVX2) ends the run: the caller goes on from
- * there with its general path. Pure: no I/O, no allocation.
+ * "%.5f", "%.17g", frame numbers): an optional '-', 1..19 digits with at most one '.' between two
+ * of them, 24 bytes at most. fmt_numrow_parse reads a run of such numbers from a row: the row's
+ * bytes are classified 64 at a time (digits, points, separators, the row's end) into bit masks,
+ * each token's extent and shape come from those masks with a few bit operations, and its digits
+ * are right-aligned and the point squeezed out by one byte shuffle per 16 bytes, then folded by
+ * three multiply-adds. Up to 15 digits (m < 2^53) the value is m / 10^f by one IEEE division,
+ * correctly rounded (Clinger's fast path); longer ones (the CSV writer's 17 digits) take the
+ * 128-bit product of fmt_fastfloat_wide_frac, which declines the near-halfway cases. Either way
+ * bit for bit what strtod gives, signed zeros included. Anything else (another shape, an empty
+ * cell, a long token, a declined conversion, the last 80 bytes before the readable limit, a CPU
+ * without AVX2) ends the run: the caller goes on from there with its general path. Pure: no
+ * I/O, no allocation.
  */
 #ifndef MOCAP_FORMATS_NUMROW_H
 #define MOCAP_FORMATS_NUMROW_H

@@ -1,10 +1,12 @@
 /* tests/formats/test_numrow.c — fmt_numrow_parse against a naive reference: a byte-by-byte
  * tokenizer with the shape rule of numrow.h (optional '-', 1..15 digits, at most one '.' with a
  * digit on each side, 16 bytes at most) and strtod for the values, compared bit for bit.
- * Rows are random mixes of numbers printed as "%.{0..15}f" and "%d" of magnitudes 1e-6..1e15
- * (both signs, leading zeros, signed zeros), tokens the fast form must leave to the caller
- * ("1e5", "+1", ".5", "5.", "1.2.3", "-", "nan", 17-byte and 16-digit numbers, "1#", empty
- * cells), in all three separator kinds with runs of blanks, CRs and trailing separators. Each
+ * Rows are random mixes of numbers printed as "%.{0..15}f", "%.{16..19}f", "%.17g" (the CSV
+ * writer's) and "%d" of magnitudes 1e-6..1e15 (both signs, leading zeros, signed zeros), tokens
+ * the fast form must leave to the caller ("1e5", "+1", ".5", "5.", "1.2.3", "-", "nan", 20
+ * digits, 25 bytes, integers above 2^53, "1#", empty cells), in all three separator kinds with
+ * runs of blanks, CRs and trailing separators; above 2^53 the reference declines what
+ * fmt_fastfloat_wide_frac declines (near halfway). Each
  * row is placed twice: with 100 readable bytes after its NUL, where the run must stop exactly
  * where the reference stops (count, values, end), and as the last bytes of an exact-size
  * allocation (limit = NUL + 1), where it may stop earlier but must agree on what it parsed and
@@ -15,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "formats/fastfloat.h"
 #include "formats/numrow.h"
 #include "tests/testutil.h"
 
@@ -32,14 +35,22 @@ static int is_sep(char c, fmt_numrow_sep sep)
 	return c == (sep == FMT_NUMROW_TAB ? '\t' : ',');
 }
 
+/* 1 when the token t[0..len) is numrow's: the shape, and for a value above 2^53 (longer than
+ * 16 bytes or 16 digits) the 128-bit conversion certain of its rounding (the vector form
+ * leaves the near-halfway cases to strtod: the same decision function, fmt_fastfloat_wide_frac,
+ * itself checked against strtod in test_fastfloat). */
 static int ref_shape(const char *t, size_t len)
 {
-	if (len < 1 || len > 16)
+	if (len < 1 || len > 24)
 		return 0;
-	size_t i = t[0] == '-', nd = 0, points = 0, k = 0;
+	size_t i = t[0] == '-', nd = 0, points = 0, k = 0, nf = 0;
+	uint64_t m = 0;
 	for (; i < len; i++) {
 		if (t[i] >= '0' && t[i] <= '9') {
 			nd++;
+			nf += points;
+			if (nd <= 19)
+				m = m * 10 + (uint64_t)(t[i] - '0');
 		} else if (t[i] == '.') {
 			points++;
 			k = i;
@@ -48,10 +59,14 @@ static int ref_shape(const char *t, size_t len)
 		}
 	}
 	size_t first = t[0] == '-';
-	if (points > 1 || nd < 1 || nd > 15)
+	if (points > 1 || nd < 1 || nd > 19)
 		return 0;
 	if (points && (k == first || k == len - 1))
 		return 0;
+	if ((len > 16 || nd > 15) && m > (uint64_t)1 << 53) {
+		double x;
+		return nf > 0 && fmt_fastfloat_wide_frac(m, (unsigned)nf, t[0] == '-', &x);
+	}
 	return 1;
 }
 
@@ -86,7 +101,9 @@ static void put_number(char *b, size_t cap)
 {
 	int kind = (int)(next_u() % 60);
 	static const char *const odd[] = { "1e5", "+1", ".5", "5.", "1.2.3", "-", "nan",
-					   "12345678901.234567", "1234567890123456",
+					   "12345678901.2345678901", "123456789012345678901",
+					   "-0.00000000000000000000001", "12345678901234567",
+					   "-9007199254740993",
 					   "1#", "", "-.5", "1-2", "0x10", "--1", "inf" };
 	if (kind == 0) {
 		snprintf(b, cap, "%s", odd[next_u() % (sizeof(odd) / sizeof(odd[0]))]);
@@ -99,6 +116,15 @@ static void put_number(char *b, size_t cap)
 	double v = (double)(next_u() % 1000000007u) / 1000000007.0 * mag;
 	if (next_u() % 3 == 0)
 		v = -v;
+	if (kind >= 40) { /* long: %.17g as our CSV writer, or 16..19 decimals */
+		if (kind >= 50) {
+			snprintf(b, cap, "%.17g", v);
+		} else {
+			int prec = 16 + (int)(next_u() % 4);
+			snprintf(b, cap, "%.*f", prec, v / mag);
+		}
+		return;
+	}
 	if (kind == 1) {
 		const char *sign = next_u() % 2 ? "-" : "";
 		snprintf(b, cap, "%s0.%0*d", sign, (int)(next_u() % 8 + 1), 0);

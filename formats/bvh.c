@@ -47,6 +47,9 @@ typedef struct bvh_joint {
 	size_t ch_off;          /* index of its first channel in a frame's values */
 	size_t rot_off;         /* index of its first needed sine (joints with children) */
 	int depth;              /* 0 for a ROOT */
+	int has_pos;            /* it has position channels */
+	int nrot;               /* its rotation channels when it has children, else 0 */
+	unsigned char rax[6];   /* their axes (0..2 = X..Z), in channel order */
 } bvh_joint;
 
 typedef struct bvh_state {
@@ -404,9 +407,14 @@ static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 		j->depth = j->parent < 0 ? 0 : st->j[j->parent].depth + 1; /* parents come first */
 		if (j->depth > max_depth)
 			max_depth = j->depth;
-		for (int q = 0; q < j->nch; q++, ci++)
-			if (j->has_children && j->ch[q] > CH_ZPOS)
+		for (int q = 0; q < j->nch; q++, ci++) {
+			if (j->ch[q] <= CH_ZPOS)
+				j->has_pos = 1;
+			else if (j->has_children) {
 				st->rot_idx[st->nrot++] = ci;
+				j->rax[j->nrot++] = (unsigned char)(j->ch[q] - CH_XROT);
+			}
+		}
 	}
 	size_t no = 0;
 	for (int d = 0; d <= max_depth; d++)
@@ -563,7 +571,6 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 		const bvh_joint *pj = j->parent < 0 ? NULL : &st->j[j->parent];
 		double lt[4] = { j->offset[0], j->offset[1], j->offset[2], 0 };
 		__m256d c0, c1, c2; /* named, not an array: kept in registers */
-		int rotated = 0;
 		if (pj) {
 			c0 = _mm256_loadu_pd(pj->col[0]);
 			c1 = _mm256_loadu_pd(pj->col[1]);
@@ -573,44 +580,39 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 			c1 = _mm256_setr_pd(0, 1, 0, 0);
 			c2 = _mm256_setr_pd(0, 0, 1, 0);
 		}
-		for (int q = 0; q < j->nch; q++) {
-			double x = *c++;
-			int ch = j->ch[q];
-			if (ch <= CH_ZPOS) {
-				lt[ch] += x;
-			} else if (j->has_children) {
-				int ax = ch - CH_XROT, cj = ax == 0 ? 1 : 0, ck = ax == 2 ? 1 : 2;
-				double sj = ax == 1 ? -*sn : *sn;
-				if (!pj && !rotated) { /* identity times R is R: the axis matrix */
-					double m[3][4] = { { 0 } };
-					m[ax][ax] = 1;
-					m[cj][cj] = *cs;
-					m[cj][ck] = sj;
-					m[ck][cj] = -sj;
-					m[ck][ck] = *cs;
-					c0 = _mm256_loadu_pd(m[0]);
-					c1 = _mm256_loadu_pd(m[1]);
-					c2 = _mm256_loadu_pd(m[2]);
-				} else {
-					__m256d vc = _mm256_set1_pd(*cs), vs = _mm256_set1_pd(sj);
-					__m256d vn = _mm256_set1_pd(-sj);
+		if (j->has_pos) /* position channels (a root's, usually) */
+			for (int q = 0; q < j->nch; q++)
+				if (j->ch[q] <= CH_ZPOS)
+					lt[j->ch[q]] += c[q];
+		for (int q = 0; q < j->nrot; q++) {
+			int ax = j->rax[q], cj = ax == 0 ? 1 : 0, ck = ax == 2 ? 1 : 2;
+			double sj = ax == 1 ? -sn[q] : sn[q];
+			if (!pj && !q) { /* identity times R is R: the axis matrix */
+				double m[3][4] = { { 0 } };
+				m[ax][ax] = 1;
+				m[cj][cj] = cs[q];
+				m[cj][ck] = sj;
+				m[ck][cj] = -sj;
+				m[ck][ck] = cs[q];
+				c0 = _mm256_loadu_pd(m[0]);
+				c1 = _mm256_loadu_pd(m[1]);
+				c2 = _mm256_loadu_pd(m[2]);
+			} else {
+				__m256d vc = _mm256_set1_pd(cs[q]), vs = _mm256_set1_pd(sj);
+				__m256d vn = _mm256_set1_pd(-sj);
 #define BVH_ROT(J, K)                                                                  \
 	do {                                                                           \
 		__m256d a_ = _mm256_add_pd(_mm256_mul_pd(J, vc), _mm256_mul_pd(K, vs)); \
 		K = _mm256_add_pd(_mm256_mul_pd(J, vn), _mm256_mul_pd(K, vc));         \
 		J = a_;                                                                \
 	} while (0)
-					if (ax == 0)
-						BVH_ROT(c1, c2);
-					else if (ax == 1)
-						BVH_ROT(c0, c2);
-					else
-						BVH_ROT(c0, c1);
+				if (ax == 0)
+					BVH_ROT(c1, c2);
+				else if (ax == 1)
+					BVH_ROT(c0, c2);
+				else
+					BVH_ROT(c0, c1);
 #undef BVH_ROT
-				}
-				rotated = 1;
-				sn++;
-				cs++;
 			}
 		}
 		__m256d t;

@@ -416,11 +416,20 @@ static int bvh_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 			}
 		}
 	}
-	size_t no = 0;
-	for (int d = 0; d <= max_depth; d++)
-		for (size_t i = 0; i < st->n; i++)
-			if (st->j[i].depth == d)
-				st->order[no++] = i;
+	/* by depth, file order within a depth: a counting sort (a deep chain of joints must not
+	 * cost depth x joints) */
+	size_t *at = calloc((size_t)max_depth + 2, sizeof(size_t));
+	if (!at) {
+		fmt_err_set(err, "%s: out of memory", r->path);
+		return -ENOMEM;
+	}
+	for (size_t i = 0; i < st->n; i++)
+		at[st->j[i].depth + 1]++;
+	for (int d = 1; d <= max_depth + 1; d++)
+		at[d] += at[d - 1];
+	for (size_t i = 0; i < st->n; i++)
+		st->order[at[st->j[i].depth]++] = i;
+	free(at);
 	if ((rc = fmt_reader_alloc_markers(r, st->n, 1, err)) < 0)
 		return rc;
 	for (size_t i = 0; i < st->n; i++) {

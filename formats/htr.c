@@ -157,21 +157,20 @@ static int row_fast(const char *p, const char *limit, double v[6])
 		return 0;
 	while (is_sep(*p))
 		p++;
-	const char *e;
-	if (fmt_numrow_parse(p, limit, FMT_NUMROW_BLANKS, v, 6, &e) == 6) { /* all six at once */
+	const char *e; /* the six at once where they are plain decimals, the rest one by one */
+	size_t got = fmt_numrow_parse(p, limit, FMT_NUMROW_BLANKS, v, 6, &e);
+	if (got)
 		p = e;
-		if (!is_sep(*p))
+	for (size_t i = got; i < 6; i++) {
+		while (is_sep(*p))
+			p++;
+		size_t n = fmt_fastfloat_prefix(p, limit, &v[i]);
+		if (!n || !is_sep(p[n]))
 			return 0;
-	} else {
-		for (int i = 0; i < 6; i++) {
-			while (is_sep(*p))
-				p++;
-			size_t n = fmt_fastfloat_prefix(p, limit, &v[i]);
-			if (!n || !is_sep(p[n]))
-				return 0;
-			p += n;
-		}
+		p += n;
 	}
+	if (!is_sep(*p))
+		return 0;
 	while (is_sep(*p))
 		p++;
 	p = token_end(p, limit); /* SF: ignored (some writers put 0) */

@@ -1,15 +1,18 @@
 /* formats/numrow.c — fmt_numrow_parse: a row's plain decimals many at a time (see numrow.h).
  *
  * Per 64-byte window at p (80 readable bytes: a number's 16-byte load may start at byte 63):
- * bit masks of the digits, points, separators and NULs. A token starts at bit pos and ends at
- * the next separator or NUL (len bytes; 1..24 accepted). Its shape is checked on the masks:
- * only digits, at most one point with a digit on each side, a minus sign only first, 1..19
+ * bit masks of the digits, points, minus signs, separators and NULs; from them the first byte
+ * of every token (S) and the byte that ends it (E: its separator or the row's NUL), and every
+ * byte that breaks the shape (anything but digits, points and a leading minus; a point first,
+ * after the minus or last; a lone minus). Tokens are then taken from S and E lowest bit first:
+ * two one-cycle bit chains, so one token's conversion does not wait for the last one's end.
+ * Shape: only digits, at most one point with a digit on each side, a minus sign only first, 1..19
  * digits. Its value (up to 16 bytes and 15 digits): the 16 bytes from its start, each minus '0'
  * (saturating: '-' and '.' become 0); one shuffle moves the fraction digits to the top lanes
  * (the last digit to lane 15) and the integer digits to the lanes just below them (skipping the
  * point), lanes without a source cleared (pshufb clears lanes whose index is negative); then
  * pairs x10, x100, x10000 (multiply-adds) leave the two 8-digit halves, m = hi * 10^8 + lo, and
- * the double is m / 10^f (f fraction digits) with the sign as its bit. A longer token is folded
+ * the double is m / (+-10^f) (f fraction digits, the sign in the divisor). A longer token is folded
  * as its last 16 bytes and the bytes before them, then converted as numrow.h says. A token that
  * does not end inside the window starts the next window (tokens of 64 bytes are not ours).
  */
@@ -24,8 +27,10 @@
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 
-static const double NUMROW_POW10[16] = {
-	1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+static const double NUMROW_POW10[2][16] = {
+	{ 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15 },
+	{ -1e0, -1e1, -1e2, -1e3, -1e4, -1e5, -1e6, -1e7, -1e8, -1e9, -1e10, -1e11, -1e12, -1e13,
+	  -1e14, -1e15 },
 };
 
 /* Loaded 16 bytes at a time from an offset: NUMROW_IOTA + len holds j + len - 16 in lane j
@@ -38,13 +43,12 @@ static const signed char NUMROW_IOTA[32] = {
 static const signed char NUMROW_LOWER[32] = {
 	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
 };
-static const uint64_t NUMROW_SIGN[2][2] = { { 0, 0 }, { (uint64_t)1 << 63, 0 } };
 
 #define NUMROW_AVX2 __attribute__((target("avx2,bmi,bmi2")))
 
 /* A window's bit masks (bit i = byte p[i]). */
 typedef struct numrow_masks {
-	uint64_t dig, pt, sp, nul;
+	uint64_t dig, pt, sp, nul, minus;
 } numrow_masks;
 
 NUMROW_AVX2 static inline uint64_t numrow_eq2(__m256i a, __m256i b, char c)
@@ -68,6 +72,7 @@ numrow_window_avx2(const char *p, fmt_numrow_sep sep)
 		(uint32_t)_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_min_epu8(da, nine), da));
 	m.pt = numrow_eq2(a, b, '.');
 	m.nul = numrow_eq2(a, b, '\0');
+	m.minus = numrow_eq2(a, b, '-');
 	if (sep == FMT_NUMROW_BLANKS)
 		m.sp = numrow_eq2(a, b, ' ') | numrow_eq2(a, b, '\t') | numrow_eq2(a, b, '\r');
 	else
@@ -104,8 +109,7 @@ numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, 
 				  _mm_srli_epi64(x, 32));
 	__m128d r = _mm_sub_sd(_mm_castsi128_pd(_mm_or_si128(m, _mm_set1_epi64x(0x4330000000000000))),
 			       _mm_set_sd(4503599627370496.0));
-	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[nf]));
-	r = _mm_xor_pd(r, _mm_loadu_pd((const double *)(const void *)NUMROW_SIGN[neg]));
+	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[neg][nf])); /* -(m / d) = m / -d exactly */
 	_mm_store_sd(out, r);
 }
 
@@ -135,9 +139,14 @@ numrow_value_long(const char *t, unsigned len, unsigned k, unsigned nf, uint64_t
 	return nf && fmt_fastfloat_wide_frac(m, nf, (int)neg, out);
 }
 
-/* The run for one separator kind (a constant after inlining). Bytes classified per window: num
- * (digits and points), pt (points), sp (separators), term (separators and NULs); the minus sign
- * and the row's end are read as bytes. */
+/* The run for one separator kind (a constant after inlining). Per window, from the masks: T
+ * the token bytes (neither separator nor NUL), S the first byte of each token, E the byte that
+ * ends each token (its separator or the row's NUL), both up to the row's first NUL; bad the
+ * bytes no number of the shape has (anything but digits, points and a leading minus; a point
+ * first, after the minus or last; a lone minus). Tokens are taken in order from S and E (two
+ * independent bit chains, so their conversions overlap); a token that holds a bad byte, or two
+ * points, or is empty, too long or has 20 digits, ends the run before it. A token that does not
+ * end inside the window starts the next one (tokens of 64 bytes are not ours). */
 NUMROW_AVX2 static inline __attribute__((always_inline)) size_t
 numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, size_t max,
 	   const char **end)
@@ -147,46 +156,54 @@ numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, si
 	int first = 1;
 	while (o < o_end && limit - p >= 80) {
 		numrow_masks w = numrow_window_avx2(p, sep);
-		uint64_t num = w.dig | w.pt, term = w.sp | w.nul;
-		unsigned pos = 0;
-		if (sep == FMT_NUMROW_BLANKS && !first) /* a window may open inside a blank run */
-			pos = ~w.sp ? (unsigned)__builtin_ctzll(~w.sp) : 64;
+		uint64_t lim = _blsmsk_u64(w.nul); /* bits up to the first NUL (all without one) */
+		uint64_t T = ~(w.sp | w.nul), S, E;
+		if (sep == FMT_NUMROW_BLANKS) {
+			if (first && !(T & 1))
+				break; /* s on a blank: no number here */
+			S = T & ~(T << 1) & lim;
+			E = ~T & (T << 1) & lim;
+		} else {
+			S = (w.sp << 1 | 1) & lim;
+			E = (w.sp | w.nul) & lim;
+		}
 		first = 0;
-		while (pos < 64) {
-			uint64_t rest = term >> pos;
-			if (!rest)
-				break; /* the token ends in a later window */
-			unsigned len = (unsigned)__builtin_ctzll(rest);
-			if (len - 1 > 23)
-				goto stop; /* empty or longer than 24 bytes */
-			uint64_t tok = _bzhi_u64(~(uint64_t)0, len) << pos; /* pos + len < 64 */
-			uint64_t neg = p[pos] == '-', ptk = w.pt & tok;
-			if ((tok & ~num) != neg << pos || (ptk & (ptk - 1)))
-				goto stop; /* another byte, a '-' not first, two points */
-			unsigned nd = len - (unsigned)neg - (ptk != 0);
-			unsigned k = ptk ? (unsigned)__builtin_ctzll(ptk) - pos : len;
-			unsigned nf = ptk ? len - 1 - k : 0;
-			if (nd - 1 > 18 || (ptk && (nf == 0 || nf == nd)))
-				goto stop; /* no digit, 20 digits, none after or before the point */
+		uint64_t lead = w.minus & S, last = E >> 1;
+		uint64_t bad = (T & lim & ~(w.dig | w.pt | lead)) |
+			       (w.pt & (S | lead << 1 | last)) | (lead & last);
+		unsigned badpos = (unsigned)_tzcnt_u64(bad);
+		while (E) {
+			unsigned st = (unsigned)_tzcnt_u64(S), en = (unsigned)_tzcnt_u64(E);
+			S = _blsr_u64(S);
+			E = _blsr_u64(E);
+			unsigned len = en - st;
+			if (en > badpos || len - 1 > 23)
+				goto stop; /* another byte, or empty, or longer than 24 bytes */
+			uint64_t ptk = _bzhi_u64(w.pt >> st, len);
+			if (ptk & (ptk - 1))
+				goto stop; /* two points */
+			uint64_t neg = (w.minus >> st) & 1;
+			unsigned hp = ptk != 0;
+			unsigned nd = len - (unsigned)neg - hp;
+			unsigned k = (unsigned)_tzcnt_u64(ptk | (uint64_t)1 << len);
+			unsigned nf = hp ? len - 1 - k : 0;
+			if (nd > 19)
+				goto stop;
 			if (len <= 16 && nd <= 15)
-				numrow_value(p + pos, len, nf, ptk != 0, neg, o);
-			else if (!numrow_value_long(p + pos, len, k, nf, neg, o))
+				numrow_value(p + st, len, nf, (int)hp, neg, o);
+			else if (!numrow_value_long(p + st, len, k, nf, neg, o))
 				goto stop;
 			o++;
-			pos += len;
-			done = p + pos;
-			if (o == o_end || !p[pos])
+			done = p + en;
+			if (o == o_end)
 				goto stop;
-			if (sep == FMT_NUMROW_BLANKS) {
-				uint64_t ns = ~w.sp >> pos; /* 0: blanks to the window end */
-				pos = ns ? pos + (unsigned)__builtin_ctzll(ns) : 64;
-			} else {
-				pos++;
-			}
 		}
-		if (pos == 0)
+		if (w.nul & lim)
+			goto stop; /* the row ends in this window */
+		unsigned next = S ? (unsigned)_tzcnt_u64(S) : 64;
+		if (next == 0)
 			goto stop; /* a token of 64 bytes or more */
-		p += pos;
+		p += next;
 	}
 stop:
 	*end = done;

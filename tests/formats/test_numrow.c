@@ -190,10 +190,13 @@ int main(void)
 			max = next_u() % 5;
 		const char *rend, *gend;
 		size_t rn = ref_parse(row, sep, want, max, &rend);
-		/* roomy: 100 readable bytes after the NUL (filled with digits: must not matter) */
+		/* roomy: 100 readable bytes after the NUL, filled with more numbers of the row's
+		 * kind ("7,7,..."): they must not be read */
 		char *a = malloc(len + 101);
 		memcpy(a, row, len + 1);
-		memset(a + len + 1, '7', 100);
+		const char fill_sep = sep == FMT_NUMROW_COMMA ? ',' : sep == FMT_NUMROW_TAB ? '\t' : ' ';
+		for (size_t q = 0; q < 100; q++)
+			a[len + 1 + q] = q % 2 ? fill_sep : '7';
 		size_t gn = fmt_numrow_parse(a, a + len + 101, sep, got, max, &gend);
 		int bad = gn != rn || gend - a != rend - row;
 		for (size_t k = 0; k < gn && k < rn && !bad; k++)

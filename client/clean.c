@@ -18,6 +18,7 @@
 #include "client/clean_out.h"
 #include "client/clean_report.h"
 #include "client/cli.h"
+#include "client/cli_readahead.h"
 #include "config.h"
 #include "dsp/engine.h"
 #include "formats/outfile.h"
@@ -122,9 +123,9 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 	clean_out *co = clean_out_create(out, o->mode, stream, o->tier, o->summary);
 	if (co && o->mode == CLEAN_ELAN)
 		clean_out_elan(co, o->out, o->eaf, o->elan_raw);
-	double *pos = malloc(in->n_markers * 3 * sizeof(double));
 	dsp_engine *e = NULL;
-	if (!co || !pos) {
+	cli_readahead *ra = NULL;
+	if (!co) {
 		fprintf(stderr, PROG ": %s: out of memory\n", path);
 		goto done;
 	}
@@ -156,8 +157,13 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 	uint64_t seq = 0;
 	double t;
 	int k;
-	while ((k = fmt_reader_next(r, pos, &t, &err)) > 0) {
-		int pr = dsp_engine_push(e, seq, t, pos);
+	const double *fp;
+	if (cli_readahead_create(&ra, r, 1) < 0) {
+		fprintf(stderr, PROG ": %s: out of memory\n", path);
+		goto done;
+	}
+	while ((k = cli_readahead_next(ra, &fp, &t, &err)) > 0) {
+		int pr = dsp_engine_push(e, seq, t, fp);
 		if (pr < 0) {
 			fprintf(stderr, PROG ": %s: frame %llu rejected: %s\n", path,
 				(unsigned long long)seq, strerror(-pr));
@@ -190,9 +196,9 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		clean_out_summary(co, stderr);
 	rc = 0;
 done:
+	cli_readahead_destroy(&ra); /* before the reader it reads */
 	dsp_engine_destroy(&e);
 	clean_out_destroy(&co);
-	free(pos);
 	fmt_reader_destroy(&r);
 	return rc;
 }

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "client/clean_report.h"
+#include "client/cli_readahead.h"
 #include "dsp/engine.h"
 #include "formats/outfile.h"
 
@@ -415,11 +416,11 @@ int clean_report_write(const char *out_path, const clean_report_opts *o, const p
 	FILE *f = NULL;
 	char tmp[4200];
 	int rc = -ENOMEM;
-	double *pos = malloc((in->n_markers ? in->n_markers : 1) * 3 * sizeof(double));
+	cli_readahead *ra = NULL;
 	r.levels = calloc(r.nm ? r.nm : 1, sizeof(bvec));
 	r.mean_n = calloc(r.nm ? r.nm : 1, sizeof(size_t));
 	r.events = json_array();
-	if (!pos || !r.levels || !r.mean_n || !r.events || reserve(&r, in->n_frames) < 0) {
+	if (!r.levels || !r.mean_n || !r.events || reserve(&r, in->n_frames) < 0) {
 		fail(err, errlen, rc, "%s: out of memory", o->input);
 		goto done;
 	}
@@ -436,8 +437,13 @@ int clean_report_write(const char *out_path, const clean_report_opts *o, const p
 	uint64_t seq = 0;
 	double t;
 	int k;
-	while ((k = fmt_reader_next(rd, pos, &t, &ferr)) > 0) {
-		int pr = dsp_engine_push(e, seq, t, pos);
+	const double *fp;
+	if ((rc = cli_readahead_create(&ra, rd, 1)) < 0) {
+		fail(err, errlen, rc, "%s: out of memory", o->input);
+		goto done;
+	}
+	while ((k = cli_readahead_next(ra, &fp, &t, &ferr)) > 0) {
+		int pr = dsp_engine_push(e, seq, t, fp);
 		if (pr < 0) {
 			rc = fail(err, errlen, pr, "%s: frame %llu rejected: %s", o->input,
 				  (unsigned long long)seq, strerror(-pr));
@@ -465,9 +471,9 @@ int clean_report_write(const char *out_path, const clean_report_opts *o, const p
 		rc = fail(err, errlen, cr, "%s: %s", out_path, cr == -EIO ? "write error" :
 			  strerror(-cr));
 done:
+	cli_readahead_destroy(&ra); /* before the reader it reads */
 	dsp_engine_destroy(&e);
 	report_free(&r);
-	free(pos);
 	fmt_reader_destroy(&rd);
 	return rc;
 }

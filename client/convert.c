@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "client/cli_readahead.h"
 #include "config.h"
 #include "formats/csv_write.h"
 #include "formats/reader.h"
@@ -128,11 +129,12 @@ static int do_convert(fmt_reader *r, const char *path, const char *out)
 	if (f != stdout || !isatty(1))
 		setvbuf(f, obuf, _IOFBF, sizeof(obuf));
 	int status = 1;
-	double *pos = malloc((3 * in->n_markers + 1) * sizeof(*pos));
+	cli_readahead *ra = NULL; /* frames read on a second thread while this one writes */
+	int ro = cli_readahead_create(&ra, r, 1);
 	fmt_csv_writer *w = fmt_csv_writer_create(f, in->names, in->n_markers);
-	if (!w || !pos) {
+	if (!w || ro < 0) {
 		fprintf(stderr, "mocap-convert: %s: %s\n", out,
-			!pos ? "out of memory" :
+			ro < 0 ? "out of memory" :
 			errno == EINVAL ? "a marker name cannot be written to CSV (',' '\"' or newline)" :
 			strerror(errno));
 		goto out;
@@ -140,7 +142,8 @@ static int do_convert(fmt_reader *r, const char *path, const char *out)
 	fmt_error err;
 	double t;
 	int rc;
-	while ((rc = fmt_reader_next(r, pos, &t, &err)) == 1) {
+	const double *pos;
+	while ((rc = cli_readahead_next(ra, &pos, &t, &err)) == 1) {
 		if ((rc = fmt_csv_writer_write(w, t, pos)) < 0) {
 			fprintf(stderr, "mocap-convert: %s: %s\n", out, strerror(-rc));
 			goto out;
@@ -156,8 +159,8 @@ static int do_convert(fmt_reader *r, const char *path, const char *out)
 	}
 	status = 0;
 out:
+	cli_readahead_destroy(&ra);
 	fmt_csv_writer_destroy(&w);
-	free(pos);
 	if (f != stdout && fclose(f) != 0 && status == 0) {
 		fprintf(stderr, "mocap-convert: %s: %s\n", out, strerror(errno));
 		status = 1;

@@ -21,9 +21,11 @@ client_extra = {
 }
 # (mocap-clean --report inlines them too, so they install even without libwebsockets)
 install_subdir('web', install_dir : get_option('datadir') / 'mocapd')
-# Shared by every tool: usage errors, stream names, clock (client/cli.h).
-client_cli = static_library('mocap_cli', 'cli.c', include_directories : [root_inc, build_inc],
-  dependencies : [proto_dep])
+# Shared by every tool: usage errors, stream names, clock (client/cli.h); frames read ahead on a
+# second thread (client/cli_readahead.h).
+client_cli = static_library('mocap_cli', 'cli.c', 'cli_readahead.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [proto_dep, formats_dep, thread_dep])
 client_exes = {}
 foreach name, srcs : client_progs
   extra = client_extra.get(name, {'deps' : [], 'args' : []})
@@ -36,7 +38,8 @@ foreach name, srcs : client_progs
     endforeach
     client_exes += {name : executable(name, s,
       include_directories : [root_inc, build_inc],
-      dependencies : [proto_dep, formats_dep, dsp_dep, m_dep, zmq_dep, jansson_dep] + extra['deps'],
+      dependencies : [proto_dep, formats_dep, dsp_dep, m_dep, zmq_dep, jansson_dep, thread_dep] +
+        extra['deps'],
       c_args : extra['args'],
       link_with : client_cli,
       install : true)}

@@ -95,6 +95,17 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 *-h*, *--help*, *-V*, *--version*
 	Print the usage or the version and exit.
 
+# ENVIRONMENT
+
+*MOCAP_READ_AHEAD*
+	On a machine with more than one CPU, mocap-clean reads the input's frames on a second
+	thread, a few blocks ahead (at most 1 MiB of positions), while it cleans the frames
+	already read; the output is the same byte for byte. *off* reads them in the one thread.
+
+*MOCAP_NUMROW*
+	*off* parses the text formats' numbers with the scalar code instead of the AVX2 one
+	(the same values; for comparisons).
+
 # EXIT STATUS
 
 0 ok, 1 bad input or a runtime error (one line on standard error naming file:line or

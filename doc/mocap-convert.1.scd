@@ -56,6 +56,17 @@ every marker instead.
 *-h*, *--help*, *-V*, *--version*
 	Print the usage or the version and exit.
 
+# ENVIRONMENT
+
+*MOCAP_READ_AHEAD*
+	On a machine with more than one CPU, mocap-convert reads the input's frames on a second
+	thread, a few blocks ahead (at most 1 MiB of positions), while it writes the frames
+	already read; the output is the same byte for byte. *off* reads them in the one thread.
+
+*MOCAP_NUMROW*
+	*off* parses the text formats' numbers with the scalar code instead of the AVX2 one
+	(the same values; for comparisons).
+
 # EXIT STATUS
 
 0 ok, 1 runtime error (one line "mocap-convert: FILE:LINE: what"), 2 usage error.

@@ -2,6 +2,7 @@
 if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_exes
   benchmark('clean', python3,
     args : [files('run_clean.py'), '--synth', client_exes['mocap-synth'],
-            '--clean', client_exes['mocap-clean'], '--reference', files('../reference_clean.py')],
+            '--clean', client_exes['mocap-clean'], '--reference', files('../reference_clean.py')] +
+           (client_exes.has_key('mocap-convert') ? ['--convert', client_exes['mocap-convert']] : []),
     timeout : 600)
 endif

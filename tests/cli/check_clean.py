@@ -153,4 +153,38 @@ with tempfile.TemporaryDirectory() as tmp:
         check(f.read() == direct, "-o FILE: the same bytes as stdout")
     check(not [n for n in os.listdir(tmp) if ".tmp." in n], "no temporary files left")
 
+    # Frames read ahead on a second thread (the default on a machine with 2+ CPUs) or in the
+    # cleaning thread (MOCAP_READ_AHEAD=off): the same bytes, for --ndjson, --csv and --elan;
+    # and a file that fails mid-way: the same message and exit status both ways.
+    serial = dict(os.environ, MOCAP_READ_AHEAD="off")
+    for mode in (["--ndjson", "--spectrum", "Hips"], ["--csv"]):
+        a = subprocess.run([clean, rec, "-q"] + mode, check=True, capture_output=True).stdout
+        b = subprocess.run([clean, rec, "-q"] + mode, check=True, capture_output=True,
+                           env=serial).stdout
+        check(a == b and len(a) > 0, "%s: %d bytes read ahead, %d without (equal)" %
+              (mode[0], len(a), len(b)))
+    for tag, env in (("ahead", None), ("serial", serial)):
+        d = os.path.join(tmp, "elan_" + tag)
+        os.mkdir(d)
+        subprocess.run([clean, rec, "-q", "--elan", "-o", d], check=True, env=env)
+    for name in sorted(os.listdir(os.path.join(tmp, "elan_ahead"))):
+        with open(os.path.join(tmp, "elan_ahead", name), "rb") as f1, \
+                open(os.path.join(tmp, "elan_serial", name), "rb") as f2:
+            same = f1.read().replace(b"elan_ahead", b"elan_serial") == f2.read()  # the URLs
+            check(same, "--elan %s: the same bytes read ahead or not" % name)
+    with open(rec) as f:
+        rows = f.read().splitlines()
+    rows[1000] = rows[1000].replace(",", ",oops,", 1)  # frame 999: one column too many
+    broken = os.path.join(tmp, "broken.csv")
+    with open(broken, "w") as f:
+        f.write("\n".join(rows) + "\n")
+    ra = subprocess.run([clean, broken, "--csv", "-q", "-o", os.path.join(tmp, "b1.csv")],
+                        capture_output=True, text=True)
+    rs = subprocess.run([clean, broken, "--csv", "-q", "-o", os.path.join(tmp, "b2.csv")],
+                        capture_output=True, text=True, env=serial)
+    check(ra.returncode == 1 and rs.returncode == 1 and ra.stderr == rs.stderr and
+          "broken.csv:1001" in ra.stderr,
+          "a bad row: exit %d / %d, '%s' / '%s'" % (ra.returncode, rs.returncode,
+                                                     ra.stderr.strip(), rs.stderr.strip()))
+
 check.finish()

@@ -56,3 +56,9 @@ if fs.exists(meson.project_source_root() / 'client' / 'sub_topics.c')
       include_directories : [root_inc, build_inc]),
     suite : ['cli'], env : test_env, timeout : 60)
 endif
+# Frames read ahead on a second thread (client/cli_readahead.c, used by mocap-clean and
+# mocap-convert): the same frames and errors as the reader's own, early ends, no leaks.
+test('cli-readahead', executable('test_readahead', 'test_readahead.c',
+    include_directories : [root_inc, build_inc], link_with : client_cli,
+    dependencies : [formats_dep, thread_dep]),
+  suite : ['cli'], env : test_env, timeout : 120)

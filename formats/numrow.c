@@ -15,6 +15,9 @@
  * the double is m / (+-10^f) (f fraction digits, the sign in the divisor). A longer token is folded
  * as its last 16 bytes and the bytes before them, then converted as numrow.h says. A token that
  * does not end inside the window starts the next window (tokens of 64 bytes are not ours).
+ * Most windows (the readers' "%f" rows) hold only short, well-formed tokens: that is checked for
+ * the whole window on the masks, and then its tokens are converted in a loop of known length
+ * without checks of their own, the shuffle from a table by length and fraction digits.
  */
 #include "formats/numrow.h"
 
@@ -98,6 +101,42 @@ numrow_fold(const char *t, unsigned len, unsigned b)
 	return _mm_madd_epi16(x, _mm_set1_epi32(0x00012710));
 }
 
+/* NUMROW_SHUF[len][nf]: the shuffle of numrow_fold for a token of len <= 15 bytes with nf
+ * digits after its point (0: no point), filled at start-up: lane j takes byte j + len - 16, the
+ * lanes below the fraction (j < 16 - nf, when nf > 0) one byte lower (the point skipped);
+ * negative indices clear the lane. One load instead of two and an add. */
+static signed char NUMROW_SHUF[16][16][16] __attribute__((aligned(16)));
+
+static void numrow_shuf_init(void)
+{
+	for (int len = 0; len < 16; len++)
+		for (int nf = 0; nf < 16; nf++)
+			for (int j = 0; j < 16; j++) {
+				int src = j + len - 16 - (nf > 0 && j < 16 - nf);
+				NUMROW_SHUF[len][nf][j] = (signed char)(src < 0 ? -1 : src);
+			}
+}
+
+/* numrow_value for the windows whose tokens are all short (see numrow_run): len <= 15. */
+NUMROW_AVX2 static inline __attribute__((always_inline)) void
+numrow_value_short(const char *t, unsigned len, unsigned nf, uint64_t neg, double *out)
+{
+	__m128i d = _mm_subs_epu8(_mm_loadu_si128((const __m128i *)(const void *)t),
+				  _mm_set1_epi8('0'));
+	__m128i x = _mm_shuffle_epi8(d, _mm_load_si128((const __m128i *)(const void *)
+							NUMROW_SHUF[len][nf]));
+	x = _mm_maddubs_epi16(x, _mm_set1_epi16(0x010a));
+	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00010064));
+	x = _mm_packs_epi32(x, x);
+	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00012710));
+	__m128i m = _mm_add_epi64(_mm_mul_epu32(x, _mm_set1_epi64x(100000000)),
+				  _mm_srli_epi64(x, 32));
+	__m128d r = _mm_sub_sd(_mm_castsi128_pd(_mm_or_si128(m, _mm_set1_epi64x(0x4330000000000000))),
+			       _mm_set_sd(4503599627370496.0));
+	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[neg][nf]));
+	_mm_store_sd(out, r);
+}
+
 /* The value of a token of len <= 16 bytes with at most 15 digits, nf of them after its point
  * (point: 1 when it has one), its sign neg. m < 10^15 < 2^52, so m | 2^52's exponent bits read
  * as a double is 2^52 + m exactly. */
@@ -172,6 +211,39 @@ numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, si
 		uint64_t bad = (T & lim & ~(w.dig | w.pt | lead)) |
 			       (w.pt & (S | lead << 1 | last)) | (lead & last);
 		unsigned badpos = (unsigned)_tzcnt_u64(bad);
+		/* The common window: every token that ends in it before the first bad byte is short
+		 * (no run of 16 token bytes), none is empty, none has two points (the points and ends
+		 * in order, compressed by pext: no two points in a row). Its tokens need no check of
+		 * their own: a loop of known length over them. */
+		uint64_t eok = E & _bzhi_u64(~(uint64_t)0, badpos + 1);
+		if (eok) {
+			uint64_t r = T & (T >> 1);
+			r &= r >> 2;
+			r &= r >> 4;
+			r &= r >> 8;
+			uint64_t upto = _bzhi_u64(~(uint64_t)0, 63 - (unsigned)__builtin_clzll(eok));
+			uint64_t pts = w.pt & upto, c = _pext_u64(pts, pts | eok);
+			if (!(r & upto) && !(c & (c >> 1)) && !(S & eok)) {
+				size_t n = (size_t)__builtin_popcountll(eok), room = (size_t)(o_end - o);
+				if (n > room)
+					n = room;
+				unsigned en = 0;
+				for (size_t i = 0; i < n; i++) {
+					unsigned st = (unsigned)_tzcnt_u64(S);
+					en = (unsigned)_tzcnt_u64(E);
+					S = _blsr_u64(S);
+					E = _blsr_u64(E);
+					unsigned len = en - st;
+					uint64_t ptk = _bzhi_u64(w.pt >> st, len);
+					unsigned k = (unsigned)_tzcnt_u64(ptk | (uint64_t)1 << len);
+					unsigned nf = ptk ? len - 1 - k : 0;
+					numrow_value_short(p + st, len, nf, (w.minus >> st) & 1, o++);
+				}
+				done = p + en;
+				if (o == o_end)
+					goto stop; /* E keeps the tokens after: a bad one stops below */
+			}
+		}
 		while (E) {
 			unsigned st = (unsigned)_tzcnt_u64(S), en = (unsigned)_tzcnt_u64(E);
 			S = _blsr_u64(S);
@@ -227,6 +299,7 @@ static int numrow_use = -1; /* set once, before main (no race) */
 
 __attribute__((constructor)) static void numrow_init(void)
 {
+	numrow_shuf_init();
 	const char *e = getenv("MOCAP_NUMROW");
 	numrow_use = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") &&
 		     __builtin_cpu_supports("bmi2") && !(e && !strcmp(e, "off"));

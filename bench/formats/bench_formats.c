@@ -4,9 +4,11 @@
  * every frame (which includes the CSV time-column pre-pass and the HTR index pass). Each reader
  * pass is paired with an engine timing just before it (5 pairs per format); the ratio quoted is
  * the median of the pairs' ratios (the shared machine's speed drifts). Values are
- * smooth sinusoids written as the usual writers do (CSV "%.17g", HTR/TRC "%f"-style, BVH "%.4f",
- * C3D Intel floats; MOCAP_BENCH_KEEP=1 keeps the files for profiling); prints peak RSS to show memory does not grow with the file, and compares
- * each reader's frames/s with the engine's on the same CPU clock (target >= 5x). Not a test.
+ * smooth sinusoids written as the usual writers do (CSV "%.17g" as our writer, "csv6" with 6
+ * decimals as other tools export, HTR/TRC "%f"-style, BVH "%.4f", C3D Intel floats;
+ * MOCAP_BENCH_KEEP=1 keeps the files for profiling); prints peak RSS to show memory does not
+ * grow with the file, and compares each reader's frames/s with the engine's on the same CPU
+ * clock (target >= 5x). Not a test.
  */
 #include <math.h>
 #include <stdint.h>
@@ -67,6 +69,24 @@ static void gen_csv(const char *path)
 		free(names[m]);
 	free(names);
 	free(pos);
+}
+
+/* Marker CSV as other tools export it (a fixed number of decimals, here 6): "csv6". */
+static void gen_csv6(const char *path)
+{
+	FILE *f = fopen(path, "w");
+	fputs("time", f);
+	for (int m = 0; m < nm; m++)
+		fprintf(f, ",M%02d_x,M%02d_y,M%02d_z", m, m, m);
+	fputc('\n', f);
+	for (long i = 0; i < nf; i++) {
+		fprintf(f, "%.6f", i / 120.0);
+		for (int m = 0; m < nm; m++)
+			for (int k = 0; k < 3; k++)
+				fprintf(f, ",%.6f", val(m, i, k));
+		fputc('\n', f);
+	}
+	fclose(f);
 }
 
 static void gen_htr(const char *path)
@@ -413,10 +433,12 @@ int main(int argc, char **argv)
 	}
 	printf("formats benchmark: %d markers x %ld frames per file (temp dir %s)\n", nm, nf, dir);
 	engine_setup();
-	static const char *const names[5] = { "csv", "htr", "bvh", "trc", "c3d" };
-	void (*const gens[5])(const char *) = { gen_csv, gen_htr, gen_bvh, gen_trc, gen_c3d };
-	double ratio[5] = { 0 }, eng[5] = { 0 };
-	for (int i = 0; i < 5; i++)
+	enum { NFMT = 6 };
+	static const char *const names[NFMT] = { "csv", "csv6", "htr", "bvh", "trc", "c3d" };
+	void (*const gens[NFMT])(const char *) = { gen_csv, gen_csv6, gen_htr, gen_bvh, gen_trc,
+						   gen_c3d };
+	double ratio[NFMT] = { 0 }, eng[NFMT] = { 0 };
+	for (int i = 0; i < NFMT; i++)
 		run(names[i], gens[i], &ratio[i], &eng[i]);
 	engine_teardown();
 	if (!keep)
@@ -424,7 +446,9 @@ int main(int argc, char **argv)
 	printf("engine: all tiers, %d markers, 120 Hz, input precomputed, min(frames, 20000) per "
 	       "timing (process CPU time)\n", nm);
 	printf("reading / engine speed (target >= 5x, so reading is never the bottleneck):\n");
-	for (int i = 0; i < 5; i++)
-		printf("  %-4s %6.1fx  %s\n", names[i], ratio[i], ratio[i] >= 5 ? "met" : "MISSED");
+	for (int i = 0; i < NFMT; i++)
+		printf("  %-4s %6.1fx  %s%s\n", names[i], ratio[i], ratio[i] >= 5 ? "met" : "MISSED",
+		       i == 0 ? "  (the CSV writer's 17-digit %.17g cells)" :
+		       i == 1 ? "  (6 decimals, as other tools export marker CSV)" : "");
 	return 0;
 }

@@ -222,8 +222,9 @@ numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, si
 			r &= r >> 4;
 			r &= r >> 8;
 			uint64_t upto = _bzhi_u64(~(uint64_t)0, 63 - (unsigned)__builtin_clzll(eok));
-			uint64_t pts = w.pt & upto, c = _pext_u64(pts, pts | eok);
-			if (!(r & upto) && !(c & (c >> 1)) && !(S & eok)) {
+			uint64_t pts = w.pt & upto, c;
+			if (!(r & upto) && !(S & eok) && /* cheapest first: long tokens (CSV) fail here */
+			    (c = _pext_u64(pts, pts | eok), !(c & (c >> 1)))) {
 				size_t n = (size_t)__builtin_popcountll(eok), room = (size_t)(o_end - o);
 				if (n > room)
 					n = room;

@@ -83,22 +83,42 @@ numrow_window_avx2(const char *p, fmt_numrow_sep sep)
 	return m;
 }
 
-/* The digits of the len (<= 16) bytes at t, right-aligned, with the point squeezed out when b
- * > 0 (lanes j < b take their digit from one lane lower: b = 16 - digits after the point):
- * dword 0 = the value of the top 8 digit lanes, dword 1 = of the low 8 (see the file comment). */
+/* The 16 bytes at t as digits shuffled by idx (see numrow_fold), then folded: dword 0 = the
+ * value of the top 8 digit lanes, dword 1 = of the low 8. */
 NUMROW_AVX2 static inline __attribute__((always_inline)) __m128i
-numrow_fold(const char *t, unsigned len, unsigned b)
+numrow_fold_idx(const char *t, __m128i idx)
 {
 	__m128i d = _mm_subs_epu8(_mm_loadu_si128((const __m128i *)(const void *)t),
 				  _mm_set1_epi8('0')); /* '-' and '.' saturate to 0 */
-	__m128i idx = _mm_add_epi8(
-		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_IOTA + len)),
-		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_LOWER + 16 - b)));
 	__m128i x = _mm_shuffle_epi8(d, idx);
 	x = _mm_maddubs_epi16(x, _mm_set1_epi16(0x010a));
 	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00010064));
 	x = _mm_packs_epi32(x, x);
 	return _mm_madd_epi16(x, _mm_set1_epi32(0x00012710));
+}
+
+/* The digits of the len (<= 16) bytes at t, right-aligned, with the point squeezed out when b
+ * > 0 (lanes j < b take their digit from one lane lower: b = 16 - digits after the point),
+ * folded as numrow_fold_idx does (see the file comment). */
+NUMROW_AVX2 static inline __attribute__((always_inline)) __m128i
+numrow_fold(const char *t, unsigned len, unsigned b)
+{
+	return numrow_fold_idx(t, _mm_add_epi8(
+		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_IOTA + len)),
+		_mm_loadu_si128((const __m128i *)(const void *)(NUMROW_LOWER + 16 - b))));
+}
+
+/* *out = m / (+-10^nf) for the folded halves x of numrow_fold (m < 10^15 < 2^52, so m | 2^52's
+ * exponent bits read as a double is 2^52 + m exactly; -(m / d) = m / -d exactly). */
+NUMROW_AVX2 static inline __attribute__((always_inline)) void
+numrow_finish(__m128i x, unsigned nf, uint64_t neg, double *out)
+{
+	__m128i m = _mm_add_epi64(_mm_mul_epu32(x, _mm_set1_epi64x(100000000)),
+				  _mm_srli_epi64(x, 32));
+	__m128d r = _mm_sub_sd(_mm_castsi128_pd(_mm_or_si128(m, _mm_set1_epi64x(0x4330000000000000))),
+			       _mm_set_sd(4503599627370496.0));
+	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[neg][nf]));
+	_mm_store_sd(out, r);
 }
 
 /* NUMROW_SHUF[len][nf]: the shuffle of numrow_fold for a token of len <= 15 bytes with nf
@@ -117,39 +137,22 @@ static void numrow_shuf_init(void)
 			}
 }
 
-/* numrow_value for the windows whose tokens are all short (see numrow_run): len <= 15. */
+/* numrow_value for the windows whose tokens are all short (see numrow_run): len <= 15, the
+ * shuffle from NUMROW_SHUF. */
 NUMROW_AVX2 static inline __attribute__((always_inline)) void
 numrow_value_short(const char *t, unsigned len, unsigned nf, uint64_t neg, double *out)
 {
-	__m128i d = _mm_subs_epu8(_mm_loadu_si128((const __m128i *)(const void *)t),
-				  _mm_set1_epi8('0'));
-	__m128i x = _mm_shuffle_epi8(d, _mm_load_si128((const __m128i *)(const void *)
-							NUMROW_SHUF[len][nf]));
-	x = _mm_maddubs_epi16(x, _mm_set1_epi16(0x010a));
-	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00010064));
-	x = _mm_packs_epi32(x, x);
-	x = _mm_madd_epi16(x, _mm_set1_epi32(0x00012710));
-	__m128i m = _mm_add_epi64(_mm_mul_epu32(x, _mm_set1_epi64x(100000000)),
-				  _mm_srli_epi64(x, 32));
-	__m128d r = _mm_sub_sd(_mm_castsi128_pd(_mm_or_si128(m, _mm_set1_epi64x(0x4330000000000000))),
-			       _mm_set_sd(4503599627370496.0));
-	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[neg][nf]));
-	_mm_store_sd(out, r);
+	numrow_finish(numrow_fold_idx(t, _mm_load_si128((const __m128i *)(const void *)
+							 NUMROW_SHUF[len][nf])),
+		      nf, neg, out);
 }
 
 /* The value of a token of len <= 16 bytes with at most 15 digits, nf of them after its point
- * (point: 1 when it has one), its sign neg. m < 10^15 < 2^52, so m | 2^52's exponent bits read
- * as a double is 2^52 + m exactly. */
+ * (point: 1 when it has one), its sign neg. */
 NUMROW_AVX2 static inline __attribute__((always_inline)) void
 numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, double *out)
 {
-	__m128i x = numrow_fold(t, len, point ? 16 - nf : 0);
-	__m128i m = _mm_add_epi64(_mm_mul_epu32(x, _mm_set1_epi64x(100000000)),
-				  _mm_srli_epi64(x, 32));
-	__m128d r = _mm_sub_sd(_mm_castsi128_pd(_mm_or_si128(m, _mm_set1_epi64x(0x4330000000000000))),
-			       _mm_set_sd(4503599627370496.0));
-	r = _mm_div_sd(r, _mm_load_sd(&NUMROW_POW10[neg][nf])); /* -(m / d) = m / -d exactly */
-	_mm_store_sd(out, r);
+	numrow_finish(numrow_fold(t, len, point ? 16 - nf : 0), nf, neg, out);
 }
 
 /* The value of a longer token (16 < len <= 24 bytes, or 16 digits; at most 19 digits), its point

@@ -38,8 +38,7 @@ struct cli_readahead {
 	atomic_int stop;
 	pthread_mutex_t mu;
 	pthread_cond_t filled, freed;
-	pthread_t th;
-	int started;
+	pthread_t th; /* running when threaded */
 };
 
 static void *feed_main(void *arg)
@@ -83,33 +82,25 @@ static int feed_wanted(int threaded)
 	return sysconf(_SC_NPROCESSORS_ONLN) > 1;
 }
 
-int cli_readahead_create(cli_readahead **out, fmt_reader *r, int threaded)
+static void free_blocks(cli_readahead *f)
 {
-	*out = NULL;
-	cli_readahead *f = calloc(1, sizeof(*f));
-	if (!f)
-		return -ENOMEM;
-	size_t n = fmt_reader_info(r)->n_markers;
-	f->r = r;
-	f->stride = 3 * (n ? n : 1);
-	f->threaded = feed_wanted(threaded);
-	atomic_init(&f->stop, 0);
-	if (!f->threaded) {
-		f->one = malloc(f->stride * sizeof(double));
-		if (!f->one) {
-			free(f);
-			return -ENOMEM;
-		}
-		*out = f;
-		return 0;
+	for (int i = 0; i < CLI_READAHEAD_BLOCKS; i++) {
+		free(f->blk[i].pos);
+		free(f->blk[i].t);
+		f->blk[i].pos = f->blk[i].t = NULL;
 	}
+}
+
+/* The ring and the reading thread: 0, or < 0 with nothing left allocated or started. */
+static int start_thread(cli_readahead *f)
+{
 	size_t per = CLI_READAHEAD_BLOCK_BYTES / (f->stride * sizeof(double));
 	f->per_block = per < 1 ? 1 : per > 1024 ? 1024 : per;
 	for (int i = 0; i < CLI_READAHEAD_BLOCKS; i++) {
 		f->blk[i].pos = malloc(f->per_block * f->stride * sizeof(double));
 		f->blk[i].t = malloc(f->per_block * sizeof(double));
 		if (!f->blk[i].pos || !f->blk[i].t) {
-			cli_readahead_destroy(&f);
+			free_blocks(f);
 			return -ENOMEM;
 		}
 	}
@@ -121,11 +112,28 @@ int cli_readahead_create(cli_readahead **out, fmt_reader *r, int threaded)
 		pthread_cond_destroy(&f->filled);
 		pthread_cond_destroy(&f->freed);
 		pthread_mutex_destroy(&f->mu);
-		f->threaded = 0; /* nothing started: destroy frees the blocks only */
-		cli_readahead_destroy(&f);
+		free_blocks(f);
 		return -e;
 	}
-	f->started = 1;
+	return 0;
+}
+
+int cli_readahead_create(cli_readahead **out, fmt_reader *r, int threaded)
+{
+	*out = NULL;
+	cli_readahead *f = calloc(1, sizeof(*f));
+	if (!f)
+		return -ENOMEM;
+	size_t n = fmt_reader_info(r)->n_markers;
+	f->r = r;
+	f->stride = 3 * (n ? n : 1);
+	atomic_init(&f->stop, 0);
+	/* no thread (or no memory for the ring): read in the caller's thread */
+	f->threaded = feed_wanted(threaded) && start_thread(f) == 0;
+	if (!f->threaded && !(f->one = malloc(f->stride * sizeof(double)))) {
+		free(f);
+		return -ENOMEM;
+	}
 	*out = f;
 	return 0;
 }
@@ -192,7 +200,7 @@ void cli_readahead_destroy(cli_readahead **fp)
 	cli_readahead *f = fp ? *fp : NULL;
 	if (!f)
 		return;
-	if (f->started) {
+	if (f->threaded) {
 		atomic_store(&f->stop, 1);
 		pthread_mutex_lock(&f->mu);
 		pthread_cond_broadcast(&f->freed);
@@ -202,10 +210,7 @@ void cli_readahead_destroy(cli_readahead **fp)
 		pthread_cond_destroy(&f->freed);
 		pthread_mutex_destroy(&f->mu);
 	}
-	for (int i = 0; i < CLI_READAHEAD_BLOCKS; i++) {
-		free(f->blk[i].pos);
-		free(f->blk[i].t);
-	}
+	free_blocks(f);
 	free(f->one);
 	free(f);
 	*fp = NULL;

@@ -22,9 +22,10 @@ enum { CLI_READAHEAD_BLOCKS = 4, CLI_READAHEAD_BLOCK_BYTES = 256 * 1024 };
 
 typedef struct cli_readahead cli_readahead;
 
-/* A feed of reader r's frames (r stays owned by the caller, who must not use it, nor destroy it,
- * until cli_readahead_destroy). threaded: 1 to read ahead when the machine and the environment allow
- * it (see above), 0 never. 0, or -ENOMEM / -errno of pthread_create (*out NULL). */
+/* A read-ahead of reader r's frames (r stays owned by the caller, who must not use it, nor
+ * destroy it, until cli_readahead_destroy). threaded: 1 to read ahead when the machine and the
+ * environment allow it (see above; when the thread or its ring cannot be had, the frames are
+ * read in the caller's thread), 0 never. 0, or -ENOMEM (*out NULL). */
 int cli_readahead_create(cli_readahead **out, fmt_reader *r, int threaded);
 
 /* The next frame: 1 with *pos (3 * n_markers doubles, valid until the next call) and *t, 0 at

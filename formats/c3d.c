@@ -130,10 +130,19 @@ static int parse_params(fmt_reader *r, c3d_state *st, size_t len, off_t base, fm
 		return err_off(r, err, base, -ENOMEM, "out of memory");
 	while (pos + 2 <= len) {
 		const unsigned char *p = st->pbuf + pos;
+		/* Both bytes are signed: a negative name length marks a locked record, a negative
+		 * group id a group. -128 has no positive twin (names and ids are 1..127), so it is
+		 * refused before it is used as a length or an index. */
 		int nlen = (signed char)p[0], gid = (signed char)p[1];
 		if (nlen == 0)
 			break;
-		size_t n = (size_t)abs(nlen);
+		if (nlen == -128)
+			return err_off(r, err, base + (off_t)pos, -EINVAL,
+				       "parameter name length -128 is outside -127..127");
+		if (gid == -128)
+			return err_off(r, err, base + (off_t)pos + 1, -EINVAL,
+				       "group id -128 is outside -127..127");
+		size_t n = (size_t)(nlen < 0 ? -nlen : nlen);
 		if (pos + 2 + n + 2 > len)
 			return err_off(r, err, base + (off_t)pos, -EINVAL,
 				       "parameter record runs past the parameter section");
@@ -222,6 +231,12 @@ static int param_number(const c3d_state *st, const c3d_param *q, size_t idx, dou
 static void label_of(const c3d_param *q, size_t j, char *out, size_t outsz)
 {
 	size_t l = q->ndim >= 1 ? (size_t)q->dim[0] : q->size;
+	/* A zero later dimension makes the record's data shorter than dim[0] x dim[1]: read
+	 * only what the record holds. */
+	if (l == 0 || j >= q->size / l) {
+		out[0] = '\0';
+		return;
+	}
 	const char *s = (const char *)q->data + j * l;
 	while (l && (s[l - 1] == ' ' || s[l - 1] == '\0'))
 		l--;

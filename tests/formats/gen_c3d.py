@@ -152,6 +152,19 @@ def main():
     d = bytearray(good)
     d[2:4] = e.u16(0)
     open(os.path.join(bad, "c3d_no_points.c3d"), "wb").write(bytes(d))
+    # signed bytes with no positive twin: name length -128 (byte 516) and group id -128
+    # (byte 517) of the first record; each was a stack / heap buffer overflow once
+    d = bytearray(good)
+    d[516] = 0x80
+    open(os.path.join(bad, "c3d_name_len_minus128.c3d"), "wb").write(bytes(d))
+    d = bytearray(good)
+    d[517] = 0x80
+    open(os.path.join(bad, "c3d_group_id_minus128.c3d"), "wb").write(bytes(d))
+    # POINT:LABELS2 with dimensions [4, 3, 0]: no data bytes although dim[0] x dim[1] = 12;
+    # must load (the third point named M003), reading nothing past the record
+    z = param(e, "LABELS2", 1, -1, [4, 3, 0], b"")
+    open(os.path.join(bad, "c3d_labels_zero_dim.c3d"), "wb").write(
+        build(84, True, labels=("RWRA", "LWRA"), extra=z))
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ client_progs = {
   'mocap-sub' : ['sub.c', 'sub_out.c', 'sub_topics.c'],
   'mocap-ctl' : ['ctl.c'],
   'mocap-enliven' : ['enliven.c', 'enliven_profile.c'],
-  'mocap-web' : ['web.c', 'web_client.c', 'web_relay.c'],
+  'mocap-web' : ['web.c', 'web_client.c', 'web_origin.c', 'web_relay.c'],
 }
 # mocap-web: only with libwebsockets. The page assets install to datadir/mocapd/web
 websockets_dep = dependency('libwebsockets', required : false)

@@ -20,6 +20,7 @@
 
 #include "client/cli.h"
 #include "client/web_client.h"
+#include "client/web_origin.h"
 #include "client/web_relay.h"
 #include "config.h"
 
@@ -56,6 +57,8 @@ typedef struct bridge {
 	lws_sorted_usec_list_t tick;
 	int ticks;
 	bool verbose;
+	web_origins origins;           /* pages allowed to open the WebSocket */
+	unsigned long long refused;    /* upgrades refused for their Origin */
 } bridge;
 
 static bridge B;
@@ -239,11 +242,11 @@ static void on_tick(lws_sorted_usec_list_t *sul)
 				 "{\"type\":\"bridge\",\"tab\":%llu,\"tabs\":%zu,\"sent\":%llu,"
 				 "\"dropped\":%llu,\"queued\":%zu,\"rejected\":%llu,\"relayed\":%llu,"
 				 "\"relay_dropped\":%llu,\"ctl_timeouts\":%llu,\"daemon_topics\":%zu,"
-				 "\"dropped_all_tabs\":%llu}",
+				 "\"dropped_all_tabs\":%llu,\"refused_origins\":%llu}",
 				 (unsigned long long)c->id, B.n_tabs, (unsigned long long)c->sent,
 				 (unsigned long long)c->dropped, c->count, (unsigned long long)c->rejected,
 				 (unsigned long long)st.received, (unsigned long long)st.dropped,
-				 (unsigned long long)st.ctl_timeouts, B.n_topics, all);
+				 (unsigned long long)st.ctl_timeouts, B.n_topics, all, B.refused);
 		}
 	}
 	lws_sul_schedule(B.ctx, 0, &B.tick, on_tick, 200 * LWS_US_PER_MS);
@@ -267,11 +270,38 @@ static void tab_close(struct lws *wsi)
 	B.wsi[i] = B.wsi[B.n_tabs];
 }
 
+/* Before the upgrade: refuse a page whose Origin is not in the allow-list (non-zero closes the
+ * connection without the 101 answer). The first refusals are logged, all are counted. */
+static int origin_check(struct lws *wsi)
+{
+	char origin[WEB_ORIGIN_HOST + 32];
+	int n = lws_hdr_total_length(wsi, WSI_TOKEN_ORIGIN);
+	if (n <= 0)
+		return web_origins_allows(&B.origins, NULL) ? 0 : -1;
+	if ((size_t)n >= sizeof(origin) ||
+	    lws_hdr_copy(wsi, origin, (int)sizeof(origin), WSI_TOKEN_ORIGIN) < 0)
+		snprintf(origin, sizeof(origin), "(%d bytes)", n);
+	else if (web_origins_allows(&B.origins, origin))
+		return 0;
+	B.refused++;
+	if (B.refused <= 20) {
+		for (char *c = origin; *c; c++)
+			if ((unsigned char)*c < 0x20 || *c == 0x7f)
+				*c = '?';
+		fprintf(stderr, PROG ": refused a WebSocket from origin '%s' (not this dashboard's; "
+			"see --allow-origin)%s\n", origin,
+			B.refused == 20 ? "; further refusals are only counted" : "");
+	}
+	return -1;
+}
+
 static int cb_mocap(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in,
 		    size_t len)
 {
 	int i;
 	switch (reason) {
+	case LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION:
+		return origin_check(wsi);
 	case LWS_CALLBACK_ESTABLISHED:
 		if (B.n_tabs == MAX_TABS) {
 			static const char why[] = "too many tabs";
@@ -347,6 +377,7 @@ static void usage(FILE *f)
 {
 	fprintf(f,
 		"Usage: " PROG " [--endpoint EP] [--control EP] [--listen ADDR:PORT] [--web-root DIR]\n"
+		"                 [--allow-origin ORIGIN]...\n"
 		"\n"
 		"Serve the live dashboard and relay mocapd's topics to the browser over WebSocket.\n"
 		"\n"
@@ -355,6 +386,10 @@ static void usage(FILE *f)
 		"  -l, --listen A:P    HTTP address (default 127.0.0.1:8080; port 0 picks a free one)\n"
 		"  -w, --web-root DIR  the dashboard's files (default %s,\n"
 		"                      or the source tree's client/web when run from the build dir)\n"
+		"  -o, --allow-origin ORIGIN\n"
+		"                      also accept WebSocket connections from pages of ORIGIN\n"
+		"                      (scheme://host[:port]; repeatable; '*' = any page: unsafe).\n"
+		"                      By default only this dashboard's own origin is accepted\n"
 		"  -v, --verbose       log tabs opening and closing\n"
 		"  -h, --help          this help;  -V, --version  the version\n"
 		"\n"
@@ -397,6 +432,7 @@ int main(int argc, char **argv)
 		{ "control", required_argument, 0, 'c' },
 		{ "listen", required_argument, 0, 'l' },
 		{ "web-root", required_argument, 0, 'w' },
+		{ "allow-origin", required_argument, 0, 'o' },
 		{ "verbose", no_argument, 0, 'v' },
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
@@ -404,12 +440,22 @@ int main(int argc, char **argv)
 	};
 	int c;
 	opterr = 0;
-	while ((c = getopt_long(argc, argv, ":e:c:l:w:vhV", lo, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, ":e:c:l:w:o:vhV", lo, NULL)) != -1) {
 		switch (c) {
 		case 'e': ep = optarg; break;
 		case 'c': ctl = optarg; break;
 		case 'l': listen = optarg; break;
 		case 'w': root = optarg; break;
+		case 'o': {
+			int rc = web_origins_add(&B.origins, optarg);
+			if (rc == -ENOSPC)
+				return usage_error("--allow-origin: at most %d origins", WEB_MAX_ORIGINS);
+			if (rc < 0)
+				return usage_error("--allow-origin: '%s' is not an origin "
+						   "(expected scheme://host[:port], like "
+						   "http://lab-pc:8080, or '*')", optarg);
+			break;
+		}
 		case 'v': B.verbose = true; break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
@@ -495,6 +541,16 @@ int main(int argc, char **argv)
 	if (real_port <= 0) {
 		fprintf(stderr, PROG ": --listen: cannot listen on %s (address in use or not on this host)\n",
 			listen);
+		web_relay_destroy(&B.relay);
+		lws_context_destroy(B.ctx);
+		return 1;
+	}
+	char me[256] = "";
+	if (strcmp(iface, "0.0.0.0") == 0 && gethostname(me, sizeof(me) - 1) == 0 && me[0] &&
+	    web_origins_add_self(&B.origins, me, real_port) < 0)
+		me[0] = '\0';
+	if (web_origins_add_self(&B.origins, host, real_port) < 0) {
+		fprintf(stderr, PROG ": --allow-origin: at most %d origins\n", WEB_MAX_ORIGINS);
 		web_relay_destroy(&B.relay);
 		lws_context_destroy(B.ctx);
 		return 1;

@@ -6,7 +6,7 @@ mocap-web - live browser dashboard for mocapd
 
 # SYNOPSIS
 
-*mocap-web* [*--endpoint* _EP_] [*--control* _EP_] [*--listen* _ADDR:PORT_] [*--web-root* _DIR_] [*-v*]
+*mocap-web* [*--endpoint* _EP_] [*--control* _EP_] [*--listen* _ADDR:PORT_] [*--web-root* _DIR_] [*--allow-origin* _ORIGIN_]... [*-v*]
 
 # DESCRIPTION
 
@@ -43,6 +43,17 @@ one self-contained HTML file.
 	The page's files (default the installed share/mocapd/web, or the source tree's
 	client/web when run from the build directory).
 
+*-o*, *--allow-origin* _ORIGIN_
+	Also accept WebSocket connections from pages of _ORIGIN_ (scheme://host[:port], such
+	as http://lab-pc:8080; repeatable, up to 32). A browser sends the page's origin with
+	every WebSocket upgrade; by default only the dashboard's own origin is accepted: the
+	listen address, plus localhost, 127.0.0.1 and [::1] when listening on loopback (and the
+	host name when listening on 0.0.0.0). Any other page is refused before the upgrade,
+	so a web site open in another tab cannot drive the daemon through the dashboard. An
+	upgrade without an Origin header (not a browser) is accepted. The first 20 refusals
+	are logged with the origin; all are counted as "refused_origins" in the bridge
+	message. *'\*'* accepts every page (unsafe).
+
 *-v*, *--verbose*
 	Log tabs opening and closing.
 
@@ -56,7 +67,8 @@ A tab sends {"op":"sub","topics":[...]} (its whole topic set), {"op":"ctl","id":
 {"topic":"<topic>","msg":<the daemon's JSON>} for relayed messages, and hello, subscribed, ctl,
 error, pong and a bridge counters message each second. Bad input (not JSON, binary frames,
 unknown op or command, an unknown topic, more than 32 topics, a message over 256 KiB) is answered
-with {"type":"error",...} to that tab only.
+with {"type":"error",...} to that tab only. The bridge message counts, besides the tab's own
+figures, "refused_origins": WebSocket upgrades refused for their Origin.
 
 # EXIT STATUS
 

@@ -6,6 +6,12 @@ test('web-client', executable('test_web_client', 'test_web_client.c',
     include_directories : [root_inc, build_inc], dependencies : [jansson_dep]),
   suite : ['web'], env : test_env, timeout : 30)
 
+# Cross-site WebSocket hijacking: Origin checked before the upgrade (no browser needed).
+if python3.found() and client_exes.has_key('mocap-web')
+  test('web-origin', python3, args : [meson.current_source_dir() / 'test_origin.py',
+    client_exes['mocap-web']], suite : ['web'], env : test_env, timeout : 120)
+endif
+
 node = find_program('node', required : false)
 web_tests = {
   'web-dashboard' : 'test_dashboard.mjs',

@@ -27,6 +27,7 @@
 #include "daemon/log.h"
 #include "daemon/notify.h"
 #include "daemon/server_priv.h"
+#include "formats/units.h"
 #include "proto/fastframe.h"
 #include "proto/msg.h"
 
@@ -313,6 +314,10 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 	dstream *s = server_find(sv, name);
 	if (!s || n != s->n_markers || (s->have_seq && seq <= s->last_seq))
 		return 0;
+	/* scaled and range-checked before anything about the stream changes: a value that
+	 * overflows in mm goes to the full decoder, which rejects it with an event */
+	if (fmt_units_to_mm(sv->scratch, 3 * n, s->scale) >= 0)
+		return 0;
 	if (s->batch != sv->batch) {
 		s->batch = sv->batch;
 		s->batch_n = 0;
@@ -331,8 +336,6 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 			return 0;
 		}
 	}
-	for (size_t i = 0; i < 3 * n; i++)
-		sv->scratch[i] *= s->scale;
 	s->last_input = now;
 	s->have_seq = 1;
 	s->last_seq = seq;

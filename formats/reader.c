@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 
 #include "formats/textio.h"
+#include "formats/units.h"
 
 static const struct {
 	fmt_format f;
@@ -218,6 +219,17 @@ int fmt_reader_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	if (rc <= 0) {
 		r->done = 1;
 		return rc;
+	}
+	/* every reader's positions pass here, after its unit scaling and forward kinematics */
+	long bad = fmt_units_to_mm(pos, 3 * r->info.n_markers, 1.0);
+	if (bad >= 0) {
+		size_t m = (size_t)bad / 3;
+		fmt_err_set(err, "%s: frame %llu: marker '%s' %c: %g mm after unit scaling is "
+			    "outside +-%g mm", r->path, (unsigned long long)r->frame,
+			    r->names && r->names[m] ? r->names[m] : "?", 'x' + (int)(bad % 3),
+			    pos[bad], FMT_MAX_ABS_MM);
+		r->done = 1;
+		return -ERANGE;
 	}
 	r->frame++;
 	if (t)

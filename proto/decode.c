@@ -4,6 +4,7 @@
  * are rare and bounded by max_markers).
  */
 #include "proto/decode.h"
+#include "formats/units.h"
 
 #include <errno.h>
 #include <math.h>
@@ -265,7 +266,14 @@ int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, double scale,
 				dec_err(err, errlen, "pos[%zu][%zu]: expected a finite number (mm)", i, c);
 				return -EINVAL;
 			}
-			o[c] = json_number_value(x) * scale;
+			o[c] = json_number_value(x);
+		}
+		long bad = fmt_units_to_mm(o, 3, scale);
+		if (bad >= 0) {
+			dec_err(err, errlen, "pos[%zu][%ld]: %.17g x %g mm per unit is outside +-%g mm",
+				i, bad, json_number_value(json_array_get(m, (size_t)bad)), scale,
+				FMT_MAX_ABS_MM);
+			return -ERANGE;
 		}
 	}
 	*seq = (uint64_t)json_integer_value(s);

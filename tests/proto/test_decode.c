@@ -2,6 +2,7 @@
  * rate bit-exact thanks to lossless numbers; null markers -> NaN; classes/parents mapped), and
  * a corpus of 30 bad messages, each rejected with an error naming the field (substring checked).
  */
+#include <errno.h>
 #include <string.h>
 
 #include "proto/decode.h"
@@ -74,6 +75,33 @@ static void test_roundtrip(void)
 	r = jf && d ? proto_ingest_frame_decode(jf, 1, d->scale, &seq, &t, got, err, sizeof err) : -1;
 	CHECK(r == 0 && got[0] == 15 && got[1] == -20 && got[2] == 2.5, "cm -> mm: %g %g %g",
 	      got[0], got[1], got[2]);
+	json_decref(jf);
+	/* finite in its own unit, out of range once scaled: 1e306 m overflows to inf in mm, 2e9 m
+	 * is past the 1e12 mm bound; both refused, naming the entry; NaN-free neighbours fine */
+	static const struct { double scale; const char *frame, *why; } over[] = {
+		{ 1000.0, "{\"v\":1,\"type\":\"frame\",\"stream\":\"s\",\"seq\":3,"
+			  "\"pos\":[[1,2,3],[4,1e306,5]]}", "pos[1][1]: 1e+306 x 1000" },
+		{ 1000.0, "{\"v\":1,\"type\":\"frame\",\"stream\":\"s\",\"seq\":3,"
+			  "\"pos\":[[2e9,2,3],null]}", "pos[0][0]: 2000000000 x 1000" },
+		{ 10.0, "{\"v\":1,\"type\":\"frame\",\"stream\":\"s\",\"seq\":3,"
+			"\"pos\":[[1,2,-1.7e308],[1,2,3]]}", "pos[0][2]" },
+	};
+	for (size_t k = 0; k < sizeof(over) / sizeof(over[0]); k++) {
+		double p2[6];
+		jf = proto_ingest_parse(over[k].frame, strlen(over[k].frame), 0, &ty, stream, err,
+					sizeof err);
+		r = jf ? proto_ingest_frame_decode(jf, 2, over[k].scale, &seq, &t, p2, err, sizeof err)
+		       : 0;
+		CHECK(r == -ERANGE && strstr(err, over[k].why) && strstr(err, "outside +-1e+12 mm"),
+		      "overflow after scaling %zu refused: %d '%s'", k, r, err);
+		json_decref(jf);
+	}
+	/* the bound itself is accepted: 1e9 m = 1e12 mm */
+	const char *edge = "{\"v\":1,\"type\":\"frame\",\"stream\":\"s\",\"seq\":3,"
+			   "\"pos\":[[1e9,-1e9,0]]}";
+	jf = proto_ingest_parse(edge, strlen(edge), 0, &ty, stream, err, sizeof err);
+	r = jf ? proto_ingest_frame_decode(jf, 1, 1000.0, &seq, &t, got, err, sizeof err) : -1;
+	CHECK(r == 0 && got[0] == 1e12 && got[1] == -1e12, "1e9 m accepted: %d %s", r, err);
 	json_decref(jf);
 	json_decref(j);
 	proto_stream_desc_destroy(&d);

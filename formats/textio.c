@@ -1,6 +1,7 @@
 /* formats/textio.c — line reader, cell parser and error formatter shared by the text readers.
- * Lines come from getline(3) (buffer reused, grows only for a longer line), CR before LF is
- * stripped, embedded NULs are rejected because every parser downstream works on C strings.
+ * Lines come from a pread(2) cursor whose buffer grows only for a longer line and never past
+ * FMT_TEXT_MAX_LINE (checked before it grows), CR before LF is stripped, embedded NULs are
+ * rejected because every parser downstream works on C strings.
  */
 #include "formats/textio.h"
 #include "formats/fastfloat.h"
@@ -13,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 void fmt_err_set(fmt_error *err, const char *fmt, ...)
@@ -32,79 +34,64 @@ int fmt_text_open(fmt_text *t, const char *path, fmt_error *err)
 {
 	memset(t, 0, sizeof(*t));
 	t->path = path;
-	t->f = fopen(path, "rb");
-	if (!t->f) {
+	t->fd = open(path, O_RDONLY | O_CLOEXEC);
+	struct stat sb;
+	if (t->fd < 0 || fstat(t->fd, &sb) != 0) {
 		int e = errno;
 		fmt_err_set(err, "%s: %s", path, strerror(e));
+		if (t->fd >= 0)
+			close(t->fd);
+		t->fd = -1;
 		return -e;
 	}
+	if (fmt_cursor_init(&t->cur, t->fd, 0, 0, 64 << 10) < 0) {
+		fmt_err_set(err, "%s: out of memory", path);
+		close(t->fd);
+		t->fd = -1;
+		return -ENOMEM;
+	}
+	t->cur.stream = !S_ISREG(sb.st_mode) && lseek(t->fd, 0, SEEK_CUR) < 0;
 	return 0;
 }
 
 int fmt_text_next(fmt_text *t, fmt_error *err)
 {
-	errno = 0;
-	ssize_t n = getline(&t->line, &t->cap, t->f);
-	if (n < 0) {
-		if (ferror(t->f)) {
-			int e = errno ? errno : EIO;
-			fmt_err_set(err, "%s:%llu: read error: %s", t->path,
-				    (unsigned long long)t->lineno + 1, strerror(e));
-			return -e;
-		}
-		if (errno == ENOMEM) {
-			fmt_err_set(err, "%s:%llu: out of memory", t->path,
-				    (unsigned long long)t->lineno + 1);
-			return -ENOMEM;
-		}
+	char *line;
+	int rc = fmt_cursor_next(&t->cur, &line, t->path, err);
+	if (rc <= 0) {
 		t->len = 0;
-		return 0;
+		return rc;
 	}
-	t->lineno++;
-	size_t len = (size_t)n;
-	if (len > FMT_TEXT_MAX_LINE) {
-		fmt_err_set(err, "%s:%llu: line longer than %zu bytes", t->path,
-			    (unsigned long long)t->lineno, FMT_TEXT_MAX_LINE);
-		return -E2BIG;
-	}
-	if (len && t->line[len - 1] == '\n')
-		len--;
-	if (len && t->line[len - 1] == '\r')
-		len--;
-	t->line[len] = '\0';
-	if (strlen(t->line) != len) {
-		fmt_err_set(err, "%s:%llu: NUL byte in a text line", t->path,
-			    (unsigned long long)t->lineno);
-		return -EINVAL;
-	}
-	t->len = len;
+	t->line = line;
+	t->len = t->cur.line_len;
+	t->lineno = t->cur.lineno;
 	return 1;
 }
 
 off_t fmt_text_tell(const fmt_text *t)
 {
-	return ftello(t->f);
+	return t->fd < 0 || t->cur.stream ? -1 : fmt_cursor_tell(&t->cur);
 }
 
 int fmt_text_seek(fmt_text *t, off_t off, uint64_t lineno_before, fmt_error *err)
 {
-	if (fseeko(t->f, off, SEEK_SET) != 0) {
-		int e = errno ? errno : EIO;
-		fmt_err_set(err, "%s: seek failed: %s", t->path, strerror(e));
-		return -e;
+	if (t->fd < 0 || t->cur.stream || off < 0) {
+		fmt_err_set(err, "%s: seek failed: %s", t->path, strerror(ESPIPE));
+		return -ESPIPE;
 	}
+	fmt_cursor_seek(&t->cur, off, lineno_before);
 	t->lineno = lineno_before;
 	return 0;
 }
 
 void fmt_text_close(fmt_text *t)
 {
-	if (t->f)
-		fclose(t->f);
-	t->f = NULL;
-	free(t->line);
+	if (t->fd >= 0 && t->cur.buf)
+		close(t->fd);
+	t->fd = -1;
+	fmt_cursor_free(&t->cur);
 	t->line = NULL;
-	t->cap = t->len = 0;
+	t->len = 0;
 }
 
 static int is_blank(char c)
@@ -258,8 +245,9 @@ static int cursor_fill(fmt_cursor *c, const char *path, fmt_error *err)
 		c->cap *= 2;
 	}
 	for (;;) {
-		ssize_t got = pread(c->fd, c->buf + c->len, c->cap - 1 - c->len,
-				    c->off + (off_t)c->len);
+		ssize_t got = c->stream ? read(c->fd, c->buf + c->len, c->cap - 1 - c->len)
+					: pread(c->fd, c->buf + c->len, c->cap - 1 - c->len,
+						c->off + (off_t)c->len);
 		if (got < 0) {
 			if (errno == EINTR)
 				continue;

@@ -15,11 +15,26 @@
 /* Longest accepted line (bytes). 64 MiB is ~2 million markers' worth of %.17g CSV cells. */
 #define FMT_TEXT_MAX_LINE ((size_t)64 << 20)
 
+/* A line cursor over a file descriptor (see fmt_cursor below). */
+typedef struct fmt_cursor {
+	int fd;             /* borrowed */
+	off_t off;          /* file offset of buf[0] */
+	char *buf;          /* owned */
+	size_t cap;         /* allocated bytes */
+	size_t len;         /* valid bytes in buf */
+	size_t pos;         /* start of the next line in buf */
+	uint64_t lineno;    /* number of the line last returned */
+	size_t line_len;    /* strlen of the line last returned */
+	int stream;         /* fd is not seekable (a pipe): read(2) in order instead of pread */
+} fmt_cursor;
+
+/* Sequential line reading for headers and small files: a fmt_cursor on its own descriptor, so
+ * a line is bounded (FMT_TEXT_MAX_LINE) before its bytes are allocated, not after. */
 typedef struct fmt_text {
-	FILE *f;            /* owned: closed by fmt_text_close */
+	int fd;             /* owned: closed by fmt_text_close; -1 when closed */
 	const char *path;   /* borrowed: for error messages */
-	char *line;         /* current line, NUL-terminated, without "\n" / "\r\n"; owned */
-	size_t cap;         /* allocated size of line (getline) */
+	fmt_cursor cur;     /* owns the line buffer */
+	char *line;         /* current line, NUL-terminated, without "\n" / "\r\n"; in cur */
 	size_t len;         /* strlen(line) */
 	uint64_t lineno;    /* 1-based number of the current line; 0 before the first */
 } fmt_text;
@@ -34,7 +49,7 @@ int fmt_text_open(fmt_text *t, const char *path, fmt_error *err);
  * embedded NUL byte or a line longer than FMT_TEXT_MAX_LINE (err names path:line). */
 int fmt_text_next(fmt_text *t, fmt_error *err);
 
-/* Byte offset of the start of the next line (ftello), or -1. */
+/* Byte offset of the start of the next line, or -1 (not a regular file). */
 off_t fmt_text_tell(const fmt_text *t);
 
 /* Seek so that the next fmt_text_next reads the line starting at off; lineno_before is the
@@ -66,18 +81,7 @@ int fmt_streq_ci(const char *a, const char *b);
 /* A line cursor over a file descriptor: reads with pread(2) through its own small buffer, so many
  * cursors can walk different places of one file (HTR's segment sections) without seeking a
  * shared FILE*. Memory per cursor: its buffer (grows only for a longer line, up to
- * FMT_TEXT_MAX_LINE). */
-typedef struct fmt_cursor {
-	int fd;             /* borrowed */
-	off_t off;          /* file offset of buf[0] */
-	char *buf;          /* owned */
-	size_t cap;         /* allocated bytes */
-	size_t len;         /* valid bytes in buf */
-	size_t pos;         /* start of the next line in buf */
-	uint64_t lineno;    /* number of the line last returned */
-	size_t line_len;    /* strlen of the line last returned */
-} fmt_cursor;
-
+ * FMT_TEXT_MAX_LINE). The struct is defined above fmt_text. */
 /* Start at file offset off; lineno_before = number of the line that precedes off.
  * Returns 0 or -ENOMEM. */
 int fmt_cursor_init(fmt_cursor *c, int fd, off_t off, uint64_t lineno_before, size_t cap);

@@ -57,6 +57,10 @@ test('formats_mutate_scalar', test_mutate_exe, args : [meson.current_source_dir(
 
 # Real files: direct vs via marker CSV through the engine; jab.HTR stands on the floor.
 if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_key('mocap-clean')
+  test('formats_bounded_line', python3,
+    args : [meson.current_source_dir() / 'check_bounded.py', client_exes['mocap-convert']],
+    suite : ['formats'], env : test_env, timeout : 180, is_parallel : false,
+    depends : [client_exes['mocap-convert']])
   test('formats_roundtrip_engine', python3,
     args : [meson.current_source_dir() / 'check_roundtrip.py', client_exes['mocap-convert'],
             client_exes['mocap-clean']],

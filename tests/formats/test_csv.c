@@ -22,13 +22,15 @@ static uint64_t next_u64(void)
 	return test_xorshift(&rng);
 }
 
+/* Any bit pattern the readers accept: every sign and exponent from subnormals up to the
+ * position bound (FMT_MAX_ABS_MM, 1e12 mm; larger values are refused, see the bad corpus). */
 static double random_finite(void)
 {
 	for (;;) {
 		uint64_t u = next_u64();
 		double d;
 		memcpy(&d, &u, sizeof(d));
-		if (isfinite(d))
+		if (isfinite(d) && fabs(d) <= 1e12)
 			return d;
 	}
 }

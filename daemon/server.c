@@ -27,6 +27,7 @@
 #include "daemon/log.h"
 #include "daemon/notify.h"
 #include "daemon/server_priv.h"
+#include "daemon/zsend.h"
 #include "formats/units.h"
 #include "proto/fastframe.h"
 #include "proto/msg.h"
@@ -119,8 +120,7 @@ void server_publish_event(server *sv, const char *stream, const char *kind, cons
 	proto_jsonw_reset(sv->buf);
 	proto_msg_event(sv->buf, stream && *stream ? stream : "_", ++sv->evt[i].n, kind, -1, NULL,
 			detail);
-	zmq_send(sv->pub, topic, strlen(topic), ZMQ_SNDMORE);
-	zmq_send(sv->pub, sv->buf->data, sv->buf->len, 0);
+	daemon_zsend2(sv->pub, topic, strlen(topic), sv->buf->data, sv->buf->len);
 }
 
 int server_reject(server *sv, const char *stream, const char *detail)
@@ -149,6 +149,7 @@ static void stream_free(dstream *s)
 			free(s->markers[i]);
 	free(s->markers);
 	free(s->want);
+	witem_free(&s->end_item);
 	while (s->held) {
 		witem *it = s->held;
 		s->held = it->next;
@@ -187,10 +188,12 @@ static int least_loaded(server *sv)
 
 static void end_stream(server *sv, dstream *s, const char *kind, const char *why)
 {
-	witem *it = item_new(W_END, s, daemon_now());
+	witem *it = s->end_item;
+	s->end_item = NULL;
 	s->closing = 1;
 	if (!it)
-		return;
+		return; /* already ended */
+	it->t_ingest = daemon_now();
 	if (kind)
 		snprintf(it->why, sizeof(it->why), "%s", kind);
 	if (why)
@@ -214,25 +217,39 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 		proto_stream_desc_destroy(&desc);
 		return;
 	}
+	/* Everything the stream needs is made in locals first; it joins the registry only when
+	 * complete, so an allocation failure leaves the registry and its capacity as they were. */
 	dstream *s = calloc(1, sizeof(*s));
-	witem *it = item_new(W_OPEN, s, now);
-	if (!s || !it || (sv->n_streams == sv->cap_streams &&
-			  !(sv->streams = realloc(sv->streams, (sv->cap_streams = sv->cap_streams * 2 + 8) *
-								     sizeof(dstream *))))) {
+	witem *it = s ? item_new(W_OPEN, s, now) : NULL;
+	int ok = s && it && (s->end_item = item_new(W_END, s, now)) != NULL;
+	if (ok) {
+		s->n_markers = desc->n_markers;
+		s->markers = calloc(desc->n_markers ? desc->n_markers : 1, sizeof(char *));
+		s->want = calloc(desc->n_markers ? desc->n_markers : 1, 1);
+		ok = s->markers && s->want;
+		for (size_t i = 0; ok && i < desc->n_markers; i++)
+			ok = (s->markers[i] = strdup(desc->markers[i])) != NULL;
+	}
+	if (ok && sv->n_streams == sv->cap_streams) {
+		size_t cap = sv->cap_streams * 2 + 8;
+		dstream **grown = realloc(sv->streams, cap * sizeof(dstream *));
+		ok = grown != NULL;
+		if (grown) {
+			sv->streams = grown;
+			sv->cap_streams = cap;
+		}
+	}
+	if (!ok) {
 		daemon_log(LOG_ERR, "stream %s: out of memory", name);
-		free(s);
 		free(it);
+		stream_free(s);
 		proto_stream_desc_destroy(&desc);
+		server_reject(sv, name, "stream: out of memory in the daemon, the stream is not open");
 		return;
 	}
 	snprintf(s->name, sizeof(s->name), "%s", name);
 	s->rate = desc->rate;
 	s->scale = desc->scale;
-	s->n_markers = desc->n_markers;
-	s->markers = calloc(desc->n_markers, sizeof(char *));
-	s->want = calloc(desc->n_markers, 1);
-	for (size_t i = 0; s->markers && i < desc->n_markers; i++)
-		s->markers[i] = strdup(desc->markers[i]);
 	s->last_input = now;
 	s->worker = WORKER_IO; /* until its input outruns this thread (offload) */
 	sv->streams[sv->n_streams++] = s;
@@ -266,28 +283,34 @@ static void sniff_stream(const char *data, size_t len, char *name)
 {
 	name[0] = 0;
 	size_t lim = len < 4096 ? len : 4096;
-	const char *p = memmem(data, lim, "\"stream\"", 8);
-	if (!p)
+	const char *end = data + lim, *q = data;
+	/* the first "stream" followed by ':' is the key; an earlier one can be the value of
+	 * "type" ({"type":"stream","stream":"s1",...}) */
+	while (q < end) {
+		const char *p = memmem(q, (size_t)(end - q), "\"stream\"", 8);
+		if (!p)
+			return;
+		q = p + 8;
+		p += 8;
+		while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
+			p++;
+		if (p >= end || *p++ != ':')
+			continue;
+		while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
+			p++;
+		if (p >= end || *p++ != '"')
+			return;
+		size_t k = 0;
+		while (k + 1 < PROTO_STREAM_NAME_MAX && p + k < end && p[k] != '"')
+			k++;
+		if (p + k >= end || p[k] != '"')
+			return;
+		memcpy(name, p, k);
+		name[k] = 0;
+		if (!stream_name_ok(name))
+			name[0] = 0;
 		return;
-	p += 8;
-	const char *end = data + lim;
-	while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
-		p++;
-	if (p >= end || *p++ != ':')
-		return;
-	while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
-		p++;
-	if (p >= end || *p++ != '"')
-		return;
-	size_t k = 0;
-	while (k + 1 < PROTO_STREAM_NAME_MAX && p + k < end && p[k] != '"')
-		k++;
-	if (p + k >= end || p[k] != '"')
-		return;
-	memcpy(name, p, k);
-	name[k] = 0;
-	if (!stream_name_ok(name))
-		name[0] = 0;
+	}
 }
 
 /* The hot path: a well-formed frame of a known stream, scanned without a JSON tree. Returns 1
@@ -404,6 +427,8 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 		free(pos);
 		json_decref(j);
 		daemon_log(LOG_ERR, "stream %s: out of memory", s->name);
+		/* the frame is lost: counted (rejected) and said, so its seq gap is explained */
+		server_reject(sv, s->name, "frame: out of memory in the daemon, the frame is dropped");
 		return;
 	}
 	it->pos = pos;

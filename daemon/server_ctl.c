@@ -13,6 +13,7 @@
 #include "config.h"
 #include "daemon/log.h"
 #include "daemon/server_priv.h"
+#include "daemon/zsend.h"
 #include "proto/msg.h"
 
 void server_ctl_reply(server *sv, const char *json, size_t len)
@@ -306,8 +307,7 @@ void server_stats(server *sv, double now)
 	}
 	proto_jsonw_reset(sv->buf);
 	proto_msg_stats(sv->buf, ++sv->stats_n, now - sv->started, st, n);
-	zmq_send(sv->pub, "stats", 5, ZMQ_SNDMORE);
-	zmq_send(sv->pub, sv->buf->data, sv->buf->len, 0);
+	daemon_zsend2(sv->pub, "stats", 5, sv->buf->data, sv->buf->len);
 	free(st);
 	free(tmp);
 	free(spec);

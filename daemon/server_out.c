@@ -9,6 +9,7 @@
 
 #include "daemon/log.h"
 #include "daemon/server_priv.h"
+#include "daemon/zsend.h"
 
 static void record_latency(dstream *s, double lat)
 {
@@ -82,8 +83,7 @@ void server_io_out(void *ud, const wout_meta *wm, const char *topic, size_t topi
 		output_other(sv, wm, json, len);
 		return;
 	}
-	int ok = zmq_send(sv->pub, topic, topic_len, ZMQ_SNDMORE) >= 0 &&
-		 zmq_send(sv->pub, json, len, 0) >= 0;
+	int ok = daemon_zsend2(sv->pub, topic, topic_len, json, len) == 0;
 	published(sv, wm, ok);
 	/* a live frame is out of our hands: let ZeroMQ's I/O thread (SCHED_BATCH, see setup), if
 	 * it waits for this CPU, send it before the settled tier, bands and spectra are made */

@@ -41,6 +41,7 @@ typedef struct dstream {
 	int gone;                     /* the worker let go of it: freed at the next safe point */
 	int releasing;                /* W_RELEASE sent: items wait in held until WO_RELEASED */
 	struct witem *held, *held_tail;
+	struct witem *end_item;       /* W_END made at open: ending a stream needs no memory */
 	uint64_t batch;               /* read_ingest batch its batch_n counts frames of */
 	unsigned batch_n;
 	uint64_t frames_prev;         /* frames_in at the previous stats */

@@ -13,6 +13,7 @@
 
 #include "daemon/log.h"
 #include "daemon/stream.h"
+#include "daemon/zsend.h"
 #include "dsp/engine.h"
 #include "dsp/profile.h"
 #include "proto/jsonw.h"
@@ -102,8 +103,17 @@ static void on_event(void *ud, const dsp_event_out *e)
 {
 	wstream *ws = ud;
 	wctx *c = ws->x;
+	const char *detail = e->detail;
+	char more[400];
+	unsigned long long lost = atomic_load(&ws->s->dropped);
+	if (e->kind == DSP_EVENT_END && lost) {
+		/* a subscriber that counts by "n" sees the gap; this says why */
+		snprintf(more, sizeof(more), "%s; %llu message(s) could not be published (out of "
+			 "memory)", detail ? detail : "", lost);
+		detail = more;
+	}
 	event(c, ws, proto_event_kind_name(e->kind), (int64_t)e->seq,
-	      e->marker >= 0 ? ws->s->markers[e->marker] : NULL, e->detail);
+	      e->marker >= 0 ? ws->s->markers[e->marker] : NULL, detail);
 }
 
 static void stream_msg(wctx *c, wstream *ws)
@@ -378,9 +388,9 @@ static void thread_out(void *ud, const wout_meta *meta, const char *topic, size_
 		       const char *json, size_t len)
 {
 	wthread *t = ud;
-	if (zmq_send(t->out, topic ? topic : "", topic_len, ZMQ_SNDMORE) < 0 ||
-	    zmq_send(t->out, json ? json : "", len, ZMQ_SNDMORE) < 0 ||
-	    zmq_send(t->out, meta, sizeof(*meta), 0) < 0)
+	const daemon_part parts[3] = { { topic ? topic : "", topic_len }, { json ? json : "", len },
+				       { meta, sizeof(*meta) } };
+	if (daemon_zsend(t->out, parts, 3, 0) < 0)
 		daemon_log(LOG_ERR, "worker %d: internal send failed: %s", t->w->index,
 			   zmq_strerror(zmq_errno()));
 }

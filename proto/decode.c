@@ -49,7 +49,10 @@ json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
 	json_error_t je;
 	json_t *root = json_loadb(data, len, JSON_REJECT_DUPLICATES, &je);
 	if (!root) {
-		dec_err(err, errlen, "invalid JSON at %d:%d: %s", je.line, je.column, je.text);
+		if (json_error_code(&je) == json_error_out_of_memory || !je.text[0])
+			dec_err(err, errlen, "message: out of memory while parsing it");
+		else
+			dec_err(err, errlen, "invalid JSON at %d:%d: %s", je.line, je.column, je.text);
 		return NULL;
 	}
 	const char *what = NULL;

@@ -16,7 +16,7 @@ MOCAPD = os.path.join(BUILD, "daemon", "mocapd")
 
 
 class Daemon:
-    def __init__(self, config=None, workers=None, extra=()):
+    def __init__(self, config=None, workers=None, extra=(), env=None):
         self.dir = tempfile.mkdtemp(prefix="mocapd-test-")
         if os.environ.get("MOCAP_KEEP_TMP") is None:  # removed when the test exits
             atexit.register(shutil.rmtree, self.dir, True)
@@ -31,7 +31,8 @@ class Daemon:
         if workers:
             args += ["--workers", str(workers)]
         self.log = open(os.path.join(self.dir, "mocapd.log"), "w+")
-        self.proc = subprocess.Popen(args + list(extra), stderr=self.log)
+        self.proc = subprocess.Popen(args + list(extra), stderr=self.log,
+                                     env=dict(os.environ, **env) if env else None)
         self.ctx = zmq.Context()
         self.req = None
         self._wait_ready()

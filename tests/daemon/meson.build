@@ -13,3 +13,13 @@ foreach name, script : daemon_tests
       is_parallel : true)
   endif
 endforeach
+
+# Allocation failures injected into the real daemon (LD_PRELOAD shim). Not under ASan: its
+# allocator cannot be interposed.
+failalloc_lib = shared_library('failalloc', 'failalloc.c', dependencies : [zmq_dep],
+  link_args : ['-ldl'], install : false, override_options : ['b_sanitize=none'])
+if python3.found() and get_option('b_sanitize') == 'none'
+  test('daemon-failalloc', python3, args : [meson.current_source_dir() / 'test_failalloc.py',
+    failalloc_lib.full_path()], suite : ['daemon'], env : test_env, timeout : 600,
+    depends : [mocapd_exe, failalloc_lib])
+endif

@@ -29,6 +29,9 @@ def bad_inputs():
                       "pos": [[1, 2, 3]] * 4, "pad": "x" * 21000})
     return [
         ("garbage{", "event._", "invalid JSON at 1:7"),
+        # a broken stream message is still routed by its "stream" key, not by the value
+        # "stream" of its "type" that comes first
+        ('{"type":"stream","v":1,"stream":"bad","rate":120,"markers":[', "event.bad", "expected near end of file"),
         ('{"type":"frame","v":1,"stream":"bad","seq":"x","pos":[]}', "event.bad", "seq: expected a non-negative integer"),
         (dutil.frame_msg("ghost", 0, [[1, 2, 3]]), "event.ghost", "unknown stream"),
         (dutil.frame_msg("bad", 100000, [[1, 2, 3]] * 3), "event.bad", "pos: 3 entries"),

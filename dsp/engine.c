@@ -59,12 +59,31 @@ static void *track(dsp_engine *e, size_t count, size_t size)
 	return p;
 }
 
+/* Two passes square the amplitude response |H|^2 = 1 / (1 + (tan(pi f/fs) / tan(pi fd/fs))^2N):
+ * it is 1/sqrt(2) where tan(pi f/fs) = C tan(pi fd/fs), C = (sqrt(2) - 1)^(1/2N) (Winter). */
+static double two_pass_c(int order)
+{
+	return pow(sqrt(2.0) - 1.0, 1.0 / (2.0 * order));
+}
+
 static int design_marker(dsp_engine *e, size_t m, double fc, char *err, size_t errlen)
 {
 	double c[DSP_SOS_MAX_SECTIONS][6];
 	int nsec = 0;
-	int r = dsp_butter_design(DSP_BUTTER_LOWPASS, e->cfg.order, fc, 0, e->rate, c,
+	double C = two_pass_c(e->cfg.order), k = M_PI / e->rate;
+	/* settled tier's design cut-off: fc, or pre-warped so that its -3 dB point is fc */
+	double fd = e->cfg.two_pass_correct ? atan(tan(k * fc) / C) / k : fc;
+	int r = dsp_butter_design(DSP_BUTTER_LOWPASS, e->cfg.order, fd, 0, e->rate, c,
 				  DSP_SOS_MAX_SECTIONS, &nsec);
+	if (r == 0) {
+		r = dsp_sos_init(&e->ssos[m], (const double (*)[6])c, nsec);
+		if (r < 0) {
+			errf(err, errlen, "marker '%s': filter design failed", e->names[m]);
+			return r;
+		}
+		r = dsp_butter_design(DSP_BUTTER_LOWPASS, e->cfg.order, fc, 0, e->rate, c,
+				      DSP_SOS_MAX_SECTIONS, &nsec);
+	}
 	if (r == -EDOM) {
 		errf(err, errlen, "marker '%s': cut-off %g Hz must be above 0 and below half the rate (%g Hz)",
 		     e->names[m], fc, e->rate / 2);
@@ -81,6 +100,7 @@ static int design_marker(dsp_engine *e, size_t m, double fc, char *err, size_t e
 	}
 	e->nsec = nsec;
 	e->cutoff[m] = fc;
+	e->scutoff[m] = atan(C * tan(k * fd)) / k;
 	e->delay[m] = dsp_butter_group_delay(e->cfg.order, fc, e->rate);
 	return 0;
 }
@@ -156,11 +176,11 @@ static int resolve_markers(dsp_engine *e, const char *const *markers, const char
 		int r = design_marker(e, m, fc, err, errlen);
 		if (r < 0)
 			return r;
-		e->sosp[m] = &e->sos[m];
+		e->sosp[m] = &e->ssos[m];
 		if (e->delay[m] > taumax)
 			taumax = e->delay[m];
 	}
-	double Lf = ceil(e->cfg.settle * taumax * e->rate - 1e-9);
+	double Lf = fmax(ceil(e->cfg.settle * taumax * e->rate - 1e-9), DSP_SETTLE_MIN_FRAMES);
 	if (!(Lf >= 0) || Lf > 1e7) {
 		errf(err, errlen, "settled.settle: %g group delays of %g s is too long", e->cfg.settle,
 		     taumax);
@@ -257,9 +277,11 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	e->cutoff = track(e, n, sizeof(double));
 	e->delay = track(e, n, sizeof(double));
 	e->sos = track(e, n, sizeof(dsp_sos));
+	e->ssos = track(e, n, sizeof(dsp_sos));
+	e->scutoff = track(e, n, sizeof(double));
 	e->sosp = track(e, n, sizeof(dsp_sos *));
 	if (!e->names || !e->cls_names || !e->cls || !e->unmatched || !e->seen || !e->cutoff ||
-	    !e->delay || !e->sos || !e->sosp) {
+	    !e->delay || !e->sos || !e->ssos || !e->scutoff || !e->sosp) {
 		errf(err, errlen, "out of memory");
 		goto fail;
 	}
@@ -290,6 +312,7 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	e->raw = track(e, ch, sizeof(double));
 	e->sdin = track(e, ch, sizeof(double));
 	e->lastraw = track(e, ch, sizeof(double));
+	e->sx = track(e, ch, sizeof(double));
 	e->flags = track(e, n, 1);
 	e->isnull = track(e, n, 1);
 	e->r1 = track(e, ch, sizeof(double));
@@ -308,7 +331,7 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	e->draw = dsp_deriv_create(n, e->dt);
 	e->dset = dsp_deriv_create(n, e->dt);
 	e->sdft = dsp_sdft_create(e->N, ch, e->kmax, cfg->window, 0);
-	if (!e->fstate || !e->fwd || !e->raw || !e->sdin || !e->lastraw || !e->flags ||
+	if (!e->fstate || !e->fwd || !e->raw || !e->sdin || !e->lastraw || !e->sx || !e->flags ||
 	    !e->isnull || !e->r1 || !e->r2 || !e->r3 || !e->ren || !e->rmean || !e->pamp || !e->spec || !e->want ||
 	    !e->prof_sum || !e->prof_cnt || !e->gap || !e->settle || !e->dlive || !e->draw ||
 	    !e->dset || !e->sdft) {
@@ -325,6 +348,7 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	in->classes = e->cls_names;
 	in->cutoff_hz = e->cutoff;
 	in->delay_s = e->delay;
+	in->settled_cutoff_hz = e->scutoff;
 	in->order = cfg->order;
 	in->settle_frames = e->L;
 	in->block_frames = e->B;
@@ -357,12 +381,15 @@ void dsp_engine_destroy(dsp_engine **ep)
 	free(e->cutoff);
 	free(e->delay);
 	free(e->sos);
+	free(e->ssos);
+	free(e->scutoff);
 	free(e->sosp);
 	free(e->fstate);
 	free(e->fwd);
 	free(e->raw);
 	free(e->sdin);
 	free(e->lastraw);
+	free(e->sx);
 	free(e->flags);
 	free(e->isnull);
 	free(e->r1);

@@ -24,6 +24,9 @@
 
 #define DSP_PROBES_MAX 16
 #define DSP_MARKER_NAME_MAX 64
+/* Floor of L (settle frames): near Nyquist settle x tau is only a few samples, too few for the
+ * backward pass's steady-state start to settle (and L must exceed the sosfiltfilt pad). */
+#define DSP_SETTLE_MIN_FRAMES 40
 
 typedef struct dsp_marker_override {
 	char name[DSP_MARKER_NAME_MAX];   /* exact marker name (case-sensitive) */
@@ -40,6 +43,8 @@ typedef struct dsp_engine_config {
 	size_t n_probes;                  /* default 1 */
 	double probes_hz[DSP_PROBES_MAX]; /* default {5.0} */
 	double settle;                    /* settled-tier length in group delays (default 8) */
+	bool two_pass_correct;            /* settled tier: Winter's two-pass correction of the design
+	                                   * cut-off, so its -3 dB point lands on fc (default false) */
 	double max_gap_s;                 /* default 0.25 */
 	bool raw;                         /* include raw values in live frames (default true) */
 	dsp_class_table classes;          /* default dsp_class_table_defaults() */
@@ -115,8 +120,9 @@ typedef struct dsp_engine_info {
 	const char *const *classes;   /* class name per marker */
 	const double *cutoff_hz;      /* per marker */
 	const double *delay_s;        /* per marker, causal group delay */
+	const double *settled_cutoff_hz; /* per marker, the settled (two-pass) tier's -3 dB point */
 	int order;
-	size_t settle_frames;         /* L */
+	size_t settle_frames;         /* L = max(ceil(settle * tau_max * fs), DSP_SETTLE_MIN_FRAMES) */
 	size_t block_frames;          /* B: settled frames come L .. L+B-1 frames after input */
 	size_t window_n;              /* SDFT N */
 	dsp_window window;

@@ -24,8 +24,10 @@ struct dsp_engine {
 	unsigned char *unmatched;       /* 1 = name matched no pattern */
 	unsigned char *seen;            /* marker has had a measured sample */
 	double *cutoff, *delay;
-	dsp_sos *sos;                   /* n filters */
-	const dsp_sos **sosp;           /* n pointers (for the settled tier) */
+	double *scutoff;                /* n: settled tier's -3 dB point */
+	dsp_sos *sos;                   /* n filters (live tier) */
+	dsp_sos *ssos;                  /* n filters of the settled tier (= sos unless two_pass_correct) */
+	const dsp_sos **sosp;           /* n pointers to ssos (for the settled tier) */
 	double *fstate;                 /* ch * 2 * nsec forward states */
 	dsp_gapfill *gap;
 	dsp_settle *settle;
@@ -35,7 +37,7 @@ struct dsp_engine {
 	size_t probe_bin[DSP_PROBES_MAX];
 	double probe_hz[DSP_PROBES_MAX];
 	/* scratch, sized at create */
-	double *fwd, *raw, *sdin, *lastraw;
+	double *fwd, *raw, *sdin, *lastraw, *sx;
 	unsigned char *flags, *isnull;
 	double *r1, *r2, *r3, *pamp, *spec;
 	double *ren, *rmean;    /* [ch] ring energy and mean per channel, each bands tick */

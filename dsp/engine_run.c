@@ -148,8 +148,10 @@ static void on_released(void *ud, const dsp_gapfill_frame *f)
 			if (s == DSP_GAP_NULL) {
 				e->fwd[c] = NAN;
 				e->sdin[c] = 0.0;
+				e->sx[c] = NAN;
 				continue;
 			}
+			e->sx[c] = x;
 			if (s == DSP_GAP_RESTART) {
 				dsp_sos_reset(&e->sos[m], zs, x);
 				dsp_sdft_reset_channel(e->sdft, c);
@@ -175,7 +177,7 @@ static void on_released(void *ud, const dsp_gapfill_frame *f)
 	/* after the live frame: the sliding DFT only feeds bands and spectra, so a live frame's
 	 * latency does not include it (outputs and their order are unchanged) */
 	dsp_sdft_push(e->sdft, e->sdin);
-	dsp_settle_push(e->settle, e->fwd, f->seq, f->t, e->flags, on_settled, e);
+	dsp_settle_push(e->settle, e->sx, f->seq, f->t, e->flags, on_settled, e);
 	e->processed++;
 	if (e->processed % e->bands_every == 0)
 		emit_bands(e, f->seq, f->t);
@@ -316,12 +318,16 @@ int dsp_engine_set_marker(dsp_engine *e, size_t marker, const char *cls, double 
 	double fmaxk = (double)e->kmax * e->rate / (double)e->N;
 	if (!(fc > 0) || fc >= e->rate / 2 || fc > fmaxk)
 		return -EDOM;
-	dsp_sos old = e->sos[marker];
-	double oldfc = e->cutoff[marker], olddelay = e->delay[marker];
+	/* the settled tier ends the marker's run with the old filter; a new one starts */
+	dsp_settle_marker_changing(e->settle, marker);
+	dsp_sos old = e->sos[marker], sold = e->ssos[marker];
+	double oldfc = e->cutoff[marker], olddelay = e->delay[marker], olds = e->scutoff[marker];
 	if (dsp_engine_design_marker(e, marker, fc) < 0) {
 		e->sos[marker] = old;
+		e->ssos[marker] = sold;
 		e->cutoff[marker] = oldfc;
 		e->delay[marker] = olddelay;
+		e->scutoff[marker] = olds;
 		return -EDOM;
 	}
 	e->cls[marker] = ci;

@@ -62,3 +62,13 @@ void dsp_sos_run(const dsp_sos *f, double *state, const double *x, double *y, si
 	for (size_t i = 0; i < n; i++)
 		y[i * stride] = dsp_sos_step(f, state, x[i * stride]);
 }
+
+int dsp_sos_padlen(const dsp_sos *f)
+{
+	int zb = 0, za = 0;
+	for (int s = 0; s < f->nsec; s++) {
+		zb += f->c[s][2] == 0.0;
+		za += f->c[s][5] == 0.0;
+	}
+	return 3 * (2 * f->nsec + 1 - (zb < za ? zb : za));
+}

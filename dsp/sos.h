@@ -27,6 +27,10 @@ int dsp_sos_init(dsp_sos *f, const double sos[][6], int nsec);
 /* Set a channel's state (2*nsec doubles) to steady state for a constant input x0. */
 void dsp_sos_reset(const dsp_sos *f, double *state, double x0);
 
+/* scipy.signal.sosfiltfilt's default pad length for this cascade: 3 * ntaps with
+ * ntaps = 2 * nsec + 1 - min(#sections with b2 == 0, #sections with a2 == 0). */
+int dsp_sos_padlen(const dsp_sos *f);
+
 /* Filter one sample; updates state (2*nsec doubles). */
 static inline double dsp_sos_step(const dsp_sos *f, double *state, double x)
 {

@@ -381,10 +381,10 @@ void clean_out_summary(const clean_out *o, FILE *f)
 	const dsp_engine_info *in = dsp_engine_info_get(o->e);
 	fprintf(f, "%s: %zu markers at %g Hz; settled tier %zu..%zu frames behind the input\n",
 		o->stream, o->nm, in->rate, in->settle_frames, in->settle_frames + in->block_frames - 1);
-	fprintf(f, "  %-12s %3s %7s  %12s %12s %12s  %10s %8s\n", "class", "n", "cut-off", "region1 kept",
-		"region2 rem.", "region3 rem.", "max |dev|", "<1 mm");
-	fprintf(f, "  %-12s %3s %7s  %12s %12s %12s  %10s %8s\n", "", "", "Hz", "RMS mm", "RMS mm",
-		"RMS mm", "mm", "");
+	fprintf(f, "  %-12s %3s %7s %8s  %12s %12s %12s  %10s %8s\n", "class", "n", "cut-off",
+		"settled", "region1 kept", "region2 rem.", "region3 rem.", "max |dev|", "<1 mm");
+	fprintf(f, "  %-12s %3s %7s %8s  %12s %12s %12s  %10s %8s\n", "", "", "Hz", "-3 dB Hz",
+		"RMS mm", "RMS mm", "RMS mm", "mm", "");
 	/* Group by class name in first-seen order. */
 	for (size_t m = 0; m < o->nm; m++) {
 		int first = 1;
@@ -394,6 +394,7 @@ void clean_out_summary(const clean_out *o, FILE *f)
 		if (!first)
 			continue;
 		double p[3] = { 0, 0, 0 }, dev = 0, cut = in->cutoff_hz[m];
+		double s3 = in->settled_cutoff_hz[m];
 		uint64_t cnt = 0, und = 0, dn = 0;
 		size_t members = 0;
 		int mixed = 0;
@@ -410,18 +411,20 @@ void clean_out_summary(const clean_out *o, FILE *f)
 			und += o->under1[k];
 			dn += o->devn[k];
 		}
-		char cuts[16];
+		char cuts[16], s3s[16];
 		snprintf(cuts, sizeof(cuts), mixed ? "mixed" : "%g", cut);
+		snprintf(s3s, sizeof(s3s), mixed ? "mixed" : "%.4g", s3);
 		if (cnt)
-			fprintf(f, "  %-12s %3zu %7s  %12.4g %12.4g %12.4g  %10.4g %7.2f%%\n", in->classes[m],
-				members, cuts, sqrt(p[0] / (double)cnt), sqrt(p[1] / (double)cnt),
+			fprintf(f, "  %-12s %3zu %7s %8s  %12.4g %12.4g %12.4g  %10.4g %7.2f%%\n",
+				in->classes[m], members, cuts, s3s, sqrt(p[0] / (double)cnt), sqrt(p[1] / (double)cnt),
 				sqrt(p[2] / (double)cnt), dev, dn ? 100.0 * (double)und / (double)dn : 0.0);
 		else
-			fprintf(f, "  %-12s %3zu %7s  %12s %12s %12s  %10.4g %7.2f%%\n", in->classes[m], members,
-				cuts, "-", "-", "-", dev, dn ? 100.0 * (double)und / (double)dn : 0.0);
+			fprintf(f, "  %-12s %3zu %7s %8s  %12s %12s %12s  %10.4g %7.2f%%\n", in->classes[m],
+				members, cuts, s3s, "-", "-", "-", dev, dn ? 100.0 * (double)und / (double)dn : 0.0);
 	}
 	fprintf(f, "  region 1 = 0..cut-off (kept), region 2 = cut-off..%g Hz (micro-motion, removed), "
-		   "region 3 = above %g Hz (noise, removed);\n  max |dev| and <1 mm compare settled "
+		   "region 3 = above %g Hz (noise, removed);\n  settled -3 dB: where the two-pass "
+		   "tier halves the power (settled_cutoff_hz);\n  max |dev| and <1 mm compare settled "
 		   "positions with the raw input.\n",
 		in->noise_floor_hz, in->noise_floor_hz);
 }

@@ -87,7 +87,8 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 
 *--summary*
 	Print on standard error, per joint class, the RMS kept in region 1 and removed in
-	regions 2 and 3, and how far the settled positions deviate from the raw input.
+	regions 2 and 3, the settled tier's -3 dB frequency (*settled_cutoff_hz*), and how
+	far the settled positions deviate from the raw input.
 
 *-q*, *--quiet*
 	No progress display (shown on a terminal only).

@@ -17,7 +17,8 @@ stream:
 - the causal (*live*) tier, two frames behind the input: cleaned positions, speed and
   change of speed (central differences), and the raw input with its derivatives;
 - the zero-phase (*settled*) tier, a fixed latency later, equal to
-  *scipy.signal.sosfiltfilt* of the whole recording in the interior;
+  *scipy.signal.sosfiltfilt* of each gap-free run at every sample, both edges included
+  (a run's tail comes out when it ends);
 - frequency bands of a sliding DFT (region 1: linguistic movement up to the joint
   class's cut-off; region 2: living-body micro-motion up to _noise_floor_hz_; region 3:
   equipment noise above it), and the amplitude spectrum of a marker while someone

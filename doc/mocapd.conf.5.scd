@@ -148,8 +148,15 @@ a marker's class: *markers.*_NAME_*.class*, then the ingest stream message's
 # SETTLED TIER, GAPS, OUTPUT
 
 *settled.settle* (number > 0; default 8)
-	Latency of the zero-phase tier in group delays: L = ceil(settle x tau_max x rate)
-	frames.
+	Latency of the zero-phase tier in group delays: L = max(ceil(settle x tau_max x
+	rate), 40) frames.
+
+*settled.two_pass_correct* (boolean; default false)
+	Two passes square the amplitude response: the zero-phase tier is -6 dB at the
+	cut-off fc and its -3 dB point (*settled_cutoff_hz* of the *stream* message) lies
+	below. When true, its filter is designed at Winter's pre-warped fc' =
+	(rate/pi) atan(tan(pi fc/rate) / C), C = (sqrt(2) - 1)^(1/(2 order)), so that
+	its -3 dB point is fc. The live tier always uses fc.
 
 *gaps.max_gap_s* (number >= 0; default 0.25)
 	Longest gap filled by linear interpolation; a longer one publishes null and

@@ -405,7 +405,7 @@ static const char *const cfg_top_keys[] = {
 static const char *const cfg_filter_keys[] = { "order", NULL };
 static const char *const cfg_sdft_keys[] = { "window_s", "window", "bands_every_s", "probes_hz",
 					     NULL };
-static const char *const cfg_settled_keys[] = { "settle", NULL };
+static const char *const cfg_settled_keys[] = { "settle", "two_pass_correct", NULL };
 static const char *const cfg_gaps_keys[] = { "max_gap_s", NULL };
 static const char *const cfg_output_keys[] = { "raw", NULL };
 static const char *const cfg_limits_keys[] = { "max_message_bytes", "max_streams", "max_markers",
@@ -506,8 +506,15 @@ static int cfg_apply(cfg_ctx *c, proto_config *cfg, const json_t *root)
 		return r;
 	if ((r = cfg_get_obj(c, root, "", "settled", &o, cfg_settled_keys)) < 0)
 		return r;
-	if (r > 0 && (r = cfg_get_num(c, o, "settled", "settle", CFG_GT0, &e->settle)) < 0)
-		return r;
+	if (r > 0) {
+		if ((r = cfg_get_num(c, o, "settled", "settle", CFG_GT0, &e->settle)) < 0)
+			return r;
+		if ((v = json_object_get(o, "two_pass_correct"))) {
+			if (!json_is_boolean(v))
+				return cfg_wrong_type(c, "settled.two_pass_correct", "a boolean", v);
+			e->two_pass_correct = json_is_true(v);
+		}
+	}
 	if ((r = cfg_get_obj(c, root, "", "gaps", &o, cfg_gaps_keys)) < 0)
 		return r;
 	if (r > 0 && (r = cfg_get_num(c, o, "gaps", "max_gap_s", CFG_GE0, &e->max_gap_s)) < 0)
@@ -726,6 +733,7 @@ int proto_config_dump(const proto_config *cfg, proto_jsonw *w)
 	proto_jsonw_key(w, "settled");
 	proto_jsonw_obj_begin(w);
 	proto_jsonw_kv_double(w, "settle", e->settle);
+	proto_jsonw_kv_bool(w, "two_pass_correct", e->two_pass_correct);
 	proto_jsonw_obj_end(w);
 	proto_jsonw_key(w, "gaps");
 	proto_jsonw_obj_begin(w);

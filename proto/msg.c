@@ -127,6 +127,8 @@ int proto_msg_stream(proto_jsonw *w, const char *stream, const dsp_engine_info *
 	msg_doubles(w, "cutoff_hz", info->cutoff_hz, info->cutoff_hz ? nm : 0);
 	proto_jsonw_kv_i64(w, "order", info->order);
 	msg_doubles(w, "delay_s", info->delay_s, info->delay_s ? nm : 0);
+	if (info->settled_cutoff_hz)
+		msg_doubles(w, "settled_cutoff_hz", info->settled_cutoff_hz, nm);
 	proto_jsonw_kv_u64(w, "settle_frames", info->settle_frames);
 	size_t b = info->block_frames ? info->block_frames : 1;
 	proto_jsonw_kv_u64(w, "block_frames", b);

@@ -11,7 +11,9 @@ padlen=min(3*ntaps, n-1)) with scipy's own ntaps (its zero-coefficient adjustmen
 sample is the sample itself. Tolerance: 5e-4 x std(x) of the run (plus 1e-9 x max|x| for
 rounding, which only matters where std(x) is ~0) at every sample, on the x axis and on the y
 axis (2x - 100, so linearity is checked too).
-Also: runs split by long gaps (> max_gap_s, each run equals sosfiltfilt of that run, a short gap
+Also: pure tones at 0.99 and 1.01 x settled_cutoff_hz (steady amplitude by least squares over the
+middle half) are above and below 1/sqrt(2), without and with settled.two_pass_correct.
+And: runs split by long gaps (> max_gap_s, each run equals sosfiltfilt of that run, a short gap
 in between filled linearly first, a 1-sample run and a run shorter than padlen among them); a
 run-time cut-off change (PROTOCOL.md: the settled run splits there, each side is sosfiltfilt of
 its own filter over its own part); the settled -3 dB point
@@ -165,14 +167,28 @@ def main():
     tcases = [Case('3db', order, fs, fc, moving(10, fs, fc, rng), tpc=tpc)
               for order in ORDERS for fs in RATES for fc in (0.25, 2.0, 6.0, 12.0) if fc < fs / 2
               for tpc in (0, 1)]
-    allc = cases + gcases + ccases + tcases
+    # pure tones 1 % below and above the stated -3 dB point, both ways
+    tones = []
+    for order in ORDERS:
+        for fs, fc in ((120.0, 2.0), (120.0, 6.0), (30.0, 6.0), (250.0, 0.5)):
+            C = (math.sqrt(2) - 1) ** (1 / (2 * order))
+            for tpc in (0, 1):
+                f3 = fc if tpc else fs / math.pi * math.atan(C * math.tan(math.pi * fc / fs))
+                for k in (0.99, 1.01):
+                    n = int(60 * fs)
+                    t = np.arange(n) / fs
+                    c = Case('tone', order, fs, fc, 500 + 100 * np.sin(2 * np.pi * k * f3 * t + 0.3),
+                             tpc=tpc)
+                    c.f, c.k = k * f3, k
+                    tones.append(c)
+    allc = cases + gcases + ccases + tcases + tones
     res = run_all(dump, allc)
     if res is None:
         return check.done()
     worst_ol, worst_rate, worst_fam = {}, {}, {}
     nfail = 0
     for c, (L, B, s3, y, y2) in zip(allc, res):
-        if c.family in ('gaps', 'change', '3db'):
+        if c.family in ('gaps', 'change', '3db', 'tone'):
             continue
         check(L == c.L, 'order %d fc %g fs %g: L %d == %d' % (c.order, c.fc, c.fs, L, c.L))
         sos = signal.butter(c.order, c.fc, fs=c.fs, output='sos')
@@ -242,6 +258,22 @@ def main():
         check(abs(s3 - want) <= 1e-9 * want, 'settled_cutoff_hz order %d fs %g fc %g tpc %d: %.12g'
               ' == %.12g' % (c.order, c.fs, c.fc, c.tpc, s3, want))
         sw = max(sw, abs(s3 - want) / want)
+    # steady response to the tones: least-squares amplitude over the middle half
+    tw = 0.0
+    for c, (L, B, s3, y, y2) in zip(allc, res):
+        if c.family != 'tone':
+            continue
+        n = len(c.x)
+        t = np.arange(n)[n // 4:3 * n // 4] / c.fs
+        A = np.stack([np.sin(2 * np.pi * c.f * t), np.cos(2 * np.pi * c.f * t), np.ones_like(t)], 1)
+        coef = np.linalg.lstsq(A, y[n // 4:3 * n // 4], rcond=None)[0]
+        gain = math.hypot(coef[0], coef[1]) / 100.0
+        want_above = c.k < 1
+        ok = (gain > 2 ** -0.5) if want_above else (gain < 2 ** -0.5)
+        check(ok, 'tone order %d fs %g fc %g tpc %d at %.4g x -3 dB: gain %.5f %s 1/sqrt(2)'
+              % (c.order, c.fs, c.fc, c.tpc, c.k, gain, '>' if want_above else '<'))
+        tw = max(tw, abs(gain - 2 ** -0.5))
+    print('tones at 0.99 and 1.01 x settled_cutoff_hz bracket 1/sqrt(2) (gain within %.4f of it)' % tw)
     print('settled tier vs sosfiltfilt, worst max|diff| / std(x) per order and run length:')
     labs = ['1', '2', 'padlen+1', '50', '0.5 s', '3 s', 'L-1', 'L', 'L+1', '2L+B', '30 s']
     print('order ' + ' '.join('%9s' % s for s in labs))

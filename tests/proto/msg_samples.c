@@ -33,10 +33,12 @@ int main(void)
 	const char *const classes[3] = { "hips", "wrist", "other" };
 	const double cutoff[3] = { 0.25, 2.0, 2.0 };
 	const double delay[3] = { 0.9, 0.11, 0.11 };
+	const double s3cut[3] = { 0.2005618364, 1.60500913, 1.60500913 };
 	const double probes[2] = { 5.0, 8.0 };
 	dsp_engine_info info = {
 		.rate = 120, .n_markers = 3, .markers = markers, .classes = classes,
-		.cutoff_hz = cutoff, .delay_s = delay, .order = 2, .settle_frames = 865,
+		.cutoff_hz = cutoff, .delay_s = delay, .settled_cutoff_hz = s3cut, .order = 2,
+		.settle_frames = 865,
 		.block_frames = 32, .window_n = 480, .window = DSP_WINDOW_HANN,
 		.noise_floor_hz = 12, .bands_every = 12, .n_probes = 2, .probes_hz = probes,
 		.max_gap_frames = 30,

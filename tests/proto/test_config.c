@@ -89,7 +89,7 @@ static void test_apply(void)
 		" \"filter\":{\"order\":4}, \"classes\":{\"jaw\":{\"cutoff_hz\":3,\"strength_deg\":0.01,"
 		" \"match\":[\"*jaw*\"]}, \"hips\":{\"strength_deg\":0.005}},"
 		" \"noise_floor_hz\":10.5, \"sdft\":{\"window_s\":2,\"window\":\"rect\","
-		" \"bands_every_s\":0.5,\"probes_hz\":[3,6,9]}, \"settled\":{\"settle\":6},"
+		" \"bands_every_s\":0.5,\"probes_hz\":[3,6,9]}, \"settled\":{\"settle\":6,\"two_pass_correct\":true},"
 		" \"gaps\":{\"max_gap_s\":0}, \"output\":{\"raw\":false},"
 		" \"limits\":{\"max_message_bytes\":4096,\"max_streams\":2,\"max_markers\":7}}";
 	r = proto_config_load_string(&c, all, "all.json", err, sizeof err);
@@ -115,6 +115,7 @@ static void test_apply(void)
 	      c.engine.bands_every_s == 0.5, "sdft");
 	CHECK(c.engine.n_probes == 3 && c.engine.probes_hz[2] == 9, "probes");
 	CHECK(c.engine.settle == 6 && c.engine.max_gap_s == 0 && !c.engine.raw, "settled/gaps/raw");
+	CHECK(c.engine.two_pass_correct, "settled.two_pass_correct");
 	CHECK(c.max_message_bytes == 4096 && c.max_streams == 2 && c.max_markers == 7, "limits");
 
 	/* dump -> load -> dump is the identity */

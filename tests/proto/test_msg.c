@@ -140,9 +140,11 @@ static void test_stream_event(void)
 	const char *const markers[2] = { "Hips", "RWRA" };
 	const char *const classes[2] = { "hips", "wrist" };
 	const double fc[2] = { 0.25, 2 }, delay[2] = { 0.9003163161571, 0.1125395395196 };
+	const double s3[2] = { 0.2005618364, 1.60500913 };
 	const double probes[1] = { 5 };
 	dsp_engine_info info = { .rate = 120, .n_markers = 2, .markers = markers, .classes = classes,
-				 .cutoff_hz = fc, .delay_s = delay, .order = 2, .settle_frames = 865,
+				 .cutoff_hz = fc, .delay_s = delay, .settled_cutoff_hz = s3,
+				 .order = 2, .settle_frames = 865,
 				 .block_frames = 32, .window_n = 480, .window = DSP_WINDOW_HANN,
 				 .noise_floor_hz = 12, .bands_every = 12, .n_probes = 1,
 				 .probes_hz = probes, .max_gap_frames = 30 };
@@ -150,7 +152,8 @@ static void test_stream_event(void)
 	const char *want =
 		"{\"v\":1,\"type\":\"stream\",\"stream\":\"s1\",\"n\":0,\"rate\":120,\"units\":\"mm\","
 		"\"markers\":[\"Hips\",\"RWRA\"],\"classes\":[\"hips\",\"wrist\"],\"cutoff_hz\":[0.25,2],"
-		"\"order\":2,\"delay_s\":[0.900316316157,0.11253953952],\"settle_frames\":865,"
+		"\"order\":2,\"delay_s\":[0.900316316157,0.11253953952],"
+		"\"settled_cutoff_hz\":[0.2005618364,1.60500913],\"settle_frames\":865,"
 		"\"block_frames\":32,\"latency_frames\":[865,896],\"window\":{\"n\":480,\"kind\":\"hann\"},"
 		"\"noise_floor_hz\":12,\"bands_every\":12,\"probes_hz\":[5],\"max_gap_frames\":30}";
 	CHECK(strcmp(proto_jsonw_cstr(w), want) == 0, "stream:\n got %s\nwant %s", w->data, want);

@@ -6,3 +6,10 @@ if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_
            (client_exes.has_key('mocap-convert') ? ['--convert', client_exes['mocap-convert']] : []),
     timeout : 600)
 endif
+# mocap-clean of this build against a previous build (MOCAP_BASE_CLEAN), side by side.
+if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_exes
+  benchmark('clean-pair', python3,
+    args : [files('run_pair.py'), '--synth', client_exes['mocap-synth'],
+            '--clean', client_exes['mocap-clean']],
+    timeout : 600)
+endif

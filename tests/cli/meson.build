@@ -36,7 +36,8 @@ if live_ok
                ['live-ctl', 'test_live_ctl.py', 120],
                ['live-sub', 'test_live_sub.py', 600],
                ['live-cli', 'test_live_cli.py', 120],
-               ['live-docs', 'test_live_docs.py', 60]]
+               ['live-docs', 'test_live_docs.py', 60],
+               ['live-settled-edges', 'test_live_settled_edges.py', 300]]
     if fs.exists(t[1])
       test(t[0], python3, args : [meson.current_source_dir() / t[1]],
         suite : ['cli'], env : test_env, timeout : t[2], depends : live_depends)

@@ -120,7 +120,8 @@ def clean(names, t, pos, fs):
         for a, b in segs:
             seg = x[a:b]
             live, _ = signal.sosfilt(sos, seg, axis=0, zi=zi[:, :, None] * seg[0][None, None, :])
-            padlen = min(3 * (2 * len(sos) + 1), len(seg) - 1)
+            ntaps = 2 * len(sos) + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
+            padlen = min(3 * ntaps, len(seg) - 1)
             settled = signal.sosfiltfilt(sos, seg, axis=0, padlen=padlen) if len(seg) > 1 else seg
             for key, val in (('raw', seg), ('live', live), ('settled', settled)):
                 out[key][a:b, m] = val
@@ -131,7 +132,7 @@ def clean(names, t, pos, fs):
             events.append((int(a), 'gap', m))
     delays = [group_delay(fc, fs) for fc in cutoffs]
     info = {'classes': classes, 'cutoff_hz': cutoffs, 'delay_s': delays,
-            'settle_frames': int(math.ceil(SETTLE * max(delays) * fs))}
+            'settle_frames': max(int(math.ceil(SETTLE * max(delays) * fs - 1e-9)), 40)}
     return out, der, filled, events, info
 
 

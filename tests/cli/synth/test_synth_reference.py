@@ -4,8 +4,8 @@
 Keeps the benchmark baseline honest: on a 58-marker mocap-synth recording with holes, both must give
 the same stream description (delay_s to 1e-9 relative), the same null/filled pattern, live and raw positions within 1e-6 mm,
 speeds within 1e-6 mm/s and accelerations within 1e-5 mm/s^2 (+ 1e-9 relative), bands region RMS
-within 1e-6 relative (|q| + 1e-12 mm), and settled positions farther than L frames from the ends and
-from nulls within 5e-4 x std(x) (DESIGN section 3).
+within 1e-6 relative (|q| + 1e-12 mm), and settled positions at every sample (the ends and
+the edges of nulls included) within 5e-4 x std(x) (DESIGN section 3).
 Usage: test_synth_reference.py MOCAP_SYNTH MOCAP_CLEAN REFERENCE_CLEAN_PY
 """
 import json
@@ -76,17 +76,15 @@ def main():
     sb_ = sorted(B['settled'], key=lambda m: m['seq'])
     x, y = series(sa_, 'pos'), series(sb_, 'pos')
     check(np.array_equal(np.isnan(x), np.isnan(y)), 'settled nulls equal')
-    L = sa['settle_frames']
     T, M = x.shape[:2]
     sd = np.nanstd(raw_in.reshape(T, M, 3), axis=0)
     worst = 0.0
     for m in range(M):
-        edges = np.concatenate(([-1], np.flatnonzero(np.isnan(y[:, m, 0])), [T]))
-        dist = np.min(np.abs(np.arange(T)[:, None] - edges[None, :]), axis=1)
-        ok = dist > L
+        ok = ~np.isnan(y[:, m, 0])
         if ok.any():
             worst = max(worst, float(np.max(np.abs(x[ok, m] - y[ok, m]) / sd[m])))
-    check(worst <= 5e-4, 'settled interior: max |diff|/std(x) %.3g (tol 5e-4)' % worst)
+    check(worst <= 5e-4, 'settled, every sample (edges and runs cut by nulls included): '
+          'max |diff|/std(x) %.3g (tol 5e-4)' % worst)
     ba = {m['seq']: m for m in A['bands']}
     bb = {m['seq']: m for m in B['bands']}
     check(sorted(ba) == sorted(bb), 'bands at the same seqs')

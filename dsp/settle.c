@@ -3,7 +3,7 @@
  * slot holds, in turn: the input sample (while the front of its run waits for x[P]), the forward
  * output, then the settled value (once a block or the end of its run settled it); each emitted
  * instant is gathered into a frame-major scratch row. Per channel: the forward state, the length
- * of the current run (0 = null) and the last H = Pmax+1 input samples of it (hist, slot k mod H),
+ * of the current run (0 = null) and the last H > Pmax input samples of it (hist, slot k mod H),
  * which give both odd extensions. A run that ended is settled in full at once, so a block's
  * backward pass only walks the open run of each channel (its nrun newest slots).
  */
@@ -19,7 +19,7 @@ struct dsp_settle {
 	size_t n;               /* markers */
 	size_t ch;              /* 3n channels */
 	size_t L, B, cap;       /* cap = B + L slots */
-	size_t H;               /* hist slots per channel: Pmax + 1 */
+	size_t H;               /* hist slots per channel: a power of two > Pmax */
 	const dsp_sos *const *flt;
 	size_t *pad;            /* n: the marker's filter's pad length (<= H - 1) */
 	double *ring;           /* ch * cap */
@@ -67,7 +67,9 @@ dsp_settle *dsp_settle_create(size_t n_markers, size_t L, size_t B, const dsp_so
 	s->L = L;
 	s->B = B;
 	s->cap = B + L;
-	s->H = pmax + 1;
+	s->H = 1;
+	while (s->H <= pmax) /* a power of two: slot k mod H is a mask */
+		s->H *= 2;
 	s->flt = filters;
 	s->pad = calloc(s->n, sizeof(size_t));
 	s->ring = malloc(s->ch * s->cap * sizeof(double));
@@ -166,7 +168,7 @@ static void settle_block(dsp_settle *s, size_t settle)
 
 static double hist_at(const dsp_settle *s, size_t c, size_t k)
 {
-	return s->hist[c * s->H + k % s->H];
+	return s->hist[c * s->H + (k & (s->H - 1))];
 }
 
 /* Start channel c's forward pass on the front odd extension of its run (n samples so far, the
@@ -253,7 +255,7 @@ void dsp_settle_push(dsp_settle *s, const double *x, uint64_t seq, double t,
 		size_t k = s->nrun[c]++;
 		if (k == 0) /* a run starts: the (possibly changed) filter's pad */
 			s->pad[c / 3] = filter_pad(s->flt[c / 3], s->H);
-		s->hist[c * s->H + k % s->H] = v;
+		s->hist[c * s->H + (k & (s->H - 1))] = v;
 		size_t P = s->pad[c / 3];
 		if (k > P) {
 			*slot = dsp_sos_step(s->flt[c / 3], s->fst + c * SW, v);

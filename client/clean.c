@@ -11,7 +11,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -41,6 +40,7 @@ typedef struct opts {
 	size_t n_spectrum;
 	bool eaf, elan_raw;
 	const char *report;      /* --report OUT.html */
+	int method;              /* --method: a dsp_method, or -1 = the config's filter.method */
 } opts;
 
 static void usage(FILE *f)
@@ -49,21 +49,25 @@ static void usage(FILE *f)
 		"Usage: " PROG " FILE... [--config FILE] [--ndjson | --csv | --elan] [--tier live|settled]\n"
 		"                   [-o OUT] [--stream NAME] [--format F] [--rate HZ]\n"
 		"                   [--spectrum MARKER|all]... [--eaf] [--elan-raw] [--summary] [--quiet]\n"
+		"                   [--method iir|fft]\n"
 		"       " PROG " --report OUT.html FILE [--config FILE] [--stream NAME] [--format F] [--rate HZ]\n"
 		"\n"
 		"Clean motion-capture recordings with the same engine as mocapd, offline.\n"
 		"\n"
 		"  --ndjson            the daemon's messages, one {\"topic\":..,\"msg\":..} per line (default)\n"
 		"  --csv               one row per frame: time, then per marker x,y,z,speed,accel\n"
-		"  --elan              for ELAN: -o DIR receives NAME.csv (time, then per marker x, y, z,\n"
+		"  --elan              for ELAN: -o DIR (made if missing) receives NAME.csv (time, then per marker x, y, z,\n"
 		"                      speed, change of speed) and NAME_tsconf.xml, per input\n"
 		"  --eaf               with --elan: also NAME.eaf, a minimal ELAN file linking both\n"
 		"  --elan-raw          with --elan: raw speed and change of speed columns beside the clean\n"
 		"  --report OUT.html   one self-contained HTML page with the dashboard's panels for the\n"
 		"                      whole file (any marker chosen in the page; opens from disk)\n"
 		"  --tier T            tier for --csv/--elan: settled (zero-phase, default) or live\n"
+		"  --method M          settled tier: iir (zero-phase Butterworth, default) or fft (the\n"
+		"                      seed paper's: each whole gap-free run's spectrum times the\n"
+		"                      Butterworth amplitude response; overrides filter.method)\n"
 		"  -o, --output OUT    output file (default stdout); with several inputs and --csv, a\n"
-		"                      directory that receives NAME.csv per input\n"
+		"                      directory (made if missing) that receives NAME.csv per input\n"
 		"  --config FILE       the mocapd config file (filters, classes, windows, gaps)\n"
 		"  --stream NAME       stream name (one input only; default: the file name)\n"
 		"  --format F          input format: csv, htr, gtr, bvh, trc, c3d (default: detect)\n"
@@ -164,6 +168,11 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 	}
 	while ((k = cli_readahead_next(ra, &fp, &t, &err)) > 0) {
 		int pr = dsp_engine_push(e, seq, t, fp);
+		if (pr == -ENOMEM) {
+			fprintf(stderr, PROG ": %s: frame %llu: out of memory for the fft settled tier\n",
+				path, (unsigned long long)seq);
+			goto done;
+		}
 		if (pr < 0) {
 			fprintf(stderr, PROG ": %s: frame %llu rejected: %s\n", path,
 				(unsigned long long)seq, strerror(-pr));
@@ -185,7 +194,10 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		fprintf(stderr, PROG ": %s\n", err.msg);
 		goto done;
 	}
-	dsp_engine_finish(e);
+	if (dsp_engine_finish(e) < 0) {
+		fprintf(stderr, PROG ": %s: out of memory for the fft settled tier\n", path);
+		goto done;
+	}
 	if (clean_out_finish(co) < 0)
 		goto done;
 	if (clean_out_error(co) < 0 || (out && fflush(out) != 0)) {
@@ -203,10 +215,15 @@ done:
 	return rc;
 }
 
-static int is_dir(const char *p)
+/* -o DIR for --elan and several --csv inputs: made like mkdir -p. 0, or 1 with a message. */
+static int make_out_dir(const char *dir)
 {
-	struct stat st;
-	return stat(p, &st) == 0 && S_ISDIR(st.st_mode);
+	char bad[4096];
+	int r = cli_mkdir_p(dir, bad, sizeof(bad));
+	if (r < 0)
+		fprintf(stderr, PROG ": -o %s: cannot create directory '%s': %s\n", dir, bad,
+			strerror(-r));
+	return r < 0;
 }
 
 /* The output stream's buffer: an NDJSON run writes ~15 kB per frame, which stdio's default
@@ -236,9 +253,10 @@ static int finish_tmp(FILE *f, const char *tmp, const char *path, int ok)
 
 int main(int argc, char **argv)
 {
-	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO };
+	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO,
+		   .method = -1 };
 	enum { O_CONFIG = 256, O_NDJSON, O_CSV, O_TIER, O_STREAM, O_FORMAT, O_RATE, O_SPECTRUM,
-	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT };
+	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT, O_METHOD };
 	static const struct option lo[] = {
 		{ "config", required_argument, 0, O_CONFIG },
 		{ "ndjson", no_argument, 0, O_NDJSON },
@@ -248,6 +266,7 @@ int main(int argc, char **argv)
 		{ "elan-raw", no_argument, 0, O_ELANRAW },
 		{ "report", required_argument, 0, O_REPORT },
 		{ "tier", required_argument, 0, O_TIER },
+		{ "method", required_argument, 0, O_METHOD },
 		{ "output", required_argument, 0, 'o' },
 		{ "stream", required_argument, 0, O_STREAM },
 		{ "format", required_argument, 0, O_FORMAT },
@@ -279,6 +298,14 @@ int main(int argc, char **argv)
 				o.tier = DSP_TIER_SETTLED;
 			else
 				return usage_error("--tier: expected live or settled, got '%s'", optarg);
+			break;
+		case O_METHOD:
+			if (strcmp(optarg, "iir") == 0)
+				o.method = DSP_METHOD_IIR;
+			else if (strcmp(optarg, "fft") == 0)
+				o.method = DSP_METHOD_FFT;
+			else
+				return usage_error("--method: expected iir or fft, got '%s'", optarg);
 			break;
 		case 'o': o.out = optarg; break;
 		case O_STREAM:
@@ -327,8 +354,10 @@ int main(int argc, char **argv)
 	if (o.report && (nin != 1 || modes || o.out))
 		return usage_error("%s", "--report takes one input file, without --ndjson/--csv/--elan/-o");
 	int multi_dir = nin > 1 && o.mode == CLEAN_CSV;
-	if (multi_dir && (!o.out || !is_dir(o.out)))
-		return usage_error("%s", "several inputs with --csv need -o DIRECTORY (an existing one)");
+	if (multi_dir && !o.out)
+		return usage_error("%s", "several inputs with --csv need -o DIRECTORY");
+	if (o.mode == CLEAN_ELAN && !o.out)
+		return usage_error("%s", "--elan needs -o DIRECTORY");
 
 	proto_config cfg;
 	proto_config_defaults(&cfg);
@@ -338,6 +367,8 @@ int main(int argc, char **argv)
 		proto_config_free(&cfg);
 		return 1;
 	}
+	if (o.method >= 0)
+		cfg.engine.method = (dsp_method)o.method;
 	if (o.report) {
 		char sname[128], rerr[600] = "";
 		cli_stream_name(argv[optind], sname, sizeof(sname));
@@ -366,12 +397,11 @@ int main(int argc, char **argv)
 			}
 	}
 	int rc = 0;
-	if (o.mode == CLEAN_ELAN) {
-		if (!o.out || !is_dir(o.out)) {
-			free(names);
-			proto_config_free(&cfg);
-			return usage_error("%s", "--elan needs -o DIRECTORY (an existing one)");
-		}
+	if (o.mode == CLEAN_ELAN || multi_dir)
+		rc = make_out_dir(o.out);
+	if (rc) {
+		/* the message is out */
+	} else if (o.mode == CLEAN_ELAN) {
 		for (int i = 0; i < nin && rc == 0; i++)
 			rc = clean_one(argv[optind + i], names[i], &o, &cfg, NULL);
 	} else if (!o.out) {

@@ -1,9 +1,11 @@
 /* client/cli.c — see cli.h. */
 #include "client/cli.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 int cli_usage_error(const char *prog, const char *fmt, ...)
@@ -74,4 +76,42 @@ double cli_now(void)
 	struct timespec ts;
 	clock_gettime(CLOCK_MONOTONIC, &ts);
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* One component: made, or already a directory. */
+static int mkdir_one(const char *p)
+{
+	struct stat st;
+	if (mkdir(p, 0777) == 0)
+		return 0;
+	int err = errno;
+	if (stat(p, &st) == 0)
+		return S_ISDIR(st.st_mode) ? 0 : -ENOTDIR;
+	return -err;
+}
+
+int cli_mkdir_p(const char *path, char *bad, size_t badlen)
+{
+	char p[4096];
+	size_t n = strlen(path);
+	if (n == 0 || n >= sizeof(p)) {
+		snprintf(bad, badlen, "%s", path);
+		return n ? -ENAMETOOLONG : -ENOENT;
+	}
+	memcpy(p, path, n + 1);
+	for (size_t i = 1; i <= n; i++) {
+		if (p[i] != '/' && p[i] != '\0')
+			continue;
+		if (p[i - 1] == '/') /* "a//b", or a trailing '/' */
+			continue;
+		char c = p[i];
+		p[i] = '\0';
+		int r = mkdir_one(p);
+		if (r < 0) {
+			snprintf(bad, badlen, "%s", p);
+			return r;
+		}
+		p[i] = c;
+	}
+	return 0;
 }

@@ -28,6 +28,11 @@ extern volatile sig_atomic_t cli_stop;
  * polls return EINTR and the tool's loop can finish cleanly. */
 void cli_stop_on_signals(void);
 
+/* Make directory path and its missing parents (as mkdir -p; mode 0777 less the umask). 0 when
+ * it exists as a directory afterwards; else negative errno (-ENOTDIR: it, or a parent, is a
+ * file) with the component at fault in bad[badlen]. */
+int cli_mkdir_p(const char *path, char *bad, size_t badlen);
+
 /* Monotonic seconds. */
 double cli_now(void);
 

@@ -12,7 +12,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 #include <zmq.h>
@@ -60,7 +59,8 @@ static void usage(FILE *f)
 		"  --csv               one row per frame of one tier: time, then per marker\n"
 		"                      x,y,z,speed,accel (as mocap-clean --csv; the first stream seen)\n"
 		"  --elan DIR          for ELAN: DIR/STREAM.csv and STREAM_tsconf.xml (per marker x, y,\n"
-		"                      z, speed, accel; as mocap-clean --elan), written at exit\n"
+		"                      z, speed, accel; as mocap-clean --elan), written at exit; DIR\n"
+		"                      is made if missing (as mkdir -p)\n"
 		"  --eaf               with --elan: also DIR/STREAM.eaf linking both\n"
 		"  --tier T            tier for --csv and --elan: settled (default) or live\n"
 		"  --human             one short line per message (default on a terminal)\n"
@@ -313,9 +313,15 @@ int main(int argc, char **argv)
 		return usage_error("%s", "--eaf goes with --elan");
 	if (o.mode == SUB_ELAN && o.out)
 		return usage_error("%s", "--elan writes into its DIR: leave out -o");
-	struct stat sb;
-	if (o.mode == SUB_ELAN && (stat(o.elan_dir, &sb) != 0 || !S_ISDIR(sb.st_mode)))
-		return usage_error("--elan: '%s' is not an existing directory", o.elan_dir);
+	if (o.mode == SUB_ELAN) { /* made like mkdir -p */
+		char bad[4096];
+		int r = cli_mkdir_p(o.elan_dir, bad, sizeof(bad));
+		if (r < 0) {
+			fprintf(stderr, PROG ": --elan %s: cannot create directory '%s': %s\n",
+				o.elan_dir, bad, strerror(-r));
+			return 1;
+		}
+	}
 	if (strncmp(o.endpoint, "tcp://", 6) != 0 && strncmp(o.endpoint, "ipc://", 6) != 0 &&
 	    strncmp(o.endpoint, "inproc://", 9) != 0)
 		return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint",

@@ -1,4 +1,5 @@
 /* daemon/main.c — mocapd: command line, then the I/O loop of server.c. */
+#include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -91,6 +92,10 @@ int main(int argc, char **argv)
 		proto_config_defaults(&cfg);
 		char err[600];
 		int r = o.config_path ? proto_config_load_file(&cfg, o.config_path, err, sizeof(err)) : 0;
+		if (r == 0 && cfg.engine.method == DSP_METHOD_FFT) {
+			snprintf(err, sizeof(err), "%s: " DAEMON_FFT_REFUSED, o.config_path);
+			r = -EINVAL;
+		}
 		proto_config_free(&cfg);
 		if (r < 0) {
 			fprintf(stderr, "mocapd: %s\n", err);

@@ -531,6 +531,11 @@ static int load_config(server *sv, cfgref **out)
 		cfgref_put(&c);
 		return -EINVAL;
 	}
+	if (c->cfg.engine.method == DSP_METHOD_FFT) {
+		daemon_log(LOG_ERR, "%s: " DAEMON_FFT_REFUSED, sv->opts->config_path);
+		cfgref_put(&c);
+		return -EINVAL;
+	}
 	if (sv->opts->ingest) {
 		c->cfg.n_ingest = 1;
 		snprintf(c->cfg.ingest[0], PROTO_ENDPOINT_MAX, "%s", sv->opts->ingest);

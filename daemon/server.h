@@ -15,6 +15,12 @@ typedef struct server_opts {
 	int verbose;
 } server_opts;
 
+/* The one line mocapd gives (after the config file's name) for filter.method "fft", at start,
+ * on SIGHUP and with --check: that method needs the whole recording, so it is offline only. */
+#define DAEMON_FFT_REFUSED \
+	"filter.method \"fft\" is offline only (it needs the whole recording): use mocap-clean " \
+	"--method fft, or \"iir\" here"
+
 /* Run until SIGTERM/SIGINT. Returns the process exit status (0 ok, 1 runtime error). */
 int server_run(const server_opts *o);
 

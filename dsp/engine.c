@@ -177,6 +177,10 @@ static int check_config(const dsp_engine_config *c, double rate, char *err, size
 		errf(err, errlen, "rate: %g is not a frame rate in (0, 1e6] Hz", rate);
 		return -EINVAL;
 	}
+	if (c->method != DSP_METHOD_IIR && c->method != DSP_METHOD_FFT) {
+		errf(err, errlen, "filter.method: %d is not iir (0) or fft (1)", (int)c->method);
+		return -EINVAL;
+	}
 	if (c->order < 1 || c->order > DSP_BUTTER_MAX_ORDER) {
 		errf(err, errlen, "filter.order: %d is not in 1..8", c->order);
 		return -EINVAL;
@@ -304,6 +308,11 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	e->prof_cnt = track(e, n, sizeof(uint64_t));
 	e->gap = dsp_gapfill_create(n, e->G);
 	e->settle = dsp_settle_create(n, e->L, e->B, e->sosp);
+	if (cfg->method == DSP_METHOD_FFT &&
+	    !(e->fftset = dsp_fftsettle_create(n, rate, cfg->order, e->cutoff))) {
+		errf(err, errlen, "out of memory for %zu markers", n);
+		goto fail;
+	}
 	e->dlive = dsp_deriv_create(n, e->dt);
 	e->draw = dsp_deriv_create(n, e->dt);
 	e->dset = dsp_deriv_create(n, e->dt);
@@ -326,6 +335,7 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	in->cutoff_hz = e->cutoff;
 	in->delay_s = e->delay;
 	in->order = cfg->order;
+	in->method = cfg->method;
 	in->settle_frames = e->L;
 	in->block_frames = e->B;
 	in->window_n = e->N;
@@ -377,6 +387,7 @@ void dsp_engine_destroy(dsp_engine **ep)
 	free(e->prof_cnt);
 	dsp_gapfill_destroy(&e->gap);
 	dsp_settle_destroy(&e->settle);
+	dsp_fftsettle_destroy(&e->fftset);
 	dsp_deriv_destroy(&e->dlive);
 	dsp_deriv_destroy(&e->draw);
 	dsp_deriv_destroy(&e->dset);

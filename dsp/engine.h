@@ -31,8 +31,17 @@ typedef struct dsp_marker_override {
 	double cutoff_hz;                 /* 0 = the class's cut-off */
 } dsp_marker_override;
 
+/* How the settled tier cleans (config filter.method). */
+typedef enum dsp_method {
+	DSP_METHOD_IIR = 0,               /* "iir": zero-phase Butterworth, block backward pass */
+	DSP_METHOD_FFT = 1,               /* "fft": the seed's spectrum x Butterworth amplitude per
+					   * whole gap-free run (offline only: settled frames come at
+					   * the end of each segment; mocapd refuses it) */
+} dsp_method;
+
 typedef struct dsp_engine_config {
 	int order;                        /* Butterworth order, 1..8 (default 2) */
+	dsp_method method;                /* settled tier (default DSP_METHOD_IIR) */
 	double noise_floor_hz;            /* region 2/3 edge (default 12) */
 	double window_s;                  /* SDFT window length in seconds (default 4) */
 	dsp_window window;                /* default Hann */
@@ -116,6 +125,7 @@ typedef struct dsp_engine_info {
 	const double *cutoff_hz;      /* per marker */
 	const double *delay_s;        /* per marker, causal group delay */
 	int order;
+	dsp_method method;            /* settled tier's method */
 	size_t settle_frames;         /* L */
 	size_t block_frames;          /* B: settled frames come L .. L+B-1 frames after input */
 	size_t window_n;              /* SDFT N */
@@ -156,7 +166,8 @@ const dsp_engine_info *dsp_engine_info_get(const dsp_engine *e);
 int dsp_engine_push(dsp_engine *e, uint64_t seq, double t, const double *pos);
 
 /* End of stream: resolve open gaps, flush the tail of both tiers, emit the end event. Further
- * pushes return -EPIPE. */
+ * pushes return -EPIPE. Push and finish also return -ENOMEM once the fft tier could not keep or
+ * clean a sample (sticky: its output is then incomplete or uncleaned). */
 int dsp_engine_finish(dsp_engine *e);
 
 /* Restart every marker's state (the control call `reset`). */

@@ -6,6 +6,7 @@
 
 #include "dsp/deriv.h"
 #include "dsp/engine.h"
+#include "dsp/fftsettle.h"
 #include "dsp/gapfill.h"
 #include "dsp/sdft.h"
 #include "dsp/settle.h"
@@ -29,6 +30,8 @@ struct dsp_engine {
 	double *fstate;                 /* ch * 2 * nsec forward states */
 	dsp_gapfill *gap;
 	dsp_settle *settle;
+	dsp_fftsettle *fftset;          /* filter.method "fft": replaces settle's input; else NULL */
+	int fft_err;                    /* sticky -ENOMEM of the fft tier */
 	dsp_deriv *dlive, *draw, *dset;
 	dsp_sdft *sdft;
 	size_t N, kmax, bands_every, G, L, B;

@@ -175,7 +175,13 @@ static void on_released(void *ud, const dsp_gapfill_frame *f)
 	/* after the live frame: the sliding DFT only feeds bands and spectra, so a live frame's
 	 * latency does not include it (outputs and their order are unchanged) */
 	dsp_sdft_push(e->sdft, e->sdin);
-	dsp_settle_push(e->settle, e->fwd, f->seq, f->t, e->flags, on_settled, e);
+	if (e->fftset) {
+		int r = dsp_fftsettle_push(e->fftset, e->raw, f->seq, f->t, e->flags);
+		if (r < 0)
+			e->fft_err = r;
+	} else {
+		dsp_settle_push(e->settle, e->fwd, f->seq, f->t, e->flags, on_settled, e);
+	}
 	e->processed++;
 	if (e->processed % e->bands_every == 0)
 		emit_bands(e, f->seq, f->t);
@@ -198,9 +204,14 @@ static void on_gap_event(void *ud, const dsp_gapfill_event *g)
 static void start(dsp_engine *e, uint64_t seq, double t)
 {
 	e->started = 1;
-	dsp_engine_emit_event(e, DSP_EVENT_START, seq, t, -1,
-			      "stream started: %zu markers at %g Hz, settled latency %zu..%zu frames",
-			      e->n, e->rate, e->L, e->L + e->B - 1);
+	if (e->fftset)
+		dsp_engine_emit_event(e, DSP_EVENT_START, seq, t, -1,
+				      "stream started: %zu markers at %g Hz, settled tier fft (at the end of each run)",
+				      e->n, e->rate);
+	else
+		dsp_engine_emit_event(e, DSP_EVENT_START, seq, t, -1,
+				      "stream started: %zu markers at %g Hz, settled latency %zu..%zu frames",
+				      e->n, e->rate, e->L, e->L + e->B - 1);
 	for (size_t m = 0; m < e->n; m++)
 		if (e->unmatched[m])
 			dsp_engine_emit_event(e, DSP_EVENT_UNKNOWN_CLASS, seq, t, (int)m,
@@ -217,6 +228,8 @@ static void segment_break(dsp_engine *e)
 	dsp_deriv_clear(e->dlive);
 	dsp_deriv_clear(e->draw);
 	dsp_settle_flush(e->settle, on_settled, e);
+	if (e->fftset && dsp_fftsettle_flush(e->fftset, on_settled, e) < 0)
+		e->fft_err = -ENOMEM;
 	while (dsp_deriv_flush(e->dset)) {
 		dsp_deriv_out o;
 		dsp_deriv_out_get(e->dset, &o);
@@ -268,7 +281,7 @@ int dsp_engine_push(dsp_engine *e, uint64_t seq, double t, const double *pos)
 	e->last_seq = seq;
 	e->last_t = t;
 	feed(e, seq, t, pos);
-	return 0;
+	return e->fft_err;
 }
 
 int dsp_engine_finish(dsp_engine *e)
@@ -281,7 +294,7 @@ int dsp_engine_finish(dsp_engine *e)
 		dsp_engine_emit_event(e, DSP_EVENT_END, e->last_seq, e->last_t, -1,
 				      "stream ended after %llu frames",
 				      (unsigned long long)e->st.frames_in);
-	return 0;
+	return e->fft_err;
 }
 
 void dsp_engine_reset(dsp_engine *e)
@@ -356,7 +369,7 @@ size_t dsp_engine_memory(const dsp_engine *e)
 		return 0;
 	size_t b = e->bytes + dsp_gapfill_memory(e->gap) + dsp_settle_memory(e->settle) +
 		   dsp_deriv_memory(e->dlive) + dsp_deriv_memory(e->draw) +
-		   dsp_deriv_memory(e->dset);
+		   dsp_deriv_memory(e->dset) + dsp_fftsettle_memory(e->fftset);
 	/* Sliding DFT bank: ring N + (kmax + 2) complex bins per channel, plus shared tables. */
 	b += e->ch * (e->N * sizeof(double) + (e->kmax + 2) * 2 * sizeof(double) + 16) +
 	     4 * e->N * sizeof(double);

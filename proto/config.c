@@ -402,7 +402,7 @@ static const char *const cfg_top_keys[] = {
 	"ingest", "publish", "control", "subscribe", "idle_timeout_s", "filter", "classes",
 	"markers", "noise_floor_hz", "sdft", "settled", "gaps", "output", "limits", NULL,
 };
-static const char *const cfg_filter_keys[] = { "order", NULL };
+static const char *const cfg_filter_keys[] = { "order", "method", NULL };
 static const char *const cfg_sdft_keys[] = { "window_s", "window", "bands_every_s", "probes_hz",
 					     NULL };
 static const char *const cfg_settled_keys[] = { "settle", NULL };
@@ -488,6 +488,18 @@ static int cfg_apply(cfg_ctx *c, proto_config *cfg, const json_t *root)
 			return r;
 		if (r > 0)
 			e->order = (int)ll;
+		json_t *m = json_object_get(o, "method");
+		if (m) {
+			const char *k = json_is_string(m) ? json_string_value(m) : NULL;
+			if (!k)
+				return cfg_wrong_type(c, "filter.method", "a string (\"iir\" or \"fft\")", m);
+			if (strcmp(k, "iir") == 0)
+				e->method = DSP_METHOD_IIR;
+			else if (strcmp(k, "fft") == 0)
+				e->method = DSP_METHOD_FFT;
+			else
+				return cfg_fail(c, "'filter.method' must be \"iir\" or \"fft\" (got \"%s\")", k);
+		}
 	}
 	if ((r = cfg_get_obj(c, root, "", "classes", &o, NULL)) < 0)
 		return r;
@@ -681,6 +693,7 @@ int proto_config_dump(const proto_config *cfg, proto_jsonw *w)
 	proto_jsonw_key(w, "filter");
 	proto_jsonw_obj_begin(w);
 	proto_jsonw_kv_i64(w, "order", e->order);
+	proto_jsonw_kv_str(w, "method", e->method == DSP_METHOD_FFT ? "fft" : "iir");
 	proto_jsonw_obj_end(w);
 	proto_jsonw_key(w, "classes");
 	proto_jsonw_obj_begin(w);

@@ -60,7 +60,9 @@ run("mocap-sub", ["--count", "0"], 2, "--count")
 run("mocap-sub", ["--count", "-3"], 2, "--count")
 run("mocap-sub", ["--duration", "soon"], 2, "--duration")
 run("mocap-sub", ["--hwm", "x"], 2, "--hwm")
-run("mocap-sub", ["--elan", os.path.join(tmp, "nodir")], 2, "not an existing directory")
+# --elan DIR is made like mkdir -p (a missing DIR is made: tests/cli/check_clean.py); a file in
+# the way is a runtime error naming it
+run("mocap-sub", ["--elan", os.path.join(f, "sub")], 1, "cannot create directory '%s'" % f)
 run("mocap-sub", ["--elan", tmp, "-o", f], 2, "leave out -o")
 run("mocap-sub", ["--eaf"], 2, "--eaf goes with --elan")
 run("mocap-sub", ["--elan", tmp, "--csv"], 2, "choose one of")

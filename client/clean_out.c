@@ -2,7 +2,8 @@
  * NDJSON lines are built with proto/msg.c exactly as mocapd publishes them; n counts messages per
  * topic from 1. The summary keeps, per marker, the mean power of each region from the bands
  * messages and the deviation of the settled positions from the raw input (matched by seq through
- * a small ring, since settled frames come L..L+B-1 frames after their input).
+ * a small ring, since settled frames come L..L+B-1 frames after their input; with filter.method
+ * "fft" they come at the end of the run, and the ring grows to hold it).
  */
 #include "client/clean_out.h"
 
@@ -36,8 +37,9 @@ struct clean_out {
 	double *pw[3];               /* per marker: summed region power (mean of axes) */
 	uint64_t *pcnt;
 	double *rawring;             /* ring of raw positions: slots * 3nm */
-	uint64_t *ringseq;
+	uint64_t *ringseq;           /* UINT64_MAX = empty slot */
 	size_t slots;
+	uint64_t next_settled;       /* seq after the newest settled frame: older slots are done */
 	double *maxdev;
 	uint64_t *under1, *devn;
 	/* raw speed / change of speed by seq, for ELAN's raw columns at settled instants */
@@ -252,6 +254,40 @@ static void csv_row(clean_out *o, const dsp_frame_out *f)
 	put(o, "\n", 1);
 }
 
+/* Double the ring when the slot a live frame needs still waits for its settled frame (the fft
+ * tier's settled frames come at the end of each run). Entries keep their seq % slots places. */
+static int ring_grow(clean_out *o)
+{
+	size_t n = 2 * o->slots, nm = o->nm;
+	double *raw = malloc(n * 3 * nm * sizeof(double));
+	double *sa = malloc(n * 2 * nm * sizeof(double));
+	uint64_t *seq = malloc(n * sizeof(uint64_t));
+	if (!raw || !sa || !seq || n < o->slots) {
+		free(raw);
+		free(sa);
+		free(seq);
+		return -ENOMEM;
+	}
+	memset(seq, 0xff, n * sizeof(uint64_t));
+	for (size_t i = 0; i < o->slots; i++) {
+		uint64_t q = o->ringseq[i];
+		if (q == UINT64_MAX || q < o->next_settled)
+			continue;
+		size_t k = q % n;
+		seq[k] = q;
+		memcpy(raw + k * 3 * nm, o->rawring + i * 3 * nm, 3 * nm * sizeof(double));
+		memcpy(sa + k * 2 * nm, o->rawsa + i * 2 * nm, 2 * nm * sizeof(double));
+	}
+	free(o->rawring);
+	free(o->rawsa);
+	free(o->ringseq);
+	o->rawring = raw;
+	o->rawsa = sa;
+	o->ringseq = seq;
+	o->slots = n;
+	return 0;
+}
+
 /* Live frames: remember the raw values by seq; settled frames: compare with them. */
 static void ring_frame(clean_out *o, const dsp_frame_out *f)
 {
@@ -259,6 +295,13 @@ static void ring_frame(clean_out *o, const dsp_frame_out *f)
 		if (!f->raw)
 			return;
 		size_t s = f->seq % o->slots;
+		if (o->ringseq[s] != UINT64_MAX && o->ringseq[s] >= o->next_settled) {
+			if (ring_grow(o) < 0) {
+				o->err = -ENOMEM;
+				return;
+			}
+			s = f->seq % o->slots;
+		}
 		o->ringseq[s] = f->seq;
 		memcpy(o->rawring + s * 3 * o->nm, f->raw, 3 * o->nm * sizeof(double));
 		double *sa = o->rawsa + s * 2 * o->nm;
@@ -268,6 +311,7 @@ static void ring_frame(clean_out *o, const dsp_frame_out *f)
 		}
 		return;
 	}
+	o->next_settled = f->seq + 1;
 	if (!o->summary)
 		return;
 	size_t s = f->seq % o->slots;
@@ -379,8 +423,13 @@ void clean_out_summary(const clean_out *o, FILE *f)
 	if (!o->summary || !o->e)
 		return;
 	const dsp_engine_info *in = dsp_engine_info_get(o->e);
-	fprintf(f, "%s: %zu markers at %g Hz; settled tier %zu..%zu frames behind the input\n",
-		o->stream, o->nm, in->rate, in->settle_frames, in->settle_frames + in->block_frames - 1);
+	if (in->method == DSP_METHOD_FFT)
+		fprintf(f, "%s: %zu markers at %g Hz; settled tier fft (spectrum x Butterworth "
+			   "amplitude, order %d, per gap-free run)\n", o->stream, o->nm, in->rate, in->order);
+	else
+		fprintf(f, "%s: %zu markers at %g Hz; settled tier %zu..%zu frames behind the input\n",
+			o->stream, o->nm, in->rate, in->settle_frames,
+			in->settle_frames + in->block_frames - 1);
 	fprintf(f, "  %-12s %3s %7s  %12s %12s %12s  %10s %8s\n", "class", "n", "cut-off", "region1 kept",
 		"region2 rem.", "region3 rem.", "max |dev|", "<1 mm");
 	fprintf(f, "  %-12s %3s %7s  %12s %12s %12s  %10s %8s\n", "", "", "Hz", "RMS mm", "RMS mm",

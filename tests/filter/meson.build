@@ -3,6 +3,7 @@
 filter_tests = {
   'butter' : 'test_butter.c',
   'sos' : 'test_sos.c',
+  'fftclean' : 'test_fftclean.c',
 }
 foreach name, src : filter_tests
   exe = executable('test_filter_' + name, src,
@@ -16,6 +17,10 @@ endforeach
 if python3.found()
   test('filter_vectors_fresh', python3,
     args : [files('gen_filter_vectors.py'), '--check',
+            meson.current_build_dir() / 'vectors-fresh'],
+    suite : ['slow'], env : test_env, timeout : 120)
+  test('filter_fftclean_vectors_fresh', python3,
+    args : [files('gen_fftclean_vectors.py'), '--check',
             meson.current_build_dir() / 'vectors-fresh'],
     suite : ['slow'], env : test_env, timeout : 120)
 endif

@@ -12,6 +12,15 @@ if python3.found() and client_exes.has_key('mocap-clean')
   endif
 endif
 
+# filter.method "fft" (issue 15): mocap-clean's settled output against the numpy definition over
+# the run-length grid, --summary, --elan/-o DIR made like mkdir -p, --report, mocapd's refusal.
+if python3.found() and client_exes.has_key('mocap-clean')
+  test('clean-fft', python3,
+    args : [meson.current_source_dir() / 'check_fftclean.py', client_exes['mocap-clean'], mocapd_exe],
+    suite : ['cli'], env : test_env, timeout : 300,
+    depends : [client_exes['mocap-clean'], mocapd_exe])
+endif
+
 # mocap-synth's own tests live in tests/cli/synth/ (owner: synth). Keep this block.
 if fs.exists('synth' / 'meson.build')
   subdir('synth')

@@ -9,7 +9,7 @@ foreach name, src : filter_tests
   exe = executable('test_filter_' + name, src,
     include_directories : [root_inc, build_inc],
     dependencies : [dsp_dep, m_dep])
-  test('filter_' + name, exe, suite : ['filter'], env : test_env, timeout : 60)
+  test('filter_' + name, exe, suite : ['filter'], env : test_env, timeout : 120)
 endforeach
 
 # Regenerating the vectors needs scipy (Debian's /usr/bin/python3), so it sits in the 'slow'

@@ -126,6 +126,8 @@ int proto_msg_stream(proto_jsonw *w, const char *stream, const dsp_engine_info *
 	msg_strings(w, "classes", info->classes, nm);
 	msg_doubles(w, "cutoff_hz", info->cutoff_hz, info->cutoff_hz ? nm : 0);
 	proto_jsonw_kv_i64(w, "order", info->order);
+	if (info->method == DSP_METHOD_FFT) /* only then: the iir stream message stays as it was */
+		proto_jsonw_kv_str(w, "method", "fft");
 	msg_doubles(w, "delay_s", info->delay_s, info->delay_s ? nm : 0);
 	proto_jsonw_kv_u64(w, "settle_frames", info->settle_frames);
 	size_t b = info->block_frames ? info->block_frames : 1;

@@ -213,6 +213,28 @@ with tempfile.TemporaryDirectory(prefix="mocap-fftclean-") as tmp:
     check(len(p.stderr.strip().splitlines()) == 1 and "cannot create directory '%s'" % blocker in p.stderr,
           "a file in the way of -o DIR: one line naming it", p.stderr.strip())
 
+    # --ndjson: the stream message says "method":"fft" (and validates), one settled message per
+    # input frame in seq order, with the --csv positions
+    nd = os.path.join(tmp, "o.ndjson")
+    run([clean, inp, "--config", cfg_fft, "--rate", "120", "--ndjson", "-q", "-o", nd])
+    msgs = [json.loads(ln)["msg"] for ln in open(nd)]
+    st = [m for m in msgs if m.get("type") == "stream"]
+    check(len(st) == 1 and st[0].get("method") == "fft", "--ndjson stream message: method fft")
+    try:
+        import jsonschema
+        schema = json.load(open(os.path.join(HERE, "..", "..", "proto", "schema", "stream.json")))
+        errs = list(jsonschema.Draft202012Validator(schema).iter_errors(st[0])) if st else ["none"]
+        check(not errs, "fft stream message validates against proto/schema/stream.json", str(errs[:1]))
+    except ImportError:
+        pass
+    sm = [m for m in msgs if m.get("type") == "frame" and m.get("tier") == "settled"]
+    check([m["seq"] for m in sm] == list(range(len(pos_fft))), "--ndjson: one settled message per "
+          "frame, seq 0..%d in order" % (len(pos_fft) - 1), "got %d" % len(sm))
+    if len(sm) == len(pos_fft):
+        pj = np.array([[p if p is not None else [np.nan] * 3 for p in m["pos"]] for m in sm], dtype=float)
+        same = (pj == pos_fft) | (np.isnan(pj) & np.isnan(pos_fft))
+        check(bool(np.all(same)), "--ndjson settled positions == --csv settled positions")
+
     # --report carries the fft positions in its settled tier
     html = os.path.join(tmp, "r.html")
     run([clean, "--report", html, inp, "--config", cfg_fft, "--rate", "120"])

@@ -8,7 +8,7 @@ mocap-clean - clean motion-capture recordings offline with mocapd's engine
 
 *mocap-clean* *--report* _OUT.html_ _FILE_ [*--config* _FILE_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_]
 
-*mocap-clean* _FILE_... [*--config* _FILE_] [*--ndjson* | *--csv* | *--elan*] [*--tier* live|settled] [*-o* _OUT_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_] [*--spectrum* _MARKER_|all]... [*--eaf*] [*--elan-raw*] [*--summary*] [*--quiet*]
+*mocap-clean* _FILE_... [*--config* _FILE_] [*--ndjson* | *--csv* | *--elan*] [*--tier* live|settled] [*-o* _OUT_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_] [*--spectrum* _MARKER_|all]... [*--eaf*] [*--elan-raw*] [*--summary*] [*--quiet*] [*--method* iir|fft]
 
 # DESCRIPTION
 
@@ -39,11 +39,12 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 *--csv*
 	One row per frame of the tier chosen by *--tier* (default settled): time, then per
 	marker _x_, _y_, _z_, _speed_, _accel_ (mm, mm/s, mm/s^2); empty cells where a
-	value is missing. With several inputs, *-o* must name an existing directory, which
-	receives _NAME.csv_ per input.
+	value is missing. With several inputs, *-o* names a directory (made, with its
+	missing parents, as *mkdir -p* would), which receives _NAME.csv_ per input.
 
 *--elan*
-	For ELAN: *-o* _DIR_ (an existing directory) receives, per input, _NAME.csv_ (a
+	For ELAN: *-o* _DIR_ (made, with its missing parents, as *mkdir -p* would; a
+	file in the way is an error, exit 1) receives, per input, _NAME.csv_ (a
 	'#' header row, time with fixed decimals, per marker x, y, z, speed and change of
 	speed, NaN where missing) and _NAME_tsconf.xml_ (one track per column).
 
@@ -58,6 +59,20 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 
 *--tier* live|settled
 	Tier for *--csv* and *--elan* (default settled).
+
+*--method* iir|fft
+	How the settled tier cleans, overriding the config's *filter.method*. *iir*
+	(default): zero-phase Butterworth (the filter forward, then backward). *fft*: the
+	seed paper's cleaning, a Butterworth filter based on a Fourier transform, per
+	gap-free run x[0..n-1] of each marker axis (a gap longer than *gaps.max_gap_s*
+	ends a run):
+	d = x - the line through x[0] and x[n-1]; e = [d, -d[n-2..1]] (period 2n-2);
+	y = irfft(rfft(e) * 1/sqrt(1 + (f/fc)^(2*order)))[0..n-1] + that line, with
+	f = k*fs/(2n-2) per bin, fc the marker's cut-off and order *filter.order*. The
+	settled tier (NDJSON, *--csv*, *--elan*, *--report*) then carries y, with speed
+	and change of speed computed from it; the live tier stays the causal filter. The
+	whole run is kept in memory and the settled frames come out when it ends. *mocapd*
+	refuses *fft* (it needs the whole recording).
 
 *-o*, *--output* _OUT_
 	Output file (default standard output), or a directory (see above).
@@ -87,7 +102,9 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 
 *--summary*
 	Print on standard error, per joint class, the RMS kept in region 1 and removed in
-	regions 2 and 3, and how far the settled positions deviate from the raw input.
+	regions 2 and 3, and how far the settled positions deviate from the raw input
+	(*max |dev|*, mm, and the share of samples within 1 mm: the seed paper's "over 99 %
+	of samples deviate by less than a millimetre"), for either *--method*.
 
 *-q*, *--quiet*
 	No progress display (shown on a terminal only).

@@ -60,7 +60,8 @@ line per topic that missed messages:
 	Files for ELAN, written with the project's ELAN writer as *mocap-clean --elan*
 	writes them: _DIR/STREAM.csv_ (time, then per marker x, y, z, speed, change of
 	speed, 6 fixed decimals), _DIR/STREAM_tsconf.xml_ and, with *--eaf*,
-	_DIR/STREAM.eaf_. They are completed and moved into place at exit (also after
+	_DIR/STREAM.eaf_. _DIR_ is made, with its missing parents, as *mkdir -p* would
+	(a file in the way is an error, exit 1). They are completed and moved into place at exit (also after
 	SIGINT). Because the wire carries 12 significant digits, a cell can differ from
 	*mocap-clean --elan* of the same file by one unit of the 6th decimal.
 

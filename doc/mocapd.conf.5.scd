@@ -56,6 +56,13 @@ not on *SIGHUP*.
 *filter.order* (integer 1 to 8; default 2)
 	Butterworth order N of every marker's low-pass filter.
 
+*filter.method* ("iir" or "fft"; default "iir")
+	How the settled tier cleans: "iir", the zero-phase Butterworth filter; "fft", the
+	seed paper's cleaning of each whole gap-free run (its spectrum times the
+	Butterworth amplitude response; see *mocap-clean*(1) *--method*). "fft" needs the
+	whole recording, so only *mocap-clean* takes it: *mocapd* refuses it at start, on
+	SIGHUP and with *--check-config*, with one line naming the file.
+
 *classes.*_NAME_*.cutoff_hz* (number > 0)
 	Cut-off fc of the class (the region 1/2 edge), Hz.
 

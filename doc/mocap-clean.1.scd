@@ -67,8 +67,8 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 	gap-free run x[0..n-1] of each marker axis (a gap longer than *gaps.max_gap_s*
 	ends a run):
 	d = x - the line through x[0] and x[n-1]; e = [d, -d[n-2..1]] (period 2n-2);
-	y = irfft(rfft(e) * 1/sqrt(1 + (f/fc)^(2*order)))[0..n-1] + that line, with
-	f = k*fs/(2n-2) per bin, fc the marker's cut-off and order *filter.order*. The
+	y = irfft(rfft(e) · 1/sqrt(1 + (f/fc)^(2·order)))[0..n-1] + that line, with
+	f = k·fs/(2n-2) per bin, fc the marker's cut-off and order *filter.order*. The
 	settled tier (NDJSON, *--csv*, *--elan*, *--report*) then carries y, with speed
 	and change of speed computed from it; the live tier stays the causal filter. The
 	whole run is kept in memory and the settled frames come out when it ends. *mocapd*

@@ -1,8 +1,8 @@
 /* dsp/fftclean.c — Butterworth amplitude response applied to a run's spectrum (see fftclean.h).
- * With d[0] = d[n−1] = 0, rfft(e)[k] = −i·Σ_{j=1}^{n−2} 2·d[j]·sin(πjk/(n−1)) = −i·S[k−1], where
- * S = RODFT00(d[1..n−2]) (FFTW's DST-I, size m = n−2, logical size 2(m+1) = 2n−2); bins 0 and
- * n−1 are zero. Applying RODFT00 again gives 2(m+1) times the input, so
- * y[j] = line[j] + RODFT00(H·S)[j−1] / (2n−2), H[k−1] = 1/sqrt(1 + (k·fs/(2n−2)/fc)^(2·order)).
+ * Literally the definition: e (size N = 2n−2) into FFTW's r2c, bins k = 0 … n−1 times
+ * H_k/N (H_k = 1/sqrt(1 + (k·fs/N/fc)^(2·order)); 1/N is FFTW's missing normalisation), c2r, the
+ * first n samples plus the line. (The sine transform RODFT00 of d[1..n−2] gives the same numbers,
+ * e being odd, but FFTW runs it about 2x slower than the r2c/c2r pair at these sizes.)
  */
 #include "dsp/fftclean.h"
 
@@ -15,9 +15,10 @@
 #define CACHE_MAX 32
 
 typedef struct plan_entry {
-	size_t m;          /* transform size n−2 (0 = free slot) */
-	double *buf;       /* m doubles, fftw_malloc'd; the plan works in place on it */
-	fftw_plan plan;
+	size_t n;          /* run length (0 = free slot); transform size N = 2n−2 */
+	double *re;        /* N doubles, fftw_malloc'd */
+	fftw_complex *sp;  /* n bins */
+	fftw_plan fwd, inv;
 	uint64_t used;     /* last use, for eviction */
 } plan_entry;
 
@@ -26,6 +27,11 @@ struct dsp_fftclean {
 	uint64_t clock;
 	size_t bytes;
 };
+
+static size_t entry_bytes(size_t n)
+{
+	return (2 * n - 2) * sizeof(double) + n * sizeof(fftw_complex);
+}
 
 dsp_fftclean *dsp_fftclean_create(void)
 {
@@ -37,10 +43,14 @@ dsp_fftclean *dsp_fftclean_create(void)
 
 static void entry_free(dsp_fftclean *c, plan_entry *p)
 {
-	if (p->plan)
-		fftw_destroy_plan(p->plan);
-	fftw_free(p->buf);
-	c->bytes -= p->m * sizeof(double);
+	if (p->fwd)
+		fftw_destroy_plan(p->fwd);
+	if (p->inv)
+		fftw_destroy_plan(p->inv);
+	fftw_free(p->re);
+	fftw_free(p->sp);
+	if (p->n)
+		c->bytes -= entry_bytes(p->n);
 	*p = (plan_entry){ 0 };
 }
 
@@ -50,42 +60,42 @@ void dsp_fftclean_destroy(dsp_fftclean **cp)
 		return;
 	dsp_fftclean *c = *cp;
 	for (int i = 0; i < CACHE_MAX; i++)
-		if (c->e[i].m)
-			entry_free(c, &c->e[i]);
+		entry_free(c, &c->e[i]);
 	free(c);
 	*cp = NULL;
 }
 
-/* The cached plan of size m, made on first use (evicting the least recently used). */
-static plan_entry *plan_get(dsp_fftclean *c, size_t m)
+/* The cached plans for runs of n samples, made on first use (evicting the least recently used). */
+static plan_entry *plan_get(dsp_fftclean *c, size_t n)
 {
 	plan_entry *slot = NULL;
 	for (int i = 0; i < CACHE_MAX; i++) {
 		plan_entry *p = &c->e[i];
-		if (p->m == m) {
+		if (p->n == n) {
 			p->used = ++c->clock;
 			return p;
 		}
-		if (!slot || (slot->m && (!p->m || p->used < slot->used)))
+		if (!slot || (slot->n && (!p->n || p->used < slot->used)))
 			slot = p;
 	}
-	if (slot->m)
+	entry_free(c, slot);
+	if (n > (size_t)INT32_MAX / 2)
+		return NULL;
+	size_t N = 2 * n - 2;
+	slot->re = fftw_malloc(N * sizeof(double));
+	slot->sp = fftw_malloc(n * sizeof(fftw_complex));
+	/* ESTIMATE: planning must not overwrite the buffers or cost more than a few transforms */
+	if (slot->re && slot->sp) {
+		slot->fwd = fftw_plan_dft_r2c_1d((int)N, slot->re, slot->sp, FFTW_ESTIMATE);
+		slot->inv = fftw_plan_dft_c2r_1d((int)N, slot->sp, slot->re, FFTW_ESTIMATE);
+	}
+	if (!slot->fwd || !slot->inv) {
 		entry_free(c, slot);
-	if (m > (size_t)INT32_MAX)
-		return NULL;
-	slot->buf = fftw_malloc(m * sizeof(double));
-	if (!slot->buf)
-		return NULL;
-	/* ESTIMATE: planning must not overwrite the buffer or cost more than the transform */
-	slot->plan = fftw_plan_r2r_1d((int)m, slot->buf, slot->buf, FFTW_RODFT00, FFTW_ESTIMATE);
-	if (!slot->plan) {
-		fftw_free(slot->buf);
-		slot->buf = NULL;
 		return NULL;
 	}
-	slot->m = m;
+	slot->n = n;
 	slot->used = ++c->clock;
-	c->bytes += m * sizeof(double);
+	c->bytes += entry_bytes(n);
 	return slot;
 }
 
@@ -99,23 +109,28 @@ int dsp_fftclean_run(dsp_fftclean *c, double *x, size_t n, double fs, double fc,
 			return -EINVAL;
 	if (n <= 2)
 		return 0;
-	size_t m = n - 2;
-	plan_entry *p = plan_get(c, m);
+	plan_entry *p = plan_get(c, n);
 	if (!p)
 		return -ENOMEM;
+	size_t N = 2 * n - 2;
 	double x0 = x[0], slope = (x[n - 1] - x[0]) / (double)(n - 1);
-	for (size_t j = 0; j < m; j++)
-		p->buf[j] = x[j + 1] - (x0 + slope * (double)(j + 1));
-	fftw_execute(p->plan);
-	double df = fs / (double)(2 * n - 2), scale = 1.0 / (double)(2 * n - 2);
-	for (size_t k = 0; k < m; k++) {
-		double r = (double)(k + 1) * df / fc;
+	double *e = p->re;
+	for (size_t j = 0; j < n; j++)
+		e[j] = x[j] - (x0 + slope * (double)j);
+	for (size_t j = 1; j + 1 < n; j++)
+		e[N - j] = -e[j];
+	fftw_execute(p->fwd);
+	double df = fs / (double)N, scale = 1.0 / (double)N;
+	for (size_t k = 0; k < n; k++) {
+		double r = (double)k * df / fc;
 		/* r^(2·order) overflows to inf for a far stop band: H is then 0, as it should be */
-		p->buf[k] *= scale / sqrt(1.0 + pow(r, 2.0 * order));
+		double h = scale / sqrt(1.0 + pow(r, 2.0 * order));
+		p->sp[k][0] *= h;
+		p->sp[k][1] *= h;
 	}
-	fftw_execute(p->plan);
-	for (size_t j = 0; j < m; j++)
-		x[j + 1] = p->buf[j] + (x0 + slope * (double)(j + 1));
+	fftw_execute(p->inv);
+	for (size_t j = 0; j < n; j++)
+		x[j] = e[j] + (x0 + slope * (double)j);
 	return 0;
 }
 

@@ -3,10 +3,8 @@
  *
  * d = x − the line through x[0] and x[n−1]; e = [d, −d[n−2..1]] (period 2n−2);
  * y = irfft(rfft(e) · 1/sqrt(1 + (f/fc)^(2·order)))[0..n−1] + that line, f_k = k·fs/(2n−2).
- * e is real and odd about 0 and n−1, so its rfft is i times a sine transform of d[1..n−2]: the
- * object computes it as FFTW's RODFT00 (DST-I) of size n−2 both ways (the same numbers as the
- * rfft form to rounding, half the work). Plans are made once per length and kept (a few dozen
- * lengths, the least recently used dropped beyond that). Pure: no I/O, no logging.
+ * It is computed as written, with FFTW's r2c/c2r pair of size 2n−2; plans are made once per
+ * run length and kept (32 lengths, the least recently used dropped beyond that). Pure: no I/O, no logging.
  * Not thread-safe (FFTW's planner is not): one object per thread, all on one thread.
  */
 #ifndef MOCAP_DSP_FFTCLEAN_H

@@ -6,3 +6,11 @@ if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_
            (client_exes.has_key('mocap-convert') ? ['--convert', client_exes['mocap-convert']] : []),
     timeout : 600)
 endif
+
+# The settled tier's two methods side by side (issue 15): --method iir against --method fft.
+if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_exes
+  benchmark('clean-method', python3,
+    args : [files('run_method.py'), '--synth', client_exes['mocap-synth'],
+            '--clean', client_exes['mocap-clean']],
+    timeout : 600)
+endif

@@ -178,11 +178,13 @@ static void cache(void)
 	CHECK(dsp_fftclean_memory(c) == m1, "repeat length: memory %zu -> %zu", m1,
 	      dsp_fftclean_memory(c));
 	dsp_fftclean_run(c, x, 1001, 100, 1, 2);
-	CHECK(dsp_fftclean_memory(c) == m1 + 999 * sizeof(double), "a new length adds its buffer");
+	CHECK(dsp_fftclean_memory(c) == m1 + 2000 * sizeof(double) + 1001 * 2 * sizeof(double),
+	      "a new length adds its buffers: %zu -> %zu", m1, dsp_fftclean_memory(c));
 	for (size_t n = 3; n < 3 + 200; n++)
 		dsp_fftclean_run(c, x, 4000 + n, 100, 1, 2);
 	size_t mm = dsp_fftclean_memory(c);
-	CHECK(mm <= 32 * 4203 * sizeof(double) + 4096, "200 lengths: %zu bytes (32 plans at most)", mm);
+	CHECK(mm <= 32 * 4 * 4203 * sizeof(double) + 4096, "200 lengths: %zu bytes (32 plans at most)",
+	      mm);
 	/* still right after evictions */
 	for (size_t i = 0; i < 1000; i++)
 		x[i] = 3.0 * sin(M_PI * 5.0 * (double)i / 999.0);

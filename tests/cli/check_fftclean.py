@@ -12,7 +12,7 @@ over a config's "iir" give the same bytes. Also: --summary's max |dev| and <1 mm
 equal what the settled positions say against the input; --elan -o NEW/NESTED is made (mkdir -p)
 and carries the fft positions; several inputs with --csv -o NEW make NEW; a file in the way is
 exit 1 naming it; --report's settled positions are the fft ones; mocapd refuses "fft" at config
-load (--check-config and a real start) with one line.
+load (--check-config and a real start) with one line; the live tier is the same either way.
 Usage: check_fftclean.py MOCAP_CLEAN MOCAPD
 """
 import base64
@@ -212,6 +212,15 @@ with tempfile.TemporaryDirectory(prefix="mocap-fftclean-") as tmp:
     p = run([clean, inp, "--elan", "-q", "-o", os.path.join(blocker, "d")], want=1)
     check(len(p.stderr.strip().splitlines()) == 1 and "cannot create directory '%s'" % blocker in p.stderr,
           "a file in the way of -o DIR: one line naming it", p.stderr.strip())
+
+    # the live tier stays the causal IIR filter: --tier live is the same bytes either way
+    lv = []
+    for method in ("fft", "iir"):
+        o = os.path.join(tmp, "live_%s.csv" % method)
+        run([clean, inp, "--config", cfg_iir, "--method", method, "--rate", "120", "--csv", "--tier",
+             "live", "-q", "-o", o])
+        lv.append(open(o).read())
+    check(lv[0] == lv[1] and len(lv[0]) > 1000, "--tier live: the same bytes with --method fft and iir")
 
     # --ndjson: the stream message says "method":"fft" (and validates), one settled message per
     # input frame in seq order, with the --csv positions

@@ -168,9 +168,10 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 	}
 	while ((k = cli_readahead_next(ra, &fp, &t, &err)) > 0) {
 		int pr = dsp_engine_push(e, seq, t, fp);
-		if (pr == -ENOMEM) {
-			fprintf(stderr, PROG ": %s: frame %llu: out of memory for the fft settled tier\n",
-				path, (unsigned long long)seq);
+		if (pr == -ENOMEM || pr == -ERANGE) {
+			fprintf(stderr, PROG ": %s: frame %llu: fft settled tier: %s\n", path,
+				(unsigned long long)seq,
+				pr == -ENOMEM ? "out of memory" : "a run's values overflow (not finite)");
 			goto done;
 		}
 		if (pr < 0) {
@@ -194,8 +195,10 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		fprintf(stderr, PROG ": %s\n", err.msg);
 		goto done;
 	}
-	if (dsp_engine_finish(e) < 0) {
-		fprintf(stderr, PROG ": %s: out of memory for the fft settled tier\n", path);
+	int fr = dsp_engine_finish(e);
+	if (fr < 0) {
+		fprintf(stderr, PROG ": %s: fft settled tier: %s\n", path,
+			fr == -ENOMEM ? "out of memory" : "a run's values overflow (not finite)");
 		goto done;
 	}
 	if (clean_out_finish(co) < 0)

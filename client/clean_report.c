@@ -455,7 +455,11 @@ int clean_report_write(const char *out_path, const clean_report_opts *o, const p
 		rc = fail(err, errlen, -EINVAL, "%s", ferr.msg);
 		goto done;
 	}
-	dsp_engine_finish(e);
+	int fr = dsp_engine_finish(e); /* < 0 only from the fft settled tier */
+	if (fr < 0) {
+		rc = fail(err, errlen, fr, "%s: fft settled tier: %s", o->input, strerror(-fr));
+		goto done;
+	}
 	if (r.oom) {
 		rc = fail(err, errlen, -ENOMEM, "%s: out of memory", o->input);
 		goto done;

@@ -166,8 +166,9 @@ const dsp_engine_info *dsp_engine_info_get(const dsp_engine *e);
 int dsp_engine_push(dsp_engine *e, uint64_t seq, double t, const double *pos);
 
 /* End of stream: resolve open gaps, flush the tail of both tiers, emit the end event. Further
- * pushes return -EPIPE. Push and finish also return -ENOMEM once the fft tier could not keep or
- * clean a sample (sticky: its output is then incomplete or uncleaned). */
+ * pushes return -EPIPE. With filter.method "fft", push and finish also return the fft tier's
+ * first error, sticky: -ENOMEM (a sample could not be kept, or no transform), -ERANGE (a run's
+ * values overflow); its settled output is then incomplete or partly uncleaned. */
 int dsp_engine_finish(dsp_engine *e);
 
 /* Restart every marker's state (the control call `reset`). */

@@ -31,7 +31,7 @@ struct dsp_engine {
 	dsp_gapfill *gap;
 	dsp_settle *settle;
 	dsp_fftsettle *fftset;          /* filter.method "fft": replaces settle's input; else NULL */
-	int fft_err;                    /* sticky -ENOMEM of the fft tier */
+	int fft_err;                    /* the fft tier's first error (sticky), or 0 */
 	dsp_deriv *dlive, *draw, *dset;
 	dsp_sdft *sdft;
 	size_t N, kmax, bands_every, G, L, B;

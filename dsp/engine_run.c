@@ -177,7 +177,7 @@ static void on_released(void *ud, const dsp_gapfill_frame *f)
 	dsp_sdft_push(e->sdft, e->sdin);
 	if (e->fftset) {
 		int r = dsp_fftsettle_push(e->fftset, e->raw, f->seq, f->t, e->flags);
-		if (r < 0)
+		if (r < 0 && !e->fft_err)
 			e->fft_err = r;
 	} else {
 		dsp_settle_push(e->settle, e->fwd, f->seq, f->t, e->flags, on_settled, e);
@@ -228,8 +228,11 @@ static void segment_break(dsp_engine *e)
 	dsp_deriv_clear(e->dlive);
 	dsp_deriv_clear(e->draw);
 	dsp_settle_flush(e->settle, on_settled, e);
-	if (e->fftset && dsp_fftsettle_flush(e->fftset, on_settled, e) < 0)
-		e->fft_err = -ENOMEM;
+	if (e->fftset) {
+		int r = dsp_fftsettle_flush(e->fftset, on_settled, e);
+		if (r < 0 && !e->fft_err)
+			e->fft_err = r;
+	}
 	while (dsp_deriv_flush(e->dset)) {
 		dsp_deriv_out o;
 		dsp_deriv_out_get(e->dset, &o);

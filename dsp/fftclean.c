@@ -129,6 +129,10 @@ int dsp_fftclean_run(dsp_fftclean *c, double *x, size_t n, double fs, double fc,
 		p->sp[k][1] *= h;
 	}
 	fftw_execute(p->inv);
+	/* finite input can still overflow on the way (|x| near DBL_MAX): then x stays as it was */
+	for (size_t j = 0; j < n; j++)
+		if (!isfinite(e[j] + (x0 + slope * (double)j)))
+			return -ERANGE;
 	for (size_t j = 0; j < n; j++)
 		x[j] = e[j] + (x0 + slope * (double)j);
 	return 0;

@@ -20,8 +20,9 @@ void dsp_fftclean_destroy(dsp_fftclean **c);
 
 /* Clean x[0..n−1] in place (n >= 1; n <= 2 leaves x as it is: the line through its ends).
  * fs > 0 Hz, 0 < fc Hz (fc >= fs/2 is allowed: the response is then > 0.7 everywhere),
- * order 1..8. x must be finite. Returns 0; -EINVAL for bad parameters or a non-finite x (x is
- * then unchanged); -ENOMEM when a plan or its buffer cannot be had (x unchanged). */
+ * order 1..8. x must be finite. Returns 0; -EINVAL for bad parameters or a non-finite x; -ERANGE
+ * when the result would not be finite (|x| near DBL_MAX); -ENOMEM when a plan or its buffer
+ * cannot be had. On an error x is unchanged. */
 int dsp_fftclean_run(dsp_fftclean *c, double *x, size_t n, double fs, double fc, int order);
 
 /* Bytes held by the cache (buffers; FFTW's own plan memory is not counted). */

@@ -28,8 +28,8 @@ int dsp_fftsettle_push(dsp_fftsettle *s, const double *raw, uint64_t seq, double
 		       const unsigned char *flags);
 
 /* Clean every run, emit every kept instant through cb (in time order), then start empty.
- * 0, or -ENOMEM when a transform could not be had (its runs are emitted uncleaned, everything
- * is still emitted). */
+ * 0, or the first error of dsp_fftclean_run (-ENOMEM: no transform; -ERANGE/-EINVAL: a run
+ * whose values overflow): those runs are emitted uncleaned, everything is still emitted. */
 int dsp_fftsettle_flush(dsp_fftsettle *s, dsp_settle_cb cb, void *ud);
 
 /* Instants kept now. */

@@ -3,7 +3,8 @@
  * |y - y_numpy| <= 1e-9·std(x) at every stored sample, worst per run-length family printed;
  * analytic cases: a sine-series mode comes out scaled by H(f_k) exactly (1e-12), a line and
  * runs of 1-2 samples pass unchanged, the end samples stay; the plan cache keeps one plan per
- * length (memory unchanged on a repeat, bounded over many lengths); bad arguments are refused.
+ * length (memory unchanged on a repeat, bounded over many lengths); bad arguments are refused,
+ * and a result that would overflow is refused with x unchanged.
  */
 #include <errno.h>
 #include <math.h>
@@ -161,6 +162,10 @@ static void analytic(void)
 	CHECK(dsp_fftclean_run(c, b, 4, 100, 1, 9) == -EINVAL, "order 9 refused");
 	CHECK(dsp_fftclean_run(c, b, 0, 100, 1, 2) == -EINVAL, "n 0 refused");
 	CHECK(b[0] == 1 && b[1] == 2 && b[2] == 3 && b[3] == 4, "x unchanged after refusals");
+	/* finite but overflowing on the way: -ERANGE, x unchanged */
+	double big[5] = { 1.7e308, -1.7e308, 1.7e308, -1.7e308, 1.7e308 };
+	CHECK(dsp_fftclean_run(c, big, 5, 100, 1, 2) == -ERANGE && big[1] == -1.7e308 &&
+	      big[2] == 1.7e308, "overflow: -ERANGE, x unchanged");
 	dsp_fftclean_destroy(&c);
 	dsp_fftclean_destroy(&c); /* NULL: no-op */
 	CHECK(c == NULL, "destroy nulls");

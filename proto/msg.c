@@ -126,6 +126,8 @@ int proto_msg_stream(proto_jsonw *w, const char *stream, const dsp_engine_info *
 	msg_strings(w, "classes", info->classes, nm);
 	msg_doubles(w, "cutoff_hz", info->cutoff_hz, info->cutoff_hz ? nm : 0);
 	proto_jsonw_kv_i64(w, "order", info->order);
+	if (info->method == DSP_METHOD_FFT) /* only then: the iir stream message stays as it was */
+		proto_jsonw_kv_str(w, "method", "fft");
 	msg_doubles(w, "delay_s", info->delay_s, info->delay_s ? nm : 0);
 	if (info->settled_cutoff_hz)
 		msg_doubles(w, "settled_cutoff_hz", info->settled_cutoff_hz, nm);

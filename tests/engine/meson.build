@@ -13,3 +13,6 @@ if python3.found()
     args : [files('check_settled_grid.py'), settled_dump_exe],
     suite : ['engine'], env : test_env, timeout : 300)
 endif
+test_fftsettle_exe = executable('test_fftsettle', 'test_fftsettle.c',
+  include_directories : root_inc, dependencies : [dsp_dep, m_dep])
+test('engine-fftsettle', test_fftsettle_exe, suite : ['engine'], env : test_env, timeout : 120)

@@ -28,6 +28,7 @@ static const struct {
 	{ FMT_TRC, "trc", &fmt_trc_backend },
 	{ FMT_C3D, "c3d", &fmt_c3d_backend },
 	{ FMT_GTR, "gtr", &fmt_htr_backend },
+	{ FMT_XDF, "xdf", &fmt_xdf_backend },
 };
 #define N_FORMATS (sizeof(formats) / sizeof(formats[0]))
 
@@ -92,6 +93,8 @@ static fmt_format detect_content(const unsigned char *buf, size_t n)
 	 * have 'P' (0x50) as their second byte after a byte that is not printable. */
 	if (n >= 2 && buf[1] == 0x50 && buf[0] >= 1 && buf[0] < 0x20)
 		return FMT_C3D;
+	if (n >= 4 && memcmp(buf, "XDF:", 4) == 0)
+		return FMT_XDF;
 	const char *s = (const char *)buf, *end = s + n;
 	const char *p = first_significant(s, end);
 	if (!p)
@@ -183,6 +186,13 @@ fmt_reader *fmt_reader_open(const char *path, fmt_format fmt, const fmt_options 
 	r->be = be;
 	r->info.format = fmt;
 	fmt_reader_set_units(r, "mm");
+	/* BVH and marker CSV have no unit field; XDF's back-end decides for itself */
+	r->info.units_assumed = fmt == FMT_BVH || fmt == FMT_CSV;
+	if (opt->units && !(fmt_units_mm(opt->units) > 0)) {
+		fmt_err_set(err, "%s: unit '%s' is not mm, cm, m or in", path, opt->units);
+		fmt_reader_destroy(&r);
+		return NULL;
+	}
 	if (be->open(r, opt, err) < 0) {
 		fmt_reader_destroy(&r);
 		return NULL;
@@ -193,6 +203,13 @@ fmt_reader *fmt_reader_open(const char *path, fmt_format fmt, const fmt_options 
 		fmt_err_set(err, "%s: frame rate %g is not a positive number", path, r->info.rate);
 		fmt_reader_destroy(&r);
 		return NULL;
+	}
+	r->assumed_scale = 1.0;
+	if (r->info.units_assumed) {
+		fmt_reader_set_units(r, opt->units ? opt->units : "mm");
+		/* back-ends without a unit field deliver the numbers as written */
+		if (fmt != FMT_XDF)
+			r->assumed_scale = fmt_units_mm(r->units);
 	}
 	r->info.names = (const char *const *)r->names;
 	r->info.parents = r->parents;
@@ -218,6 +235,11 @@ int fmt_reader_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	if (rc <= 0) {
 		r->done = 1;
 		return rc;
+	}
+	if (r->assumed_scale != 1.0) {
+		size_t n3 = 3 * r->info.n_markers;
+		for (size_t i = 0; i < n3; i++)
+			pos[i] *= r->assumed_scale;
 	}
 	r->frame++;
 	if (t)
@@ -292,7 +314,50 @@ double fmt_units_scale(const char *units)
 		return 10.0;
 	if (strcasecmp(units, "m") == 0)
 		return 1000.0;
+	if (strcasecmp(units, "in") == 0)
+		return 25.4;
 	return 0.0;
+}
+
+double fmt_units_mm(const char *units)
+{
+	return units ? fmt_units_scale(units) : 0.0;
+}
+
+int fmt_units_check(const fmt_info *in, const double *pos, char *msg, size_t msgsz)
+{
+	if (msgsz)
+		msg[0] = '\0';
+	if (!in || !pos || !in->units_assumed)
+		return 0;
+	double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+	size_t seen = 0;
+	for (size_t m = 0; m < in->n_markers; m++) {
+		const double *p = pos + 3 * m;
+		if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+			continue;
+		seen++;
+		for (int a = 0; a < 3; a++) {
+			lo[a] = fmin(lo[a], p[a]);
+			hi[a] = fmax(hi[a], p[a]);
+		}
+	}
+	if (seen < 2)
+		return 0;
+	double side = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2])) / 1000.0; /* m */
+	if (in->parents && (side < 1.2 || side > 2.2)) {
+		snprintf(msg, msgsz, "units not declared, assumed %s: the skeleton is %.3g m tall in %s "
+			 "(expected 1.2..2.2 m); give --units if the file is in another unit",
+			 in->units, side, in->units);
+		return 1;
+	}
+	if (side > 20.0) {
+		snprintf(msg, msgsz, "units not declared, assumed %s: the markers spread over %.3g m "
+			 "in %s (more than 20 m); give --units if the file is in another unit",
+			 in->units, side, in->units);
+		return 1;
+	}
+	return 0;
 }
 
 static int cmp_name_idx(const void *a, const void *b, void *names)

@@ -21,6 +21,7 @@ typedef enum fmt_format {
 	FMT_TRC,
 	FMT_C3D,
 	FMT_GTR,        /* HTR without hierarchy (Motion Analysis GTR); read by the HTR back-end */
+	FMT_XDF,        /* Lab Streaming Layer recording: one motion-capture stream of it */
 } fmt_format;
 
 typedef struct fmt_error {
@@ -29,6 +30,10 @@ typedef struct fmt_error {
 
 typedef struct fmt_options {
 	double rate;    /* > 0 overrides the file's rate (CSV: --rate); 0 = from the file */
+	const char *units;   /* "mm", "cm", "m", "in": the unit of a file that declares none
+			      * (BVH, marker CSV, XDF without <unit>); NULL = mm */
+	const char *stream;  /* XDF: name of the stream to read; NULL = the one MoCap stream */
+	int dejitter;        /* XDF: 1 = pyxdf's jitter removal before gridding (default off) */
 } fmt_options;
 
 typedef struct fmt_info {
@@ -39,7 +44,10 @@ typedef struct fmt_info {
 	const char *const *names;  /* n_markers names, owned by the reader */
 	const int *parents;     /* n_markers parent indices (-1 root) or NULL when the format has none */
 	uint64_t n_frames;      /* frames announced by the header, 0 if unknown */
-	const char *units;      /* units as written in the file ("mm", "cm", "m", ...) */
+	const char *units;      /* units as written in the file ("mm", "cm", "m", ...), or the
+				 * assumed ones when units_assumed */
+	int units_assumed;      /* 1: the file declares no unit; units is the assumption
+				 * (fmt_options.units or mm) */
 } fmt_info;
 
 typedef struct fmt_reader fmt_reader;
@@ -59,6 +67,14 @@ int fmt_reader_next(fmt_reader *r, double *pos, double *t, fmt_error *err);
 
 /* Accepts NULL and *r == NULL; sets *r to NULL. */
 void fmt_reader_destroy(fmt_reader **r);
+
+/* Plausibility of the unit assumption from one frame (pos in mm, as read): a skeleton
+ * (parents != NULL) whose bounding box's largest side is outside 1.2..2.2 m, or markers spread
+ * over more than 20 m. Returns 1 and a one-line warning in msg, else 0. */
+int fmt_units_check(const fmt_info *in, const double *pos, char *msg, size_t msgsz);
+
+/* Millimetres per unit for "mm", "cm", "m", "in" (case-insensitive), 0 when unknown. */
+double fmt_units_mm(const char *units);
 
 /* Name of a format ("csv", "htr", ...) and the reverse (-1 when unknown). */
 const char *fmt_format_name(fmt_format f);

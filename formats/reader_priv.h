@@ -30,6 +30,7 @@ struct fmt_reader {
 	int *parents;           /* n_markers parents or NULL; owned */
 	char units[16];         /* info.units points here */
 	uint64_t frame;         /* frames returned so far */
+	double assumed_scale;   /* mm per unit applied by the front end when units_assumed */
 	int done;               /* end reached or a fatal error seen */
 };
 
@@ -55,5 +56,6 @@ extern const fmt_backend fmt_htr_backend;
 extern const fmt_backend fmt_bvh_backend;
 extern const fmt_backend fmt_trc_backend;
 extern const fmt_backend fmt_c3d_backend;
+extern const fmt_backend fmt_xdf_backend;
 
 #endif

@@ -87,3 +87,9 @@ test_numrow_exe = executable('test_formats_numrow', 'test_numrow.c',
 test('formats_numrow', test_numrow_exe, suite : ['formats'], env : test_env, timeout : 60)
 test('formats_numrow_off', test_numrow_exe, suite : ['formats'], env : test_env_scalar,
   timeout : 60)
+
+# XDF (LabRecorder): every value ../shared/data/xdf/README.md states, clock sync, dejitter.
+test_xdf_exe = executable('test_formats_xdf', 'test_xdf.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_xdf', test_xdf_exe, suite : ['formats'], env : test_env, timeout : 60)

@@ -314,13 +314,13 @@ double fmt_units_scale(const char *units)
 		return 10.0;
 	if (strcasecmp(units, "m") == 0)
 		return 1000.0;
-	if (strcasecmp(units, "in") == 0)
-		return 25.4;
 	return 0.0;
 }
 
 double fmt_units_mm(const char *units)
 {
+	if (units && strcasecmp(units, "in") == 0)
+		return 25.4;
 	return units ? fmt_units_scale(units) : 0.0;
 }
 

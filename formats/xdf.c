@@ -321,6 +321,7 @@ static int grow_samples(fmt_xdf_stream *s, uint64_t need)
 static int parse_samples(fmt_xdf *x, cur *c, fmt_xdf_stream *s, fmt_error *err)
 {
 	uint64_t n;
+	size_t at0 = c->pos;
 	int rc = rd_varlen(x, c, &n, "sample count", err);
 	if (rc < 0)
 		return rc;
@@ -329,7 +330,7 @@ static int parse_samples(fmt_xdf *x, cur *c, fmt_xdf_stream *s, fmt_error *err)
 	size_t minsz = 1 + s->n_channels * (vs ? vs : 2);
 	if (n > (c->end - c->pos) / minsz) {
 		fmt_err_set(err, "%s: offset %zu: %llu samples announced, the chunk holds at most %zu",
-			    x->path, c->pos, (unsigned long long)n, (c->end - c->pos) / minsz);
+			    x->path, at0, (unsigned long long)n, (c->end - c->pos) / minsz);
 		return -EPROTO;
 	}
 	if ((rc = grow_samples(s, s->n_samples + n)) < 0)

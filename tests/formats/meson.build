@@ -93,3 +93,8 @@ test_xdf_exe = executable('test_formats_xdf', 'test_xdf.c',
   include_directories : [root_inc, build_inc],
   dependencies : [formats_dep, m_dep])
 test('formats_xdf', test_xdf_exe, suite : ['formats'], env : test_env, timeout : 60)
+test_xdf_mocap_exe = executable('test_formats_xdf_mocap', 'test_xdf_mocap.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_xdf_mocap', test_xdf_mocap_exe, args : [meson.current_source_dir() / 'xdf'],
+  suite : ['formats'], env : test_env, timeout : 60)

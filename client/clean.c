@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -41,6 +42,9 @@ typedef struct opts {
 	size_t n_spectrum;
 	bool eaf, elan_raw;
 	const char *report;      /* --report OUT.html */
+	const char *units;       /* --units: unit of files that declare none */
+	bool speed;              /* --speed: C3D speed points */
+	bool dejitter;           /* --dejitter: XDF time stamps */
 } opts;
 
 static void usage(FILE *f)
@@ -49,6 +53,7 @@ static void usage(FILE *f)
 		"Usage: " PROG " FILE... [--config FILE] [--ndjson | --csv | --elan] [--tier live|settled]\n"
 		"                   [-o OUT] [--stream NAME] [--format F] [--rate HZ]\n"
 		"                   [--spectrum MARKER|all]... [--eaf] [--elan-raw] [--summary] [--quiet]\n"
+		"                   [--to c3d|trc|csv] [--speed] [--units mm|cm|m|in] [--dejitter]\n"
 		"       " PROG " --report OUT.html FILE [--config FILE] [--stream NAME] [--format F] [--rate HZ]\n"
 		"\n"
 		"Clean motion-capture recordings with the same engine as mocapd, offline.\n"
@@ -59,14 +64,24 @@ static void usage(FILE *f)
 		"                      speed, change of speed) and NAME_tsconf.xml, per input\n"
 		"  --eaf               with --elan: also NAME.eaf, a minimal ELAN file linking both\n"
 		"  --elan-raw          with --elan: raw speed and change of speed columns beside the clean\n"
+		"  --to F              write the tier as a marker file: c3d (float, residual 0 measured,\n"
+		"                      1 gap-filled, -1 missing; a C3D input's other groups, analog data\n"
+		"                      and events pass through), trc (OpenSim layout, input's units) or\n"
+		"                      csv (= --csv); -o OUT.c3d / OUT.trc choose it by extension\n"
+		"  --speed             with c3d: a point <marker>_speed per marker (X speed mm/s,\n"
+		"                      Y change of speed mm/s^2); TRC has no room for it\n"
+		"  --units U           unit of inputs that declare none (BVH, CSV, XDF without <unit>):\n"
+		"                      mm (default), cm, m or in\n"
+		"  --dejitter          XDF: fit regular streams' time stamps to a line (pyxdf's dejitter)\n"
 		"  --report OUT.html   one self-contained HTML page with the dashboard's panels for the\n"
 		"                      whole file (any marker chosen in the page; opens from disk)\n"
 		"  --tier T            tier for --csv/--elan: settled (zero-phase, default) or live\n"
 		"  -o, --output OUT    output file (default stdout); with several inputs and --csv, a\n"
 		"                      directory that receives NAME.csv per input\n"
 		"  --config FILE       the mocapd config file (filters, classes, windows, gaps)\n"
-		"  --stream NAME       stream name (one input only; default: the file name)\n"
-		"  --format F          input format: csv, htr, gtr, bvh, trc, c3d (default: detect)\n"
+		"  --stream NAME       stream name (one input only; default: the file name); for XDF\n"
+		"                      also the LSL stream to read when the file has several\n"
+		"  --format F          input format: csv, htr, gtr, bvh, trc, c3d, xdf (default: detect)\n"
 		"  --rate HZ           frame rate, overriding the file's\n"
 		"  --spectrum M        also emit spectrum rows of marker M (repeatable; 'all')\n"
 		"  --summary           print per-class RMS of the three regions and the deviation\n"
@@ -83,7 +98,8 @@ static void usage(FILE *f)
 static int validate(const char *path, const opts *o)
 {
 	fmt_error err = { "" };
-	fmt_options fo = { .rate = o->rate };
+	fmt_options fo = { .rate = o->rate, .units = o->units, .stream = o->stream,
+			   .dejitter = o->dejitter };
 	fmt_reader *r = fmt_reader_open(path, o->format, &fo, &err);
 	if (!r) {
 		fprintf(stderr, PROG ": %s\n", err.msg);
@@ -111,7 +127,8 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		     const proto_config *cfg, FILE *out)
 {
 	fmt_error err = { "" };
-	fmt_options fo = { .rate = o->rate };
+	fmt_options fo = { .rate = o->rate, .units = o->units, .stream = o->stream,
+			   .dejitter = o->dejitter };
 	fmt_reader *r = fmt_reader_open(path, o->format, &fo, &err);
 	if (!r) {
 		fprintf(stderr, PROG ": %s\n", err.msg);
@@ -123,6 +140,9 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 	clean_out *co = clean_out_create(out, o->mode, stream, o->tier, o->summary);
 	if (co && o->mode == CLEAN_ELAN)
 		clean_out_elan(co, o->out, o->eaf, o->elan_raw);
+	if (co && (o->mode == CLEAN_C3D || o->mode == CLEAN_TRC))
+		clean_out_markers(co, in->format == FMT_C3D ? path : NULL, in->units,
+				  o->out ? o->out : "stdout.trc", o->speed);
 	dsp_engine *e = NULL;
 	cli_readahead *ra = NULL;
 	if (!co) {
@@ -163,6 +183,9 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		goto done;
 	}
 	while ((k = cli_readahead_next(ra, &fp, &t, &err)) > 0) {
+		char uw[300];
+		if (seq == 0 && fmt_units_check(in, fp, uw, sizeof(uw)))
+			fprintf(stderr, PROG ": warning: %s: %s\n", path, uw);
 		int pr = dsp_engine_push(e, seq, t, fp);
 		if (pr < 0) {
 			fprintf(stderr, PROG ": %s: frame %llu rejected: %s\n", path,
@@ -238,7 +261,7 @@ int main(int argc, char **argv)
 {
 	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO };
 	enum { O_CONFIG = 256, O_NDJSON, O_CSV, O_TIER, O_STREAM, O_FORMAT, O_RATE, O_SPECTRUM,
-	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT };
+	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT, O_TO, O_SPEED, O_UNITS, O_DEJITTER };
 	static const struct option lo[] = {
 		{ "config", required_argument, 0, O_CONFIG },
 		{ "ndjson", no_argument, 0, O_NDJSON },
@@ -248,6 +271,10 @@ int main(int argc, char **argv)
 		{ "elan-raw", no_argument, 0, O_ELANRAW },
 		{ "report", required_argument, 0, O_REPORT },
 		{ "tier", required_argument, 0, O_TIER },
+		{ "to", required_argument, 0, O_TO },
+		{ "speed", no_argument, 0, O_SPEED },
+		{ "units", required_argument, 0, O_UNITS },
+		{ "dejitter", no_argument, 0, O_DEJITTER },
 		{ "output", required_argument, 0, 'o' },
 		{ "stream", required_argument, 0, O_STREAM },
 		{ "format", required_argument, 0, O_FORMAT },
@@ -272,6 +299,24 @@ int main(int argc, char **argv)
 		case O_EAF: o.eaf = true; break;
 		case O_ELANRAW: o.elan_raw = true; break;
 		case O_REPORT: o.report = optarg; break;
+		case O_TO:
+			if (strcmp(optarg, "c3d") == 0)
+				o.mode = CLEAN_C3D;
+			else if (strcmp(optarg, "trc") == 0)
+				o.mode = CLEAN_TRC;
+			else if (strcmp(optarg, "csv") == 0)
+				o.mode = CLEAN_CSV;
+			else
+				return usage_error("--to: expected c3d, trc or csv, got '%s'", optarg);
+			modes++;
+			break;
+		case O_SPEED: o.speed = true; break;
+		case O_DEJITTER: o.dejitter = true; break;
+		case O_UNITS:
+			if (!(fmt_units_mm(optarg) > 0))
+				return usage_error("--units: expected mm, cm, m or in, got '%s'", optarg);
+			o.units = optarg;
+			break;
 		case O_TIER:
 			if (strcmp(optarg, "live") == 0)
 				o.tier = DSP_TIER_LIVE;
@@ -289,7 +334,7 @@ int main(int argc, char **argv)
 		case O_FORMAT: {
 			int f = fmt_format_parse(optarg);
 			if (f < 0)
-				return usage_error("--format: unknown format '%s' (csv, htr, gtr, bvh, trc, c3d)", optarg);
+				return usage_error("--format: unknown format '%s' (csv, htr, gtr, bvh, trc, c3d, xdf)", optarg);
 			o.format = (fmt_format)f;
 			break;
 		}
@@ -315,8 +360,24 @@ int main(int argc, char **argv)
 		default: return usage_error("unknown option '%s'", argv[optind - 1]);
 		}
 	}
+	if (!modes && o.out) {
+		/* -o OUT.c3d / OUT.trc: the marker file format from the extension */
+		const char *dot = strrchr(o.out, '.');
+		if (dot && strcasecmp(dot, ".c3d") == 0)
+			o.mode = CLEAN_C3D;
+		else if (dot && strcasecmp(dot, ".trc") == 0)
+			o.mode = CLEAN_TRC;
+	}
 	if (modes > 1)
-		return usage_error("%s", "choose one of --ndjson, --csv and --elan");
+		return usage_error("%s", "choose one of --ndjson, --csv, --elan and --to");
+	if (o.speed && o.mode == CLEAN_TRC)
+		return usage_error("%s", "--speed: TRC has no room for speed; use C3D, --csv or --elan");
+	if (o.speed && o.mode != CLEAN_C3D)
+		return usage_error("%s", "--speed goes with C3D output (--csv and --elan always have speed)");
+	if ((o.mode == CLEAN_C3D || o.mode == CLEAN_TRC) && argc - optind != 1)
+		return usage_error("%s", "C3D and TRC output take one input file");
+	if (o.mode == CLEAN_C3D && !o.out)
+		return usage_error("%s", "C3D output needs -o OUT.c3d");
 	if ((o.eaf || o.elan_raw) && o.mode != CLEAN_ELAN)
 		return usage_error("%s", "--eaf and --elan-raw go with --elan");
 	int nin = argc - optind;

@@ -11,7 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "formats/c3d_write.h"
 #include "formats/elan.h"
+#include "formats/trc_write.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -47,6 +49,12 @@ struct clean_out {
 	bool elan_eaf, elan_raw;
 	fmt_elan *elan;
 	double *erow;
+	/* C3D / TRC */
+	const char *mk_src, *mk_units, *mk_name;
+	bool mk_speed;
+	fmt_c3d_writer *c3d;
+	fmt_trc_writer *trc;
+	float *mrow;
 };
 
 clean_out *clean_out_create(FILE *f, clean_mode mode, const char *stream, dsp_tier tier,
@@ -80,8 +88,95 @@ void clean_out_elan(clean_out *o, const char *dir, bool eaf, bool raw)
 	o->elan_raw = raw;
 }
 
+void clean_out_markers(clean_out *o, const char *src_c3d, const char *units,
+		       const char *out_name, bool speed)
+{
+	o->mk_src = src_c3d;
+	o->mk_units = units;
+	o->mk_name = out_name;
+	o->mk_speed = speed;
+}
+
+static int markers_begin(clean_out *o, double rate)
+{
+	fmt_error err = { "" };
+	if (o->mode == CLEAN_TRC) {
+		o->trc = fmt_trc_writer_create(o->names, o->nm, rate, o->mk_units, o->mk_name, &err);
+	} else {
+		size_t n = o->mk_speed ? 2 * o->nm : o->nm;
+		char **names = calloc(n, sizeof(char *));
+		int bad = !names;
+		for (size_t i = 0; !bad && i < n; i++) {
+			const char *b = o->names[i % o->nm];
+			size_t l = strlen(b) + 8;
+			if (!(names[i] = malloc(l)))
+				bad = 1;
+			else
+				snprintf(names[i], l, "%s%s", b, i < o->nm ? "" : "_speed");
+		}
+		fmt_c3d_spec sp = { .names = (const char *const *)names, .n = n, .rate = rate,
+				    .src = o->mk_src, .n_speed = o->mk_speed ? o->nm : 0,
+				    .creator = "mocap-clean" };
+		if (!bad)
+			o->c3d = fmt_c3d_writer_create(&sp, &err);
+		for (size_t i = 0; names && i < n; i++)
+			free(names[i]);
+		free(names);
+		o->mrow = malloc(4 * n * sizeof(float));
+		if (bad || !o->mrow)
+			snprintf(err.msg, sizeof(err.msg), "out of memory");
+	}
+	if ((!o->trc && !o->c3d) || (o->mode == CLEAN_C3D && !o->mrow)) {
+		fprintf(stderr, "mocap-clean: %s\n", err.msg);
+		o->err = -EIO;
+	}
+	return o->err;
+}
+
+static void markers_frame(clean_out *o, const dsp_frame_out *f)
+{
+	if (o->trc) {
+		if (fmt_trc_writer_frame(o->trc, f->t, f->pos) < 0)
+			o->err = -ENOMEM;
+		return;
+	}
+	if (!o->c3d)
+		return;
+	size_t nm = o->nm;
+	for (size_t m = 0; m < nm; m++) {
+		const double *p = f->pos + 3 * m;
+		float *r = o->mrow + 4 * m;
+		int miss = !isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]);
+		float res = miss ? FMT_C3D_RES_MISSING :
+			    f->filled && f->filled[m] ? FMT_C3D_RES_FILLED : FMT_C3D_RES_MEASURED;
+		for (int a = 0; a < 3; a++)
+			r[a] = miss ? 0.0f : (float)p[a];
+		r[3] = res;
+		if (o->mk_speed) {
+			float *q = o->mrow + 4 * (nm + m);
+			int ok = isfinite(f->speed[m]) && isfinite(f->accel[m]);
+			q[0] = ok ? (float)f->speed[m] : 0.0f;
+			q[1] = ok ? (float)f->accel[m] : 0.0f;
+			q[2] = 0.0f;
+			q[3] = ok ? res : FMT_C3D_RES_MISSING;
+		}
+	}
+	if (fmt_c3d_writer_frame(o->c3d, f->seq, o->mrow) < 0)
+		o->err = -ENOMEM;
+}
+
 int clean_out_finish(clean_out *o)
 {
+	if (o->trc || o->c3d) {
+		fmt_error err = { "" };
+		int r = o->err;
+		if (!r)
+			r = o->trc ? fmt_trc_writer_finish(o->trc, o->f, &err) :
+				     fmt_c3d_writer_finish(o->c3d, o->f, &err);
+		if (r < 0 && err.msg[0])
+			fprintf(stderr, "mocap-clean: %s\n", err.msg);
+		return r;
+	}
 	if (!o->elan)
 		return 0;
 	fmt_error err = { "" };
@@ -98,6 +193,9 @@ void clean_out_destroy(clean_out **op)
 	clean_out *o = *op;
 	fmt_elan_destroy(&o->elan);
 	free(o->erow);
+	fmt_c3d_writer_destroy(&o->c3d);
+	fmt_trc_writer_destroy(&o->trc);
+	free(o->mrow);
 	free(o->rawsa);
 	proto_jsonw_destroy(&o->w);
 	free(o->spec_n);
@@ -210,6 +308,8 @@ int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units)
 			return o->err;
 		}
 	}
+	if (o->mode == CLEAN_C3D || o->mode == CLEAN_TRC)
+		return markers_begin(o, in->rate);
 	if (o->mode == CLEAN_NDJSON) {
 		ndjson_begin(o, T_STREAM);
 		proto_msg_stream(o->w, o->stream, in, units, ++o->n[T_STREAM]);
@@ -299,6 +399,8 @@ static void on_frame(void *ud, const dsp_frame_out *f)
 		ndjson_end(o);
 	} else if (o->mode == CLEAN_CSV && f->tier == o->tier) {
 		csv_row(o, f);
+	} else if ((o->mode == CLEAN_C3D || o->mode == CLEAN_TRC) && f->tier == o->tier) {
+		markers_frame(o, f);
 	} else if (o->mode == CLEAN_ELAN && f->tier == o->tier && o->elan) {
 		size_t per = o->elan_raw ? 7 : 5;
 		const double *sa = NULL;

@@ -3,7 +3,7 @@ fs = import('fs')
 formats_sources = []
 foreach f : ['fastfloat.c', 'numrow.c', 'reader.c', 'csv.c', 'csv_write.c', 'htr.c', 'htr_index.c', 'bvh.c', 'trc.c', 'c3d.c', 'kin.c',
              'textio.c', 'outfile.c', 'elan.c', 'htr_write.c', 'bvh_write.c',
-             'anim.c', 'anim_bvh.c', 'anim_htr.c', 'xdf.c', 'xdf_mocap.c']
+             'anim.c', 'anim_bvh.c', 'anim_htr.c', 'xdf.c', 'xdf_mocap.c', 'c3d_write.c', 'trc_write.c']
   if fs.exists(f)
     formats_sources += files(f)
   endif

@@ -98,3 +98,14 @@ test_xdf_mocap_exe = executable('test_formats_xdf_mocap', 'test_xdf_mocap.c',
   dependencies : [formats_dep, m_dep])
 test('formats_xdf_mocap', test_xdf_mocap_exe, args : [meson.current_source_dir() / 'xdf'],
   suite : ['formats'], env : test_env, timeout : 60)
+
+# mocap-clean's C3D and TRC writers read back on every real file, the XDF fixture and synthetic
+# recordings (float32 / printed precision), C3D analog and events passed through.
+if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_key('mocap-clean') and client_exes.has_key('mocap-synth')
+  test('formats_writers_readback', python3,
+    args : [meson.current_source_dir() / 'check_writers.py', client_exes['mocap-clean'],
+            client_exes['mocap-convert'], client_exes['mocap-synth'],
+            meson.current_source_dir() / 'xdf'],
+    suite : ['formats'], env : test_env, timeout : 300,
+    depends : [client_exes['mocap-convert'], client_exes['mocap-clean'], client_exes['mocap-synth']])
+endif

@@ -109,3 +109,7 @@ if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_
     suite : ['formats'], env : test_env, timeout : 300,
     depends : [client_exes['mocap-convert'], client_exes['mocap-clean'], client_exes['mocap-synth']])
 endif
+test_c3d_write_exe = executable('test_formats_c3d_write', 'test_c3d_write.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_c3d_write', test_c3d_write_exe, suite : ['formats'], env : test_env)

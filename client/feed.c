@@ -38,6 +38,8 @@ typedef struct opts {
 	bool dry_run;
 	fmt_format format;
 	double rate;         /* > 0 overrides the file's rate */
+	const char *units;   /* --units: unit of a file that declares none */
+	bool dejitter;       /* --dejitter: XDF time stamps */
 } opts;
 
 /* The transport: a PUSH socket, or stdout for --dry-run. */
@@ -53,7 +55,7 @@ static void usage(FILE *f)
 {
 	fprintf(f,
 		"Usage: " PROG " [--endpoint EP] [--stream NAME] [--speed X | --fast] [--loop]\n"
-		"                  [--dry-run] [--format F] [--rate HZ] FILE\n"
+		"                  [--dry-run] [--format F] [--rate HZ] [--units U] [--dejitter] FILE\n"
 		"\n"
 		"Replay a motion-capture recording into mocapd in real time (or X times faster, or as\n"
 		"fast as the daemon accepts). Sends one stream message, every frame, then end.\n"
@@ -66,8 +68,12 @@ static void usage(FILE *f)
 		"  --loop              replay the file again and again (seq keeps counting; t = seq/rate)\n"
 		"  -n, --dry-run       print the ingest messages to stdout, one per line, instead of\n"
 		"                      sending them (paced like a real run unless --fast)\n"
-		"  --format F          input format: csv, htr, gtr, bvh, trc, c3d (default: detect)\n"
+		"  --format F          input format: csv, htr, gtr, bvh, trc, c3d, xdf (default: detect)\n"
 		"  --rate HZ           frame rate, overriding the file's\n"
+		"  --units U           unit of a file that declares none (BVH, CSV, XDF without\n"
+		"                      <unit>): mm (default), cm, m or in; sent as mm\n"
+		"  --dejitter          XDF: fit regular streams' time stamps to a line first\n"
+		"                      (for XDF, --stream NAME also picks the LSL stream)\n"
 		"  -h, --help          this help;  -V, --version  the version\n"
 		"\n"
 		"SIGINT/SIGTERM: send end, exit 0. Exit status: 0 ok, 1 bad input or runtime error,\n"
@@ -222,7 +228,8 @@ static int send_buf(feeder *fd, proto_jsonw *w, long give_up_ms)
 static int feed(const opts *o, const char *stream)
 {
 	fmt_error err = { "" };
-	fmt_options fo = { .rate = o->rate };
+	fmt_options fo = { .rate = o->rate, .units = o->units, .stream = o->stream,
+			   .dejitter = o->dejitter };
 	fmt_reader *r = fmt_reader_open(o->path, o->format, &fo, &err);
 	if (!r) {
 		fprintf(stderr, PROG ": %s\n", err.msg);
@@ -284,6 +291,9 @@ static int feed(const opts *o, const char *stream)
 			break;
 		if (o->loop)
 			t = (double)seq / rate;
+		char uw[300];
+		if (seq == 0 && fmt_units_check(in, pos, uw, sizeof(uw)))
+			fprintf(stderr, PROG ": warning: %s: %s\n", o->path, uw);
 		proto_jsonw_reset(w);
 		proto_msg_ingest_frame(w, stream, seq, t, nm, pos);
 		rc = send_buf(&fd, w, -1);
@@ -316,7 +326,7 @@ done:
 int main(int argc, char **argv)
 {
 	opts o = { .endpoint = "tcp://127.0.0.1:5570", .speed = 1.0, .format = FMT_AUTO };
-	enum { O_SPEED = 256, O_FAST, O_LOOP, O_FORMAT, O_RATE };
+	enum { O_SPEED = 256, O_FAST, O_LOOP, O_FORMAT, O_RATE, O_UNITS, O_DEJITTER };
 	static const struct option lo[] = {
 		{ "endpoint", required_argument, 0, 'e' },
 		{ "stream", required_argument, 0, 's' },
@@ -326,6 +336,8 @@ int main(int argc, char **argv)
 		{ "dry-run", no_argument, 0, 'n' },
 		{ "format", required_argument, 0, O_FORMAT },
 		{ "rate", required_argument, 0, O_RATE },
+		{ "units", required_argument, 0, O_UNITS },
+		{ "dejitter", no_argument, 0, O_DEJITTER },
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
 		{ 0, 0, 0, 0 },
@@ -353,7 +365,7 @@ int main(int argc, char **argv)
 		case O_FORMAT: {
 			int f = fmt_format_parse(optarg);
 			if (f < 0)
-				return usage_error("--format: unknown format '%s' (csv, htr, gtr, bvh, trc, c3d)", optarg);
+				return usage_error("--format: unknown format '%s' (csv, htr, gtr, bvh, trc, c3d, xdf)", optarg);
 			o.format = (fmt_format)f;
 			break;
 		}
@@ -361,6 +373,12 @@ int main(int argc, char **argv)
 			if (!parse_positive(optarg, &o.rate))
 				return usage_error("--rate: expected a number > 0, got '%s'", optarg);
 			break;
+		case O_UNITS:
+			if (!(fmt_units_mm(optarg) > 0))
+				return usage_error("--units: expected mm, cm, m or in, got '%s'", optarg);
+			o.units = optarg;
+			break;
+		case O_DEJITTER: o.dejitter = true; break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);

@@ -113,3 +113,15 @@ test_c3d_write_exe = executable('test_formats_c3d_write', 'test_c3d_write.c',
   include_directories : [root_inc, build_inc],
   dependencies : [formats_dep, m_dep])
 test('formats_c3d_write', test_c3d_write_exe, suite : ['formats'], env : test_env)
+
+# --units where the file declares none (shared BVH, a synthetic recording in each unit), the
+# XDF --info stream list, and convert -o .ndjson == mocap-feed --dry-run.
+if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_key('mocap-clean') and client_exes.has_key('mocap-feed') and client_exes.has_key('mocap-synth')
+  test('formats_units_xdf', python3,
+    args : [meson.current_source_dir() / 'check_units_xdf.py', client_exes['mocap-convert'],
+            client_exes['mocap-clean'], client_exes['mocap-feed'], client_exes['mocap-synth'],
+            meson.current_source_dir() / 'xdf'],
+    suite : ['formats'], env : test_env, timeout : 180,
+    depends : [client_exes['mocap-convert'], client_exes['mocap-clean'], client_exes['mocap-feed'],
+               client_exes['mocap-synth']])
+endif

@@ -26,7 +26,8 @@ if not os.path.isdir(data):
 check = pyutil.Checks()
 
 
-files = sorted(f for f in glob.glob(os.path.join(data, "*", "*")) if not f.endswith(".md"))
+files = sorted(f for f in glob.glob(os.path.join(data, "*", "*"))
+               if not f.endswith(".md") and os.path.basename(f) != "LICENSE")
 with tempfile.TemporaryDirectory() as tmp:
     tried = 0
     for f in files:
@@ -34,7 +35,11 @@ with tempfile.TemporaryDirectory() as tmp:
         if info.returncode != 0:
             check(False, "%s: --info failed: %s" % (f, info.stderr.strip()))
             continue
-        frames = int(re.search(r"^frames:\s+(\d+)", info.stdout, re.M).group(1))
+        m = re.search(r"^frames:\s+(\d+)", info.stdout, re.M)
+        if m is None and f.endswith(".xdf"):
+            print("skip %s: no motion-capture stream" % os.path.basename(f))
+            continue
+        frames = int(m.group(1))
         rate = re.search(r"^rate:\s+(\S+)", info.stdout, re.M).group(1)
         if frames < 2:
             print("skip %s: %d frame(s)" % (os.path.basename(f), frames))

@@ -139,6 +139,7 @@ int main(int argc, char **argv)
 		{ "c3d/intel_int.c3d", FMT_C3D },    { "c3d/intel_float.c3d", FMT_C3D },
 		{ "c3d/dec_float.c3d", FMT_C3D },    { "c3d/mips_int.c3d", FMT_C3D },
 		{ "bad/gtr_good.gtr", FMT_GTR },
+		{ "xdf/mocap.xdf", FMT_XDF },        { "xdf/formats.xdf", FMT_XDF },
 	};
 	for (size_t i = 0; i < sizeof(seeds) / sizeof(seeds[0]); i++) {
 		char path[1024];
@@ -159,7 +160,8 @@ int main(int argc, char **argv)
 		{ "htr/simple_rig.htr", FMT_HTR },   { "htr/maya_export.htr", FMT_HTR },
 		{ "htr/finalBombot.htr", FMT_HTR },  { "bvh/test_mocapbank.bvh", FMT_BVH },
 		{ "trc/arm26_elbow_flex.trc", FMT_TRC }, { "c3d/Eb015pi.c3d", FMT_C3D },
-		{ "c3d/MyCube.c3d", FMT_C3D },
+		{ "c3d/MyCube.c3d", FMT_C3D },       { "xdf/minimal.xdf", FMT_XDF },
+		{ "xdf/empty_streams.xdf", FMT_XDF },
 	};
 	for (size_t i = 0; shared && i < sizeof(real) / sizeof(real[0]); i++) {
 		char path[1024];

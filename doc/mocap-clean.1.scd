@@ -8,11 +8,11 @@ mocap-clean - clean motion-capture recordings offline with mocapd's engine
 
 *mocap-clean* *--report* _OUT.html_ _FILE_ [*--config* _FILE_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_]
 
-*mocap-clean* _FILE_... [*--config* _FILE_] [*--ndjson* | *--csv* | *--elan*] [*--tier* live|settled] [*-o* _OUT_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_] [*--spectrum* _MARKER_|all]... [*--eaf*] [*--elan-raw*] [*--summary*] [*--quiet*]
+*mocap-clean* _FILE_... [*--config* _FILE_] [*--ndjson* | *--csv* | *--elan*] [*--tier* live|settled] [*-o* _OUT_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_] [*--spectrum* _MARKER_|all]... [*--eaf*] [*--elan-raw*] [*--summary*] [*--quiet*] [*--to* c3d|trc|csv] [*--speed*] [*--units* _U_] [*--dejitter*]
 
 # DESCRIPTION
 
-*mocap-clean* reads each _FILE_ (marker CSV, HTR or its GTR variant, BVH, TRC or C3D), runs the engine of
+*mocap-clean* reads each _FILE_ (marker CSV, HTR or its GTR variant, BVH, TRC, C3D or XDF), runs the engine of
 *mocapd*(8) on it, with the same config file, and writes what the daemon would publish.
 For the same input and config the output is identical to a recording of the daemon
 (*mocap-feed*(1) into *mocapd*, recorded by *mocap-sub*(1)), except the live-only
@@ -57,7 +57,33 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 	The mocapd config file (filters, classes, windows, gaps; see *mocapd.conf*(5)).
 
 *--tier* live|settled
-	Tier for *--csv* and *--elan* (default settled).
+	Tier for *--csv*, *--elan*, C3D and TRC (default settled).
+
+*--to* c3d|trc|csv
+	Write the tier as a marker file (one input). Chosen by the extension as well:
+	*-o* _OUT.c3d_ or *-o* _OUT.trc_. C3D: float, Intel, POINT and TRIAL parameters, the
+	residual word 0 for a measured sample, 1 (camera mask 0) for a gap-filled one, -1 for
+	a missing one; when the input is a C3D file its other parameter groups, its analog
+	samples (same values; integer ones as the same integers in float) and its header
+	events pass through. TRC: OpenSim's layout, the input's units, 6 decimals of a mm,
+	empty cells for missing samples. csv is *--csv*.
+
+*--speed*
+	With C3D output: one more point _MARKER_\_speed per marker, X = speed (mm/s), Y =
+	change of speed (mm/s^2), Z = 0, listed in POINT:SCALARS and described in
+	MOCAPD:SPEED_LAYOUT. TRC has no room for it (a usage error); CSV and ELAN always
+	have speed.
+
+*--units* mm|cm|m|in
+	Unit of a file that declares none (BVH, marker CSV, an XDF stream without <unit>);
+	default mm. Files that declare their unit keep it. A skeleton outside 1.2-2.2 m tall
+	or markers spread over more than 20 m in the assumed unit give a warning on stderr.
+
+*--dejitter*
+	XDF: replace a regular stream's time stamps by their least-squares line per run
+	without a break (pyxdf's dejitter). Off by default, so dropped samples stay gaps.
+
+
 
 *-o*, *--output* _OUT_
 	Output file (default standard output), or a directory (see above).
@@ -65,10 +91,10 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 *--stream* _NAME_
 	Stream name (one input only). Default: the file's base name without its last
 	extension, characters other than A-Z a-z 0-9 _ - replaced by _; a name used twice
-	gets \_2, \_3, ...
+	gets \_2, \_3, ... For an XDF file also the LSL stream to read when it has several.
 
 *--format* _F_
-	Input format: csv, htr, gtr, bvh, trc, c3d (default: detected; see *mocap-convert*(1)
+	Input format: csv, htr, gtr, bvh, trc, c3d, xdf (default: detected; see *mocap-convert*(1)
 	for GTR).
 
 *--rate* _HZ_

@@ -6,9 +6,9 @@ mocap-convert - convert a motion-capture recording to marker CSV, or describe it
 
 # SYNOPSIS
 
-*mocap-convert* _FILE_ *-o* _OUT.csv_ [*--format* _F_] [*--rate* _HZ_]
+*mocap-convert* _FILE_ *-o* _OUT.csv_|_OUT.ndjson_ [*--format* _F_] [*--rate* _HZ_] [*--units* _U_] [*--stream* _NAME_] [*--dejitter*]
 
-*mocap-convert* _FILE_ *--info* [*--format* _F_] [*--rate* _HZ_]
+*mocap-convert* _FILE_ *--info* [*--format* _F_] [*--rate* _HZ_] [*--units* _U_] [*--stream* _NAME_]
 
 # DESCRIPTION
 
@@ -31,10 +31,21 @@ Formats:
 - *C3D*: Intel, DEC and MIPS processor formats, integer or float data, residuals
   (a negative residual marks a missing sample);
 - *marker CSV*: as above; the rate is (rows-1)/(t_last-t_first) unless *--rate* is
-  given.
+  given;
+- *XDF* (Lab Streaming Layer, as LabRecorder writes it): one motion-capture stream (type
+  MoCap, or channel meta-data with PositionX/Y/Z types or x/y/z label suffixes; *--stream*
+  picks one of several), clock offsets applied per stream by a least-squares line per
+  clock segment (as pyxdf does), frames on the nominal-rate grid with dropped samples as
+  missing frames; see the LSL section of PROTOCOL.md.
 
-With *--info* it prints the format, rate, frame count, markers, units, and the gaps of
-every marker instead.
+An output name ending in *.ndjson* gets mocapd's ingest messages instead of CSV: one
+stream message, one frame per frame, end; exactly what *mocap-feed --dry-run --fast*
+prints for the same file.
+
+With *--info* it prints the format, rate, frame count, markers, units ("not declared,
+assumed mm" for a file without a unit), and the gaps of every marker instead; for an XDF
+file first every stream with its id, name, type, channel format, channel count, rate,
+sample count and clock offsets.
 
 # OPTIONS
 
@@ -46,12 +57,26 @@ every marker instead.
 
 *-f*, *--format* _F_
 	Input format: auto (default: detect by content, then by extension), csv, htr, gtr,
-	bvh, trc, c3d. htr also reads a file whose header says GTR; gtr reads an HTR-like
+	bvh, trc, c3d, xdf. htr also reads a file whose header says GTR; gtr reads an HTR-like
 	file as GTR whatever its header says.
 
 *-r*, *--rate* _HZ_
 	Override the file's frame rate (times become index / HZ for formats without a time
 	column).
+
+*-s*, *--stream* _NAME_
+	XDF: the stream to read. With .ndjson output also the ingest stream name (default:
+	the file's base name).
+
+*-u*, *--units* mm|cm|m|in
+	Unit of a file that declares none (BVH, marker CSV, an XDF stream without <unit>);
+	default mm. Files that declare their unit keep it. A skeleton outside 1.2-2.2 m tall
+	or markers spread over more than 20 m in the assumed unit give a warning on stderr.
+
+*--dejitter*
+	XDF: replace a regular stream's time stamps by their least-squares line per run
+	without a break (pyxdf's dejitter). Off by default, so dropped samples stay gaps.
+
 
 *-h*, *--help*, *-V*, *--version*
 	Print the usage or the version and exit.

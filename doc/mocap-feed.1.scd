@@ -6,7 +6,7 @@ mocap-feed - replay a motion-capture recording into mocapd
 
 # SYNOPSIS
 
-*mocap-feed* [*--endpoint* _EP_] [*--stream* _NAME_] [*--speed* _X_ | *--fast*] [*--loop*] [*--dry-run*] [*--format* _F_] [*--rate* _HZ_] _FILE_
+*mocap-feed* [*--endpoint* _EP_] [*--stream* _NAME_] [*--speed* _X_ | *--fast*] [*--loop*] [*--dry-run*] [*--format* _F_] [*--rate* _HZ_] [*--units* _U_] [*--dejitter*] _FILE_
 
 # DESCRIPTION
 
@@ -60,8 +60,17 @@ the messages at EP".
 	given.
 
 *--format* _F_
-	Input format: csv, htr, gtr, bvh, trc or c3d (default: detected from the content, then
-	the extension).
+	Input format: csv, htr, gtr, bvh, trc, c3d or xdf (default: detected from the content,
+	then the extension). For XDF, *--stream* _NAME_ also picks the LSL stream to read.
+
+*--units* mm|cm|m|in
+	Unit of a file that declares none (BVH, marker CSV, an XDF stream without <unit>);
+	default mm. Files that declare their unit keep it. A skeleton outside 1.2-2.2 m tall
+	or markers spread over more than 20 m in the assumed unit give a warning on stderr.
+
+*--dejitter*
+	XDF: replace a regular stream's time stamps by their least-squares line per run
+	without a break (pyxdf's dejitter). Off by default, so dropped samples stay gaps.
 
 *--rate* _HZ_
 	Frame rate, overriding the file's (for a marker CSV the rate is otherwise

@@ -374,6 +374,18 @@ int fmt_c3d_writer_frame(fmt_c3d_writer *w, uint64_t seq, const float *xyzr)
 	return 0;
 }
 
+/* POINT parameters this writer writes itself; the source's other POINT parameters (X_SCREEN,
+ * Y_SCREEN, ANGLES, ...) pass through. */
+static int rewritten_point_param(const char *nm)
+{
+	static const char *const own[] = { "USED", "SCALE", "RATE", "DATA_START", "FRAMES",
+					   "LONG_FRAMES", "UNITS", "SCALARS" };
+	for (size_t i = 0; i < sizeof(own) / sizeof(own[0]); i++)
+		if (!strcasecmp(nm, own[i]))
+			return 1;
+	return !strncasecmp(nm, "LABELS", 6) || !strncasecmp(nm, "DESCRIPTIONS", 12);
+}
+
 static int unused_gid(const int *used)
 {
 	for (int g = 1; g < 128; g++)
@@ -453,7 +465,7 @@ static int build_params(fmt_c3d_writer *w, pbuf *b, int data_start, fmt_error *e
 			memcpy(nm, w->sparam + pos + 2, (size_t)nl);
 			nm[nl] = '\0';
 			int g = gid < 0 ? -gid : gid;
-			int skip = g == point_gid ||
+			int skip = (g == point_gid && (gid < 0 || rewritten_point_param(nm))) ||
 				   (gid > 0 && g == trial_gid && (!strcasecmp(nm, "ACTUAL_START_FIELD") ||
 								   !strcasecmp(nm, "ACTUAL_END_FIELD")));
 			if (!skip && g != 0) {

@@ -9,8 +9,10 @@
  * for a missing one (the coordinates are then written as 0).
  *
  * Pass-through: when src names a C3D file (Intel, as both real files are; other processors are
- * refused with a message), every parameter group other than POINT passes through byte for byte
- * (TRIAL's ACTUAL_START_FIELD / ACTUAL_END_FIELD are rewritten for the new frame count), the
+ * refused with a message), every parameter group passes through byte for byte, except the POINT
+ * parameters written here (USED, SCALE, RATE, DATA_START, FRAMES, LONG_FRAMES, UNITS, LABELS*,
+ * DESCRIPTIONS*, SCALARS) and TRIAL's ACTUAL_START_FIELD / ACTUAL_END_FIELD (rewritten for the
+ * new frame count); the
  * header's event block (words 148..234) is copied, and the analog samples of input frame `seq`
  * follow output frame's points: float analog stays bit-identical; integer analog (files whose
  * POINT:SCALE > 0) is written as the same integer value in float (exact), as the output is a

@@ -9,7 +9,7 @@ within float32 rounding for C3D (|d| <= 2^-24 |x|, half an ulp) and within the p
 precision for TRC (6 decimals of a mm: |d| <= 5e-7 mm + 1e-12 |x|), TRC times within 5e-7 s.
 C3D inputs: every analog sample of the output equals the input's (int16 inputs as the same
 integer in float), the header event block (words 150..234) is the same bytes, and every
-parameter group other than POINT is in the output. --speed: <marker>_speed points whose X, Y
+parameter group and parameter of the input is in the output. --speed: <marker>_speed points whose X, Y
 are the CSV's speed and change of speed within float32.
 
 usage: check_writers.py MOCAP_CLEAN MOCAP_CONVERT MOCAP_SYNTH FIXTURE_DIR
@@ -94,6 +94,8 @@ def c3d_sections(path):
     nblk = b[pstart + 2]
     params = b[pstart:pstart + nblk * 512]
     groups = set()
+    gname = {}
+    plist = []
     pos = 4
     while pos + 4 <= len(params):
         nl = abs(struct.unpack('b', params[pos:pos + 1])[0])
@@ -103,6 +105,9 @@ def c3d_sections(path):
         name = params[pos + 2:pos + 2 + nl].decode('latin-1')
         if gid < 0:
             groups.add(name.upper())
+            gname[-gid] = name.upper()
+        else:
+            plist.append((gid, name.upper()))
         nxt = struct.unpack('<h', params[pos + 2 + nl:pos + 4 + nl])[0]
         if nxt <= 0:
             break
@@ -117,6 +122,7 @@ def c3d_sections(path):
         fr = data[k * fb:(k + 1) * fb]
         a = fr[npts * 4 * w:]
         ana.append(struct.unpack('<%d%s' % (analog, 'f' if isf else 'h'), a))
+    groups |= {'%s:%s' % (gname.get(g, '?'), n) for g, n in plist}
     return hdr, groups, ana
 
 
@@ -150,9 +156,9 @@ def check_file(path, tmp, extra=()):
         h_out, g_out, a_out = c3d_sections(out)
         if h_in[298:468] != h_out[298:468]:
             failures.append('%s: header event block differs' % base)
-        lost = (g_in - {'POINT'}) - g_out
+        lost = g_in - g_out
         if lost:
-            failures.append('%s: groups lost: %s' % (base, sorted(lost)))
+            failures.append('%s: groups / parameters lost: %s' % (base, sorted(lost)))
         if len(a_in) != len(a_out) or any(list(map(float, x)) != list(y)
                                          for x, y in zip(a_in, a_out)):
             failures.append('%s: analog samples differ' % base)

@@ -22,7 +22,9 @@
 
 #include "dsp/engine.h"
 #include "formats/csv_write.h"
+#include "formats/c3d_write.h"
 #include "formats/reader.h"
+#include "formats/trc_write.h"
 
 static long nf = 100000;
 static int nm = 58;
@@ -268,6 +270,131 @@ static void gen_c3d(const char *path)
 /* Frames per second of the engine (all tiers, defaults) on nm markers, the same CPU clock. The
  * input is computed before the clock starts (1200 frames replayed with a growing offset, so no
  * sin() is timed); one timing per call (the caller pairs it with a reader pass). */
+/* XDF as LabRecorder writes it: one MoCap stream (float32, PositionX/Y/Z channel meta-data),
+ * samples in chunks of 100 with a time stamp each, a clock offset every 500 samples. */
+static void xdf_chunk(FILE *f, int tag, const void *body, size_t n)
+{
+	uint32_t len = (uint32_t)(n + 2);
+	unsigned char h[7] = { 4, (unsigned char)len, (unsigned char)(len >> 8),
+			       (unsigned char)(len >> 16), (unsigned char)(len >> 24),
+			       (unsigned char)tag, 0 };
+	fwrite(h, 1, 7, f);
+	fwrite(body, 1, n, f);
+}
+
+static void gen_xdf(const char *path)
+{
+	FILE *f = fopen(path, "wb");
+	fwrite("XDF:", 1, 4, f);
+	const char *fh = "<?xml version=\"1.0\"?><info><version>1.0</version></info>";
+	xdf_chunk(f, 1, fh, strlen(fh));
+	size_t cap = 4096 + (size_t)nm * 3 * 120;
+	char *x = malloc(cap);
+	uint32_t id = 1;
+	memcpy(x, &id, 4);
+	size_t k = 4;
+	k += (size_t)snprintf(x + k, cap - k, "<?xml version=\"1.0\"?><info><name>bench</name>"
+			      "<type>MoCap</type><channel_count>%d</channel_count><nominal_srate>120"
+			      "</nominal_srate><channel_format>float32</channel_format><desc>"
+			      "<channels>", 3 * nm);
+	for (int m = 0; m < nm; m++)
+		for (int a = 0; a < 3; a++)
+			k += (size_t)snprintf(x + k, cap - k, "<channel><label>M%02d_%c</label><marker>"
+					      "M%02d</marker><type>Position%c</type><unit>mm</unit>"
+					      "</channel>", m, 'X' + a, m, 'X' + a);
+	k += (size_t)snprintf(x + k, cap - k, "</channels></desc></info>");
+	xdf_chunk(f, 2, x, k);
+	free(x);
+	size_t per = 9 + 12 * (size_t)nm;
+	unsigned char *b = malloc(4 + 5 + 100 * per);
+	for (long i = 0; i < nf; i += 100) {
+		long n = nf - i < 100 ? nf - i : 100;
+		memcpy(b, &id, 4);
+		b[4] = 4;
+		uint32_t cn = (uint32_t)n;
+		memcpy(b + 5, &cn, 4);
+		unsigned char *p = b + 9;
+		for (long j = i; j < i + n; j++) {
+			double t = 100.0 + j / 120.0;
+			*p++ = 8;
+			memcpy(p, &t, 8);
+			p += 8;
+			for (int m = 0; m < nm; m++)
+				for (int a = 0; a < 3; a++, p += 4)
+					putf(p, (float)val(m, j, a));
+		}
+		xdf_chunk(f, 3, b, (size_t)(p - b));
+		if (i % 500 == 0) {
+			unsigned char o[20];
+			double ct = 100.0 + i / 120.0, cv = 0.001;
+			memcpy(o, &id, 4);
+			memcpy(o + 4, &ct, 8);
+			memcpy(o + 12, &cv, 8);
+			xdf_chunk(f, 4, o, 20);
+		}
+	}
+	free(b);
+	fclose(f);
+}
+
+/* The writers mocap-clean uses for -o OUT.c3d / OUT.trc: frames/s of collecting nf frames and
+ * writing the file (process CPU time, best of 3). */
+static void bench_writers(void)
+{
+	char path[512], **names = malloc((size_t)nm * sizeof(char *));
+	double *pos = malloc((size_t)nm * 3 * sizeof(double));
+	float *xyzr = malloc((size_t)nm * 4 * sizeof(float));
+	for (int m = 0; m < nm; m++) {
+		names[m] = malloc(16);
+		snprintf(names[m], 16, "M%02d", m);
+	}
+	for (int kind = 0; kind < 2; kind++) {
+		double best = 0;
+		for (int rep = 0; rep < 3; rep++) {
+			snprintf(path, sizeof(path), "%s/out.%s", dir, kind ? "trc" : "c3d");
+			fmt_error err;
+			double t0 = now();
+			fmt_c3d_spec sp = { .names = (const char *const *)names, .n = (size_t)nm,
+					    .rate = 120 };
+			fmt_c3d_writer *cw = kind ? NULL : fmt_c3d_writer_create(&sp, &err);
+			fmt_trc_writer *tw = kind ? fmt_trc_writer_create((const char *const *)names,
+									  (size_t)nm, 120, "mm", path,
+									  &err) : NULL;
+			for (long i = 0; i < nf; i++) {
+				for (int m = 0; m < nm; m++)
+					for (int a = 0; a < 3; a++) {
+						pos[3 * m + a] = val(m, i, a);
+						xyzr[4 * m + a] = (float)pos[3 * m + a];
+					}
+				for (int m = 0; m < nm; m++)
+					xyzr[4 * m + 3] = 0;
+				if (cw)
+					fmt_c3d_writer_frame(cw, (uint64_t)i, xyzr);
+				else
+					fmt_trc_writer_frame(tw, i / 120.0, pos);
+			}
+			FILE *f = fopen(path, "wb");
+			if (cw)
+				fmt_c3d_writer_finish(cw, f, &err);
+			else
+				fmt_trc_writer_finish(tw, f, &err);
+			fclose(f);
+			double fps = (double)nf / (now() - t0);
+			best = fps > best ? fps : best;
+			fmt_c3d_writer_destroy(&cw);
+			fmt_trc_writer_destroy(&tw);
+			unlink(path);
+		}
+		printf("write %s: %ld frames x %d markers: %9.0f frames/s (best of 3)\n",
+		       kind ? "trc" : "c3d", nf, nm, best);
+	}
+	for (int m = 0; m < nm; m++)
+		free(names[m]);
+	free(names);
+	free(pos);
+	free(xyzr);
+}
+
 static double engine_run(char **names, const double *in, long period, long frames)
 {
 	dsp_engine_config cfg;
@@ -433,14 +560,15 @@ int main(int argc, char **argv)
 	}
 	printf("formats benchmark: %d markers x %ld frames per file (temp dir %s)\n", nm, nf, dir);
 	engine_setup();
-	enum { NFMT = 6 };
-	static const char *const names[NFMT] = { "csv", "csv6", "htr", "bvh", "trc", "c3d" };
+	enum { NFMT = 7 };
+	static const char *const names[NFMT] = { "csv", "csv6", "htr", "bvh", "trc", "c3d", "xdf" };
 	void (*const gens[NFMT])(const char *) = { gen_csv, gen_csv6, gen_htr, gen_bvh, gen_trc,
-						   gen_c3d };
+						   gen_c3d, gen_xdf };
 	double ratio[NFMT] = { 0 }, eng[NFMT] = { 0 };
 	for (int i = 0; i < NFMT; i++)
 		run(names[i], gens[i], &ratio[i], &eng[i]);
 	engine_teardown();
+	bench_writers();
 	if (!keep)
 		rmdir(dir);
 	printf("engine: all tiers, %d markers, 120 Hz, input precomputed, min(frames, 20000) per "

@@ -403,7 +403,8 @@ int main(int argc, char **argv)
 		char sname[128], rerr[600] = "";
 		cli_stream_name(argv[optind], sname, sizeof(sname));
 		clean_report_opts ro = { .input = argv[optind], .stream = o.stream ? o.stream : sname,
-					 .format = o.format, .rate = o.rate };
+					 .format = o.format, .rate = o.rate, .units = o.units,
+					 .dejitter = o.dejitter };
 		int rr = clean_report_write(o.report, &ro, &cfg, rerr, sizeof(rerr));
 		if (rr < 0)
 			fprintf(stderr, PROG ": %s\n", rerr);

@@ -406,7 +406,8 @@ int clean_report_write(const char *out_path, const clean_report_opts *o, const p
 {
 	const char *root = o->web_root ? o->web_root : clean_report_web_root();
 	fmt_error ferr = { "" };
-	fmt_options fo = { .rate = o->rate };
+	fmt_options fo = { .rate = o->rate, .units = o->units, .stream = o->stream,
+			   .dejitter = o->dejitter };
 	fmt_reader *rd = fmt_reader_open(o->input, o->format, &fo, &ferr);
 	if (!rd)
 		return fail(err, errlen, -EINVAL, "%s", ferr.msg);

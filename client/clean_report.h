@@ -14,6 +14,8 @@ typedef struct clean_report_opts {
 	fmt_format format;       /* FMT_AUTO to detect */
 	double rate;             /* > 0 overrides the file's rate */
 	const char *web_root;    /* directory with plot.js, dash.js, style.css; NULL = default */
+	const char *units;       /* unit of a file that declares none (NULL = mm) */
+	int dejitter;            /* XDF: dejitter time stamps */
 } clean_report_opts;
 
 /* The dashboard's directory: $MOCAP_WEB_ROOT, else the installed datadir/mocapd/web, else the

@@ -38,7 +38,7 @@ typedef struct gen_opts {
 static void usage(FILE *f)
 {
 	fprintf(f,
-		"Usage: " PROG " profile FILE [--config FILE] [-o profile.json]\n"
+		"Usage: " PROG " profile FILE [--config FILE] [--units mm|cm|m|in] [-o profile.json]\n"
 		"       " PROG " profile --endpoint EP --stream S [--publish-endpoint EP] [--listen S]\n"
 		"                      [-o profile.json]\n"
 		"       " PROG " generate [--profile P] [--skeleton FILE] --rate HZ --duration S\n"

@@ -147,6 +147,8 @@ void enliven_profile_table(const enliven_profile *p, FILE *f)
 }
 
 /* Offline: run the engine over the file, lever arms from the positions. */
+static const char *profile_units; /* --units: unit of a recording that declares none */
+
 static int profile_file(const char *path, const char *config, enliven_profile *p)
 {
 	proto_config cfg;
@@ -158,7 +160,8 @@ static int profile_file(const char *path, const char *config, enliven_profile *p
 		return 1;
 	}
 	fmt_error err = { "" };
-	fmt_reader *r = fmt_reader_open(path, FMT_AUTO, NULL, &err);
+	fmt_options fo = { .units = profile_units };
+	fmt_reader *r = fmt_reader_open(path, FMT_AUTO, &fo, &err);
 	if (!r) {
 		fprintf(stderr, PROG ": %s\n", err.msg);
 		proto_config_free(&cfg);
@@ -363,13 +366,14 @@ done:
 
 int enliven_cmd_profile(int argc, char **argv)
 {
-	enum { O_EP = 256, O_STREAM, O_CONFIG, O_PUB, O_LISTEN };
+	enum { O_EP = 256, O_STREAM, O_CONFIG, O_PUB, O_LISTEN, O_UNITS };
 	static const struct option lo[] = {
 		{ "endpoint", required_argument, 0, O_EP },
 		{ "stream", required_argument, 0, O_STREAM },
 		{ "publish-endpoint", required_argument, 0, O_PUB },
 		{ "listen", required_argument, 0, O_LISTEN },
 		{ "config", required_argument, 0, O_CONFIG },
+		{ "units", required_argument, 0, O_UNITS },
 		{ "output", required_argument, 0, 'o' },
 		{ 0, 0, 0, 0 },
 	};
@@ -384,6 +388,13 @@ int enliven_cmd_profile(int argc, char **argv)
 		case O_STREAM: stream = optarg; break;
 		case O_PUB: pub = optarg; break;
 		case O_CONFIG: config = optarg; break;
+		case O_UNITS:
+			if (!(fmt_units_mm(optarg) > 0)) {
+				fprintf(stderr, PROG ": --units: expected mm, cm, m or in, got '%s'\n", optarg);
+				return 2;
+			}
+			profile_units = optarg;
+			break;
 		case O_LISTEN:
 			if (enliven_parse_double(optarg, &listen_s) < 0 || listen_s < 0) {
 				fprintf(stderr, PROG ": --listen: expected seconds >= 0, got '%s'\n", optarg);

@@ -6,7 +6,7 @@ mocap-enliven - region-2 profiles and band-limited Perlin noise for avatars
 
 # SYNOPSIS
 
-*mocap-enliven profile* _FILE_ [*--config* _FILE_] [*-o* _profile.json_]
+*mocap-enliven profile* _FILE_ [*--config* _FILE_] [*--units* mm|cm|m|in] [*-o* _profile.json_]
 
 *mocap-enliven profile* *--endpoint* _EP_ *--stream* _S_ [*--publish-endpoint* _EP_] [*--listen* _S_] [*-o* _profile.json_]
 
@@ -22,7 +22,8 @@ runs all the time, signing or at rest.
 
 *profile*
 	Per joint class, the region-2 RMS in mm of a recording (any format *mocap-clean*(1)
-	reads, through the same engine and *--config*), and the angle by the small-angle rule
+	reads, through the same engine and *--config*; *--units* gives the unit of a BVH, CSV
+	or XDF file that declares none, default mm), and the angle by the small-angle rule
 	θ ≈ d / r with r the segment length (the mean distance to the parent marker; guessed
 	along the class chain for files without a hierarchy). Live: the region-2 values come
 	from *mocapd*(8)'s *profile* control call on _EP_, lever arms from *frame.*_S_ on the

@@ -550,6 +550,60 @@ void fmt_xdf_linfit(const double *x, const double *y, size_t n, double *a, doubl
 	*a = my - *b * mx;
 }
 
+int fmt_xdf_robustfit(const double *t, const double *v, size_t n, double *a, double *b)
+{
+	/* pyxdf's clock fit: minimise the sum of Huber losses of (a + b t - v) / w by ADMM
+	 * (rho 1, 1000 iterations) with w = 1e-4 s, time measured from the first offset. */
+	const double w = 1e-4, rho = 1.0;
+	double *z = calloc(n, sizeof(double)), *u = calloc(n, sizeof(double));
+	if (!z || !u) {
+		free(z);
+		free(u);
+		return -ENOMEM;
+	}
+	double off = INFINITY;
+	for (size_t i = 0; i < n; i++)
+		off = fmin(off, t[i] / w);
+	double s0 = (double)n, s1 = 0, s11 = 0, y0 = 0, y1 = 0;
+	for (size_t i = 0; i < n; i++) {
+		double x = t[i] / w - off, y = v[i] / w;
+		s1 += x;
+		s11 += x * x;
+		y0 += y;
+		y1 += x * y;
+	}
+	double det = s0 * s11 - s1 * s1, x0 = 0, x1 = 0;
+	if (!(fabs(det) > 0)) {
+		free(z);
+		free(u);
+		return -EDOM;
+	}
+	for (int it = 0; it < 1000; it++) {
+		double r0 = y0, r1 = y1;
+		for (size_t i = 0; i < n; i++) {
+			double x = t[i] / w - off;
+			r0 += z[i] - u[i];
+			r1 += x * (z[i] - u[i]);
+		}
+		x0 = (s11 * r0 - s1 * r1) / det;
+		x1 = (s0 * r1 - s1 * r0) / det;
+		for (size_t i = 0; i < n; i++) {
+			double x = t[i] / w - off;
+			double d = x0 + x1 * x - v[i] / w + u[i];
+			double dinv = d != 0 ? 1.0 / d : 0.0;
+			double tmp = fmax(0.0, 1.0 - (1.0 + 1.0 / rho) * fabs(dinv));
+			z[i] = rho / (1.0 + rho) * d + 1.0 / (1.0 + rho) * tmp * d;
+			u[i] = d - z[i];
+		}
+	}
+	free(z);
+	free(u);
+	x0 -= x1 * off;
+	*a = x0 * w;
+	*b = x1;
+	return 0;
+}
+
 static int cmp_dbl(const void *a, const void *b)
 {
 	double x = *(const double *)a, y = *(const double *)b;
@@ -621,7 +675,9 @@ static int sync_stream(fmt_xdf_stream *s)
 		if (a0 == a1) {
 			ca = s->off_value[a0];
 			cb = 0;
-		} else {
+		} else if (fmt_xdf_robustfit(s->off_time + a0, s->off_value + a0, a1 - a0 + 1, &ca,
+					     &cb) < 0) {
+			/* all offsets at one instant (or out of memory): their least-squares level */
 			fmt_xdf_linfit(s->off_time + a0, s->off_value + a0, a1 - a0 + 1, &ca, &cb);
 		}
 		size_t stop = s->n_samples;

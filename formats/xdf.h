@@ -9,9 +9,9 @@
  * every length against the chunk and the file before it is used, and then applies the clock
  * offsets the way pyxdf does: per stream, the offsets are cut into segments at clock resets
  * (negative collection-time steps, or a time glitch together with a value glitch: more than
- * 5 MAD and 5 s in time, 10 MAD and 1 s in value) and each segment gets an ordinary
- * least-squares line offset = a + b * time; a time stamp is corrected by the line of its
- * segment. Optional jitter removal (pyxdf's dejitter): for regular streams, time stamps of each
+ * 5 MAD and 5 s in time, 10 MAD and 1 s in value) and each segment gets a line
+ * offset = a + b * time fitted as pyxdf fits it (Huber loss, ADMM, fmt_xdf_robustfit); a
+ * time stamp is corrected by the line of its segment (t + a + b t). Optional jitter removal (pyxdf's dejitter): for regular streams, time stamps of each
  * run without a break (> max(1 s, 500 periods)) are replaced by their least-squares line
  * against the sample index. No logging; errors "path: offset N: what".
  */
@@ -93,6 +93,11 @@ int fmt_xdf_xml_field(const char *xml, const char *tag, char *out, size_t outsz)
 /* 1 when the stream carries marker positions (type MoCap, or channel meta-data naming
  * X/Y/Z coordinates); defined in xdf_mocap.c. */
 int fmt_xdf_is_mocap(const fmt_xdf *x, const fmt_xdf_stream *s);
+
+/* pyxdf's robust clock-offset line v = a + b t over n >= 2 points: Huber loss on residuals
+ * scaled by 1e-4 s, ADMM with rho 1 and 1000 iterations. 0, -EDOM when all t are equal,
+ * -ENOMEM. */
+int fmt_xdf_robustfit(const double *t, const double *v, size_t n, double *a, double *b);
 
 /* Least-squares line y = a + b x over n points (n >= 1; b = 0 when all x are equal). */
 void fmt_xdf_linfit(const double *x, const double *y, size_t n, double *a, double *b);

@@ -278,6 +278,32 @@ out:
 	fmt_xdf_destroy(&x);
 }
 
+/* Synchronised time stamps against pyxdf's (load_xdf(..., dejitter_timestamps=False), pyxdf
+ * from github.com/xdf-modules/pyxdf, values printed with repr): its clock sync is the same
+ * reset detection and Huber/ADMM line. Tolerance 1e-7 s (the fits differ in rounding only). */
+static void test_pyxdf(const char *dir)
+{
+	static const struct { const char *file; uint32_t id; size_t k; double t; } ref[] = {
+		{ "clock_resets.xdf", 1, 0, 812.9279041877016 },
+		{ "clock_resets.xdf", 1, 100, 1269.6155198908887 },
+		{ "clock_resets.xdf", 1, 174, 1380.8194507223984 },
+		{ "clock_resets.xdf", 2, 0, 810.0948474524776 },
+		{ "clock_resets.xdf", 2, 100, 811.1667200986994 },
+		{ "clock_resets.xdf", 2, 27814, 1383.0923258825396 },
+		{ "empty_streams.xdf", 4, 0, 91725.21392546587 },
+		{ "empty_streams.xdf", 4, 9, 91734.21391809083 },
+		{ "empty_streams.xdf", 1, 0, 91725.01399347662 },
+	};
+	for (size_t i = 0; i < sizeof(ref) / sizeof(ref[0]); i++) {
+		fmt_xdf *x = load(dir, ref[i].file, 1, 0);
+		const fmt_xdf_stream *s = x ? by_id(x, ref[i].id) : NULL;
+		CHECK(s && s->n_samples > ref[i].k, "%s stream %u", ref[i].file, ref[i].id);
+		if (s && s->n_samples > ref[i].k)
+			CHECK_NEAR(s->t[ref[i].k], ref[i].t, 1e-7, "synced stamp vs pyxdf");
+		fmt_xdf_destroy(&x);
+	}
+}
+
 int main(void)
 {
 	const char *shared = getenv("MOCAP_SHARED");
@@ -290,6 +316,7 @@ int main(void)
 	test_minimal(dir);
 	test_resets(dir);
 	test_empty(dir);
+	test_pyxdf(dir);
 	double a, b;
 	const double lx[3] = { 1, 2, 3 }, ly[3] = { 3, 5, 7 };
 	fmt_xdf_linfit(lx, ly, 3, &a, &b);

@@ -169,7 +169,9 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		}
 	}
 	if (clean_out_begin(co, e, "mm") < 0) {
-		fprintf(stderr, PROG ": %s: cannot write output\n", path);
+		/* the C3D/TRC writers have said why already */
+		if (o->mode != CLEAN_C3D && o->mode != CLEAN_TRC)
+			fprintf(stderr, PROG ": %s: cannot write output\n", path);
 		goto done;
 	}
 	int progress = !o->quiet && isatty(2) && in->n_frames > 0;

@@ -204,6 +204,29 @@ def main():
                        ('--tier', 'live'))
         except RuntimeError as e:
             failures.append(str(e))
+        # bad requests: usage errors (exit 2) and an unwritable marker name (exit 1, one line,
+        # no file left behind)
+        good = os.path.join(SHARED, 'data', 'trc', 'T.trc')
+        for args, code, text in (
+                ([good, '--speed', '-o', os.path.join(tmp, 'a.trc')], 2, 'TRC has no room'),
+                ([good, good, '-o', os.path.join(tmp, 'a.c3d')], 2, 'one input file'),
+                ([good, '--to', 'xyz', '-o', os.path.join(tmp, 'a.c3d')], 2, '--to: expected'),
+                ([good, '--to', 'c3d'], 2, 'needs -o OUT.c3d')):
+            p = subprocess.run([CLEAN] + args, capture_output=True, text=True)
+            if p.returncode != code or text not in p.stderr or len(p.stderr.splitlines()) != 1:
+                failures.append('%s: exit %d, stderr %r' % (args[1:], p.returncode, p.stderr))
+        long_csv = os.path.join(tmp, 'long.csv')
+        name = 'm' * 300
+        with open(long_csv, 'w') as f:
+            f.write('time,%s_x,%s_y,%s_z\n' % (name, name, name))
+            for k in range(50):
+                f.write('%g,1,2,3\n' % (k / 100))
+        out = os.path.join(tmp, 'long.c3d')
+        p = subprocess.run([CLEAN, long_csv, '-o', out, '-q'], capture_output=True, text=True)
+        if p.returncode != 1 or 'point label' not in p.stderr or len(p.stderr.splitlines()) != 1 \
+                or os.path.exists(out):
+            failures.append('300-byte label to C3D: exit %d, %r, file left %s' %
+                            (p.returncode, p.stderr, os.path.exists(out)))
     for f in failures:
         print('FAIL', f)
     print('files read back: %d; C3D max relative difference %.3g (bound 2^-24 = %.3g); TRC max '

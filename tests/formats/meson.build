@@ -91,3 +91,41 @@ test_numrow_exe = executable('test_formats_numrow', 'test_numrow.c',
 test('formats_numrow', test_numrow_exe, suite : ['formats'], env : test_env, timeout : 60)
 test('formats_numrow_off', test_numrow_exe, suite : ['formats'], env : test_env_scalar,
   timeout : 60)
+
+# XDF (LabRecorder): every value ../shared/data/xdf/README.md states, clock sync, dejitter.
+test_xdf_exe = executable('test_formats_xdf', 'test_xdf.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_xdf', test_xdf_exe, suite : ['formats'], env : test_env, timeout : 60)
+test_xdf_mocap_exe = executable('test_formats_xdf_mocap', 'test_xdf_mocap.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_xdf_mocap', test_xdf_mocap_exe, args : [meson.current_source_dir() / 'xdf'],
+  suite : ['formats'], env : test_env, timeout : 60)
+
+# mocap-clean's C3D and TRC writers read back on every real file, the XDF fixture and synthetic
+# recordings (float32 / printed precision), C3D analog and events passed through.
+if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_key('mocap-clean') and client_exes.has_key('mocap-synth')
+  test('formats_writers_readback', python3,
+    args : [meson.current_source_dir() / 'check_writers.py', client_exes['mocap-clean'],
+            client_exes['mocap-convert'], client_exes['mocap-synth'],
+            meson.current_source_dir() / 'xdf'],
+    suite : ['formats'], env : test_env, timeout : 300,
+    depends : [client_exes['mocap-convert'], client_exes['mocap-clean'], client_exes['mocap-synth']])
+endif
+test_c3d_write_exe = executable('test_formats_c3d_write', 'test_c3d_write.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])
+test('formats_c3d_write', test_c3d_write_exe, suite : ['formats'], env : test_env)
+
+# --units where the file declares none (shared BVH, a synthetic recording in each unit), the
+# XDF --info stream list, and convert -o .ndjson == mocap-feed --dry-run.
+if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_key('mocap-clean') and client_exes.has_key('mocap-feed') and client_exes.has_key('mocap-synth')
+  test('formats_units_xdf', python3,
+    args : [meson.current_source_dir() / 'check_units_xdf.py', client_exes['mocap-convert'],
+            client_exes['mocap-clean'], client_exes['mocap-feed'], client_exes['mocap-synth'],
+            meson.current_source_dir() / 'xdf'],
+    suite : ['formats'], env : test_env, timeout : 180,
+    depends : [client_exes['mocap-convert'], client_exes['mocap-clean'], client_exes['mocap-feed'],
+               client_exes['mocap-synth']])
+endif

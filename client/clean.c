@@ -17,6 +17,7 @@
 
 #include "client/clean_out.h"
 #include "client/clean_report.h"
+#include "client/clean_suggest.h"
 #include "client/cli.h"
 #include "client/cli_readahead.h"
 #include "config.h"
@@ -41,6 +42,8 @@ typedef struct opts {
 	size_t n_spectrum;
 	bool eaf, elan_raw;
 	const char *report;      /* --report OUT.html */
+	bool suggest;            /* --suggest-cutoffs */
+	const char *config_out;  /* --config-out FILE */
 } opts;
 
 static void usage(FILE *f)
@@ -50,6 +53,7 @@ static void usage(FILE *f)
 		"                   [-o OUT] [--stream NAME] [--format F] [--rate HZ]\n"
 		"                   [--spectrum MARKER|all]... [--eaf] [--elan-raw] [--summary] [--quiet]\n"
 		"       " PROG " --report OUT.html FILE [--config FILE] [--stream NAME] [--format F] [--rate HZ]\n"
+		"       " PROG " --suggest-cutoffs FILE... [--config FILE] [--config-out FILE] [--ndjson]\n"
 		"\n"
 		"Clean motion-capture recordings with the same engine as mocapd, offline.\n"
 		"\n"
@@ -69,6 +73,11 @@ static void usage(FILE *f)
 		"  --format F          input format: csv, htr, gtr, bvh, trc, c3d (default: detect)\n"
 		"  --rate HZ           frame rate, overriding the file's\n"
 		"  --spectrum M        also emit spectrum rows of marker M (repeatable; 'all')\n"
+		"  --suggest-cutoffs   residual analysis (Winter): print per marker and per class the\n"
+		"                      cut-off the data suggest, the noise RMS and the power below it\n"
+		"                      (with --ndjson: one JSON object per input); no cleaning\n"
+		"  --config-out FILE   with --suggest-cutoffs: write the config (--config or defaults)\n"
+		"                      with the suggested class and marker cut-offs\n"
 		"  --summary           print per-class RMS of the three regions and the deviation\n"
 		"                      of the cleaned positions on stderr\n"
 		"  -q, --quiet         no progress display\n"
@@ -238,7 +247,7 @@ int main(int argc, char **argv)
 {
 	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO };
 	enum { O_CONFIG = 256, O_NDJSON, O_CSV, O_TIER, O_STREAM, O_FORMAT, O_RATE, O_SPECTRUM,
-	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT };
+	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT, O_SUGGEST, O_CONFIG_OUT };
 	static const struct option lo[] = {
 		{ "config", required_argument, 0, O_CONFIG },
 		{ "ndjson", no_argument, 0, O_NDJSON },
@@ -254,6 +263,8 @@ int main(int argc, char **argv)
 		{ "rate", required_argument, 0, O_RATE },
 		{ "spectrum", required_argument, 0, O_SPECTRUM },
 		{ "summary", no_argument, 0, O_SUMMARY },
+		{ "suggest-cutoffs", no_argument, 0, O_SUGGEST },
+		{ "config-out", required_argument, 0, O_CONFIG_OUT },
 		{ "quiet", no_argument, 0, 'q' },
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
@@ -308,6 +319,8 @@ int main(int argc, char **argv)
 			spec[o.n_spectrum++] = optarg;
 			break;
 		case O_SUMMARY: o.summary = true; break;
+		case O_SUGGEST: o.suggest = true; break;
+		case O_CONFIG_OUT: o.config_out = optarg; break;
 		case 'q': o.quiet = true; break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
@@ -324,6 +337,11 @@ int main(int argc, char **argv)
 		return usage_error("%s", "no input file");
 	if (o.stream && nin > 1)
 		return usage_error("%s", "--stream takes one input file only");
+	if (o.config_out && !o.suggest)
+		return usage_error("%s", "--config-out goes with --suggest-cutoffs");
+	if (o.suggest && (o.report || o.mode != CLEAN_NDJSON || o.summary || o.n_spectrum ||
+			  o.out || o.eaf || o.elan_raw))
+		return usage_error("%s", "--suggest-cutoffs takes FILE..., --config, --config-out, --ndjson, --stream, --format and --rate only");
 	if (o.report && (nin != 1 || modes || o.out))
 		return usage_error("%s", "--report takes one input file, without --ndjson/--csv/--elan/-o");
 	int multi_dir = nin > 1 && o.mode == CLEAN_CSV;
@@ -366,7 +384,19 @@ int main(int argc, char **argv)
 			}
 	}
 	int rc = 0;
-	if (o.mode == CLEAN_ELAN) {
+	if (o.suggest) {
+		const char **sn = calloc((size_t)nin, sizeof(*sn));
+		if (!sn) {
+			rc = 1;
+		} else {
+			for (int i = 0; i < nin; i++)
+				sn[i] = names[i];
+			clean_suggest_opts so = { .format = o.format, .rate = o.rate, .json = modes > 0,
+						  .config_out = o.config_out, .prog = PROG };
+			rc = clean_suggest_main(argv + optind, nin, sn, &so, &cfg, stdout);
+			free(sn);
+		}
+	} else if (o.mode == CLEAN_ELAN) {
 		if (!o.out || !is_dir(o.out)) {
 			free(names);
 			proto_config_free(&cfg);

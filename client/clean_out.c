@@ -420,6 +420,12 @@ void clean_out_summary(const clean_out *o, FILE *f)
 			fprintf(f, "  %-12s %3zu %7s  %12s %12s %12s  %10.4g %7.2f%%\n", in->classes[m], members,
 				cuts, "-", "-", "-", dev, dn ? 100.0 * (double)und / (double)dn : 0.0);
 	}
+	if (in->spike_frames) {
+		dsp_engine_stats st;
+		dsp_engine_stats_get(o->e, &st);
+		fprintf(f, "  spikes: %llu marker samples replaced (Hampel, k = %zu frames of latency)\n",
+			(unsigned long long)st.spikes, in->spike_frames);
+	}
 	fprintf(f, "  region 1 = 0..cut-off (kept), region 2 = cut-off..%g Hz (micro-motion, removed), "
 		   "region 3 = above %g Hz (noise, removed);\n  max |dev| and <1 mm compare settled "
 		   "positions with the raw input.\n",

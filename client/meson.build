@@ -1,7 +1,7 @@
 # client/: command-line tools. Each program is built when its main source exists.
 fs = import('fs')
 client_progs = {
-  'mocap-clean' : ['clean.c', 'clean_out.c', 'clean_report.c'],
+  'mocap-clean' : ['clean.c', 'clean_out.c', 'clean_report.c', 'clean_suggest.c'],
   'mocap-synth' : ['synth.c', 'synth_skel.c', 'synth_gen.c', 'synth_out.c'],
   'mocap-convert' : ['convert.c'],
   'mocap-feed' : ['feed.c'],

@@ -37,6 +37,10 @@ void dsp_engine_config_defaults(dsp_engine_config *c)
 	dsp_class_table_defaults(&c->classes);
 	c->n_overrides = 0;
 	c->overrides = NULL;
+	c->spikes.on = false;
+	c->spikes.k = 3;
+	c->spikes.t = 6.0;
+	c->spikes.min_mm = 1.0;
 }
 
 static void errf(char *err, size_t len, const char *fmt, ...)
@@ -211,6 +215,12 @@ static int check_config(const dsp_engine_config *c, double rate, char *err, size
 		errf(err, errlen, "sdft.probes_hz: at most %d probes", DSP_PROBES_MAX);
 		return -EINVAL;
 	}
+	if (c->spikes.on && (c->spikes.k < 1 || c->spikes.k > DSP_HAMPEL_K_MAX ||
+			     !(c->spikes.t > 0) || !isfinite(c->spikes.t) ||
+			     !(c->spikes.min_mm >= 0) || !isfinite(c->spikes.min_mm))) {
+		errf(err, errlen, "spikes: k must be 1..%d, t > 0 and min_mm >= 0", DSP_HAMPEL_K_MAX);
+		return -EINVAL;
+	}
 	for (size_t i = 0; i < c->n_probes; i++)
 		if (!(c->probes_hz[i] >= 0) || c->probes_hz[i] > rate / 2) {
 			errf(err, errlen, "sdft.probes_hz[%zu]: %g Hz is not in [0, %g] (half the rate)",
@@ -317,6 +327,16 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	}
 	for (size_t c = 0; c < ch; c++)
 		e->lastraw[c] = e->fwd[c] = NAN;
+	if (cfg->spikes.on) {
+		e->spk_slots = e->G + 3;
+		e->hampel = dsp_hampel_create(ch, cfg->spikes.k, cfg->spikes.t, cfg->spikes.min_mm);
+		e->spk = track(e, e->spk_slots, n);
+		if (!e->hampel || !e->spk) {
+			errf(err, errlen, "out of memory for %zu markers", n);
+			goto fail;
+		}
+		e->bytes += dsp_hampel_memory(e->hampel);
+	}
 
 	dsp_engine_info *in = &e->info;
 	in->rate = rate;
@@ -335,6 +355,7 @@ dsp_engine *dsp_engine_create(double rate, size_t n_markers, const char *const *
 	in->n_probes = cfg->n_probes;
 	in->probes_hz = e->probe_hz;
 	in->max_gap_frames = e->G;
+	in->spike_frames = e->hampel ? cfg->spikes.k : 0;
 	return e;
 fail:
 	dsp_engine_destroy(&e);
@@ -381,6 +402,8 @@ void dsp_engine_destroy(dsp_engine **ep)
 	dsp_deriv_destroy(&e->draw);
 	dsp_deriv_destroy(&e->dset);
 	dsp_sdft_destroy(&e->sdft);
+	dsp_hampel_destroy(&e->hampel);
+	free(e->spk);
 	free(e);
 	*ep = NULL;
 }

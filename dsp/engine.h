@@ -45,6 +45,12 @@ typedef struct dsp_engine_config {
 	dsp_class_table classes;          /* default dsp_class_table_defaults() */
 	size_t n_overrides;
 	const dsp_marker_override *overrides; /* borrowed: must outlive dsp_engine_create only */
+	struct {                          /* Hampel spike removal before gap filling (dsp/hampel.h) */
+		bool on;                  /* default false */
+		size_t k;                 /* half window in frames, 1..64 (default 3): k frames latency */
+		double t;                 /* threshold in robust SDs (1.4826 MAD), > 0 (default 6) */
+		double min_mm;            /* threshold floor, mm, >= 0 (default 1) */
+	} spikes;
 } dsp_engine_config;
 
 /* Fill the defaults above. */
@@ -63,7 +69,7 @@ typedef struct dsp_frame_out {
 	const double *pos;            /* 3*n mm; NaN for a null marker */
 	const double *speed;          /* n mm/s; NaN = null */
 	const double *accel;          /* n mm/s^2; NaN = null */
-	const unsigned char *filled;  /* n: 1 where this sample was gap-filled */
+	const unsigned char *filled;  /* n: 1 where this sample was gap-filled (or a spike replaced) */
 	const double *raw;            /* 3*n input as received, gap-filled; NULL when not output */
 	const double *raw_speed;      /* n, NULL when not output */
 	const double *raw_accel;      /* n, NULL when not output */
@@ -125,6 +131,7 @@ typedef struct dsp_engine_info {
 	size_t n_probes;
 	const double *probes_hz;
 	size_t max_gap_frames;
+	size_t spike_frames;          /* k when spike removal is on (latency it adds to every tier), else 0 */
 } dsp_engine_info;
 
 typedef struct dsp_engine_sink {
@@ -179,6 +186,7 @@ typedef struct dsp_engine_stats {
 	uint64_t filled;              /* marker samples interpolated */
 	uint64_t missing_seq;         /* frames inserted for seq jumps */
 	uint64_t nulls;               /* marker samples published as null */
+	uint64_t spikes;              /* marker samples with an axis replaced by the spike stage */
 } dsp_engine_stats;
 void dsp_engine_stats_get(const dsp_engine *e, dsp_engine_stats *st);
 

@@ -7,6 +7,7 @@
 #include "dsp/deriv.h"
 #include "dsp/engine.h"
 #include "dsp/gapfill.h"
+#include "dsp/hampel.h"
 #include "dsp/sdft.h"
 #include "dsp/settle.h"
 #include "dsp/sos.h"
@@ -50,6 +51,9 @@ struct dsp_engine {
 	dsp_engine_stats st;
 	char detail[256];
 	size_t bytes;
+	dsp_hampel *hampel;             /* spike stage before the gap queue, NULL when off */
+	unsigned char *spk;             /* spk_slots x n: spike flags by seq % spk_slots */
+	size_t spk_slots;               /* > frames the gap queue can hold */
 };
 
 /* engine.c: redesign marker m's filter for cut-off fc (0 or negative errno). */

@@ -137,6 +137,10 @@ static void on_released(void *ud, const dsp_gapfill_frame *f)
 	for (size_t m = 0; m < e->n; m++) {
 		unsigned char s = f->state[m];
 		e->flags[m] = s == DSP_GAP_FILLED;
+		if (e->hampel && e->spk[(f->seq % e->spk_slots) * e->n + m]) {
+			e->flags[m] = 1; /* a replaced spike is flagged like a filled sample */
+			e->st.spikes++;
+		}
 		e->isnull[m] = s == DSP_GAP_NULL;
 		if (s == DSP_GAP_FILLED)
 			e->st.filled++;
@@ -208,9 +212,14 @@ static void start(dsp_engine *e, uint64_t seq, double t)
 					      e->names[m], e->cls_names[m], e->cutoff[m]);
 }
 
+static void feed_gap(dsp_engine *e, const dsp_hampel_out *o);
+
 /* End the current segment: resolve gaps, flush both tiers; the next sample restarts everything. */
 static void segment_break(dsp_engine *e)
 {
+	dsp_hampel_out ho;
+	while (e->hampel && dsp_hampel_flush(e->hampel, &ho))
+		feed_gap(e, &ho);
 	dsp_gapfill_flush(e->gap, on_released, on_gap_event, e);
 	while (dsp_deriv_flush(e->dlive) && dsp_deriv_flush(e->draw))
 		emit_live(e);
@@ -227,9 +236,24 @@ static void segment_break(dsp_engine *e)
 		dsp_sdft_reset_channel(e->sdft, c);
 }
 
+/* A frame out of the spike stage into the gap queue; its flags wait in spk until released. */
+static void feed_gap(dsp_engine *e, const dsp_hampel_out *o)
+{
+	unsigned char *row = e->spk + (o->seq % e->spk_slots) * e->n;
+	for (size_t m = 0; m < e->n; m++)
+		row[m] = o->flag[3 * m] | o->flag[3 * m + 1] | o->flag[3 * m + 2];
+	dsp_gapfill_push(e->gap, o->seq, o->t, o->x, on_released, on_gap_event, e);
+}
+
 static void feed(dsp_engine *e, uint64_t seq, double t, const double *pos)
 {
 	e->st.frames_in++;
+	if (e->hampel) {
+		dsp_hampel_out o;
+		if (dsp_hampel_push(e->hampel, seq, t, pos, &o))
+			feed_gap(e, &o);
+		return;
+	}
 	dsp_gapfill_push(e->gap, seq, t, pos, on_released, on_gap_event, e);
 }
 

@@ -2,7 +2,8 @@
 fs = import('fs')
 dsp_sources = []
 foreach f : ['butter.c', 'sos.c', 'sdft.c', 'classes.c', 'gapfill.c', 'settle.c', 'deriv.c',
-             'engine.c', 'engine_run.c', 'perlin.c', 'profile.c']
+             'engine.c', 'engine_run.c', 'perlin.c', 'profile.c',
+             'residual.c', 'suggest.c', 'hampel.c']
   if fs.exists(f)
     dsp_sources += files(f)
   endif

@@ -5,6 +5,8 @@
  */
 #include "proto/config.h"
 
+#include "dsp/hampel.h"
+
 #include <errno.h>
 #include <jansson.h>
 #include <stdarg.h>
@@ -400,8 +402,9 @@ static int cfg_markers(cfg_ctx *c, proto_config *cfg, const json_t *root)
 
 static const char *const cfg_top_keys[] = {
 	"ingest", "publish", "control", "subscribe", "idle_timeout_s", "filter", "classes",
-	"markers", "noise_floor_hz", "sdft", "settled", "gaps", "output", "limits", NULL,
+	"markers", "noise_floor_hz", "sdft", "settled", "gaps", "output", "limits", "spikes", NULL,
 };
+static const char *const cfg_spikes_keys[] = { "enabled", "k", "t", "min_mm", NULL };
 static const char *const cfg_filter_keys[] = { "order", NULL };
 static const char *const cfg_sdft_keys[] = { "window_s", "window", "bands_every_s", "probes_hz",
 					     NULL };
@@ -458,6 +461,31 @@ static int cfg_sdft(cfg_ctx *c, dsp_engine_config *e, const json_t *root)
 	return 0;
 }
 
+/* "spikes": present = on (unless "enabled": false); k, t, min_mm as in dsp/hampel.h. */
+static int cfg_spikes(cfg_ctx *c, dsp_engine_config *e, const json_t *root)
+{
+	json_t *s, *v;
+	long long ll;
+	int r = cfg_get_obj(c, root, "", "spikes", &s, cfg_spikes_keys);
+	if (r <= 0)
+		return r;
+	e->spikes.on = true;
+	if ((v = json_object_get(s, "enabled"))) {
+		if (!json_is_boolean(v))
+			return cfg_wrong_type(c, "spikes.enabled", "a boolean", v);
+		e->spikes.on = json_is_true(v);
+	}
+	if ((r = cfg_get_int(c, s, "spikes", "k", 1, DSP_HAMPEL_K_MAX, &ll)) < 0)
+		return r;
+	if (r > 0)
+		e->spikes.k = (size_t)ll;
+	if ((r = cfg_get_num(c, s, "spikes", "t", CFG_GT0, &e->spikes.t)) < 0)
+		return r;
+	if ((r = cfg_get_num(c, s, "spikes", "min_mm", CFG_GE0, &e->spikes.min_mm)) < 0)
+		return r;
+	return 0;
+}
+
 /* Apply root (a JSON object) to cfg. */
 static int cfg_apply(cfg_ctx *c, proto_config *cfg, const json_t *root)
 {
@@ -503,6 +531,8 @@ static int cfg_apply(cfg_ctx *c, proto_config *cfg, const json_t *root)
 	if ((r = cfg_get_num(c, root, "", "noise_floor_hz", CFG_GT0, &e->noise_floor_hz)) < 0)
 		return r;
 	if ((r = cfg_sdft(c, e, root)))
+		return r;
+	if ((r = cfg_spikes(c, e, root)))
 		return r;
 	if ((r = cfg_get_obj(c, root, "", "settled", &o, cfg_settled_keys)) < 0)
 		return r;
@@ -734,6 +764,13 @@ int proto_config_dump(const proto_config *cfg, proto_jsonw *w)
 	proto_jsonw_key(w, "output");
 	proto_jsonw_obj_begin(w);
 	proto_jsonw_kv_bool(w, "raw", e->raw);
+	proto_jsonw_obj_end(w);
+	proto_jsonw_key(w, "spikes");
+	proto_jsonw_obj_begin(w);
+	proto_jsonw_kv_bool(w, "enabled", e->spikes.on);
+	proto_jsonw_kv_u64(w, "k", e->spikes.k);
+	proto_jsonw_kv_double(w, "t", e->spikes.t);
+	proto_jsonw_kv_double(w, "min_mm", e->spikes.min_mm);
 	proto_jsonw_obj_end(w);
 	proto_jsonw_key(w, "limits");
 	proto_jsonw_obj_begin(w);

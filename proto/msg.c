@@ -132,8 +132,8 @@ int proto_msg_stream(proto_jsonw *w, const char *stream, const dsp_engine_info *
 	proto_jsonw_kv_u64(w, "block_frames", b);
 	proto_jsonw_key(w, "latency_frames");
 	proto_jsonw_arr_begin(w);
-	proto_jsonw_u64(w, info->settle_frames);
-	proto_jsonw_u64(w, (uint64_t)info->settle_frames + b - 1);
+	proto_jsonw_u64(w, (uint64_t)info->settle_frames + info->spike_frames);
+	proto_jsonw_u64(w, (uint64_t)info->settle_frames + b - 1 + info->spike_frames);
 	proto_jsonw_arr_end(w);
 	proto_jsonw_key(w, "window");
 	proto_jsonw_obj_begin(w);
@@ -144,6 +144,7 @@ int proto_msg_stream(proto_jsonw *w, const char *stream, const dsp_engine_info *
 	proto_jsonw_kv_u64(w, "bands_every", info->bands_every);
 	msg_doubles(w, "probes_hz", info->probes_hz, info->probes_hz ? info->n_probes : 0);
 	proto_jsonw_kv_u64(w, "max_gap_frames", info->max_gap_frames);
+	proto_jsonw_kv_u64(w, "spike_frames", info->spike_frames);
 	return proto_jsonw_obj_end(w);
 }
 
@@ -248,6 +249,7 @@ int proto_msg_stats(proto_jsonw *w, uint64_t n, double t, const proto_stats_stre
 		proto_jsonw_kv_u64(w, "filled", s->filled);
 		proto_jsonw_kv_u64(w, "dropped", s->dropped);
 		proto_jsonw_kv_u64(w, "missing_seq", s->missing_seq);
+		proto_jsonw_kv_u64(w, "spikes", s->spikes);
 		proto_jsonw_key(w, "spectrum");
 		proto_jsonw_arr_begin(w);
 		for (size_t k = 0; k < s->n_spectrum; k++)

@@ -85,6 +85,7 @@ typedef struct proto_stats_stream {
 	const char *const *spectrum; /* their names (may be NULL when n_spectrum is 0) */
 	double latency_p50_ms;   /* ingest -> publish of live frames; NaN = no data (null) */
 	double latency_p99_ms;
+	uint64_t spikes;         /* marker samples with a spike replaced (config "spikes") */
 } proto_stats_stream;
 
 /* "stats" message: v type n t (daemon uptime s) streams:[{stream frames_in frames_out settled_out

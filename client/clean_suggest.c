@@ -98,7 +98,8 @@ static void print_table(FILE *f, const char *path, const proto_suggest *s)
 {
 	static const char axis[] = "xyz";
 	fprintf(f, "# %s: %zu markers, %zu frames at %g Hz; residual analysis, order %d, line fit %g..%g Hz\n",
-		path, s->n_markers, s->n_frames, s->rate, s->order, s->noise_floor_hz, 0.45 * s->rate);
+		path, s->n_markers, s->n_frames, s->rate, s->order,
+		dsp_residual_fit_from(s->rate, s->noise_floor_hz), 0.45 * s->rate);
 	fprintf(f, "%-24s %-12s %12s %12s %4s %10s %11s\n", "marker", "class", "current_hz",
 		"suggested_hz", "axis", "noise_mm", "power_below");
 	for (size_t i = 0; i < s->n_markers; i++) {

@@ -292,6 +292,7 @@ void server_stats(server *sv, double now)
 			.filled = atomic_load(&s->filled),
 			.dropped = atomic_load(&s->dropped),
 			.missing_seq = atomic_load(&s->missing_seq),
+			.spikes = atomic_load(&s->spikes),
 			.spectrum = spec + used,
 			.latency_p50_ms = 1e3 * pct(tmp, s->lat_n, 0.50),
 			.latency_p99_ms = 1e3 * pct(tmp, s->lat_n, 0.99),

@@ -50,6 +50,7 @@ typedef struct dstream {
 	unsigned char *want;          /* spectrum wanted per marker, as last sent */
 	/* written by the worker (or I/O for rejected), read by I/O for stats */
 	atomic_ullong frames_in, frames_out, settled_out, filled, missing_seq, rejected, dropped;
+	atomic_ullong spikes;          /* marker samples replaced by the spike stage */
 	/* the worker's */
 	void *wpriv;
 } dstream;

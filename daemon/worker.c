@@ -121,6 +121,7 @@ static void sync_counters(wstream *ws)
 	atomic_store(&ws->s->settled_out, st.settled_out);
 	atomic_store(&ws->s->filled, st.filled);
 	atomic_store(&ws->s->missing_seq, st.missing_seq);
+	atomic_store(&ws->s->spikes, st.spikes);
 }
 
 static void wstream_free(wstream **p)

@@ -37,7 +37,8 @@ dsp_residual *dsp_residual_create(double fs, int order, double noise_floor_hz, s
 	if (!(top >= 1) || top > DSP_RESIDUAL_MAX_GRID)
 		return NULL;
 	size_t grid = (size_t)floor(top + 1e-9);
-	size_t fit0 = (size_t)ceil(noise_floor_hz / DSP_RESIDUAL_STEP_HZ - 1e-9);
+	size_t fit0 = (size_t)ceil(dsp_residual_fit_from(fs, noise_floor_hz) / DSP_RESIDUAL_STEP_HZ -
+				   1e-9);
 	fit0 = fit0 >= 1 ? fit0 - 1 : 0;
 	if (fit0 + 2 > grid)
 		return NULL;
@@ -90,6 +91,11 @@ void dsp_residual_destroy(dsp_residual **rp)
 	free((*rp)->ss);
 	free(*rp);
 	*rp = NULL;
+}
+
+double dsp_residual_fit_from(double fs, double noise_floor_hz)
+{
+	return fmin(noise_floor_hz, 0.25 * fs);
 }
 
 size_t dsp_residual_grid(const dsp_residual *r)

@@ -3,7 +3,7 @@
  *
  * Per axis, over its gap-free runs of at least 2 s: on the grid fc = 0.1, 0.2, ... Hz up to 0.45 fs,
  * R(fc) = RMS(x - sosfiltfilt(butter(order, fc), x)) pooled over the runs; a least-squares line
- * through R over [noise_floor_hz, 0.45 fs] has intercept a (the noise RMS); the cut-off is the
+ * through R over [min(noise_floor_hz, fs/4), 0.45 fs] has intercept a (the noise RMS); the cut-off is the
  * lowest fc (interpolated between grid points) where R falls to a.
  * A workspace is not shared between threads; several workspaces may run at once. The analysis
  * itself does not allocate; create and dsp_residual_power_below do.
@@ -40,6 +40,10 @@ typedef struct dsp_residual dsp_residual;
  * Caller owns the result (dsp_residual_destroy). */
 dsp_residual *dsp_residual_create(double fs, int order, double noise_floor_hz, size_t max_n);
 void dsp_residual_destroy(dsp_residual **r);
+
+/* Lower edge of the line fit: noise_floor_hz, or fs/4 when that is lower (below 48 Hz at the
+ * default 12 Hz floor, which would leave the fit range [floor, 0.45 fs] empty or a few points). */
+double dsp_residual_fit_from(double fs, double noise_floor_hz);
 
 /* Grid size and the grid frequency of index i (0.1 * (i + 1)). */
 size_t dsp_residual_grid(const dsp_residual *r);

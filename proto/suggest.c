@@ -102,7 +102,7 @@ int proto_suggest_encode(const proto_suggest *s, proto_jsonw *w)
 	proto_jsonw_kv_double(w, "step_hz", DSP_RESIDUAL_STEP_HZ);
 	proto_jsonw_key(w, "fit_hz");
 	proto_jsonw_arr_begin(w);
-	proto_jsonw_double(w, s->noise_floor_hz);
+	proto_jsonw_double(w, dsp_residual_fit_from(s->rate, s->noise_floor_hz));
 	proto_jsonw_double(w, 0.45 * s->rate);
 	proto_jsonw_arr_end(w);
 	proto_jsonw_key(w, "markers");

@@ -67,14 +67,14 @@ def curves(X, fs, order, sos_grid):
     return f, ss, used, nruns
 
 
-def axis_result(f, ss, used, nruns, nf):
+def axis_result(f, ss, used, nruns, nf, fs):
     res = {'status': 'short', 'suggested_hz': None, 'noise_mm': None,
            'samples': int(used), 'runs': int(nruns), 'curve': None}
     if not nruns:
         return res
     R = np.sqrt(ss / used)
     res['curve'] = R
-    sel = f >= nf - 1e-9
+    sel = f >= min(nf, fs / 4) - 1e-9
     slope, a = np.polyfit(f[sel], R[sel], 1)
     res['noise_mm'] = float(a)
     res['status'] = 'noise'
@@ -112,7 +112,7 @@ def analyse(frames, fs, order=2, nf=12.0):
     f, ss, used, nruns = curves(frames.reshape(len(frames), 3 * nm), fs, order, sos_grid)
     out = []
     for m in range(nm):
-        ax = [axis_result(f, ss[3 * m + a], used[3 * m + a], nruns[3 * m + a], nf) for a in range(3)]
+        ax = [axis_result(f, ss[3 * m + a], used[3 * m + a], nruns[3 * m + a], nf, fs) for a in range(3)]
         ok = [a for a in range(3) if ax[a]['status'] == 'ok']
         noise = [ax[a]['noise_mm'] for a in range(3) if ax[a]['noise_mm'] is not None]
         r = {'axes': ax, 'noise_mm': math.sqrt(sum(v * v for v in noise) / len(noise)) if noise else None}

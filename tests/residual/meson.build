@@ -1,0 +1,8 @@
+# tests/residual/: residual analysis (mocap-clean --suggest-cutoffs) against the numpy reference.
+if python3.found() and client_exes.has_key('mocap-clean') and client_exes.has_key('mocap-synth') and client_exes.has_key('mocap-convert')
+  test('residual', python3,
+    args : [files('test_residual.py'), client_exes['mocap-synth'], client_exes['mocap-clean'],
+            client_exes['mocap-convert']],
+    suite : ['residual'], env : test_env, timeout : 600,
+    depends : [client_exes['mocap-clean'], client_exes['mocap-synth'], client_exes['mocap-convert']])
+endif

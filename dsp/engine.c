@@ -39,8 +39,8 @@ void dsp_engine_config_defaults(dsp_engine_config *c)
 	c->overrides = NULL;
 	c->spikes.on = false;
 	c->spikes.k = 3;
-	c->spikes.t = 6.0;
-	c->spikes.min_mm = 1.0;
+	c->spikes.t = 3.0;
+	c->spikes.min_mm = 5.0;
 }
 
 static void errf(char *err, size_t len, const char *fmt, ...)

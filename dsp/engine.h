@@ -48,8 +48,8 @@ typedef struct dsp_engine_config {
 	struct {                          /* Hampel spike removal before gap filling (dsp/hampel.h) */
 		bool on;                  /* default false */
 		size_t k;                 /* half window in frames, 1..64 (default 3): k frames latency */
-		double t;                 /* threshold in robust SDs (1.4826 MAD), > 0 (default 6) */
-		double min_mm;            /* threshold floor, mm, >= 0 (default 1) */
+		double t;                 /* threshold in robust SDs (1.4826 MAD), > 0 (default 3) */
+		double min_mm;            /* threshold floor, mm, >= 0 (default 5) */
 	} spikes;
 } dsp_engine_config;
 

@@ -15,6 +15,8 @@
 #include "dsp/sdft.h"
 #include "dsp/sos.h"
 
+#define LANES 4                 /* grid filters run together over one run */
+
 struct dsp_residual {
 	double fs;
 	size_t grid;            /* grid points, fc_i = 0.1 (i + 1) */
@@ -23,7 +25,8 @@ struct dsp_residual {
 	size_t min_run;         /* samples in 2 s */
 	size_t max_n;
 	dsp_sos *sos;           /* grid filters */
-	double *buf;            /* max_n + 2 edge: the extended run, filtered in place */
+	double *ext;            /* max_n + 2 edge: the extended run */
+	double *buf;            /* LANES x (max_n + 2 edge): forward outputs, lane-interleaved */
 	double *xr;             /* max_n: the run, contiguous */
 	double *ss;             /* grid: pooled sums of squared residuals */
 };
@@ -71,9 +74,10 @@ dsp_residual *dsp_residual_create(double fs, int order, double noise_floor_hz, s
 	 * section has b2 = a2 = 0 at every fc, so grid point 0 stands for all. */
 	size_t ntaps = 2 * (size_t)nsec + 1 - (size_t)(zeros_b < zeros_a ? zeros_b : zeros_a);
 	r->edge = 3 * ntaps;
-	r->buf = malloc((max_n + 2 * r->edge) * sizeof(double));
+	r->ext = malloc((max_n + 2 * r->edge) * sizeof(double));
+	r->buf = malloc(LANES * (max_n + 2 * r->edge) * sizeof(double));
 	r->xr = malloc(max_n * sizeof(double));
-	if (!r->buf || !r->xr)
+	if (!r->ext || !r->buf || !r->xr)
 		goto fail;
 	return r;
 fail:
@@ -86,6 +90,7 @@ void dsp_residual_destroy(dsp_residual **rp)
 	if (!rp || !*rp)
 		return;
 	free((*rp)->sos);
+	free((*rp)->ext);
 	free((*rp)->buf);
 	free((*rp)->xr);
 	free((*rp)->ss);
@@ -132,31 +137,70 @@ static int next_run(const dsp_residual *r, const double *x, size_t n, size_t str
 	return 0;
 }
 
-/* Sum of squared residuals of one run against its zero-phase filtering by grid filter g. */
-static double run_ss(dsp_residual *r, const dsp_sos *f, const double *x, size_t len)
+/* Sums of squared residuals of one run against its zero-phase filtering by LANES grid filters at
+ * once (f[0..LANES-1]; repeat one to fill). The lanes are independent recursions over the same
+ * extended input, interleaved sample by sample so their dependency chains overlap in the CPU;
+ * per lane the arithmetic is exactly that of dsp_sos_step, in the same order. */
+static void run_ss(dsp_residual *r, const dsp_sos *const *f, const double *x, size_t len,
+		   double *ss)
 {
 	size_t e = r->edge, m = len + 2 * e;
-	double *b = r->buf;
+	double *ext = r->ext, *b = r->buf;
+	int nsec = f[0]->nsec;
 	double x0 = x[0], xn = x[len - 1];
 	for (size_t i = 0; i < e; i++) {
-		b[i] = 2 * x0 - x[e - i];
-		b[e + len + i] = 2 * xn - x[len - 2 - i];
+		ext[i] = 2 * x0 - x[e - i];
+		ext[e + len + i] = 2 * xn - x[len - 2 - i];
 	}
-	memcpy(b + e, x, len * sizeof(double));
-	double z[2 * DSP_SOS_MAX_SECTIONS];
-	dsp_sos_reset(f, z, b[0]);
-	for (size_t i = 0; i < m; i++)
-		b[i] = dsp_sos_step(f, z, b[i]);
-	dsp_sos_reset(f, z, b[m - 1]);
-	for (size_t i = m; i-- > e + len;)
-		b[i] = dsp_sos_step(f, z, b[i]);
-	double s = 0;
-	for (size_t i = e + len; i-- > e;) {
-		double y = dsp_sos_step(f, z, b[i]);
-		double d = x[i - e] - y;
-		s += d * d;
+	memcpy(ext + e, x, len * sizeof(double));
+	double c[DSP_SOS_MAX_SECTIONS][6][LANES], z[DSP_SOS_MAX_SECTIONS][2][LANES];
+	for (int s = 0; s < nsec; s++)
+		for (int l = 0; l < LANES; l++) {
+			for (int j = 0; j < 6; j++)
+				c[s][j][l] = f[l]->c[s][j];
+			z[s][0][l] = f[l]->zi[s][0] * ext[0];
+			z[s][1][l] = f[l]->zi[s][1] * ext[0];
+		}
+	for (size_t i = 0; i < m; i++) {
+		double v[LANES];
+		for (int l = 0; l < LANES; l++)
+			v[l] = ext[i];
+		for (int s = 0; s < nsec; s++)
+			for (int l = 0; l < LANES; l++) {
+				double y = c[s][0][l] * v[l] + z[s][0][l];
+				z[s][0][l] = c[s][1][l] * v[l] - c[s][4][l] * y + z[s][1][l];
+				z[s][1][l] = c[s][2][l] * v[l] - c[s][5][l] * y;
+				v[l] = y;
+			}
+		for (int l = 0; l < LANES; l++)
+			b[i * LANES + l] = v[l];
 	}
-	return s;
+	for (int s = 0; s < nsec; s++)
+		for (int l = 0; l < LANES; l++) {
+			double y0 = b[(m - 1) * LANES + l];
+			z[s][0][l] = f[l]->zi[s][0] * y0;
+			z[s][1][l] = f[l]->zi[s][1] * y0;
+		}
+	double acc[LANES] = { 0 };
+	for (size_t i = m; i-- > e;) {
+		double v[LANES];
+		for (int l = 0; l < LANES; l++)
+			v[l] = b[i * LANES + l];
+		for (int s = 0; s < nsec; s++)
+			for (int l = 0; l < LANES; l++) {
+				double y = c[s][0][l] * v[l] + z[s][0][l];
+				z[s][0][l] = c[s][1][l] * v[l] - c[s][4][l] * y + z[s][1][l];
+				z[s][1][l] = c[s][2][l] * v[l] - c[s][5][l] * y;
+				v[l] = y;
+			}
+		if (i < e + len)
+			for (int l = 0; l < LANES; l++) {
+				double d = x[i - e] - v[l];
+				acc[l] += d * d;
+			}
+	}
+	for (int l = 0; l < LANES; l++)
+		ss[l] = acc[l];
 }
 
 int dsp_residual_axis(dsp_residual *r, const double *x, size_t n, size_t stride,
@@ -172,8 +216,15 @@ int dsp_residual_axis(dsp_residual *r, const double *x, size_t n, size_t stride,
 	while (next_run(r, x, n, stride, &pos, &s, &len)) {
 		for (size_t i = 0; i < len; i++)
 			r->xr[i] = x[(s + i) * stride];
-		for (size_t g = 0; g < G; g++)
-			r->ss[g] += run_ss(r, &r->sos[g], r->xr, len);
+		for (size_t g = 0; g < G; g += LANES) {
+			const dsp_sos *f[LANES];
+			double ss[LANES];
+			for (int l = 0; l < LANES; l++)
+				f[l] = &r->sos[g + (size_t)l < G ? g + (size_t)l : G - 1];
+			run_ss(r, f, r->xr, len, ss);
+			for (int l = 0; l < LANES && g + (size_t)l < G; l++)
+				r->ss[g + (size_t)l] += ss[l];
+		}
 		out->n_used += len;
 		out->n_runs++;
 	}

@@ -35,6 +35,8 @@ static void usage(FILE *f)
 		"                                    or class (a class name)\n"
 		"  reset STREAM                      restart every marker of STREAM from steady state\n"
 		"  profile STREAM                    the region-2 profile (input of mocap-enliven)\n"
+		"  suggest STREAM                    residual-analysis cut-offs per marker and class over\n"
+		"                                    the stream's last 10 s of raw input\n"
 		"\n"
 		"  -e, --endpoint EP   control endpoint (default tcp://127.0.0.1:5572)\n"
 		"  -t, --timeout MS    wait this long for the reply (default 3000)\n"
@@ -59,7 +61,7 @@ static json_t *build_request(int n, char **w)
 		}
 		return json_pack("{s:s}", "cmd", cmd);
 	}
-	if (strcmp(cmd, "reset") == 0 || strcmp(cmd, "profile") == 0) {
+	if (strcmp(cmd, "reset") == 0 || strcmp(cmd, "profile") == 0 || strcmp(cmd, "suggest") == 0) {
 		if (n != 2) {
 			usage_error(n < 2 ? "%s: needs STREAM" : "%s: takes only STREAM", cmd);
 			return NULL;
@@ -106,7 +108,7 @@ static json_t *build_request(int n, char **w)
 		usage_error("config: unknown subcommand '%s' (get, set)", w[1]);
 		return NULL;
 	}
-	usage_error("unknown command '%s' (status, streams, config, reset, profile)", cmd);
+	usage_error("unknown command '%s' (status, streams, config, reset, profile, suggest)", cmd);
 	return NULL;
 }
 
@@ -269,6 +271,43 @@ static void print_profile(json_t *r)
 	}
 }
 
+/* One row per marker and per class; "short" / "noise" where the analysis gives no number. */
+static void print_hz(json_t *v, const char *why)
+{
+	if (json_is_number(v))
+		printf(" %12.2f", num(v));
+	else
+		printf(" %12s", why);
+}
+
+static void print_suggest(json_t *r)
+{
+	json_t *fit = json_object_get(r, "fit_hz");
+	printf("stream %s  residual analysis over the last %lld frames at %g Hz (order %lld, line fit %g..%g Hz)\n",
+	       str(json_object_get(r, "stream")), (long long)integer(json_object_get(r, "frames")),
+	       num(json_object_get(r, "rate")), (long long)integer(json_object_get(r, "order")),
+	       num(json_array_get(fit, 0)), num(json_array_get(fit, 1)));
+	printf("%-24s %-12s %12s %12s %10s %11s\n", "marker", "class", "current_hz", "suggested_hz",
+	       "noise_mm", "power_below");
+	json_t *mk = json_object_get(r, "markers");
+	for (size_t i = 0; i < json_array_size(mk); i++) {
+		json_t *m = json_array_get(mk, i);
+		printf("%-24s %-12s %12.2f", str(json_object_get(m, "name")), str(json_object_get(m, "class")),
+		       num(json_object_get(m, "cutoff_hz")));
+		print_hz(json_object_get(m, "suggested_hz"), str(json_object_get(m, "status")));
+		printf(" %10.4f %11.5f\n", num(json_object_get(m, "noise_mm")),
+		       num(json_object_get(m, "power_below")));
+	}
+	printf("%-24s %12s %12s %10s\n", "class", "current_hz", "suggested_hz", "markers");
+	json_t *cl = json_object_get(r, "classes");
+	for (size_t i = 0; i < json_array_size(cl); i++) {
+		json_t *c = json_array_get(cl, i);
+		printf("%-24s %12.2f", str(json_object_get(c, "class")), num(json_object_get(c, "cutoff_hz")));
+		print_hz(json_object_get(c, "suggested_hz"), "none");
+		printf(" %10lld\n", (long long)integer(json_object_get(c, "markers")));
+	}
+}
+
 int main(int argc, char **argv)
 {
 	const char *endpoint = "tcp://127.0.0.1:5572";
@@ -303,7 +342,7 @@ int main(int argc, char **argv)
 		}
 	}
 	if (optind >= argc)
-		return usage_error("%s", "no command (status, streams, config, reset, profile)");
+		return usage_error("%s", "no command (status, streams, config, reset, profile, suggest)");
 	if (strncmp(endpoint, "tcp://", 6) != 0 && strncmp(endpoint, "ipc://", 6) != 0 &&
 	    strncmp(endpoint, "inproc://", 9) != 0)
 		return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint", endpoint);
@@ -342,6 +381,8 @@ int main(int argc, char **argv)
 			print_streams(r);
 		else if (strcmp(cmd, "profile") == 0)
 			print_profile(r);
+		else if (strcmp(cmd, "suggest") == 0)
+			print_suggest(r);
 		else if (strcmp(cmd, "reset") == 0)
 			printf("stream %s: every marker restarted from steady state\n",
 			       str(json_object_get(r, "stream")));

@@ -115,7 +115,8 @@ void server_ctl_request(server *sv)
 		json_decref(req);
 		return;
 	}
-	if (strcmp(cmd, "config") == 0 || strcmp(cmd, "reset") == 0 || strcmp(cmd, "profile") == 0) {
+	if (strcmp(cmd, "config") == 0 || strcmp(cmd, "reset") == 0 || strcmp(cmd, "profile") == 0 ||
+	    strcmp(cmd, "suggest") == 0) {
 		const char *name = json_string_value(json_object_get(req, "stream"));
 		dstream *s = name ? server_find(sv, name) : NULL;
 		if (!s) {
@@ -140,7 +141,7 @@ void server_ctl_request(server *sv)
 			reply_error(sv, "internal: worker queue");
 		return;
 	}
-	snprintf(err, sizeof(err), "cmd: unknown command '%.40s' (status, streams, config, reset, profile)",
+	snprintf(err, sizeof(err), "cmd: unknown command '%.40s' (status, streams, config, reset, profile, suggest)",
 		 cmd);
 	json_decref(req);
 	reply_error(sv, err);

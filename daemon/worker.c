@@ -14,6 +14,7 @@
 #include "daemon/log.h"
 #include "daemon/stream.h"
 #include "dsp/engine.h"
+#include "daemon/recent.h"
 #include "dsp/profile.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
@@ -33,6 +34,7 @@ typedef struct wstream {
 	double t_ingest;
 	dsp_profile_lever *lever;     /* mean parent distance per marker, for profile's rms_deg */
 	cfgref *cfg;                  /* the config the stream was opened with (class table) */
+	daemon_recent *recent;        /* the last seconds of raw input, for `suggest` */
 } wstream;
 
 struct worker_exec {
@@ -130,6 +132,7 @@ static void wstream_free(wstream **p)
 		return;
 	dsp_engine_destroy(&(*p)->e);
 	dsp_profile_lever_destroy(&(*p)->lever);
+	daemon_recent_destroy(&(*p)->recent);
 	cfgref_put(&(*p)->cfg);
 	free((*p)->spec_n);
 	free(*p);
@@ -177,6 +180,7 @@ static void do_open(wctx *c, witem *it)
 	ws->lever = dsp_profile_lever_create(in->n_markers, has_parents ? it->desc->parents : NULL,
 					     in->classes);
 	ws->cfg = cfgref_get(it->cfg);
+	ws->recent = daemon_recent_create(in->n_markers, in->rate);
 	s->wpriv = ws;
 	stream_msg(c, ws);
 }
@@ -239,6 +243,23 @@ static json_t *profile_reply(wstream *ws)
 			 in->noise_floor_hz, "markers", arr, "classes", cls);
 }
 
+/* Residual-analysis cut-offs over the last window of raw input (daemon/recent.h). */
+static json_t *suggest_reply(wctx *c, wstream *ws)
+{
+	char err[400] = "";
+	if (!ws->recent)
+		return ctl_error("%s", "suggest: out of memory for this stream's window");
+	proto_jsonw_reset(c->buf);
+	int r = daemon_recent_suggest(ws->recent, ws->s->name, dsp_engine_info_get(ws->e),
+				      &ws->cfg->cfg.engine, c->buf, err, sizeof(err));
+	json_t *rep = r == 0 ? json_loadb(c->buf->data, c->buf->len, 0, NULL) : NULL;
+	proto_jsonw_reset(c->buf);
+	if (!rep)
+		return ctl_error("suggest: %s", err[0] ? err : "out of memory");
+	json_object_set_new(rep, "ok", json_true());
+	return rep;
+}
+
 static json_t *do_ctl(wctx *c, wstream *ws, json_t *req)
 {
 	const char *cmd = json_string_value(json_object_get(req, "cmd"));
@@ -250,6 +271,8 @@ static json_t *do_ctl(wctx *c, wstream *ws, json_t *req)
 	}
 	if (strcmp(cmd, "profile") == 0)
 		return profile_reply(ws);
+	if (strcmp(cmd, "suggest") == 0)
+		return suggest_reply(c, ws);
 	/* config get / set on one marker */
 	const char *marker = json_string_value(json_object_get(req, "marker"));
 	size_t m = 0;
@@ -296,6 +319,8 @@ void worker_exec_handle(worker_exec *c, witem *it)
 			break;
 		if (ws->lever)
 			dsp_profile_lever_push(ws->lever, it->pos);
+		if (ws->recent)
+			daemon_recent_push(ws->recent, it->seq, it->pos);
 		if (dsp_engine_push(ws->e, it->seq, it->t, it->pos) < 0) {
 			atomic_fetch_add(&s->rejected, 1);
 			event(c, ws, "rejected", (int64_t)it->seq, NULL, "seq: not after the previous frame");

@@ -4,6 +4,7 @@ daemon_tests = {
   'daemon-streams' : 'test_streams.py',
   'daemon-control' : 'test_control.py',
   'daemon-placement' : 'test_placement.py',
+  'daemon-suggest' : 'test_suggest.py',
 }
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()

@@ -213,7 +213,8 @@ static int check_topic(const char *t, size_t i, web_sub *out, char *err, size_t 
 		    "spectrum.<s>.<m>, stats)", i, t);
 }
 
-static const char *const ctl_cmds[] = { "status", "streams", "config", "reset", "profile" };
+static const char *const ctl_cmds[] = { "status", "streams", "config", "reset", "profile",
+					 "suggest" };
 
 int web_req_parse(const char *text, size_t len, web_req *r, char *err, size_t errlen)
 {
@@ -268,7 +269,7 @@ int web_req_parse(const char *text, size_t len, web_req *r, char *err, size_t er
 						rc = 0;
 				if (rc < 0)
 					fail(err, errlen, "req.cmd: unknown command '%.40s' (status, streams, "
-					     "config, reset, profile)", cmd);
+					     "config, reset, profile, suggest)", cmd);
 				else if (!(r->ctl = json_dumps(req, JSON_COMPACT)))
 					rc = fail(err, errlen, "out of memory");
 			}

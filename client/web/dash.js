@@ -108,7 +108,7 @@
       el('label', {}, 'stream ', el('select', { id: 'stream' })),
       el('label', {}, 'marker ', el('select', { id: 'marker' })),
       el('label', {}, 'cut-off ', el('input', { id: 'cutoff', type: 'range', min: '0.1', max: '20', step: '0.05', value: '2' }),
-        el('span', { id: 'cutoffv' }, '–')),
+        el('span', { id: 'cutoffv' }, '–'), suggestButton()),
       el('label', {}, 'class ', el('select', { id: 'cls' })),
       el('label', {}, 'window ', el('select', { id: 'win' })),
       REPORT ? el('label', {}, 'view end ', el('input', { id: 'viewend', type: 'range', min: '0', max: '1000', value: '1000' })) : '',
@@ -122,7 +122,7 @@
       panel('pd', '(d) Amplitude spectrum', 'Sliding-DFT amplitude per axis, log scale. Region 1 (movement) up to the cut-off, region 2 (living micro-motion) up to 12 Hz, region 3 (equipment noise) above.', cv('pd-c')),
       panel('pe', '(e) Sliding-DFT heatmap', 'Frequency across, time down (newest at the bottom), darker = stronger (log colour scale, amplitude of the x/y/z norm). Region 3 shows as a constant band.', cv('pe-c', 'plot tall')),
       panel('pf', '(f) Amplitude at the probe frequency', 'The amplitude of the bin nearest the probe (5 Hz by default) per axis: it rises while the person signs.', cv('pf-c')),
-      panel('pg', '(g) Region-2 RMS of every marker', 'Living micro-motion per marker (mean over the axes, log scale): which joints are alive. The chosen marker is orange.', cv('pg-c')),
+      panel('pg', '(g) Region-2 RMS of every marker', 'Living micro-motion per marker (mean over the axes, log scale): which joints are alive. The chosen marker is orange.', cv('pg-c'), ...suggestPanel()),
       panel('ph', '(h) Stream stats and event log', 'Daemon counters (once a second), bridge counters, and events: stream start/end, gaps, resets, rejected input.',
         el('div', { id: 'stats', class: 'stats' }), el('div', { id: 'log', class: 'log' })));
     document.body.append(bar, grid);
@@ -142,6 +142,63 @@
     $('cutoff').oninput = cutoffInput;
     $('cutoff').onchange = cutoffInput;
     if (REPORT) $('cutoff').disabled = true;
+    suggestWire();
+  }
+
+  // ---------- suggested cut-offs (residual analysis, control request `suggest`) ----------
+  // Panel (g) lists each marker's current and suggested cut-off (over the stream's last 10 s);
+  // the cut-off slider's "use suggested" applies the chosen marker's suggestion.
+  function suggestButton() {
+    return el('button', { id: 'usesug', type: 'button', disabled: '', title: 'no suggestion yet: "suggest cut-offs" in panel (g)' }, 'use suggested');
+  }
+  function suggestPanel() {
+    return [el('div', { class: 'sugbar' }, el('button', { id: 'sugbtn', type: 'button' }, 'suggest cut-offs'),
+      el('span', { id: 'sugnote', class: 'help' }, ' residual analysis of the last 10 s: suggested cut-off beside the current one')),
+      el('div', { id: 'pg-sug', class: 'sug' })];
+  }
+  function suggestWire() {
+    if (REPORT) { $('sugbtn').disabled = true; return; }
+    $('sugbtn').onclick = () => { if (cur) { $('sugnote').textContent = ' analysing…'; control({ cmd: 'suggest', stream: cur }); } };
+    $('usesug').onclick = () => {
+      const v = suggestedFor(marker), st = stores[cur];
+      if (v == null) return;
+      // the slider snaps to its 0.05 Hz step: send the suggestion itself (to 0.01 Hz)
+      $('cutoff').value = v;
+      $('cutoffv').textContent = v.toFixed(2) + ' Hz…';
+      control({ cmd: 'config', stream: cur, marker: st.info.markers[marker], cutoff_hz: +v.toFixed(2) });
+    };
+  }
+  function suggestedFor(m) {
+    const st = stores[cur], s = st && st.suggest;
+    const r = s && s.markers && s.markers[m];
+    return r && typeof r.suggested_hz === 'number' && st.info.markers[m] === r.name ? r.suggested_hz : null;
+  }
+  function suggestReply(req, rep) {
+    const st = stores[req.stream];
+    if (st) st.suggest = rep;
+    M.suggest = rep;
+    $('sugnote').textContent = ` ${rep.frames} frames analysed (line fit ${rep.fit_hz[0]}…${rep.fit_hz[1]} Hz)`;
+    renderSuggest();
+  }
+  function renderSuggest() {
+    const st = stores[cur], box = $('pg-sug'), b = $('usesug');
+    if (!box) return;
+    const s = st && st.suggest;
+    box.textContent = '';
+    const v = suggestedFor(marker);
+    b.disabled = v == null || REPORT;
+    b.title = v != null ? `set the cut-off to the suggested ${v.toFixed(2)} Hz` : 'no suggestion for this marker';
+    if (!s) return;
+    const t = el('table', {}, el('tr', {}, el('th', {}, 'marker'), el('th', {}, 'class'), el('th', {}, 'current Hz'), el('th', {}, 'suggested Hz'), el('th', {}, 'noise mm')));
+    s.markers.forEach((r, i) => {
+      const cur = st.info.cutoff_hz[i];
+      const sug = typeof r.suggested_hz === 'number' ? r.suggested_hz.toFixed(2) : r.status;
+      t.append(el('tr', { class: i === marker ? 'sel' : '' }, el('td', {}, r.name), el('td', {}, r.class),
+        el('td', {}, cur != null ? (+cur).toFixed(2) : '–'), el('td', {}, sug),
+        el('td', {}, typeof r.noise_mm === 'number' ? r.noise_mm.toFixed(3) : '–')));
+    });
+    box.append(t);
+    M.suggestRows = s.markers.length;
   }
 
   // ---------- state ----------
@@ -218,6 +275,7 @@
     $('cls').value = cls;
     const opt = $('marker').options[marker];
     if (opt) opt.textContent = `${st.info.markers[marker]} (${cls})`;
+    renderSuggest();
     dirty = true;
   }
 
@@ -287,6 +345,7 @@
       const req = pending[m.id];
       delete pending[m.id];
       if (!m.reply.ok) logEvent('control', cur, (req ? req.cmd + ': ' : '') + m.reply.error);
+      else if (req && req.cmd === 'suggest') suggestReply(req, m.reply);
       else if (req && req.cmd === 'config' && req.class)
         logEvent('control', req.stream, `${req.marker}: class ${m.reply.class}, cut-off ${m.reply.cutoff_hz} Hz`);
       else if (req && req.cmd === 'config' && req.cutoff_hz)

@@ -12,6 +12,7 @@ web_tests = {
   'web-report' : 'test_report.mjs',
   'web-load' : 'test_load.mjs',
   'web-badinput' : 'test_badinput.mjs',
+  'web-suggest' : 'test_suggest.mjs',
 }
 web_deps = [mocapd_exe]
 foreach n, e : client_exes

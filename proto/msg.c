@@ -144,7 +144,8 @@ int proto_msg_stream(proto_jsonw *w, const char *stream, const dsp_engine_info *
 	proto_jsonw_kv_u64(w, "bands_every", info->bands_every);
 	msg_doubles(w, "probes_hz", info->probes_hz, info->probes_hz ? info->n_probes : 0);
 	proto_jsonw_kv_u64(w, "max_gap_frames", info->max_gap_frames);
-	proto_jsonw_kv_u64(w, "spike_frames", info->spike_frames);
+	if (info->spike_frames) /* only with the spike stage on: the message is unchanged without */
+		proto_jsonw_kv_u64(w, "spike_frames", info->spike_frames);
 	return proto_jsonw_obj_end(w);
 }
 

@@ -15,7 +15,7 @@
 #include "dsp/sdft.h"
 #include "dsp/sos.h"
 
-#define LANES 4                 /* grid filters run together over one run */
+#define LANES 8                 /* grid filters run together over one run */
 
 struct dsp_residual {
 	double fs;

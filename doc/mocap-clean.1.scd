@@ -8,6 +8,8 @@ mocap-clean - clean motion-capture recordings offline with mocapd's engine
 
 *mocap-clean* *--report* _OUT.html_ _FILE_ [*--config* _FILE_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_]
 
+*mocap-clean* *--suggest-cutoffs* _FILE_... [*--config* _FILE_] [*--config-out* _FILE_] [*--ndjson*]
+
 *mocap-clean* _FILE_... [*--config* _FILE_] [*--ndjson* | *--csv* | *--elan*] [*--tier* live|settled] [*-o* _OUT_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_] [*--spectrum* _MARKER_|all]... [*--eaf*] [*--elan-raw*] [*--summary*] [*--quiet*]
 
 # DESCRIPTION
@@ -89,6 +91,21 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 	Print on standard error, per joint class, the RMS kept in region 1 and removed in
 	regions 2 and 3, and how far the settled positions deviate from the raw input.
 
+*--suggest-cutoffs*
+	Do not clean: run Winter's residual analysis on every input and print, per marker and
+	per joint class, the current cut-off, the suggested one (Hz; "short" without a gap-free
+	run of 2 s, "noise" when the residual never rises above the noise line), the noise RMS
+	(mm, the intercept of the line fitted to the residual from 12 Hz, or fs/4 when lower, to
+	0.45 fs) and the share of power below the suggestion. A marker takes its highest axis, a
+	class the median of its markers. With *--ndjson*, one JSON object per input instead (the
+	layout of *mocap-ctl suggest*). Uses every CPU (*MOCAP_THREADS* sets the count). The
+	exact definition is in PROTOCOL.md, "Residual analysis".
+
+*--config-out* _FILE_
+	With *--suggest-cutoffs*: write the config (the *--config* file, or the defaults) with
+	each class's cut-off set to its suggested median over all inputs and each marker that
+	has a suggestion given its own; *mocap-clean* and *mocapd* load it as is.
+
 *-q*, *--quiet*
 	No progress display (shown on a terminal only).
 
@@ -114,6 +131,7 @@ the config key), 2 usage error.
 # EXAMPLES
 
 	mocap-clean session.htr --summary --csv -o session-clean.csv++
+	mocap-clean --suggest-cutoffs session.htr --config-out suggested.json++
 mocap-clean --elan --eaf -o elan/ \*.htr++
 mocap-clean take.c3d --config /etc/mocapd/mocapd.json --spectrum RWRA > take.ndjson
 

@@ -45,6 +45,12 @@ as "mocap-ctl: <the daemon's message>" (it names the field at fault).
 	The region-2 profile: per marker its class, cut-off and mean region-2 RMS (mm) over
 	all bands so far ("-" before the first), the input of *mocap-enliven*.
 
+*suggest* _STREAM_
+	Residual-analysis cut-offs (as *mocap-clean --suggest-cutoffs*) over the stream's
+	last 10 s of raw input: per marker and class the current and the suggested cut-off,
+	the noise RMS and the share of power below it. The stream's frames wait while the
+	daemon computes it (about 0.1 s for 58 markers at 120 Hz).
+
 # OPTIONS
 
 *-e*, *--endpoint* _EP_

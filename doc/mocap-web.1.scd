@@ -52,7 +52,7 @@ one self-contained HTML file.
 # BROWSER PROTOCOL
 
 A tab sends {"op":"sub","topics":[...]} (its whole topic set), {"op":"ctl","id":N,"req":{...}}
-(status, streams, config, reset, profile) or {"op":"ping","id":N}; it receives
+(status, streams, config, reset, profile, suggest) or {"op":"ping","id":N}; it receives
 {"topic":"<topic>","msg":<the daemon's JSON>} for relayed messages, and hello, subscribed, ctl,
 error, pong and a bridge counters message each second. Bad input (not JSON, binary frames,
 unknown op or command, an unknown topic, more than 32 topics, a message over 256 KiB) is answered

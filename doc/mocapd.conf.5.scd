@@ -155,6 +155,25 @@ a marker's class: *markers.*_NAME_*.class*, then the ingest stream message's
 	Longest gap filled by linear interpolation; a longer one publishes null and
 	restarts the marker from steady state when it returns.
 
+*spikes* (object; default absent = off)
+	Hampel spike removal on the raw input before gap filling and filtering: a sample is
+	replaced by the median of the measured samples within k frames when it lies more than
+	max(t x 1.4826 x MAD, min_mm) from it. Present = on. Adds k frames of latency to every
+	tier (the stream message's *spike_frames*); replaced samples are flagged like
+	gap-filled ones and counted in *stats* (*spikes*). See PROTOCOL.md, "Spike removal".
+
+*spikes.enabled* (boolean; default true when *spikes* is given)
+	False keeps the stage off.
+
+*spikes.k* (integer 1 to 64; default 3)
+	Half window in frames.
+
+*spikes.t* (number > 0; default 3)
+	Threshold in robust standard deviations.
+
+*spikes.min_mm* (number >= 0; default 5)
+	Threshold floor in mm.
+
 *output.raw* (boolean; default true)
 	Include *raw*, *raw_speed* and *raw_accel* (the input and its derivatives) in live
 	frames.

@@ -108,6 +108,31 @@ def main():
                 check(s.returncode == 0 and all(abs(x - m['suggested_hz']) < 1e-9 for x, m in
                                                 zip(first['msg']['cutoff_hz'], c['markers'])),
                       '--config-out: mocap-clean loads it and cleans with the suggested cut-offs')
+        # with the spike stage on, the analysis reads the despiked input (dsp_hampel_apply)
+        csv = os.path.join(tmp, 'synth.csv')
+        names, frames = ref_residual.read_csv(csv)
+        rng = np.random.default_rng(5)
+        for m in range(frames.shape[1]):
+            i = int(rng.integers(20, len(frames) - 20))
+            frames[i, m, int(rng.integers(0, 3))] += 50.0
+        sp = os.path.join(tmp, 'spiked.csv')
+        with open(sp, 'w') as fh:
+            fh.write('time,' + ','.join('%s_%s' % (n, a) for n in names for a in 'xyz') + '\n')
+            for i, row in enumerate(frames.reshape(len(frames), -1)):
+                fh.write(repr(i / 120.0) + ',' + ','.join(repr(float(v)) for v in row) + '\n')
+        scfg = os.path.join(tmp, 'spikes.json')
+        with open(scfg, 'w') as fh:
+            json.dump({'spikes': {}}, fh)
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'spikes'))
+        import ref_hampel
+        c = json.loads(run([clean, '--suggest-cutoffs', '--ndjson', sp, '--config', scfg]).stdout)
+        _, sframes = ref_residual.read_csv(sp)
+        flat, _ = ref_hampel.hampel(sframes.reshape(len(sframes), -1), 3, 3.0, 5.0)
+        compare('synth + spikes, spikes stage on', c, ref_residual.analyse(flat.reshape(sframes.shape), c['rate']), stats)
+        c0 = json.loads(run([clean, '--suggest-cutoffs', '--ndjson', sp]).stdout)
+        hi = sum(1 for a, b in zip(c0['markers'], c['markers']) if a['noise_mm'] > b['noise_mm'])
+        check(hi == len(c['markers']), 'spikes raise the noise estimate of every marker when the stage is off (%d of %d)'
+              % (hi, len(c['markers'])))
         # a recording shorter than 2 s: every marker "short", no number
         csv = os.path.join(tmp, 'short.csv')
         run([synth, '-o', csv, '--duration', '1.5', '--markers', '4'])

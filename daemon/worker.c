@@ -319,11 +319,11 @@ void worker_exec_handle(worker_exec *c, witem *it)
 			break;
 		if (ws->lever)
 			dsp_profile_lever_push(ws->lever, it->pos);
-		if (ws->recent)
-			daemon_recent_push(ws->recent, it->seq, it->pos);
 		if (dsp_engine_push(ws->e, it->seq, it->t, it->pos) < 0) {
 			atomic_fetch_add(&s->rejected, 1);
 			event(c, ws, "rejected", (int64_t)it->seq, NULL, "seq: not after the previous frame");
+		} else if (ws->recent) {
+			daemon_recent_push(ws->recent, it->seq, it->pos);
 		}
 		sync_counters(ws);
 		break;

@@ -213,9 +213,12 @@ int dsp_residual_axis(dsp_residual *r, const double *x, size_t n, size_t stride,
 	size_t G = r->grid;
 	memset(r->ss, 0, G * sizeof(double));
 	size_t pos = 0, s, len;
+	double xmax = 0;
 	while (next_run(r, x, n, stride, &pos, &s, &len)) {
-		for (size_t i = 0; i < len; i++)
+		for (size_t i = 0; i < len; i++) {
 			r->xr[i] = x[(s + i) * stride];
+			xmax = fmax(xmax, fabs(r->xr[i]));
+		}
 		for (size_t g = 0; g < G; g += LANES) {
 			const dsp_sos *f[LANES];
 			double ss[LANES];
@@ -256,7 +259,8 @@ int dsp_residual_axis(dsp_residual *r, const double *x, size_t n, size_t stride,
 	}
 	double a = mr - (sfr / sff) * mf;
 	out->noise_rms = a;
-	if (!isfinite(a) || !(R[0] > a)) {
+	/* R(0.1) at rounding level (a still marker): nothing to separate, whatever a says */
+	if (!isfinite(a) || !(R[0] > a) || R[0] <= 1e-9 * (1 + xmax)) {
 		out->status = DSP_RESIDUAL_NOISE;
 		return 0;
 	}

@@ -52,22 +52,24 @@ def curves(X, fs, order, sos_grid):
     f = grid(fs)
     edge = padlen(sos_grid[0])
     ss = np.zeros((X.shape[1], len(f)))
+    xmax = np.zeros(X.shape[1])
     used = np.zeros(X.shape[1], dtype=int)
     nruns = np.zeros(X.shape[1], dtype=int)
     groups = {}
     for c in range(X.shape[1]):
         for a, b in runs(X[:, c], fs, edge):
             groups.setdefault((a, b), []).append(c)
+            xmax[c] = max(xmax[c], np.max(np.abs(X[a:b, c])))
             used[c] += b - a
             nruns[c] += 1
     for (a, b), cols in groups.items():
         xr = X[a:b, cols].T
         for g, sos in enumerate(sos_grid):
             ss[cols, g] += np.sum((xr - signal.sosfiltfilt(sos, xr, axis=-1)) ** 2, axis=-1)
-    return f, ss, used, nruns
+    return f, ss, used, nruns, xmax
 
 
-def axis_result(f, ss, used, nruns, nf, fs):
+def axis_result(f, ss, used, nruns, nf, fs, xmax):
     res = {'status': 'short', 'suggested_hz': None, 'noise_mm': None,
            'samples': int(used), 'runs': int(nruns), 'curve': None}
     if not nruns:
@@ -78,7 +80,7 @@ def axis_result(f, ss, used, nruns, nf, fs):
     slope, a = np.polyfit(f[sel], R[sel], 1)
     res['noise_mm'] = float(a)
     res['status'] = 'noise'
-    if not R[0] > a:
+    if not R[0] > a or R[0] <= 1e-9 * (1 + xmax):
         return res
     below = np.nonzero(R[1:] <= a)[0]
     if len(below):
@@ -109,10 +111,10 @@ def analyse(frames, fs, order=2, nf=12.0):
     sos_grid = [signal.butter(order, fc, output='sos', fs=fs) for fc in f]
     edge = padlen(sos_grid[0])
     nm = frames.shape[1]
-    f, ss, used, nruns = curves(frames.reshape(len(frames), 3 * nm), fs, order, sos_grid)
+    f, ss, used, nruns, xmax = curves(frames.reshape(len(frames), 3 * nm), fs, order, sos_grid)
     out = []
     for m in range(nm):
-        ax = [axis_result(f, ss[3 * m + a], used[3 * m + a], nruns[3 * m + a], nf, fs) for a in range(3)]
+        ax = [axis_result(f, ss[3 * m + a], used[3 * m + a], nruns[3 * m + a], nf, fs, xmax[3 * m + a]) for a in range(3)]
         ok = [a for a in range(3) if ax[a]['status'] == 'ok']
         noise = [ax[a]['noise_mm'] for a in range(3) if ax[a]['noise_mm'] is not None]
         r = {'axes': ax, 'noise_mm': math.sqrt(sum(v * v for v in noise) / len(noise)) if noise else None}

@@ -116,7 +116,8 @@ void server_ctl_request(server *sv)
 		json_decref(req);
 		return;
 	}
-	if (strcmp(cmd, "config") == 0 || strcmp(cmd, "reset") == 0 || strcmp(cmd, "profile") == 0) {
+	if (strcmp(cmd, "config") == 0 || strcmp(cmd, "reset") == 0 || strcmp(cmd, "profile") == 0 ||
+	    strcmp(cmd, "suggest") == 0) {
 		const char *name = json_string_value(json_object_get(req, "stream"));
 		dstream *s = name ? server_find(sv, name) : NULL;
 		if (!s) {
@@ -141,7 +142,7 @@ void server_ctl_request(server *sv)
 			reply_error(sv, "internal: worker queue");
 		return;
 	}
-	snprintf(err, sizeof(err), "cmd: unknown command '%.40s' (status, streams, config, reset, profile)",
+	snprintf(err, sizeof(err), "cmd: unknown command '%.40s' (status, streams, config, reset, profile, suggest)",
 		 cmd);
 	json_decref(req);
 	reply_error(sv, err);
@@ -293,6 +294,7 @@ void server_stats(server *sv, double now)
 			.filled = atomic_load(&s->filled),
 			.dropped = atomic_load(&s->dropped),
 			.missing_seq = atomic_load(&s->missing_seq),
+			.spikes = atomic_load(&s->spikes),
 			.spectrum = spec + used,
 			.latency_p50_ms = 1e3 * pct(tmp, s->lat_n, 0.50),
 			.latency_p99_ms = 1e3 * pct(tmp, s->lat_n, 0.99),

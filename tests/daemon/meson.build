@@ -5,6 +5,7 @@ daemon_tests = {
   'daemon-control' : 'test_control.py',
   'daemon-placement' : 'test_placement.py',
   'daemon-units' : 'test_units.py',
+  'daemon-suggest' : 'test_suggest.py',
 }
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()

@@ -33,6 +33,7 @@ build_inc = include_directories('.')
 python3 = find_program('/usr/bin/python3', 'python3', required : false)
 
 subdir('dsp')
+subdir('num')
 subdir('formats')
 subdir('proto')
 subdir('daemon')

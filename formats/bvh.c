@@ -17,8 +17,8 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include "formats/fastfloat.h"
-#include "formats/numrow.h"
+#include "num/fastfloat.h"
+#include "num/numrow.h"
 #include "formats/kin.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
@@ -476,7 +476,7 @@ static int count_error(fmt_reader *r, bvh_state *st, size_t n, const char *p, fm
 }
 
 /* The channel values of one frame line into st->vals: runs of plain decimals many at a time
- * (fmt_numrow_parse), other tokens one by one where they start (fast path; each must end at a
+ * (num_numrow_parse), other tokens one by one where they start (fast path; each must end at a
  * blank or the line's end); anything else is cut out and given to the general number parser
  * for the verdict. */
 static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *err)
@@ -491,14 +491,14 @@ static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *
 		if (k == st->nch)
 			return count_error(r, st, k, p, err);
 		const char *e;
-		size_t got = fmt_numrow_parse(p, limit, FMT_NUMROW_BLANKS, st->vals + k, st->nch - k,
+		size_t got = num_numrow_parse(p, limit, NUM_NUMROW_BLANKS, st->vals + k, st->nch - k,
 					      &e);
 		if (got) {
 			k += got;
 			p = e;
 			continue;
 		}
-		size_t n = fmt_fastfloat_prefix(p, limit, &st->vals[k]);
+		size_t n = num_fastfloat_prefix(p, limit, &st->vals[k]);
 		if (!n || (p[n] && !is_sep(p[n]))) {
 			n = 0;
 			while (p[n] && !is_sep(p[n]))
@@ -647,7 +647,7 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 
 static int bvh_fk_avx2_available(void)
 {
-	return __builtin_cpu_supports("avx2") && fmt_numrow_available();
+	return __builtin_cpu_supports("avx2") && num_numrow_available();
 }
 #else
 static void bvh_fk_avx2(bvh_state *st, const double *sn, const double *cs, double *pos)

@@ -16,8 +16,8 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include "formats/fastfloat.h"
-#include "formats/numrow.h"
+#include "num/fastfloat.h"
+#include "num/numrow.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
@@ -161,7 +161,7 @@ out:
 static int parse_time(fmt_reader *r, const char *line, size_t len, const char *limit,
 		      uint64_t lineno, double *t, const char **next, fmt_error *err)
 {
-	size_t k = fmt_fastfloat_prefix(line, limit, t);
+	size_t k = num_fastfloat_prefix(line, limit, t);
 	if (k && (k == len || line[k] == ',')) {
 		*next = line + k;
 		return 0;
@@ -304,7 +304,7 @@ static int csv_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	size_t nm = r->info.n_markers, pre = 0, m = 0;
 	if (s <= end) { /* the run of plain decimals, many at a time; the cells after it one by one */
 		const char *e2;
-		pre = fmt_numrow_parse(s, limit, FMT_NUMROW_COMMA, pos, 3 * nm, &e2);
+		pre = num_numrow_parse(s, limit, NUM_NUMROW_COMMA, pos, 3 * nm, &e2);
 		if (pre)
 			s = e2 + 1; /* past its comma, or past the end */
 		m = pre / 3;
@@ -317,7 +317,7 @@ static int csv_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 			if (s > end) /* fewer cells than the header has columns */
 				return columns_error(r, st, row_columns(line, len), ln, err);
 			double v;
-			size_t k = fmt_fastfloat_prefix(s, limit, &v);
+			size_t k = num_fastfloat_prefix(s, limit, &v);
 			const char *e = s + k;
 			if (!k || (e != end && *e != ',')) {
 				e = memchr(s, ',', (size_t)(end - s));

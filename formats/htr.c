@@ -19,9 +19,9 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include "formats/fastfloat.h"
+#include "num/fastfloat.h"
 #include "formats/htr_priv.h"
-#include "formats/numrow.h"
+#include "num/numrow.h"
 
 static void htr_close(fmt_reader *r)
 {
@@ -158,13 +158,13 @@ static int row_fast(const char *p, const char *limit, double v[6])
 	while (is_sep(*p))
 		p++;
 	const char *e; /* the six at once where they are plain decimals, the rest one by one */
-	size_t got = fmt_numrow_parse(p, limit, FMT_NUMROW_BLANKS, v, 6, &e);
+	size_t got = num_numrow_parse(p, limit, NUM_NUMROW_BLANKS, v, 6, &e);
 	if (got)
 		p = e;
 	for (size_t i = got; i < 6; i++) {
 		while (is_sep(*p))
 			p++;
-		size_t n = fmt_fastfloat_prefix(p, limit, &v[i]);
+		size_t n = num_fastfloat_prefix(p, limit, &v[i]);
 		if (!n || !is_sep(p[n]))
 			return 0;
 		p += n;

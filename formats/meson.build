@@ -1,7 +1,7 @@
 # formats/: motion-capture file readers and writers.
 fs = import('fs')
 formats_sources = []
-foreach f : ['fastfloat.c', 'numrow.c', 'reader.c', 'csv.c', 'csv_write.c', 'htr.c', 'htr_index.c', 'bvh.c', 'trc.c', 'c3d.c', 'kin.c',
+foreach f : ['reader.c', 'csv.c', 'csv_write.c', 'htr.c', 'htr_index.c', 'bvh.c', 'trc.c', 'c3d.c', 'kin.c',
              'textio.c', 'outfile.c', 'elan.c', 'htr_write.c', 'bvh_write.c',
              'anim.c', 'anim_bvh.c', 'anim_htr.c']
   if fs.exists(f)
@@ -10,6 +10,6 @@ foreach f : ['fastfloat.c', 'numrow.c', 'reader.c', 'csv.c', 'csv_write.c', 'htr
 endforeach
 formats_lib = static_library('mocap_formats', formats_sources,
   include_directories : root_inc,
-  dependencies : [m_dep])
+  dependencies : [num_dep, m_dep])
 formats_dep = declare_dependency(link_with : formats_lib, include_directories : root_inc,
-  dependencies : [m_dep])
+  dependencies : [num_dep, m_dep])

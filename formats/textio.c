@@ -3,7 +3,7 @@
  * stripped, embedded NULs are rejected because every parser downstream works on C strings.
  */
 #include "formats/textio.h"
-#include "formats/fastfloat.h"
+#include "num/fastfloat.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -124,7 +124,7 @@ int fmt_parse_cell(const char *s, size_t n, double *out)
 		*out = NAN;
 		return 1;
 	}
-	if (fmt_fastfloat_parse(s, n, out) == 1)
+	if (num_fastfloat_parse(s, n, out) == 1)
 		return 0;
 	char buf[64];
 	if (n >= sizeof(buf))

@@ -13,8 +13,8 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include "formats/fastfloat.h"
-#include "formats/numrow.h"
+#include "num/fastfloat.h"
+#include "num/numrow.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
@@ -208,7 +208,7 @@ static int trc_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 static inline int cell(const char *s, const char *limit, double *v, const char **next,
 		       size_t *len)
 {
-	size_t k = fmt_fastfloat_prefix(s, limit, v);
+	size_t k = num_fastfloat_prefix(s, limit, v);
 	if (k && (s[k] == '\t' || s[k] == '\0')) {
 		*next = s[k] ? s + k + 1 : NULL;
 		*len = k;
@@ -268,7 +268,7 @@ static int trc_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 	size_t pre = 0, m = 0;
 	if (s) {
 		const char *e2;
-		pre = fmt_numrow_parse(s, limit, FMT_NUMROW_TAB, pos, 3 * nm, &e2);
+		pre = num_numrow_parse(s, limit, NUM_NUMROW_TAB, pos, 3 * nm, &e2);
 		if (pre)
 			s = *e2 ? e2 + 1 : NULL;
 		for (size_t i = 0; i < pre; i++)

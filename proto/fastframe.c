@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "formats/fastfloat.h"
+#include "num/fastfloat.h"
 
 typedef struct scan {
 	const char *p, *end;
@@ -85,11 +85,11 @@ static int num(scan *s, double *v)
 	/* q < end holds the byte after the number (not part of any number's grammar), so the
 	 * prefix parser (eight digits per load, never past end) stops there; it takes the same
 	 * bytes or declines */
-	if (q < s->end && fmt_fastfloat_prefix(b, s->end, v) == n && isfinite(*v)) {
+	if (q < s->end && num_fastfloat_prefix(b, s->end, v) == n && isfinite(*v)) {
 		s->p = q;
 		return 1;
 	}
-	if (fmt_fastfloat_parse(b, n, v) != 1) {
+	if (num_fastfloat_parse(b, n, v) != 1) {
 		char buf[64];
 		if (n >= sizeof(buf))
 			return 0;

@@ -1,7 +1,7 @@
 /* proto/fastframe.h — a scanner for the hot ingest message, the well-formed frame:
  *   {"type":"frame","v":1,"stream":"s1","seq":15,"t":0.125,"pos":[[x,y,z],null,...]}
  * (keys in any order, JSON whitespace anywhere, "t" optional or null). It reads the text once,
- * builds no tree and converts numbers with formats/fastfloat.h (strtod for the rare rest), so a
+ * builds no tree and converts numbers with num/fastfloat.h (strtod for the rare rest), so a
  * frame costs a fraction of the jansson parse. Anything it does not recognise — another type, an
  * unknown or repeated key, escapes in the stream name, a malformed value, too many markers —
  * makes it decline, and the caller runs the full decoder (proto/decode.h), which gives the same

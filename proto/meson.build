@@ -8,7 +8,7 @@ foreach f : ['jsonw.c', 'msg.c', 'config.c', 'decode.c', 'fastframe.c']
 endforeach
 proto_lib = static_library('mocap_proto', proto_sources,
   include_directories : root_inc,
-  dependencies : [dsp_dep, formats_dep, jansson_dep, m_dep])
+  dependencies : [dsp_dep, num_dep, formats_dep, jansson_dep, m_dep])
 proto_dep = declare_dependency(link_with : proto_lib, include_directories : root_inc,
-  dependencies : [dsp_dep, formats_dep, jansson_dep, m_dep])
+  dependencies : [dsp_dep, num_dep, formats_dep, jansson_dep, m_dep])
 install_data(fs.exists('PROTOCOL.md') ? 'PROTOCOL.md' : [], install_dir : get_option('datadir') / 'doc' / 'mocapd')

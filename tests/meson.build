@@ -15,7 +15,7 @@ test_env = environment(test_env_vars)
 # machines with AVX2.
 test_env_scalar = environment(test_env_vars)
 test_env_scalar.set('MOCAP_NUMROW', 'off')
-foreach d : ['filter', 'sdft', 'proto', 'engine', 'formats', 'cli', 'daemon', 'elan', 'enliven', 'web']
+foreach d : ['filter', 'sdft', 'proto', 'engine', 'num', 'formats', 'cli', 'daemon', 'elan', 'enliven', 'web']
   if fs.exists(d / 'meson.build')
     subdir(d)
   endif

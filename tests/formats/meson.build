@@ -64,26 +64,8 @@ if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_
     depends : [client_exes['mocap-convert'], client_exes['mocap-clean']])
 endif
 
-test_fastfloat_exe = executable('test_formats_fastfloat', 'test_fastfloat.c',
-  include_directories : [root_inc, build_inc],
-  dependencies : [formats_dep, m_dep])
-test('formats_fastfloat', test_fastfloat_exe, suite : ['formats'], env : test_env, timeout : 120)
-# The same checks on the portable SWAR form of the inline parser (what non-SSE2 targets use).
-test_fastfloat_swar_exe = executable('test_formats_fastfloat_swar', 'test_fastfloat.c',
-  include_directories : [root_inc, build_inc],
-  c_args : ['-DFMT_FASTFLOAT_NO_SSE2'],
-  dependencies : [formats_dep, m_dep])
-test('formats_fastfloat_swar', test_fastfloat_swar_exe, suite : ['formats'], env : test_env,
-  timeout : 120)
-
 test_outfile_exe = executable('test_formats_outfile', 'test_outfile.c',
   include_directories : [root_inc, build_inc],
   dependencies : [formats_dep])
 test('formats_outfile', test_outfile_exe, suite : ['formats'], env : test_env)
 
-test_numrow_exe = executable('test_formats_numrow', 'test_numrow.c',
-  include_directories : [root_inc, build_inc],
-  dependencies : [formats_dep, m_dep])
-test('formats_numrow', test_numrow_exe, suite : ['formats'], env : test_env, timeout : 60)
-test('formats_numrow_off', test_numrow_exe, suite : ['formats'], env : test_env_scalar,
-  timeout : 60)

@@ -1,4 +1,4 @@
-/* tests/formats/test_fastfloat.c — the fast decimal parser against strtod, bit for bit: random
+/* tests/num/test_fastfloat.c — the fast decimal parser against strtod, bit for bit: random
  * doubles of every magnitude printed as %.17g, %.16g, %.15g, %.12g, %.6f, %g and %e, random digit
  * strings with random exponents and leading/trailing zeros, 16..19-digit decimals (the 128-bit
  * path) including ones a hair from halfway between two doubles, and hand-picked edge cases.
@@ -9,14 +9,14 @@
  * be strtod's end and its value strtod's; also in long buffers whose bytes after the cell are
  * more number-like text ("i.f" shapes of every length around the branch-free path's limits).
  * Built twice: as is (the SSE2 form of the inline parser on x86-64) and with
- * FMT_FASTFLOAT_NO_SSE2 (the portable SWAR form). */
+ * NUM_FASTFLOAT_NO_SSE2 (the portable SWAR form). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "formats/fastfloat.h"
+#include "num/fastfloat.h"
 #include "tests/testutil.h"
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
@@ -32,7 +32,7 @@ static long taken, tried, wrong, ptaken, pwrong, shapes, shapes_fast;
 static void prefix_check(const char *b, const char *limit, const char *s, const char *after)
 {
 	double got;
-	size_t used = fmt_fastfloat_prefix(b, limit, &got);
+	size_t used = num_fastfloat_prefix(b, limit, &got);
 	if (!used)
 		return;
 	char *end;
@@ -89,7 +89,7 @@ static void one(const char *s)
 {
 	double got, want = strtod(s, NULL);
 	tried++;
-	if (fmt_fastfloat_parse(s, strlen(s), &got) == 1) {
+	if (num_fastfloat_parse(s, strlen(s), &got) == 1) {
 		taken++;
 		if (memcmp(&got, &want, sizeof(double)) != 0) {
 			if (wrong < 10)
@@ -133,7 +133,7 @@ int main(void)
 	int bad_taken = 0;
 	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
 		double d;
-		bad_taken += fmt_fastfloat_parse(bad[i], strlen(bad[i]), &d) == 1;
+		bad_taken += num_fastfloat_parse(bad[i], strlen(bad[i]), &d) == 1;
 	}
 	CHECK(bad_taken == 0, "fast path declines malformed text (%d taken)", bad_taken);
 	char buf[128];
@@ -220,10 +220,10 @@ int main(void)
 			memcpy(lb, buf, (size_t)k);
 			const char *q = lb + (lb[0] == '-' || lb[0] == '+'), *stop = NULL;
 			double v;
-#if FMT_FASTFLOAT_SSE2
-			int r = fmt_fastfloat_point_number_sse2(q, lb[0] == '-', &v, &stop);
-#elif FMT_FASTFLOAT_SWAR
-			int r = fmt_fastfloat_point_number(q, lb[0] == '-', &v, &stop);
+#if NUM_FASTFLOAT_SSE2
+			int r = num_fastfloat_point_number_sse2(q, lb[0] == '-', &v, &stop);
+#elif NUM_FASTFLOAT_SWAR
+			int r = num_fastfloat_point_number(q, lb[0] == '-', &v, &stop);
 #else
 			int r = 0;
 #endif
@@ -236,7 +236,7 @@ int main(void)
 		print(buf, sizeof(buf), (int)(next() % 7), p);
 		prefix_tail(buf);
 	}
-	CHECK(!FMT_FASTFLOAT_SWAR || shapes_fast > shapes * 99 / 100,
+	CHECK(!NUM_FASTFLOAT_SWAR || shapes_fast > shapes * 99 / 100,
 	      "the loop-free form takes the i.f shapes (%ld of %ld)", shapes_fast, shapes);
 	CHECK(ptaken - shape_before > 1000000, "long-buffer prefix checks taken: %ld",
 	      ptaken - shape_before);
@@ -249,6 +249,6 @@ int main(void)
 			"position-like values: %.1f%% fast; prefix form (%s) %ld taken, %ld differ\n",
 		tried, taken, 100.0 * (double)taken / (double)tried, wrong,
 		100.0 * (double)writer_taken / (double)writer_tried,
-		FMT_FASTFLOAT_SSE2 ? "SSE2" : FMT_FASTFLOAT_SWAR ? "SWAR" : "loops", ptaken, pwrong);
+		NUM_FASTFLOAT_SSE2 ? "SSE2" : NUM_FASTFLOAT_SWAR ? "SWAR" : "loops", ptaken, pwrong);
 	return test_done("test_fastfloat");
 }

@@ -1,4 +1,4 @@
-/* tests/formats/test_numrow.c — fmt_numrow_parse against a naive reference: a byte-by-byte
+/* tests/num/test_numrow.c — num_numrow_parse against a naive reference: a byte-by-byte
  * tokenizer with the shape rule of numrow.h (optional '-', 1..15 digits, at most one '.' with a
  * digit on each side, 16 bytes at most) and strtod for the values, compared bit for bit.
  * Rows are random mixes of numbers printed as "%.{0..15}f", "%.{16..19}f", "%.17g" (the CSV
@@ -6,7 +6,7 @@
  * the fast form must leave to the caller ("1e5", "+1", ".5", "5.", "1.2.3", "-", "nan", 20
  * digits, 25 bytes, integers above 2^53, "1#", empty cells), in all three separator kinds with
  * runs of blanks, CRs and trailing separators; above 2^53 the reference declines what
- * fmt_fastfloat_wide_frac declines (near halfway). Each
+ * num_fastfloat_wide_frac declines (near halfway). Each
  * row is placed twice: with 100 readable bytes after its NUL, where the run must stop exactly
  * where the reference stops (count, values, end), and as the last bytes of an exact-size
  * allocation (limit = NUL + 1), where it may stop earlier but must agree on what it parsed and
@@ -17,8 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "formats/fastfloat.h"
-#include "formats/numrow.h"
+#include "num/fastfloat.h"
+#include "num/numrow.h"
 #include "tests/testutil.h"
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
@@ -28,16 +28,16 @@ static uint64_t next_u(void)
 	return test_xorshift(&rng);
 }
 
-static int is_sep(char c, fmt_numrow_sep sep)
+static int is_sep(char c, num_numrow_sep sep)
 {
-	if (sep == FMT_NUMROW_BLANKS)
+	if (sep == NUM_NUMROW_BLANKS)
 		return c == ' ' || c == '\t' || c == '\r';
-	return c == (sep == FMT_NUMROW_TAB ? '\t' : ',');
+	return c == (sep == NUM_NUMROW_TAB ? '\t' : ',');
 }
 
 /* 1 when the token t[0..len) is numrow's: the shape, and for a value above 2^53 (longer than
  * 16 bytes or 16 digits) the 128-bit conversion certain of its rounding (the vector form
- * leaves the near-halfway cases to strtod: the same decision function, fmt_fastfloat_wide_frac,
+ * leaves the near-halfway cases to strtod: the same decision function, num_fastfloat_wide_frac,
  * itself checked against strtod in test_fastfloat). */
 static int ref_shape(const char *t, size_t len)
 {
@@ -65,13 +65,13 @@ static int ref_shape(const char *t, size_t len)
 		return 0;
 	if ((len > 16 || nd > 15) && m > (uint64_t)1 << 53) {
 		double x;
-		return nf > 0 && fmt_fastfloat_wide_frac(m, (unsigned)nf, t[0] == '-', &x);
+		return nf > 0 && num_fastfloat_wide_frac(m, (unsigned)nf, t[0] == '-', &x);
 	}
 	return 1;
 }
 
 /* The reference run: count, values, end. */
-static size_t ref_parse(const char *s, fmt_numrow_sep sep, double *out, size_t max,
+static size_t ref_parse(const char *s, num_numrow_sep sep, double *out, size_t max,
 			const char **end)
 {
 	const char *p = s;
@@ -88,7 +88,7 @@ static size_t ref_parse(const char *s, fmt_numrow_sep sep, double *out, size_t m
 		*end = p;
 		if (!*p || n == max)
 			break;
-		if (sep == FMT_NUMROW_BLANKS)
+		if (sep == NUM_NUMROW_BLANKS)
 			while (is_sep(*p, sep))
 				p++;
 		else
@@ -138,19 +138,19 @@ static void put_number(char *b, size_t cap)
 	}
 }
 
-static void make_row(char *row, size_t cap, fmt_numrow_sep sep)
+static void make_row(char *row, size_t cap, num_numrow_sep sep)
 {
 	size_t len = 0, cells = 1 + next_u() % 40;
 	row[0] = '\0';
 	for (size_t c = 0; c < cells && len + 64 < cap; c++) {
 		if (c) {
-			if (sep == FMT_NUMROW_BLANKS) {
+			if (sep == NUM_NUMROW_BLANKS) {
 				static const char bl[3] = { ' ', '\t', '\r' };
 				int runs = 1 + (int)(next_u() % 4 == 0 ? next_u() % 70 : 0);
 				for (int r = 0; r < runs; r++)
 					row[len++] = bl[next_u() % 3];
 			} else {
-				row[len++] = sep == FMT_NUMROW_TAB ? '\t' : ',';
+				row[len++] = sep == NUM_NUMROW_TAB ? '\t' : ',';
 			}
 		}
 		char num[64];
@@ -159,7 +159,7 @@ static void make_row(char *row, size_t cap, fmt_numrow_sep sep)
 		len += strlen(num);
 	}
 	if (next_u() % 5 == 0)
-		row[len++] = sep == FMT_NUMROW_COMMA ? ',' : '\t';
+		row[len++] = sep == NUM_NUMROW_COMMA ? ',' : '\t';
 	row[len] = '\0';
 }
 
@@ -170,10 +170,10 @@ static int same_bits(double a, double b)
 
 int main(void)
 {
-	if (!fmt_numrow_available()) {
+	if (!num_numrow_available()) {
 		const char *s = "1.5 2.5", *end = NULL;
 		double v[2];
-		CHECK(fmt_numrow_parse(s, s + 8, FMT_NUMROW_BLANKS, v, 2, &end) == 0 && end == s,
+		CHECK(num_numrow_parse(s, s + 8, NUM_NUMROW_BLANKS, v, 2, &end) == 0 && end == s,
 		      "without AVX2: nothing parsed, end = s");
 		fprintf(stderr, "test_numrow: no AVX2 on this CPU: only the fallback checked\n");
 		return test_done("test_numrow");
@@ -183,7 +183,7 @@ int main(void)
 	static double got[64], want[64];
 	long numbers = 0, mismatch = 0, fewer = 0;
 	for (int i = 0; i < ROWS; i++) {
-		fmt_numrow_sep sep = (fmt_numrow_sep)(i % 3);
+		num_numrow_sep sep = (num_numrow_sep)(i % 3);
 		make_row(row, CAP, sep);
 		size_t len = strlen(row), max = 64;
 		if (next_u() % 8 == 0)
@@ -194,10 +194,10 @@ int main(void)
 		 * kind ("7,7,..."): they must not be read */
 		char *a = malloc(len + 101);
 		memcpy(a, row, len + 1);
-		const char fill_sep = sep == FMT_NUMROW_COMMA ? ',' : sep == FMT_NUMROW_TAB ? '\t' : ' ';
+		const char fill_sep = sep == NUM_NUMROW_COMMA ? ',' : sep == NUM_NUMROW_TAB ? '\t' : ' ';
 		for (size_t q = 0; q < 100; q++)
 			a[len + 1 + q] = q % 2 ? fill_sep : '7';
-		size_t gn = fmt_numrow_parse(a, a + len + 101, sep, got, max, &gend);
+		size_t gn = num_numrow_parse(a, a + len + 101, sep, got, max, &gend);
 		int bad = gn != rn || gend - a != rend - row;
 		for (size_t k = 0; k < gn && k < rn && !bad; k++)
 			bad = !same_bits(got[k], want[k]);
@@ -209,7 +209,7 @@ int main(void)
 		/* tight: the row's NUL is the last readable byte */
 		char *b = malloc(len + 1);
 		memcpy(b, row, len + 1);
-		gn = fmt_numrow_parse(b, b + len + 1, sep, got, max, &gend);
+		gn = num_numrow_parse(b, b + len + 1, sep, got, max, &gend);
 		bad = gn > rn;
 		for (size_t k = 0; k < gn && !bad; k++)
 			bad = !same_bits(got[k], want[k]);
@@ -234,13 +234,13 @@ int main(void)
 		static const char s[100] = "-0.000 0 12.5 -7 00012.50 123456789012345 1.5e3";
 		double v[8];
 		const char *e;
-		size_t n = fmt_numrow_parse(s, s + 100, FMT_NUMROW_BLANKS, v, 8, &e);
+		size_t n = num_numrow_parse(s, s + 100, NUM_NUMROW_BLANKS, v, 8, &e);
 		CHECK(n == 6 && e == strstr(s, " 1.5e3"), "fixed row: %zu numbers, end %td (want 6, %td)",
 		      n, e - s, strstr(s, " 1.5e3") - s);
 		CHECK(n >= 6 && same_bits(v[0], -0.0) && v[1] == 0 && v[2] == 12.5 && v[3] == -7 &&
 		      v[4] == 12.5 && v[5] == 123456789012345.0, "fixed row values");
 		static const char t[100] = "1.5\t\t2";
-		n = fmt_numrow_parse(t, t + 100, FMT_NUMROW_TAB, v, 8, &e);
+		n = num_numrow_parse(t, t + 100, NUM_NUMROW_TAB, v, 8, &e);
 		CHECK(n == 1 && e == t + 3, "empty TAB cell ends the run: %zu, end %td", n, e - t);
 	}
 	return test_done("test_numrow");

@@ -1,4 +1,4 @@
-/* formats/fastfloat.c — see fastfloat.h. Digits are read by a loop that stops at the first byte
+/* num/fastfloat.c — see fastfloat.h. Digits are read by a loop that stops at the first byte
  * that is not a digit (the text is NUL-terminated, so no bounds test per digit; the digit count
  * is checked once afterwards), up to eight at a time from one load where eight bytes are
  * readable. Wide conversion (more than 53 bits of digits): integer arithmetic on the 128-bit
@@ -7,19 +7,19 @@
  * Lemire's fast paths). No x87, no long double. The writers' "i.f" shape (no exponent, up to
  * 7 integer digits, 19 in all) is read inline in fastfloat.h without loops over its digits,
  * where 24 bytes are readable; everything else here by the general digit loops. */
-#include "formats/fastfloat.h"
+#include "num/fastfloat.h"
 
 #include <float.h>
 #include <stdint.h>
 #include <string.h>
 
 /* The shared pieces of fastfloat.h under short names. */
-#define POW10D FMT_FASTFLOAT_POW10D
-#define POW10U FMT_FASTFLOAT_POW10U
-#define eight_digits fmt_fastfloat_eight_digits
-#define non_digits fmt_fastfloat_non_digits
-#define convert fmt_fastfloat_convert
-#define FF_SWAR FMT_FASTFLOAT_SWAR
+#define POW10D NUM_FASTFLOAT_POW10D
+#define POW10U NUM_FASTFLOAT_POW10U
+#define eight_digits num_fastfloat_eight_digits
+#define non_digits num_fastfloat_non_digits
+#define convert num_fastfloat_convert
+#define FF_SWAR NUM_FASTFLOAT_SWAR
 
 #ifdef __SIZEOF_INT128__
 __extension__ typedef unsigned __int128 u128;
@@ -98,7 +98,7 @@ static inline unsigned point_chunk(const char *p, uint64_t *m, unsigned *frac)
 }
 #endif
 
-int fmt_fastfloat_wide(uint64_t m, int exp10, int neg, double *out)
+int num_fastfloat_wide(uint64_t m, int exp10, int neg, double *out)
 {
 #ifdef __SIZEOF_INT128__
 	/* Trailing zeros of m cost range, not accuracy: fold them into the exponent. */
@@ -109,11 +109,11 @@ int fmt_fastfloat_wide(uint64_t m, int exp10, int neg, double *out)
 	if (exp10 < -27 || exp10 > 27)
 		return 0;
 	if (exp10 < 0)
-		return fmt_fastfloat_wide_frac(m, (unsigned)-exp10, neg, out);
+		return num_fastfloat_wide_frac(m, (unsigned)-exp10, neg, out);
 	/* x = m * 10^exp10 = p * 2^e2 exactly: p = m * 5^q, e2 = q, so the top 64 bits of p are
 	 * below the scaled exact value by less than one unit. */
 	u128 p = (u128)m * POW5[exp10];
-	return fmt_fastfloat_round((uint64_t)(p >> 64), (uint64_t)p, exp10, 1, neg, out);
+	return num_fastfloat_round((uint64_t)(p >> 64), (uint64_t)p, exp10, 1, neg, out);
 #else
 	(void)m;
 	(void)exp10;
@@ -190,7 +190,7 @@ static inline __attribute__((always_inline)) int scan(const char *s, const char 
 	}
 	*stop = p;
 	if (m == 0) {
-		*out = fmt_fastfloat_signed(0.0, neg);
+		*out = num_fastfloat_signed(0.0, neg);
 		return 1;
 	}
 	return convert(m, exp10, neg, out);
@@ -211,7 +211,7 @@ static int bounded_digits(const char **p, const char *end, uint64_t *m, int *dig
 	return k;
 }
 
-int fmt_fastfloat_parse(const char *s, size_t n, double *out)
+int num_fastfloat_parse(const char *s, size_t n, double *out)
 {
 	/* Bounded digit loops: a copy into a NUL-terminated buffer for scan() would be read back
 	 * by its 8-byte loads across several smaller stores, which the CPU cannot forward. */
@@ -263,13 +263,13 @@ int fmt_fastfloat_parse(const char *s, size_t n, double *out)
 	if (p != end)
 		return 0;
 	if (m == 0) {
-		*out = fmt_fastfloat_signed(0.0, neg);
+		*out = num_fastfloat_signed(0.0, neg);
 		return 1;
 	}
 	return convert(m, exp10, neg, out);
 }
 
-size_t fmt_fastfloat_prefix_general(const char *s, const char *limit, double *out)
+size_t num_fastfloat_prefix_general(const char *s, const char *limit, double *out)
 {
 	const char *stop;
 	if (!scan(s, limit, out, &stop))

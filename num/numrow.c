@@ -1,4 +1,4 @@
-/* formats/numrow.c — fmt_numrow_parse: a row's plain decimals many at a time (see numrow.h).
+/* num/numrow.c — num_numrow_parse: a row's plain decimals many at a time (see numrow.h).
  *
  * Per 64-byte window at p (80 readable bytes: a number's 16-byte load may start at byte 63):
  * bit masks of the digits, points, minus signs, separators and NULs; from them the first byte
@@ -19,9 +19,9 @@
  * the whole window on the masks, and then its tokens are converted in a loop of known length
  * without checks of their own, the shuffle from a table by length and fraction digits.
  */
-#include "formats/numrow.h"
+#include "num/numrow.h"
 
-#include "formats/fastfloat.h"
+#include "num/fastfloat.h"
 
 #include <stdint.h>
 #include <stdlib.h>
@@ -63,7 +63,7 @@ NUMROW_AVX2 static inline uint64_t numrow_eq2(__m256i a, __m256i b, char c)
 }
 
 NUMROW_AVX2 static inline __attribute__((always_inline)) numrow_masks
-numrow_window_avx2(const char *p, fmt_numrow_sep sep)
+numrow_window_avx2(const char *p, num_numrow_sep sep)
 {
 	__m256i a = _mm256_loadu_si256((const __m256i *)(const void *)p);
 	__m256i b = _mm256_loadu_si256((const __m256i *)(const void *)(p + 32));
@@ -76,10 +76,10 @@ numrow_window_avx2(const char *p, fmt_numrow_sep sep)
 	m.pt = numrow_eq2(a, b, '.');
 	m.nul = numrow_eq2(a, b, '\0');
 	m.minus = numrow_eq2(a, b, '-');
-	if (sep == FMT_NUMROW_BLANKS)
+	if (sep == NUM_NUMROW_BLANKS)
 		m.sp = numrow_eq2(a, b, ' ') | numrow_eq2(a, b, '\t') | numrow_eq2(a, b, '\r');
 	else
-		m.sp = numrow_eq2(a, b, sep == FMT_NUMROW_TAB ? '\t' : ',');
+		m.sp = numrow_eq2(a, b, sep == NUM_NUMROW_TAB ? '\t' : ',');
 	return m;
 }
 
@@ -158,7 +158,7 @@ numrow_value(const char *t, unsigned len, unsigned nf, int point, uint64_t neg, 
 /* The value of a longer token (16 < len <= 24 bytes, or 16 digits; at most 19 digits), its point
  * at k (len when none): the last 16 bytes and the h = len - 16 before them folded apart, m =
  * head * 10^(tail digits) + tail < 10^19. Up to 2^53 Clinger's division; above, the 128-bit
- * product of fmt_fastfloat_wide_frac, which declines near-halfway cases (returns 0: the run
+ * product of num_fastfloat_wide_frac, which declines near-halfway cases (returns 0: the run
  * stops before this token and strtod decides). */
 NUMROW_AVX2 static inline __attribute__((always_inline)) int
 numrow_value_long(const char *t, unsigned len, unsigned k, unsigned nf, uint64_t neg,
@@ -169,16 +169,16 @@ numrow_value_long(const char *t, unsigned len, unsigned k, unsigned nf, uint64_t
 	__m128i xh = numrow_fold(t, h, k < h ? 16 - (h - 1 - k) : 0);
 	uint64_t qt = (uint64_t)_mm_cvtsi128_si64(xt), qh = (uint64_t)_mm_cvtsi128_si64(xh);
 	uint64_t tail = (qt & 0xffffffffu) * 100000000u + (qt >> 32);
-	uint64_t m = (qh >> 32) * FMT_FASTFLOAT_POW10U[16 - in_tail] + tail;
+	uint64_t m = (qh >> 32) * NUM_FASTFLOAT_POW10U[16 - in_tail] + tail;
 	if (m <= (uint64_t)1 << 53) {
-		double r = (double)(int64_t)m / FMT_FASTFLOAT_POW10D[nf]; /* nf <= 19: exact 10^nf */
+		double r = (double)(int64_t)m / NUM_FASTFLOAT_POW10D[nf]; /* nf <= 19: exact 10^nf */
 		uint64_t bits;
 		memcpy(&bits, &r, sizeof(bits));
 		bits |= neg << 63;
 		memcpy(out, &bits, sizeof(bits));
 		return 1;
 	}
-	return nf && fmt_fastfloat_wide_frac(m, nf, (int)neg, out);
+	return nf && num_fastfloat_wide_frac(m, nf, (int)neg, out);
 }
 
 /* The run for one separator kind (a constant after inlining). Per window, from the masks: T
@@ -190,7 +190,7 @@ numrow_value_long(const char *t, unsigned len, unsigned k, unsigned nf, uint64_t
  * points, or is empty, too long or has 20 digits, ends the run before it. A token that does not
  * end inside the window starts the next one (tokens of 64 bytes are not ours). */
 NUMROW_AVX2 static inline __attribute__((always_inline)) size_t
-numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, size_t max,
+numrow_run(const char *s, const char *limit, num_numrow_sep sep, double *out, size_t max,
 	   const char **end)
 {
 	const char *p = s, *done = s;
@@ -200,7 +200,7 @@ numrow_run(const char *s, const char *limit, fmt_numrow_sep sep, double *out, si
 		numrow_masks w = numrow_window_avx2(p, sep);
 		uint64_t lim = _blsmsk_u64(w.nul); /* bits up to the first NUL (all without one) */
 		uint64_t T = ~(w.sp | w.nul), S, E;
-		if (sep == FMT_NUMROW_BLANKS) {
+		if (sep == NUM_NUMROW_BLANKS) {
 			if (first && !(T & 1))
 				break; /* s on a blank: no number here */
 			S = T & ~(T << 1) & lim;
@@ -292,9 +292,9 @@ stop:
 	{                                                                                      \
 		return numrow_run(s, limit, sep, out, max, end);                               \
 	}
-NUMROW_VARIANT(numrow_blanks, FMT_NUMROW_BLANKS)
-NUMROW_VARIANT(numrow_tab, FMT_NUMROW_TAB)
-NUMROW_VARIANT(numrow_comma, FMT_NUMROW_COMMA)
+NUMROW_VARIANT(numrow_blanks, NUM_NUMROW_BLANKS)
+NUMROW_VARIANT(numrow_tab, NUM_NUMROW_TAB)
+NUMROW_VARIANT(numrow_comma, NUM_NUMROW_COMMA)
 
 /* 1 with AVX2 (and BMI1/2), 0 without or when MOCAP_NUMROW=off is in the environment (tests and
  * benchmarks compare the readers with and without it). An AVX-512BW form (one 64-byte compare
@@ -309,14 +309,14 @@ __attribute__((constructor)) static void numrow_init(void)
 		     __builtin_cpu_supports("bmi2") && !(e && !strcmp(e, "off"));
 }
 
-int fmt_numrow_available(void)
+int num_numrow_available(void)
 {
 	if (numrow_use < 0)
 		numrow_init();
 	return numrow_use;
 }
 
-size_t fmt_numrow_parse(const char *s, const char *limit, fmt_numrow_sep sep, double *out,
+size_t num_numrow_parse(const char *s, const char *limit, num_numrow_sep sep, double *out,
 			size_t max, const char **end)
 {
 	switch (numrow_use * 3 + (int)sep) {
@@ -331,12 +331,12 @@ size_t fmt_numrow_parse(const char *s, const char *limit, fmt_numrow_sep sep, do
 
 #else
 
-int fmt_numrow_available(void)
+int num_numrow_available(void)
 {
 	return 0;
 }
 
-size_t fmt_numrow_parse(const char *s, const char *limit, fmt_numrow_sep sep, double *out,
+size_t num_numrow_parse(const char *s, const char *limit, num_numrow_sep sep, double *out,
 			size_t max, const char **end)
 {
 	(void)limit;

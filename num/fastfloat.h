@@ -1,4 +1,4 @@
-/* formats/fastfloat.h — exact decimal-to-double conversion for the common case, faster than strtod.
+/* num/fastfloat.h — exact decimal-to-double conversion for the common case, faster than strtod.
  *
  * A plain decimal [+-]digits[.digits][(e|E)[+-]digits] with at most 19 significant digits and a
  * decimal exponent within +-27 is m * 10^e with m < 2^64. Conversion: when m <= 2^53 and |e| <= 22
@@ -10,8 +10,8 @@
  * The writers' "i.f" shape is read inline without loops over its digits: with SSE2 (every
  * x86-64) 16 bytes per compare and three multiply-adds, elsewhere eight bytes per 64-bit word.
  */
-#ifndef MOCAP_FORMATS_FASTFLOAT_H
-#define MOCAP_FORMATS_FASTFLOAT_H
+#ifndef MOCAP_NUM_FASTFLOAT_H
+#define MOCAP_NUM_FASTFLOAT_H
 
 #include <float.h>
 #include <stddef.h>
@@ -22,34 +22,34 @@
  * the result is certainly the correctly rounded double (as strtod gives); 0 when the caller must
  * use strtod (syntax it does not cover, too many digits, large exponents, subnormal or overflowing
  * results, or a near-halfway case). Never reads past s + n. */
-int fmt_fastfloat_parse(const char *s, size_t n, double *out);
+int num_fastfloat_parse(const char *s, size_t n, double *out);
 
 /* Parse the number at the start of the NUL-terminated s: the longest prefix of the form above.
  * Returns the number of bytes it spans (> 0) with *out the correctly rounded double, or 0 when
  * there is no such prefix or the fast path declines it (the caller then finds the cell's end
- * itself and uses fmt_fastfloat_parse / strtod). A prefix that ends in an incomplete exponent
+ * itself and uses num_fastfloat_parse / strtod). A prefix that ends in an incomplete exponent
  * ("1e", "1e+") is declined, not shortened. [s, limit) must be readable (limit >= the NUL + 1):
  * digits are loaded eight at a time where they fit below limit; bytes after the number's end
  * may be loaded but do not change the result. Inline (the common shape; the rest out of line):
  * the readers call it for every number. */
-static inline size_t fmt_fastfloat_prefix(const char *s, const char *limit, double *out);
+static inline size_t num_fastfloat_prefix(const char *s, const char *limit, double *out);
 
-/* The general form of fmt_fastfloat_prefix (any shape), out of line. */
-size_t fmt_fastfloat_prefix_general(const char *s, const char *limit, double *out);
+/* The general form of num_fastfloat_prefix (any shape), out of line. */
+size_t num_fastfloat_prefix_general(const char *s, const char *limit, double *out);
 
 /* m * 10^exp10 (m > 0, -27 <= exp10 <= 27 after folding trailing zeros) correctly rounded by
  * 128-bit integer arithmetic into *out (sign from neg): 1, or 0 when that is not certain (near
  * halfway, subnormal, overflow, no 128-bit integers). */
-int fmt_fastfloat_wide(uint64_t m, int exp10, int neg, double *out);
+int num_fastfloat_wide(uint64_t m, int exp10, int neg, double *out);
 
 /* The inline part: what the readers call for every number. */
 
-static const double FMT_FASTFLOAT_POW10D[23] = {
+static const double NUM_FASTFLOAT_POW10D[23] = {
 	1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
 	1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 };
 
-static const uint64_t FMT_FASTFLOAT_POW10U[20] = {
+static const uint64_t NUM_FASTFLOAT_POW10U[20] = {
 	1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull, 10000000ull, 100000000ull,
 	1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull, 10000000000000ull,
 	100000000000000ull, 1000000000000000ull, 10000000000000000ull, 100000000000000000ull,
@@ -58,7 +58,7 @@ static const uint64_t FMT_FASTFLOAT_POW10U[20] = {
 
 /* d (>= +0) with the sign neg, by its bit: no branch on the sign (signs of real data are
  * random, so a branch is mispredicted half the time). */
-static inline double fmt_fastfloat_signed(double d, int neg)
+static inline double num_fastfloat_signed(double d, int neg)
 {
 	uint64_t bits;
 	memcpy(&bits, &d, sizeof(bits));
@@ -73,11 +73,11 @@ static inline double fmt_fastfloat_signed(double d, int neg)
  *   for q in range(1, 28):
  *       d = 5**q; b = d.bit_length(); print(b, hex((2**(64 + b) + d) // (2 * d)))   (Python)
  */
-static const unsigned char FMT_FASTFLOAT_BITS5[28] = {
+static const unsigned char NUM_FASTFLOAT_BITS5[28] = {
 	0, 3, 5, 7, 10, 12, 14, 17, 19, 21, 24, 26, 28, 31, 33, 35, 38, 40, 42, 45, 47, 49, 52, 54,
 	56, 59, 61, 63,
 };
-static const uint64_t FMT_FASTFLOAT_RECIP5[28] = {
+static const uint64_t NUM_FASTFLOAT_RECIP5[28] = {
 	0,
 	0xcccccccccccccccdull, 0xa3d70a3d70a3d70aull, 0x83126e978d4fdf3bull,
 	0xd1b71758e219652cull, 0xa7c5ac471b478423ull, 0x8637bd05af6c69b6ull,
@@ -96,7 +96,7 @@ static const uint64_t FMT_FASTFLOAT_RECIP5[28] = {
  * pattern 0x400 (the exact value might round the other way; anywhere else it rounds as t does,
  * also across a power of two, where the next halfway point is 2^10 units away), or the result
  * is subnormal or overflows (strtod decides). */
-static inline int fmt_fastfloat_round(uint64_t hi, uint64_t lo, int e2, unsigned slack, int neg,
+static inline int num_fastfloat_round(uint64_t hi, uint64_t lo, int e2, unsigned slack, int neg,
 				      double *out)
 {
 	uint64_t t;
@@ -132,14 +132,14 @@ static inline int fmt_fastfloat_round(uint64_t hi, uint64_t lo, int e2, unsigned
  * 2^-q / 5^q = RECIP5[q] * 2^-(63 + b + q) / (1 + d) with |d| <= 2^-64 (RECIP5 is rounded to 64
  * bits), so the top 64 bits of m * RECIP5[q] are within 1 + 2^64 * 2^-64 = 2 units (slack 3)
  * of the exact value's. Inline for the long fractions of the CSV writer's "%.17g". */
-static inline int fmt_fastfloat_wide_frac(uint64_t m, unsigned q, int neg, double *out)
+static inline int num_fastfloat_wide_frac(uint64_t m, unsigned q, int neg, double *out)
 {
-	__extension__ unsigned __int128 p = (unsigned __int128)m * FMT_FASTFLOAT_RECIP5[q];
-	return fmt_fastfloat_round((uint64_t)(p >> 64), (uint64_t)p,
-				   -(63 + (int)FMT_FASTFLOAT_BITS5[q]) - (int)q, 3, neg, out);
+	__extension__ unsigned __int128 p = (unsigned __int128)m * NUM_FASTFLOAT_RECIP5[q];
+	return num_fastfloat_round((uint64_t)(p >> 64), (uint64_t)p,
+				   -(63 + (int)NUM_FASTFLOAT_BITS5[q]) - (int)q, 3, neg, out);
 }
 #else
-static inline int fmt_fastfloat_wide_frac(uint64_t m, unsigned q, int neg, double *out)
+static inline int num_fastfloat_wide_frac(uint64_t m, unsigned q, int neg, double *out)
 {
 	(void)m;
 	(void)q;
@@ -151,25 +151,25 @@ static inline int fmt_fastfloat_wide_frac(uint64_t m, unsigned q, int neg, doubl
 
 /* m * 10^exp10 (m > 0) correctly rounded, or 0 when that is not certain. Clinger's case: both
  * operands exact doubles, one correctly rounded IEEE operation (no x87 double rounding). */
-static inline __attribute__((always_inline)) int fmt_fastfloat_convert(uint64_t m, int exp10,
+static inline __attribute__((always_inline)) int num_fastfloat_convert(uint64_t m, int exp10,
 									 int neg, double *out)
 {
 #if FLT_EVAL_METHOD == 0
 	if (m <= (uint64_t)1 << 53 && exp10 >= -22 && exp10 <= 22) {
 		double d = (double)m;
-		d = exp10 < 0 ? d / FMT_FASTFLOAT_POW10D[-exp10] : d * FMT_FASTFLOAT_POW10D[exp10];
-		*out = fmt_fastfloat_signed(d, neg);
+		d = exp10 < 0 ? d / NUM_FASTFLOAT_POW10D[-exp10] : d * NUM_FASTFLOAT_POW10D[exp10];
+		*out = num_fastfloat_signed(d, neg);
 		return 1;
 	}
 #endif
-	return fmt_fastfloat_wide(m, exp10, neg, out);
+	return num_fastfloat_wide(m, exp10, neg, out);
 }
 
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-#define FMT_FASTFLOAT_SWAR 1
+#define NUM_FASTFLOAT_SWAR 1
 /* Value of the eight digits x (each byte 0..9, first digit in the low byte): d0 * 10 + d1 per
  * 16-bit lane (<= 99), then * 100 per 32-bit lane (<= 9999), then * 10000; no lane overflows. */
-static inline uint64_t fmt_fastfloat_eight_digits(uint64_t x)
+static inline uint64_t num_fastfloat_eight_digits(uint64_t x)
 {
 	x = (x * 10 + (x >> 8)) & 0x00ff00ff00ff00ffull;
 	x = (x * 100 + (x >> 16)) & 0x0000ffff0000ffffull;
@@ -179,7 +179,7 @@ static inline uint64_t fmt_fastfloat_eight_digits(uint64_t x)
 /* Bit 7 of each byte of x (digits xor '0') set where the byte is not a digit: x = byte ^ '0' is
  * 0..9 exactly for a digit, (x & 0x7f) + 0x76 reaches bit 7 iff x & 0x7f >= 10 and x's own bit 7
  * catches the rest (no carry between bytes). */
-static inline uint64_t fmt_fastfloat_non_digits(uint64_t x)
+static inline uint64_t num_fastfloat_non_digits(uint64_t x)
 {
 	return (((x & 0x7f7f7f7f7f7f7f7full) + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
 }
@@ -189,31 +189,31 @@ static inline uint64_t fmt_fastfloat_non_digits(uint64_t x)
  * bytes 16..23 (19 in all). Returns 1 with *out and *stop, 0 when the text has another shape,
  * -1 when the conversion declines (strtod's). Shared by the SWAR and the SSE2 forms. */
 static inline __attribute__((always_inline)) int
-fmt_fastfloat_long_tail(const char *p, uint64_t m15, unsigned k, int neg, double *out,
+num_fastfloat_long_tail(const char *p, uint64_t m15, unsigned k, int neg, double *out,
 			const char **stop)
 {
 	uint64_t w2;
 	memcpy(&w2, p + 16, 8);
-	uint64_t x2 = w2 ^ 0x3030303030303030ull, b2 = fmt_fastfloat_non_digits(x2);
+	uint64_t x2 = w2 ^ 0x3030303030303030ull, b2 = num_fastfloat_non_digits(x2);
 	if (!b2)
 		return 0;
 	unsigned extra = (unsigned)__builtin_ctzll(b2) / 8, s2 = 8 * (8 - extra);
 	if (extra > 4 || (p[16 + extra] | 0x20) == 'e')
 		return 0;
 	unsigned nd = 15 + extra, nf = nd - k;
-	uint64_t m = m15 * FMT_FASTFLOAT_POW10U[extra] +
-		     fmt_fastfloat_eight_digits((x2 << (s2 / 2)) << (s2 - s2 / 2)); /* extra 0: 0 */
+	uint64_t m = m15 * NUM_FASTFLOAT_POW10U[extra] +
+		     num_fastfloat_eight_digits((x2 << (s2 / 2)) << (s2 - s2 / 2)); /* extra 0: 0 */
 	*stop = p + nd + 1; /* m < 10^nd <= 10^19 */
 	if (m == 0) {
-		*out = fmt_fastfloat_signed(0.0, neg);
+		*out = num_fastfloat_signed(0.0, neg);
 		return 1;
 	}
 	if (m <= (uint64_t)1 << 53 && FLT_EVAL_METHOD == 0) {
-		double d = (double)m / FMT_FASTFLOAT_POW10D[nf];
-		*out = fmt_fastfloat_signed(d, neg);
+		double d = (double)m / NUM_FASTFLOAT_POW10D[nf];
+		*out = num_fastfloat_signed(d, neg);
 		return 1;
 	}
-	return fmt_fastfloat_wide_frac(m, nf, neg, out) ? 1 : -1;
+	return num_fastfloat_wide_frac(m, nf, neg, out) ? 1 : -1;
 }
 
 /* The writers' shape "i.f" without exponent, 1..7 integer digits, 19 digits at most ("%f",
@@ -226,13 +226,13 @@ fmt_fastfloat_long_tail(const char *p, uint64_t m15, unsigned k, int neg, double
  * shape (the general scan decides), -1 when the conversion declines (strtod's). Always inline:
  * gcc kept it out of line in the readers with two call sites (CSV, TRC), a few percent slower. */
 static inline __attribute__((always_inline)) int
-fmt_fastfloat_point_number(const char *p, int neg, double *out, const char **stop)
+num_fastfloat_point_number(const char *p, int neg, double *out, const char **stop)
 {
 	uint64_t w0, w1;
 	memcpy(&w0, p, 8);
 	memcpy(&w1, p + 8, 8);
 	uint64_t x = w0 ^ 0x3030303030303030ull, x1 = w1 ^ 0x3030303030303030ull;
-	uint64_t bad = fmt_fastfloat_non_digits(x);
+	uint64_t bad = num_fastfloat_non_digits(x);
 	if (!bad)
 		return 0;
 	unsigned k = (unsigned)__builtin_ctzll(bad) / 8;
@@ -241,35 +241,35 @@ fmt_fastfloat_point_number(const char *p, int neg, double *out, const char **sto
 	uint64_t low = ((uint64_t)1 << (8 * k)) - 1;
 	uint64_t d0 = (x & low) | ((x >> 8) & ~low) | (x1 << 56);
 	uint64_t d1 = (x1 >> 8) | 0x8000000000000000ull;
-	uint64_t b0 = fmt_fastfloat_non_digits(d0), b1 = fmt_fastfloat_non_digits(d1);
+	uint64_t b0 = num_fastfloat_non_digits(d0), b1 = num_fastfloat_non_digits(d1);
 	unsigned nd = b0 ? (unsigned)__builtin_ctzll(b0) / 8 : 8 + (unsigned)__builtin_ctzll(b1) / 8;
 	if (nd < 15) { /* the short case: the number ends at byte nd + 1 */
 		unsigned nf = nd - k;
 		unsigned t = (unsigned)((nd < 8 ? d0 >> (8 * nd) : d1 >> (8 * (nd - 8))) & 0xff);
 		if (!nf || ((t ^ '0') | 0x20) == 'e')
 			return 0;
-		uint64_t m = nd <= 8 ? fmt_fastfloat_eight_digits(d0 << (8 * (8 - nd))) :
-			fmt_fastfloat_eight_digits(d0) * FMT_FASTFLOAT_POW10U[nd - 8] +
-			fmt_fastfloat_eight_digits(d1 << (8 * (16 - nd)));
+		uint64_t m = nd <= 8 ? num_fastfloat_eight_digits(d0 << (8 * (8 - nd))) :
+			num_fastfloat_eight_digits(d0) * NUM_FASTFLOAT_POW10U[nd - 8] +
+			num_fastfloat_eight_digits(d1 << (8 * (16 - nd)));
 		*stop = p + nd + 1;
-		double d = (double)m / FMT_FASTFLOAT_POW10D[nf]; /* m < 10^14, nf <= 14: exact */
-		*out = fmt_fastfloat_signed(d, neg);
+		double d = (double)m / NUM_FASTFLOAT_POW10D[nf]; /* m < 10^14, nf <= 14: exact */
+		*out = num_fastfloat_signed(d, neg);
 		return 1;
 	}
 	/* the long case: all 15 slots are digits; up to 4 more (19 in all) from the next load */
-	return fmt_fastfloat_long_tail(p, fmt_fastfloat_eight_digits(d0) * 10000000u +
-					      fmt_fastfloat_eight_digits(d1 << 8), k, neg, out, stop);
+	return num_fastfloat_long_tail(p, num_fastfloat_eight_digits(d0) * 10000000u +
+					      num_fastfloat_eight_digits(d1 << 8), k, neg, out, stop);
 }
 #else
-#define FMT_FASTFLOAT_SWAR 0
+#define NUM_FASTFLOAT_SWAR 0
 #endif
 
-#if FMT_FASTFLOAT_SWAR && defined(__SSE2__) && !defined(FMT_FASTFLOAT_NO_SSE2)
-#define FMT_FASTFLOAT_SSE2 1
+#if NUM_FASTFLOAT_SWAR && defined(__SSE2__) && !defined(NUM_FASTFLOAT_NO_SSE2)
+#define NUM_FASTFLOAT_SSE2 1
 #include <emmintrin.h>
 
-/* Lanes j >= k of a 16-byte vector set: the 16 bytes of FMT_FASTFLOAT_STEP from 16 - k (0..16). */
-static const unsigned char FMT_FASTFLOAT_STEP[32] = {
+/* Lanes j >= k of a 16-byte vector set: the 16 bytes of NUM_FASTFLOAT_STEP from 16 - k (0..16). */
+static const unsigned char NUM_FASTFLOAT_STEP[32] = {
 	0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
 	255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255,
 };
@@ -277,7 +277,7 @@ static const unsigned char FMT_FASTFLOAT_STEP[32] = {
 /* INV5[s] * 5^s = 1 modulo 2^64 (5 is odd): x * 10^s >> s times INV5[s] gives x back, exactly,
  * for any x * 10^s < 2^64. Generated by exact integer arithmetic:
  *   for s in range(17): print(hex(pow(5**s, -1, 2**64)))   (Python 3.8+) */
-static const uint64_t FMT_FASTFLOAT_INV5[17] = {
+static const uint64_t NUM_FASTFLOAT_INV5[17] = {
 	0x1ull, 0xcccccccccccccccdull, 0x8f5c28f5c28f5c29ull, 0x1cac083126e978d5ull,
 	0xd288ce703afb7e91ull, 0x5d4e8fb00bcbe61dull, 0x790fb65668c26139ull, 0xe5032477ae8d46a5ull,
 	0xc767074b22e90e21ull, 0x8e47ce423a2e9c6dull, 0x4fa7f60d3ed61f49ull, 0x0fee64690c913975ull,
@@ -285,11 +285,11 @@ static const uint64_t FMT_FASTFLOAT_INV5[17] = {
 	0xe4a4d1417cd9a041ull,
 };
 #else
-#define FMT_FASTFLOAT_SSE2 0
+#define NUM_FASTFLOAT_SSE2 0
 #endif
 
-#if FMT_FASTFLOAT_SSE2
-/* fmt_fastfloat_point_number with SSE2: the same shapes, results and contract (24 readable bytes
+#if NUM_FASTFLOAT_SSE2
+/* num_fastfloat_point_number with SSE2: the same shapes, results and contract (24 readable bytes
  * at p; 1, 0 or -1), in about half the instructions. The 16 bytes at p are compared at once (a
  * digit is a byte b - '0' <= 9), the point at k is squeezed out by shifting the lanes from k on
  * down one, lanes from the digit count nd on are cleared, and the left-aligned digits are folded
@@ -298,7 +298,7 @@ static const uint64_t FMT_FASTFLOAT_INV5[17] = {
  * ends within the 16 bytes (14 digits at most) is then D / 10^nf, one IEEE division (Clinger);
  * a longer one takes up to 4 more digits from bytes 16..23 as the SWAR form does. */
 static inline __attribute__((always_inline)) int
-fmt_fastfloat_point_number_sse2(const char *p, int neg, double *out, const char **stop)
+num_fastfloat_point_number_sse2(const char *p, int neg, double *out, const char **stop)
 {
 	__m128i nine = _mm_set1_epi8(9);
 	__m128i d = _mm_sub_epi8(_mm_loadu_si128((const __m128i *)(const void *)p),
@@ -313,10 +313,10 @@ fmt_fastfloat_point_number_sse2(const char *p, int neg, double *out, const char 
 	unsigned e = rest ? (unsigned)__builtin_ctz(rest) : 16, nd = e - 1, nf = nd - k;
 	if (!nf)
 		return 0;
-	__m128i ge = _mm_loadu_si128((const __m128i *)(const void *)(FMT_FASTFLOAT_STEP + 16 - k));
+	__m128i ge = _mm_loadu_si128((const __m128i *)(const void *)(NUM_FASTFLOAT_STEP + 16 - k));
 	__m128i sq = _mm_or_si128(_mm_and_si128(ge, _mm_srli_si128(d, 1)), _mm_andnot_si128(ge, d));
 	sq = _mm_andnot_si128(
-		_mm_loadu_si128((const __m128i *)(const void *)(FMT_FASTFLOAT_STEP + 16 - nd)), sq);
+		_mm_loadu_si128((const __m128i *)(const void *)(NUM_FASTFLOAT_STEP + 16 - nd)), sq);
 	__m128i z = _mm_setzero_si128(), w10 = _mm_set1_epi32(0x0001000a);
 	__m128i a = _mm_madd_epi16(_mm_unpacklo_epi8(sq, z), w10);
 	__m128i b = _mm_madd_epi16(_mm_unpackhi_epi8(sq, z), w10);
@@ -324,13 +324,13 @@ fmt_fastfloat_point_number_sse2(const char *p, int neg, double *out, const char 
 	__m128i f = _mm_madd_epi16(_mm_packs_epi32(c, c), _mm_set1_epi32(0x00012710));
 	uint64_t v = (uint64_t)_mm_cvtsi128_si64(f);
 	uint64_t big = (v & 0xffffffffu) * 100000000u + (v >> 32); /* D * 10^(16 - nd) */
-	uint64_t m = (big >> (16 - nd)) * FMT_FASTFLOAT_INV5[16 - nd];
+	uint64_t m = (big >> (16 - nd)) * NUM_FASTFLOAT_INV5[16 - nd];
 	if (rest) { /* the short case: the number ends at byte e <= 15 */
 		if ((p[e] | 0x20) == 'e')
 			return 0;
 		*stop = p + e;
 		/* m < 10^14 and nf <= 14: both exact, one IEEE division; the sign by its bit */
-		double r = (double)(int64_t)m / FMT_FASTFLOAT_POW10D[nf];
+		double r = (double)(int64_t)m / NUM_FASTFLOAT_POW10D[nf];
 		uint64_t bits;
 		memcpy(&bits, &r, sizeof(bits));
 		bits |= (uint64_t)neg << 63;
@@ -339,25 +339,25 @@ fmt_fastfloat_point_number_sse2(const char *p, int neg, double *out, const char 
 	}
 	/* the long case: 15 digits in the first 16 bytes; up to 4 more (19 in all) from bytes
 	 * 16..23 */
-	return fmt_fastfloat_long_tail(p, m, k, neg, out, stop);
+	return num_fastfloat_long_tail(p, m, k, neg, out, stop);
 }
 #endif
 
-static inline __attribute__((always_inline)) size_t fmt_fastfloat_prefix(const char *s, const char *limit, double *out)
+static inline __attribute__((always_inline)) size_t num_fastfloat_prefix(const char *s, const char *limit, double *out)
 {
-#if FMT_FASTFLOAT_SWAR
+#if NUM_FASTFLOAT_SWAR
 	const char *p = s + ((*s == '-') | (*s == '+')), *stop;
 	if (limit - p >= 24) {
-#if FMT_FASTFLOAT_SSE2
-		int r = fmt_fastfloat_point_number_sse2(p, *s == '-', out, &stop);
+#if NUM_FASTFLOAT_SSE2
+		int r = num_fastfloat_point_number_sse2(p, *s == '-', out, &stop);
 #else
-		int r = fmt_fastfloat_point_number(p, *s == '-', out, &stop);
+		int r = num_fastfloat_point_number(p, *s == '-', out, &stop);
 #endif
 		if (r)
 			return r > 0 ? (size_t)(stop - s) : 0;
 	}
 #endif
-	return fmt_fastfloat_prefix_general(s, limit, out);
+	return num_fastfloat_prefix_general(s, limit, out);
 }
 
 #endif

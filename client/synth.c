@@ -14,6 +14,7 @@
 
 #include "config.h"
 #include "client/synth_gen.h"
+#include "client/synth_out.h"
 #include "client/synth_skel.h"
 
 #define PROG "mocap-synth"

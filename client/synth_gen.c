@@ -320,13 +320,11 @@ int synth_gen_next(synth_gen *g, synth_frame *f)
 
 static void put_num(FILE *out, double x)
 {
-	char b[40];
 	if (!isfinite(x)) {
 		fputs("null", out);
 		return;
 	}
-	synth_fmt_g17(b, x);
-	fputs(b, out);
+	fprintf(out, "%.17g", x); /* a few hundred numbers: synth_out.c's fast form is not needed */
 }
 
 static void put_vec3(FILE *out, const double *v)

@@ -1,5 +1,5 @@
 /* client/synth_gen.h — frame generator of mocap-synth: clean FK pose + region-2 tremor + region-3
- * sensor noise + occlusion holes, one frame at a time, and the writers (CSV, HTR, truth JSON).
+ * sensor noise + occlusion holes, one frame at a time, and the truth JSON of what it added.
  *
  * Tremor and noise are displacements in global millimetres added per marker and axis; each is a sum
  * of sinusoids (Chebyshev recurrence, re-anchored exactly every SYNTH_ANCHOR frames), so its RMS is
@@ -68,15 +68,8 @@ void synth_gen_rewind(synth_gen *g);
 /* The holes (n_gaps of them, at most SYNTH_MAX_GAPS). */
 const synth_gap *synth_gen_gaps(const synth_gen *g, size_t *n_gaps);
 
-/* Writers. Return 0 or -errno (EIO on a write error). */
-int synth_write_csv(synth_gen *g, FILE *out);
-/* HTR (segment-major): all frames are generated first (6 doubles per segment and frame).
- * -ENOMEM when that does not fit. */
-int synth_write_htr(synth_gen *g, FILE *out);
+/* The truth JSON (what was added, per marker and axis). Returns 0 or -EIO on a write error. The
+ * CSV and HTR writers are in synth_out.h (above this file: they call the generator). */
 int synth_write_truth(const synth_gen *g, FILE *out);
-
-/* snprintf("%.17g") equivalent, byte for byte, fast for |x| in [1e-4, 1e15). buf >= 32 bytes.
- * Returns the length written (no NUL counted; a NUL is written). */
-size_t synth_fmt_g17(char *buf, double x);
 
 #endif

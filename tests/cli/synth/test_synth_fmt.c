@@ -10,7 +10,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "client/synth_gen.h"
+#include "client/synth_out.h"
 #include "client/synth_skel.h"
 #include "testutil.h"
 

@@ -1,8 +1,9 @@
-/* formats/anim.c — the in-memory skeleton animation (formats/anim.h): format detection, joint
- * table, rotation offsets, lossless number output and the atomic save (PATH.tmp.PID, renamed
- * on success). The BVH and HTR parsers and writers are in anim_bvh.c and anim_htr.c.
+/* formats/anim.c — the in-memory skeleton animation (formats/anim.h), its file level: format
+ * detection, load and the atomic save (PATH.tmp.PID, renamed on success). Calls down into the
+ * BVH and HTR parsers and writers (anim_bvh.c, anim_htr.c), which call down into the joint
+ * table and number output of anim_data.c; nothing there calls back up.
  */
-#include "formats/anim.h"
+#include "formats/anim_priv.h"
 
 #include <errno.h>
 #include <math.h>
@@ -14,39 +15,6 @@
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 #include "formats/outfile.h"
-
-void fmt_anim_put_number(FILE *f, double v)
-{
-	char buf[40];
-	if (v == 0) {
-		fputs("0", f);
-		return;
-	}
-	for (int p = 15; p <= 17; p++) {
-		snprintf(buf, sizeof buf, "%.*g", p, v);
-		if (strtod(buf, NULL) == v)
-			break;
-	}
-	fputs(buf, f);
-}
-
-int fmt_anim_add_joint(fmt_anim *a, const char *name, int parent)
-{
-	if (a->n_joints >= FMT_MAX_MARKERS)
-		return -E2BIG;
-	fmt_anim_joint *nj = realloc(a->joints, (a->n_joints + 1) * sizeof *nj);
-	if (!nj)
-		return -ENOMEM;
-	a->joints = nj;
-	fmt_anim_joint *j = &a->joints[a->n_joints];
-	memset(j, 0, sizeof *j);
-	j->name = strdup(name);
-	if (!j->name)
-		return -ENOMEM;
-	j->parent = parent;
-	j->rot[0] = j->rot[1] = j->rot[2] = -1;
-	return (int)a->n_joints++;
-}
 
 static fmt_format sniff(const char *path)
 {
@@ -132,37 +100,4 @@ int fmt_anim_save(const fmt_anim *a, const char *path, fmt_error *err)
 	if (rc < 0)
 		fmt_err_set(err, "%s: %s", path, strerror(-rc));
 	return rc;
-}
-
-void fmt_anim_destroy(fmt_anim **a)
-{
-	if (!a || !*a)
-		return;
-	fmt_anim *x = *a;
-	for (size_t j = 0; j < x->n_joints; j++)
-		free(x->joints[j].name);
-	free(x->joints);
-	free(x->data);
-	free(x->frame_no);
-	for (size_t i = 0; i < x->n_header; i++)
-		free(x->header[i]);
-	free(x->header);
-	free(x);
-	*a = NULL;
-}
-
-int fmt_anim_add_rotation(fmt_anim *a, size_t f, size_t j, const double deg[3])
-{
-	if (!a || f >= a->n_frames || j >= a->n_joints)
-		return -EINVAL;
-	double *row = a->data + f * a->n_channels;
-	int n = 0;
-	for (int k = 0; k < 3; k++) {
-		int c = a->joints[j].rot[k];
-		if (c < 0)
-			continue;
-		row[c] += deg[k] / a->deg_per_unit;
-		n++;
-	}
-	return n;
 }

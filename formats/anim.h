@@ -67,14 +67,4 @@ void fmt_anim_destroy(fmt_anim **a);
  * for small offsets the joint turns by about |deg| (first order), whatever the Euler order. */
 int fmt_anim_add_rotation(fmt_anim *a, size_t f, size_t j, const double deg[3]);
 
-/* Internal to formats/ (anim_bvh.c, anim_htr.c). */
-int fmt_anim_bvh_load(fmt_anim *a, const char *path, fmt_error *err);
-int fmt_anim_htr_load(fmt_anim *a, const char *path, fmt_error *err);
-int fmt_anim_bvh_save(const fmt_anim *a, FILE *f);
-int fmt_anim_htr_save(const fmt_anim *a, FILE *f);
-/* Print v as the shortest of %.15g / %.16g / %.17g that round-trips. */
-void fmt_anim_put_number(FILE *f, double v);
-/* Append a joint (name copied); returns its index or negative errno. */
-int fmt_anim_add_joint(fmt_anim *a, const char *name, int parent);
-
 #endif

@@ -9,7 +9,7 @@
 #include <string.h>
 #include <strings.h>
 
-#include "formats/anim.h"
+#include "formats/anim_priv.h"
 #include "formats/textio.h"
 
 static const char *const CH_NAMES[7] = { "Xposition", "Yposition", "Zposition",

@@ -13,7 +13,7 @@
 #include <string.h>
 #include <strings.h>
 
-#include "formats/anim.h"
+#include "formats/anim_priv.h"
 #include "formats/textio.h"
 
 enum { S_NONE, S_HEADER, S_HIER, S_BASE, S_SEG, S_END };

@@ -3,7 +3,7 @@ fs = import('fs')
 formats_sources = []
 foreach f : ['reader.c', 'csv.c', 'csv_write.c', 'htr.c', 'htr_index.c', 'bvh.c', 'trc.c', 'c3d.c', 'kin.c',
              'textio.c', 'outfile.c', 'elan.c', 'htr_write.c', 'bvh_write.c',
-             'anim.c', 'anim_bvh.c', 'anim_htr.c']
+             'anim.c', 'anim_bvh.c', 'anim_htr.c', 'anim_data.c']
   if fs.exists(f)
     formats_sources += files(f)
   endif

@@ -17,12 +17,6 @@ int cli_usage_error(const char *prog, const char *fmt, ...)
 	return 2;
 }
 
-static int name_char_ok(char c)
-{
-	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-	       c == '_' || c == '-';
-}
-
 void cli_stream_name(const char *path, char *out, size_t len)
 {
 	const char *b = strrchr(path, '/');
@@ -33,7 +27,7 @@ void cli_stream_name(const char *path, char *out, size_t len)
 	for (const char *p = b; *p && k + 1 < len; p++) {
 		if (*p == '.' && p != b && strchr(p + 1, '.') == NULL)
 			break;
-		out[k++] = name_char_ok(*p) ? *p : '_';
+		out[k++] = proto_stream_name_char_ok(*p) ? *p : '_';
 	}
 	if (k == 0)
 		out[k++] = 's';
@@ -42,13 +36,7 @@ void cli_stream_name(const char *path, char *out, size_t len)
 
 int cli_stream_name_ok(const char *s)
 {
-	size_t n = strlen(s);
-	if (n == 0 || n >= CLI_STREAM_NAME_MAX)
-		return 0;
-	for (size_t i = 0; i < n; i++)
-		if (!name_char_ok(s[i]))
-			return 0;
-	return 1;
+	return proto_stream_name_ok(s);
 }
 
 volatile sig_atomic_t cli_stop;
@@ -67,11 +55,4 @@ void cli_stop_on_signals(void)
 	sigemptyset(&sa.sa_mask);
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
-}
-
-double cli_now(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }

@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <stddef.h>
 
+#include "proto/clock.h"
 #include "proto/decode.h"
 
 /* Stream names: 1..63 of [A-Za-z0-9_-] (PROTO_STREAM_NAME_MAX bytes incl. NUL). */
@@ -28,7 +29,10 @@ extern volatile sig_atomic_t cli_stop;
  * polls return EINTR and the tool's loop can finish cleanly. */
 void cli_stop_on_signals(void);
 
-/* Monotonic seconds. */
-double cli_now(void);
+/* Monotonic seconds: proto_clock_now (proto/clock.h), the daemon's clock too. */
+static inline double cli_now(void)
+{
+	return proto_clock_now();
+}
 
 #endif

@@ -243,22 +243,6 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 	server_spectrum_refresh(sv, s);
 }
 
-/* Stream names the daemon accepts: 1..63 of [A-Za-z0-9_-], so topics stay unambiguous
- * ("spectrum.<stream>.<marker>" with marker names that may contain dots). */
-static int stream_name_ok(const char *s)
-{
-	size_t n = strlen(s);
-	if (n == 0 || n >= PROTO_STREAM_NAME_MAX)
-		return 0;
-	for (size_t i = 0; i < n; i++) {
-		char c = s[i];
-		if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-		      c == '_' || c == '-'))
-			return 0;
-	}
-	return 1;
-}
-
 /* Find "stream" : "<name>" in the first 4 KiB of a message that could not be decoded, so its
  * rejection can still go to event.<name>. name[PROTO_STREAM_NAME_MAX] is "" when none is found. */
 static void sniff_stream(const char *data, size_t len, char *name)
@@ -285,7 +269,7 @@ static void sniff_stream(const char *data, size_t len, char *name)
 		return;
 	memcpy(name, p, k);
 	name[k] = 0;
-	if (!stream_name_ok(name))
+	if (!proto_stream_name_ok(name))
 		name[0] = 0;
 }
 
@@ -362,12 +346,6 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 	if (!j) {
 		sniff_stream(data, len, name);
 		server_reject(sv, name, reason);
-		return;
-	}
-	if (!stream_name_ok(name)) {
-		snprintf(reason, sizeof(reason), "stream: '%.63s' is not 1..63 of [A-Za-z0-9_-]", name);
-		server_reject(sv, NULL, reason);
-		json_decref(j);
 		return;
 	}
 	if (type == PROTO_INGEST_STREAM) {

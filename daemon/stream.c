@@ -45,10 +45,3 @@ void witem_free(witem **itp)
 	free(it);
 	*itp = NULL;
 }
-
-double daemon_now(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}

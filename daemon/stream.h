@@ -11,6 +11,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "proto/clock.h"
 #include "proto/decode.h"
 #include "proto/config.h"
 
@@ -101,6 +102,10 @@ typedef struct wout_meta {
 	double t_ingest;
 } wout_meta;
 
-double daemon_now(void);
+/* Monotonic seconds: proto_clock_now (proto/clock.h), the clock the tools use too. */
+static inline double daemon_now(void)
+{
+	return proto_clock_now();
+}
 
 #endif

@@ -38,6 +38,23 @@ static int dec_name_ok(const char *s, size_t max)
 	return 1;
 }
 
+int proto_stream_name_char_ok(int c)
+{
+	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+	       c == '_' || c == '-';
+}
+
+int proto_stream_name_ok(const char *s)
+{
+	size_t n = strlen(s);
+	if (n == 0 || n >= PROTO_STREAM_NAME_MAX)
+		return 0;
+	for (size_t i = 0; i < n; i++)
+		if (!proto_stream_name_char_ok(s[i]))
+			return 0;
+	return 1;
+}
+
 json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
 			   proto_ingest_type *type, char *stream, char *err, size_t errlen)
 {
@@ -65,8 +82,13 @@ json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
 		what = "type: expected \"stream\", \"frame\" or \"end\"";
 	else if (!json_is_string(st))
 		what = "stream: expected a string";
-	else if (!dec_name_ok(json_string_value(st), PROTO_STREAM_NAME_MAX))
-		what = "stream: expected 1..63 bytes without control characters";
+	if (!what && !proto_stream_name_ok(json_string_value(st))) {
+		/* the text mocapd gave when it checked the name after decoding */
+		dec_err(err, errlen, "stream: '%.63s' is not 1..63 of [A-Za-z0-9_-]",
+			json_string_value(st));
+		json_decref(root);
+		return NULL;
+	}
 	if (what) {
 		dec_err(err, errlen, "%s", what);
 		json_decref(root);

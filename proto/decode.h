@@ -20,10 +20,17 @@ typedef enum proto_ingest_type {
 	PROTO_INGEST_END,
 } proto_ingest_type;
 
+/* The stream-name rule, the one place it is written: 1 when s is 1..63 characters of
+ * [A-Za-z0-9_-] (so topics "spectrum.<stream>.<marker>" stay unambiguous when marker names
+ * contain dots), else 0. The decoder, mocapd and the tools all apply it. */
+int proto_stream_name_ok(const char *s);
+/* 1 when c is one of the characters a stream name may hold. */
+int proto_stream_name_char_ok(int c);
+
 /* Parse one ingest message of len bytes (need not be NUL-terminated). Rejects messages longer
  * than max_bytes (0 = no limit), invalid JSON (with line:column), a top level that is not an
- * object, "v" other than 1, an unknown "type", and a "stream" that is not a string of 1..63
- * bytes without control characters. On success returns a new reference (caller json_decref's
+ * object, "v" other than 1, an unknown "type", and a "stream" that is not a string that
+ * proto_stream_name_ok accepts. On success returns a new reference (caller json_decref's
  * it), sets *type and copies the stream name into stream[PROTO_STREAM_NAME_MAX].
  * On error returns NULL with err (errlen bytes, may be NULL) set. */
 json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,

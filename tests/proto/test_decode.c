@@ -14,11 +14,11 @@ static void test_roundtrip(void)
 	const char *const markers[3] = { "Hips", "RightHand", "M3" };
 	const char *const hint[3] = { NULL, "wrist", NULL };
 	const int parents[3] = { -1, 0, 1 };
-	proto_msg_ingest_stream(w, "take 1", 119.88, "mm", 3, markers, hint, parents);
+	proto_msg_ingest_stream(w, "take_1", 119.88, "mm", 3, markers, hint, parents);
 	char stream[PROTO_STREAM_NAME_MAX], err[256] = "";
 	proto_ingest_type ty;
 	json_t *j = proto_ingest_parse(w->data, w->len, 0, &ty, stream, err, sizeof err);
-	CHECK(j && ty == PROTO_INGEST_STREAM && strcmp(stream, "take 1") == 0, "stream parse: %s",
+	CHECK(j && ty == PROTO_INGEST_STREAM && strcmp(stream, "take_1") == 0, "stream parse: %s",
 	      err);
 	proto_stream_desc *d = j ? proto_stream_desc_decode(j, 1024, err, sizeof err) : NULL;
 	CHECK(d != NULL, "stream decode: %s", err);
@@ -37,7 +37,7 @@ static void test_roundtrip(void)
 	/* frame: exact numbers */
 	double pos[9] = { 0.1, 1.0 / 3.0, -1234.5678901234567, NAN, NAN, NAN, 1e-300, 5e-324, 2 };
 	proto_jsonw_reset(w);
-	proto_msg_ingest_frame(w, "take 1", 12345, 102.975, 3, pos);
+	proto_msg_ingest_frame(w, "take_1", 12345, 102.975, 3, pos);
 	j = proto_ingest_parse(w->data, w->len, 1 << 20, &ty, stream, err, sizeof err);
 	CHECK(j && ty == PROTO_INGEST_FRAME, "frame parse: %s", err);
 	uint64_t seq = 0;
@@ -92,8 +92,10 @@ static const struct {
 	{ "{\"v\":1,\"type\":5,\"stream\":\"s\"}", "type: expected" },
 	{ "{\"v\":1,\"type\":\"frames\",\"stream\":\"s\"}", "type: unknown message type \"frames\"" },
 	{ "{\"v\":1,\"type\":\"frame\"}", "stream: expected a string" },
-	{ "{\"v\":1,\"type\":\"frame\",\"stream\":\"\"}", "stream: expected 1..63 bytes" },
-	{ "{\"v\":1,\"type\":\"frame\",\"stream\":\"a\\nb\"}", "stream: expected 1..63 bytes" },
+	{ "{\"v\":1,\"type\":\"frame\",\"stream\":\"\"}", "stream: '' is not 1..63 of [A-Za-z0-9_-]" },
+	{ "{\"v\":1,\"type\":\"frame\",\"stream\":\"a\\nb\"}", "stream: 'a?b' is not 1..63 of" },
+	/* the decoder applies the daemon's rule itself (proto_stream_name_ok), no looser one */
+	{ "{\"v\":1,\"type\":\"end\",\"stream\":\"a.b\"}", "stream: 'a.b' is not 1..63 of" },
 	{ "{\"v\":1,\"v\":1,\"type\":\"end\",\"stream\":\"s\"}", "duplicate object key" },
 	/* stream */
 	{ "{\"v\":1,\"type\":\"stream\",\"stream\":\"s\",\"markers\":[\"a\"]}", "rate: expected" },

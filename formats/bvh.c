@@ -18,7 +18,6 @@
 #include <unistd.h>
 
 #include "num/fastfloat.h"
-#include "num/numrow.h"
 #include "formats/kin.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
@@ -475,10 +474,9 @@ static int count_error(fmt_reader *r, bvh_state *st, size_t n, const char *p, fm
 	return -EINVAL;
 }
 
-/* The channel values of one frame line into st->vals: runs of plain decimals many at a time
- * (num_numrow_parse), other tokens one by one where they start (fast path; each must end at a
- * blank or the line's end); anything else is cut out and given to the general number parser
- * for the verdict. */
+/* The channel values of one frame line into st->vals, one token at a time where it starts (fast
+ * path; each must end at a blank or the line's end); anything else is cut out and given to the
+ * general number parser for the verdict. */
 static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *err)
 {
 	const char *limit = fmt_cursor_limit(&st->cur);
@@ -490,14 +488,6 @@ static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *
 			break;
 		if (k == st->nch)
 			return count_error(r, st, k, p, err);
-		const char *e;
-		size_t got = num_numrow_parse(p, limit, NUM_NUMROW_BLANKS, st->vals + k, st->nch - k,
-					      &e);
-		if (got) {
-			k += got;
-			p = e;
-			continue;
-		}
 		size_t n = num_fastfloat_prefix(p, limit, &st->vals[k]);
 		if (!n || (p[n] && !is_sep(p[n]))) {
 			n = 0;
@@ -647,7 +637,9 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 
 static int bvh_fk_avx2_available(void)
 {
-	return __builtin_cpu_supports("avx2") && num_numrow_available();
+	/* MOCAP_SIMD=off in the environment selects the scalar form (the tests run both) */
+	const char *e = getenv("MOCAP_SIMD");
+	return __builtin_cpu_supports("avx2") && !(e && strcmp(e, "off") == 0);
 }
 #else
 static void bvh_fk_avx2(bvh_state *st, const double *sn, const double *cs, double *pos)

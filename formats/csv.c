@@ -17,7 +17,6 @@
 #include <unistd.h>
 
 #include "num/fastfloat.h"
-#include "num/numrow.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
@@ -301,19 +300,10 @@ static int csv_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 		return nc != st->ncols ? columns_error(r, st, nc, ln, err) : rc;
 	}
 	s++; /* past the time cell's comma (or past the end: no marker cells) */
-	size_t nm = r->info.n_markers, pre = 0, m = 0;
-	if (s <= end) { /* the run of plain decimals, many at a time; the cells after it one by one */
-		const char *e2;
-		pre = num_numrow_parse(s, limit, NUM_NUMROW_COMMA, pos, 3 * nm, &e2);
-		if (pre)
-			s = e2 + 1; /* past its comma, or past the end */
-		m = pre / 3;
-	}
-	for (; m < nm; m++) {
+	size_t nm = r->info.n_markers;
+	for (size_t m = 0; m < nm; m++) {
 		int missing = 0;
 		for (int a = 0; a < 3; a++) {
-			if (3 * m + (size_t)a < pre)
-				continue; /* parsed above */
 			if (s > end) /* fewer cells than the header has columns */
 				return columns_error(r, st, row_columns(line, len), ln, err);
 			double v;

@@ -21,7 +21,6 @@
 
 #include "num/fastfloat.h"
 #include "formats/htr_priv.h"
-#include "num/numrow.h"
 
 static void htr_close(fmt_reader *r)
 {
@@ -157,11 +156,7 @@ static int row_fast(const char *p, const char *limit, double v[6])
 		return 0;
 	while (is_sep(*p))
 		p++;
-	const char *e; /* the six at once where they are plain decimals, the rest one by one */
-	size_t got = num_numrow_parse(p, limit, NUM_NUMROW_BLANKS, v, 6, &e);
-	if (got)
-		p = e;
-	for (size_t i = got; i < 6; i++) {
+	for (size_t i = 0; i < 6; i++) {
 		while (is_sep(*p))
 			p++;
 		size_t n = num_fastfloat_prefix(p, limit, &v[i]);

@@ -97,7 +97,7 @@ int fmt_cursor_skip_rows(fmt_cursor *c, uint64_t *rows, const char *path, fmt_er
 off_t fmt_cursor_tell(const fmt_cursor *c);
 
 /* End of the readable bytes of the buffer that holds the line last returned (beyond its NUL:
- * num_fastfloat_prefix may load up to there). */
+ * readers may load up to there, e.g. htr.c's token scan). */
 static inline const char *fmt_cursor_limit(const fmt_cursor *c)
 {
 	return c->buf + c->len;

@@ -14,7 +14,6 @@
 #include <unistd.h>
 
 #include "num/fastfloat.h"
-#include "num/numrow.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
 
@@ -263,23 +262,9 @@ static int trc_next(fmt_reader *r, double *pos, double *t, fmt_error *err)
 		*t = tt; /* else: keep index / rate */
 	s = next;
 	double scale = st->scale;
-	/* the run of plain decimals from column 3 on, many at a time (usually the whole row);
-	 * the cells after it one by one */
-	size_t pre = 0, m = 0;
-	if (s) {
-		const char *e2;
-		pre = num_numrow_parse(s, limit, NUM_NUMROW_TAB, pos, 3 * nm, &e2);
-		if (pre)
-			s = *e2 ? e2 + 1 : NULL;
-		for (size_t i = 0; i < pre; i++)
-			pos[i] *= scale;
-		m = pre / 3;
-	}
-	for (; m < nm; m++) {
+	for (size_t m = 0; m < nm; m++) {
 		int missing = 0;
 		for (int a = 0; a < 3; a++) {
-			if (3 * m + (size_t)a < pre)
-				continue; /* parsed and scaled above */
 			double v = NAN;
 			if (s) {
 				c = cell(s, limit, &v, &next, &len);

@@ -82,24 +82,21 @@ static int num(scan *s, double *v)
 			q++;
 	}
 	size_t n = (size_t)(q - b);
-	/* q < end holds the byte after the number (not part of any number's grammar), so the
-	 * prefix parser (eight digits per load, never past end) stops there; it takes the same
-	 * bytes or declines */
-	if (q < s->end && num_fastfloat_prefix(b, s->end, v) == n && isfinite(*v)) {
+	/* b[0..n) is the number (the message is not NUL-terminated: num_fastfloat_parse reads
+	 * only those bytes) */
+	if (num_fastfloat_parse(b, n, v) == 1 && isfinite(*v)) {
 		s->p = q;
 		return 1;
 	}
-	if (num_fastfloat_parse(b, n, v) != 1) {
-		char buf[64];
-		if (n >= sizeof(buf))
-			return 0;
-		memcpy(buf, b, n);
-		buf[n] = 0;
-		errno = 0;
-		*v = strtod(buf, NULL);
-		if (errno == ERANGE)
-			return 0; /* overflow or underflow: the full decoder says so */
-	}
+	char buf[64];
+	if (n >= sizeof(buf))
+		return 0;
+	memcpy(buf, b, n);
+	buf[n] = 0;
+	errno = 0;
+	*v = strtod(buf, NULL);
+	if (errno == ERANGE)
+		return 0; /* overflow or underflow: the full decoder says so */
 	if (!isfinite(*v))
 		return 0;
 	s->p = q;

@@ -10,11 +10,10 @@ test_env_vars = {
   'ASAN_OPTIONS' : 'detect_leaks=1:abort_on_error=0',
 }
 test_env = environment(test_env_vars)
-# The same, with the text readers' vector paths (formats/numrow.c, BVH's AVX2 forward
-# kinematics) switched off: the reader tests run both ways so the scalar paths stay tested on
-# machines with AVX2.
+# The same, with the readers' vector path (BVH's AVX2 forward kinematics) switched off: the
+# reader tests run both ways so the scalar path stays tested on machines with AVX2.
 test_env_scalar = environment(test_env_vars)
-test_env_scalar.set('MOCAP_NUMROW', 'off')
+test_env_scalar.set('MOCAP_SIMD', 'off')
 foreach d : ['filter', 'sdft', 'proto', 'engine', 'num', 'formats', 'cli', 'daemon', 'elan', 'enliven', 'web']
   if fs.exists(d / 'meson.build')
     subdir(d)

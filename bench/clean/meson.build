@@ -6,3 +6,11 @@ if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_
            (client_exes.has_key('mocap-convert') ? ['--convert', client_exes['mocap-convert']] : []),
     timeout : 600)
 endif
+# Number parsing end to end (issue 16): mocap-clean and mocap-feed on the same corpus, this build
+# beside $MOCAP_BENCH_BASE (another build directory) when that is set.
+if python3.found() and 'mocap-clean' in client_exes and 'mocap-feed' in client_exes and 'mocap-synth' in client_exes
+  benchmark('numbers', python3,
+    args : [files('run_numbers.py'), 'this=' + meson.project_build_root()],
+    depends : [client_exes['mocap-clean'], client_exes['mocap-feed'], client_exes['mocap-synth']],
+    timeout : 900)
+endif

@@ -8,7 +8,8 @@
  * decimals as other tools export, HTR/TRC "%f"-style, BVH "%.4f", C3D Intel floats;
  * MOCAP_BENCH_KEEP=1 keeps the files for profiling); prints peak RSS to show memory does not
  * grow with the file, and compares each reader's frames/s with the engine's on the same CPU
- * clock (target >= 5x). Not a test.
+ * clock (for information: the reader-speed target of the formats issue is retired by issue 16,
+ * which judges number parsing end to end, bench/clean/run_numbers.py). Not a test.
  */
 #include <math.h>
 #include <stdint.h>
@@ -445,9 +446,9 @@ int main(int argc, char **argv)
 		rmdir(dir);
 	printf("engine: all tiers, %d markers, 120 Hz, input precomputed, min(frames, 20000) per "
 	       "timing (process CPU time)\n", nm);
-	printf("reading / engine speed (target >= 5x, so reading is never the bottleneck):\n");
+	printf("reading / engine speed (no target: retired, see bench/clean/run_numbers.py):\n");
 	for (int i = 0; i < NFMT; i++)
-		printf("  %-4s %6.1fx  %s%s\n", names[i], ratio[i], ratio[i] >= 5 ? "met" : "MISSED",
+		printf("  %-4s %6.1fx%s\n", names[i], ratio[i],
 		       i == 0 ? "  (the CSV writer's 17-digit %.17g cells)" :
 		       i == 1 ? "  (6 decimals, as other tools export marker CSV)" : "");
 	return 0;

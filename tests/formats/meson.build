@@ -13,7 +13,7 @@ foreach name, src : formats_tests
     dependencies : [formats_dep, m_dep])
   test(name, exe, suite : ['formats'], env : test_env, timeout : 60)
   if name != 'formats_kin'
-    # the readers' AVX2 paths off (MOCAP_NUMROW=off): the scalar paths give the same answers
+    # BVH's AVX2 forward kinematics off (MOCAP_SIMD=off): the scalar path gives the same answers
     test(name + '_scalar', exe, suite : ['formats'], env : test_env_scalar, timeout : 60)
   endif
 endforeach

@@ -7,9 +7,8 @@
  * useless). The prefix form is checked on the same texts followed by a delimiter, in heap
  * buffers that end right at the limit it is given (ASan sees any load past it): its length must
  * be strtod's end and its value strtod's; also in long buffers whose bytes after the cell are
- * more number-like text ("i.f" shapes of every length around the branch-free path's limits).
- * Built twice: as is (the SSE2 form of the inline parser on x86-64) and with
- * NUM_FASTFLOAT_NO_SSE2 (the portable SWAR form). */
+ * more number-like text ("i.f" shapes of every length), and in buffers that end right after the
+ * number with no NUL at all (the contract: nothing past limit is read; ASan checks it). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -25,7 +24,7 @@ static uint64_t next(void)
 	return test_xorshift(&rng);
 }
 
-static long taken, tried, wrong, ptaken, pwrong, shapes, shapes_fast;
+static long taken, tried, wrong, ptaken, pwrong, nonul, nonul_wrong;
 
 /* The prefix parser on b (s and what follows it, readable up to limit) against strtod: when it
  * takes a number, its length must be strtod's end and its value strtod's, bit for bit. */
@@ -44,6 +43,31 @@ static void prefix_check(const char *b, const char *limit, const char *s, const 
 				s, after, used, got, (size_t)(end - b), want);
 		pwrong++;
 	}
+}
+
+/* s alone in a heap buffer of exactly its length (no NUL, limit = its end): when the prefix form
+ * takes it, all of it, with strtod's value; num_fastfloat_parse likewise. */
+static void prefix_nonul(const char *s)
+{
+	size_t n = strlen(s);
+	char *b = malloc(n ? n : 1);
+	memcpy(b, s, n);
+	char *end;
+	double want = strtod(s, &end), got;
+	size_t used = num_fastfloat_prefix(b, b + n, &got);
+	if (used) {
+		nonul++;
+		if (used != (size_t)(end - s) || memcmp(&got, &want, sizeof(double)) != 0) {
+			if (nonul_wrong < 10)
+				fprintf(stderr, "no-NUL prefix mismatch: '%s': fast %zu %.17g\n", s,
+					used, got);
+			nonul_wrong++;
+		}
+	}
+	if (num_fastfloat_parse(b, n, &got) == 1 &&
+	    (*end || memcmp(&got, &want, sizeof(double)) != 0))
+		nonul_wrong++;
+	free(b);
 }
 
 /* s followed by each delimiter, the buffer ending at the given readable limit. */
@@ -97,8 +121,10 @@ static void one(const char *s)
 			wrong++;
 		}
 	}
-	if ((tried & 7) == 0)
+	if ((tried & 7) == 0) {
 		prefix_one(s);
+		prefix_nonul(s);
+	}
 }
 
 /* The writers' formats: %.17g (lossless), %.16g, %.15g, %.12g (published JSON), %.6f (HTR/TRC,
@@ -210,34 +236,17 @@ int main(void)
 			buf[k++] = (char)('0' + (next() % 5 == 0 ? 0 : next() % 10));
 		buf[k] = 0;
 		prefix_tail(buf);
+		prefix_nonul(buf);
 		if (i % 16 == 0)
 			one(buf);
-		/* the loop-free form itself must take the shapes it is for (1..7 integer digits,
-		 * 1..19 in all, a delimiter after), not leave them to the general scan */
-		if (ni <= 7 && nf >= 1 && ni + nf <= 19) {
-			char lb[80];
-			memset(lb, ',', sizeof(lb));
-			memcpy(lb, buf, (size_t)k);
-			const char *q = lb + (lb[0] == '-' || lb[0] == '+'), *stop = NULL;
-			double v;
-#if NUM_FASTFLOAT_SSE2
-			int r = num_fastfloat_point_number_sse2(q, lb[0] == '-', &v, &stop);
-#elif NUM_FASTFLOAT_SWAR
-			int r = num_fastfloat_point_number(q, lb[0] == '-', &v, &stop);
-#else
-			int r = 0;
-#endif
-			shapes++;
-			shapes_fast += r == 1 && stop == lb + k;
-		}
 	}
 	for (int i = 0; i < 50000; i++) { /* writer texts in long buffers too */
 		double p = ((double)(next() >> 11) / 9007199254740992.0 - 0.5) * 4000.0;
 		print(buf, sizeof(buf), (int)(next() % 7), p);
 		prefix_tail(buf);
 	}
-	CHECK(!NUM_FASTFLOAT_SWAR || shapes_fast > shapes * 99 / 100,
-	      "the loop-free form takes the i.f shapes (%ld of %ld)", shapes_fast, shapes);
+	CHECK(nonul > 100000 && nonul_wrong == 0,
+	      "buffers without a NUL: %ld taken, %ld differ from strtod", nonul, nonul_wrong);
 	CHECK(ptaken - shape_before > 1000000, "long-buffer prefix checks taken: %ld",
 	      ptaken - shape_before);
 	CHECK(pwrong == 0, "prefix form equals strtod (length and bits; %ld of %ld differ)", pwrong,
@@ -246,9 +255,9 @@ int main(void)
 	CHECK(writer_taken > writer_tried * 9 / 10,
 	      "the fast path takes writer-like position values (%ld of %ld)", writer_taken, writer_tried);
 	fprintf(stderr, "fastfloat: %ld inputs, %ld taken by the fast path (%.1f%%), %ld differ; "
-			"position-like values: %.1f%% fast; prefix form (%s) %ld taken, %ld differ\n",
+			"position-like values: %.1f%% fast; prefix form %ld taken, %ld differ\n",
 		tried, taken, 100.0 * (double)taken / (double)tried, wrong,
 		100.0 * (double)writer_taken / (double)writer_tried,
-		NUM_FASTFLOAT_SSE2 ? "SSE2" : NUM_FASTFLOAT_SWAR ? "SWAR" : "loops", ptaken, pwrong);
+		ptaken, pwrong);
 	return test_done("test_fastfloat");
 }

@@ -14,7 +14,7 @@ test_env = environment(test_env_vars)
 # reader tests run both ways so the scalar path stays tested on machines with AVX2.
 test_env_scalar = environment(test_env_vars)
 test_env_scalar.set('MOCAP_SIMD', 'off')
-foreach d : ['filter', 'sdft', 'proto', 'engine', 'num', 'formats', 'cli', 'daemon', 'elan', 'enliven', 'web']
+foreach d : ['filter', 'sdft', 'proto', 'engine', 'num', 'formats', 'cli', 'layout', 'daemon', 'elan', 'enliven', 'web']
   if fs.exists(d / 'meson.build')
     subdir(d)
   endif

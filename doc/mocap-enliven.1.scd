@@ -47,6 +47,10 @@ runs all the time, signing or at rest.
 	class is in the profile, for every frame (never switched off while signing); the file
 	structure, channel order, units and untouched channels are kept exactly.
 	*--hips-only*: one generator, on the hips (the low-cost variant).
+	A BVH file is read by the same parser as *mocap-clean*'s, so both tools accept and
+	reject the same files: keywords in upper case as written (HIERARCHY, ROOT, JOINT,
+	End Site, OFFSET, CHANNELS, MOTION), one OFFSET per joint, at least one frame, one line
+	per frame with exactly one value per channel.
 
 Without *--profile* the seed's table is used: 6.37e-3° at the hips, 4.78e-3° waist and
 upper spine, 2.39e-3° elsewhere, band [fc, 12 Hz]. A band edge at or above 0.45 times the

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "num/fastfloat.h"
+#include "formats/bvh.h"
 #include "formats/kin.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
@@ -65,6 +66,7 @@ typedef struct bvh_state {
 	size_t *rot_idx;        /* their indices into vals, in channel order */
 	double *rot;            /* 3 * nch: their angles, sines, cosines this frame */
 	uint64_t n_frames;      /* Frames: */
+	double frame_time;      /* Frame Time: as read (s) */
 	uint64_t frame;         /* frames returned */
 	int fk_vec;             /* forward kinematics with AVX2 (bvh_fk_avx2) */
 	size_t *order;          /* joints by depth (parents first): the vector form's order */
@@ -331,6 +333,7 @@ static int parse_motion_header(fmt_reader *r, bvh_state *st, fmt_error *err)
 			    (unsigned long long)st->tx.lineno, dt);
 		return -EINVAL;
 	}
+	st->frame_time = dt;
 	r->info.rate = 1.0 / dt;
 	r->info.n_frames = st->n_frames;
 	char *rest = st->p ? fmt_next_token(&st->p) : NULL;
@@ -695,3 +698,42 @@ const fmt_backend fmt_bvh_backend = {
 	.next = bvh_next,
 	.close = bvh_close,
 };
+
+/* The views of formats/bvh.h: the parsed hierarchy and the last frame's channel values. */
+static const bvh_state *bvh_of(const fmt_reader *r)
+{
+	return r->be == &fmt_bvh_backend ? r->state : NULL;
+}
+
+size_t fmt_bvh_channels(const fmt_reader *r)
+{
+	const bvh_state *st = bvh_of(r);
+	return st ? st->nch : 0;
+}
+
+double fmt_bvh_frame_time(const fmt_reader *r)
+{
+	const bvh_state *st = bvh_of(r);
+	return st ? st->frame_time : 0;
+}
+
+int fmt_bvh_joint_get(const fmt_reader *r, size_t i, fmt_bvh_joint *out)
+{
+	const bvh_state *st = bvh_of(r);
+	if (!st || i >= st->n)
+		return -EINVAL;
+	const bvh_joint *j = &st->j[i];
+	out->parent = j->parent;
+	out->is_end = j->is_end;
+	memcpy(out->offset, j->offset, sizeof(out->offset));
+	out->nch = j->nch;
+	memcpy(out->ch, j->ch, sizeof(out->ch));
+	out->ch_off = j->ch_off;
+	return 0;
+}
+
+const double *fmt_bvh_values(const fmt_reader *r)
+{
+	const bvh_state *st = bvh_of(r);
+	return st && st->frame ? st->vals : NULL;
+}

@@ -6,6 +6,7 @@ formats_tests = {
   'formats_bvh' : 'test_bvh.c',
   'formats_trc' : 'test_trc.c',
   'formats_kin' : 'test_kin.c',
+  'formats_skeleton_grammar' : 'test_skeleton_grammar.c',
 }
 foreach name, src : formats_tests
   exe = executable('test_' + name, src,

@@ -1,5 +1,7 @@
-/* daemon/server_priv.h — the I/O thread's state, shared by server.c (loop, ingest) and
- * server_ctl.c (control requests, subscriptions, stats). Only the I/O thread touches it. */
+/* daemon/server_priv.h — the I/O thread's state, shared by server.c (loop, ingest), server_out.c
+ * (publishing), server_ctl.c (control requests, subscriptions, stats) and server_priv.c (lookup,
+ * queueing). Calls run one way: server.c -> server_out.c -> server_ctl.c -> server_priv.c.
+ * Only the I/O thread touches it. */
 #ifndef MOCAP_DAEMON_SERVER_PRIV_H
 #define MOCAP_DAEMON_SERVER_PRIV_H
 
@@ -69,9 +71,11 @@ void server_sub_message(server *sv, const unsigned char *data, size_t len);
 void server_spectrum_refresh(server *sv, dstream *only);    /* NULL = every stream */
 void server_stats(server *sv, double now);
 
-/* server.c */
+/* server_priv.c */
 int server_send_item(server *sv, int w, witem *it);        /* takes ownership; w may be WORKER_IO */
 dstream *server_find(server *sv, const char *name);        /* open (not closing) stream */
+
+/* server.c */
 void server_publish_event(server *sv, const char *stream, const char *kind, const char *detail);
 int server_reject(server *sv, const char *stream, const char *detail);
 

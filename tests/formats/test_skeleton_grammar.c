@@ -1,9 +1,10 @@
 /* tests/formats/test_skeleton_grammar.c — the position reader (formats/reader.h) and the animation
  * loader (formats/anim.h, mocap-enliven) accept and reject the same BVH files, with the verdict
  * of the grammar documented in formats/bvh.c: every BVH of the bad corpus (tests/formats/bad,
- * its EXPECTED verdicts) and of the real data (../shared/data/bvh), and hand-made variants of a
- * good file for the points where the two parsers used to disagree (keyword case, "Frames:2",
- * rows wrapped over lines, "End" without "Site", zero frames, a second OFFSET, a missing one).
+ * its EXPECTED verdicts), of the real data (../shared/data/bvh), and of tests/formats/grammar:
+ * variants of a good file where the two parsers used to disagree (keyword case, "Frames:2",
+ * rows wrapped over lines, "End" without "Site", zero frames, a second OFFSET, a missing one),
+ * ok_* to be accepted, bad_* rejected.
  * Reader verdict: open and read every frame; loader verdict: fmt_anim_load.
  */
 #include <dirent.h>
@@ -11,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "formats/anim.h"
 #include "formats/reader.h"
@@ -63,41 +65,6 @@ static void compare(const char *path, int want)
 		      want ? "accepts" : "rejects", w1);
 }
 
-static void write_file(const char *path, const char *text)
-{
-	FILE *f = fopen(path, "w");
-	CHECK(f != NULL, "create %s", path);
-	if (!f)
-		return;
-	fputs(text, f);
-	fclose(f);
-}
-
-static const char GOOD_HEAD[] = "ROOT Hips\n{\n  OFFSET 0 0 0\n"
-				"  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-				"  JOINT Arm\n  {\n    OFFSET 10 0 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
-				"    End Site\n    {\n      OFFSET 5 0 0\n    }\n  }\n}\n";
-
-static const struct {
-	const char *name;
-	int accept;
-	const char *text; /* "@" = the joints above */
-} VARIANTS[] = {
-	{ "good", 1, "HIERARCHY\n@MOTION\nFrames: 2\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n1 2 3 0 0 0 90 0 0\n" },
-	{ "frames_glued", 1, "HIERARCHY\n@MOTION\nFrames:2\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n1 2 3 0 0 0 90 0 0\n" },
-	{ "channels_lower", 1, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 xposition yposition zposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n1 2 3\n" },
-	{ "hierarchy_lower", 0, "hierarchy\n@MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n" },
-	{ "motion_lower", 0, "HIERARCHY\n%smotion\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n" },
-	{ "offset_lower", 0, "HIERARCHY\nROOT Hips\n{\n offset 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n1 2 3\n" },
-	{ "row_wrapped", 0, "HIERARCHY\n@MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0\n0 0 0 0\n" },
-	{ "end_not_site", 0, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 0\n End Tip\n {\n  OFFSET 1 0 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n\n" },
-	{ "zero_frames", 0, "HIERARCHY\n@MOTION\nFrames: 0\nFrame Time: 0.01\n" },
-	{ "second_offset", 0, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n OFFSET 1 1 1\n CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n1 2 3\n" },
-	{ "no_offset", 0, "HIERARCHY\nROOT Hips\n{\n CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n1 2 3\n" },
-	{ "fewer_frames", 0, "HIERARCHY\n@MOTION\nFrames: 3\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n" },
-	{ "text_after_frame_time", 0, "HIERARCHY\n@MOTION\nFrames: 1\nFrame Time: 0.01 x\n0 0 0 0 0 0 0 0 0\n" },
-};
-
 /* The EXPECTED verdict of a bad-corpus file: 1 "OK", 0 an error, -1 not listed. */
 static int expected(const char *dir, const char *name)
 {
@@ -116,7 +83,8 @@ static int expected(const char *dir, const char *name)
 	return v;
 }
 
-static void compare_dir(const char *dir, int use_expected)
+/* use: 0 every file is good, 1 the bad corpus's EXPECTED, 2 the name says: ok_* / bad_*. */
+static void compare_dir(const char *dir, int use)
 {
 	DIR *d = opendir(dir);
 	if (!d)
@@ -128,7 +96,8 @@ static void compare_dir(const char *dir, int use_expected)
 		if (n < 4 || strcasecmp(e->d_name + n - 4, ".bvh") != 0)
 			continue;
 		snprintf(p, sizeof p, "%.3800s/%.255s", dir, e->d_name);
-		compare(p, use_expected ? expected(dir, e->d_name) : 1);
+		compare(p, use == 1 ? expected(dir, e->d_name) :
+			   use == 2 ? strncmp(e->d_name, "ok_", 3) == 0 : 1);
 	}
 	closedir(d);
 }
@@ -136,28 +105,17 @@ static void compare_dir(const char *dir, int use_expected)
 int main(void)
 {
 	const char *src = getenv("MOCAP_SOURCE_ROOT"), *shared = getenv("MOCAP_SHARED");
-	char dir[4096], p[4096], text[4096];
+	char dir[4096];
 	if (src) {
-		snprintf(dir, sizeof dir, "%s/tests/formats/bad", src);
+		snprintf(dir, sizeof dir, "%.4000s/tests/formats/bad", src);
 		compare_dir(dir, 1);
+		snprintf(dir, sizeof dir, "%.4000s/tests/formats/grammar", src);
+		compare_dir(dir, 2);
 	}
 	if (shared) {
-		snprintf(dir, sizeof dir, "%s/data/bvh", shared);
+		snprintf(dir, sizeof dir, "%.4000s/data/bvh", shared);
 		compare_dir(dir, 0);
 	}
-	CHECK(test_tmpdir(dir, sizeof dir, "grammar") == 0, "temp dir");
-	for (size_t i = 0; i < sizeof VARIANTS / sizeof VARIANTS[0]; i++) {
-		const char *v = VARIANTS[i].text, *at = strchr(v, '@');
-		if (at)
-			snprintf(text, sizeof text, "%.*s%s%s", (int)(at - v), v, GOOD_HEAD, at + 1);
-		else
-			snprintf(text, sizeof text, "%s", v);
-		snprintf(p, sizeof p, "%.4000s/%.64s.bvh", dir, VARIANTS[i].name);
-		write_file(p, text);
-		compare(p, VARIANTS[i].accept);
-		remove(p);
-	}
-	remove(dir);
 	fprintf(stderr, "skeleton grammar: %d BVH files compared\n", files_compared);
 	CHECK(files_compared >= 30, "the corpus was found (%d files)", files_compared);
 	return test_done("test_skeleton_grammar");

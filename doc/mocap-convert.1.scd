@@ -63,8 +63,8 @@ every marker instead.
 	thread, a few blocks ahead (at most 1 MiB of positions), while it writes the frames
 	already read; the output is the same byte for byte. *off* reads them in the one thread.
 
-*MOCAP_NUMROW*
-	*off* parses the text formats' numbers with the scalar code instead of the AVX2 one
+*MOCAP_SIMD*
+	*off* computes BVH's forward kinematics with the scalar code instead of the AVX2 one
 	(the same values; for comparisons).
 
 # EXIT STATUS

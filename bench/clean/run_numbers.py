@@ -36,6 +36,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('build', nargs='+', help='LABEL=BUILDDIR[:VAR=VALUE]')
     ap.add_argument('--repeat', type=int, default=5)
+    ap.add_argument('--cases', default='clean:csv,clean:htr,feed:csv,feed:htr',
+                    help='which of tool:corpus to run (comma-separated)')
     a = ap.parse_args()
     builds = []
     extra = [('base=' + os.environ['MOCAP_BENCH_BASE'])] if os.environ.get('MOCAP_BENCH_BASE') else []
@@ -55,7 +57,7 @@ def main():
             corpus[kind] = os.path.join(tmp, 'corpus.' + kind)
             subprocess.run([synth, '--markers', '58', '--duration', '78.3333', '--format', kind,
                             '-o', corpus[kind]], check=True)
-        cases = [('clean', 'csv'), ('clean', 'htr'), ('feed', 'csv'), ('feed', 'htr')]
+        cases = [tuple(c.split(':')) for c in a.cases.split(',')]
         times = {(c, k, b[0]): [] for c, k in cases for b in builds}
         hashes = {}
         out = os.path.join(tmp, 'out')

@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <stddef.h>
 
+#include "proto/clock.h"
 #include "proto/decode.h"
 
 /* Stream names: 1..63 of [A-Za-z0-9_-] (PROTO_STREAM_NAME_MAX bytes incl. NUL). */
@@ -33,7 +34,10 @@ void cli_stop_on_signals(void);
  * file) with the component at fault in bad[badlen]. */
 int cli_mkdir_p(const char *path, char *bad, size_t badlen);
 
-/* Monotonic seconds. */
-double cli_now(void);
+/* Monotonic seconds: proto_clock_now (proto/clock.h), the daemon's clock too. */
+static inline double cli_now(void)
+{
+	return proto_clock_now();
+}
 
 #endif

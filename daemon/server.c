@@ -41,52 +41,6 @@ static int bind_sock(void *s, const char *ep, const char *what)
 	return 0;
 }
 
-dstream *server_find(server *sv, const char *name)
-{
-	for (size_t i = 0; i < sv->n_streams; i++)
-		if (!sv->streams[i]->closing && strcmp(sv->streams[i]->name, name) == 0)
-			return sv->streams[i];
-	return NULL;
-}
-
-int server_send_item(server *sv, int w, witem *it)
-{
-	if (it && it->s && it->s->releasing) {
-		/* its worker is letting go of it: the item waits for WO_RELEASED, in order */
-		it->next = NULL;
-		if (it->s->held_tail)
-			it->s->held_tail->next = it;
-		else
-			it->s->held = it;
-		it->s->held_tail = it;
-		return 0;
-	}
-	if (w == WORKER_IO) {
-		worker_exec_handle(sv->io_exec, it);
-		witem_free(&it);
-		return 0;
-	}
-	if (sv->pending[w]) {
-		/* Order matters: queue behind the pending one by waiting for it. */
-		while (sv->pending[w]) {
-			void *p = sv->pending[w];
-			if (zmq_send(sv->work[w], &p, sizeof(p), 0) == sizeof(p))
-				sv->pending[w] = NULL;
-			else if (zmq_errno() != EINTR)
-				break;
-		}
-	}
-	if (zmq_send(sv->work[w], &it, sizeof(it), ZMQ_DONTWAIT) == sizeof(it))
-		return 0;
-	if (zmq_errno() == EAGAIN) {
-		sv->pending[w] = it;
-		return 0;
-	}
-	daemon_log(LOG_ERR, "worker %d: queue: %s", w, zmq_strerror(zmq_errno()));
-	witem_free(&it);
-	return -1;
-}
-
 static witem *item_new(witem_kind kind, dstream *s, double t)
 {
 	witem *it = calloc(1, sizeof(*it));
@@ -261,22 +215,6 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 	server_spectrum_refresh(sv, s);
 }
 
-/* Stream names the daemon accepts: 1..63 of [A-Za-z0-9_-], so topics stay unambiguous
- * ("spectrum.<stream>.<marker>" with marker names that may contain dots). */
-static int stream_name_ok(const char *s)
-{
-	size_t n = strlen(s);
-	if (n == 0 || n >= PROTO_STREAM_NAME_MAX)
-		return 0;
-	for (size_t i = 0; i < n; i++) {
-		char c = s[i];
-		if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-		      c == '_' || c == '-'))
-			return 0;
-	}
-	return 1;
-}
-
 /* Find "stream" : "<name>" in the first 4 KiB of a message that could not be decoded, so its
  * rejection can still go to event.<name>. name[PROTO_STREAM_NAME_MAX] is "" when none is found. */
 static void sniff_stream(const char *data, size_t len, char *name)
@@ -307,7 +245,7 @@ static void sniff_stream(const char *data, size_t len, char *name)
 			return;
 		memcpy(name, p, k);
 		name[k] = 0;
-		if (!stream_name_ok(name))
+		if (!proto_stream_name_ok(name))
 			name[0] = 0;
 		return;
 	}
@@ -388,12 +326,6 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 	if (!j) {
 		sniff_stream(data, len, name);
 		server_reject(sv, name, reason);
-		return;
-	}
-	if (!stream_name_ok(name)) {
-		snprintf(reason, sizeof(reason), "stream: '%.63s' is not 1..63 of [A-Za-z0-9_-]", name);
-		server_reject(sv, NULL, reason);
-		json_decref(j);
 		return;
 	}
 	if (type == PROTO_INGEST_STREAM) {

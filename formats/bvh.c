@@ -17,8 +17,8 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include "formats/fastfloat.h"
-#include "formats/numrow.h"
+#include "num/fastfloat.h"
+#include "formats/bvh.h"
 #include "formats/kin.h"
 #include "formats/reader_priv.h"
 #include "formats/textio.h"
@@ -66,6 +66,7 @@ typedef struct bvh_state {
 	size_t *rot_idx;        /* their indices into vals, in channel order */
 	double *rot;            /* 3 * nch: their angles, sines, cosines this frame */
 	uint64_t n_frames;      /* Frames: */
+	double frame_time;      /* Frame Time: as read (s) */
 	uint64_t frame;         /* frames returned */
 	int fk_vec;             /* forward kinematics with AVX2 (bvh_fk_avx2) */
 	size_t *order;          /* joints by depth (parents first): the vector form's order */
@@ -332,6 +333,7 @@ static int parse_motion_header(fmt_reader *r, bvh_state *st, fmt_error *err)
 			    (unsigned long long)st->tx.lineno, dt);
 		return -EINVAL;
 	}
+	st->frame_time = dt;
 	r->info.rate = 1.0 / dt;
 	r->info.n_frames = st->n_frames;
 	char *rest = st->p ? fmt_next_token(&st->p) : NULL;
@@ -475,10 +477,9 @@ static int count_error(fmt_reader *r, bvh_state *st, size_t n, const char *p, fm
 	return -EINVAL;
 }
 
-/* The channel values of one frame line into st->vals: runs of plain decimals many at a time
- * (fmt_numrow_parse), other tokens one by one where they start (fast path; each must end at a
- * blank or the line's end); anything else is cut out and given to the general number parser
- * for the verdict. */
+/* The channel values of one frame line into st->vals, one token at a time where it starts (fast
+ * path; each must end at a blank or the line's end); anything else is cut out and given to the
+ * general number parser for the verdict. */
 static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *err)
 {
 	const char *limit = fmt_cursor_limit(&st->cur);
@@ -490,15 +491,7 @@ static int parse_values(fmt_reader *r, bvh_state *st, const char *p, fmt_error *
 			break;
 		if (k == st->nch)
 			return count_error(r, st, k, p, err);
-		const char *e;
-		size_t got = fmt_numrow_parse(p, limit, FMT_NUMROW_BLANKS, st->vals + k, st->nch - k,
-					      &e);
-		if (got) {
-			k += got;
-			p = e;
-			continue;
-		}
-		size_t n = fmt_fastfloat_prefix(p, limit, &st->vals[k]);
+		size_t n = num_fastfloat_prefix(p, limit, &st->vals[k]);
 		if (!n || (p[n] && !is_sep(p[n]))) {
 			n = 0;
 			while (p[n] && !is_sep(p[n]))
@@ -647,7 +640,9 @@ BVH_AVX2 static void bvh_fk_avx2(bvh_state *st, const double *sn0, const double 
 
 static int bvh_fk_avx2_available(void)
 {
-	return __builtin_cpu_supports("avx2") && fmt_numrow_available();
+	/* MOCAP_SIMD=off in the environment selects the scalar form (the tests run both) */
+	const char *e = getenv("MOCAP_SIMD");
+	return __builtin_cpu_supports("avx2") && !(e && strcmp(e, "off") == 0);
 }
 #else
 static void bvh_fk_avx2(bvh_state *st, const double *sn, const double *cs, double *pos)
@@ -703,3 +698,42 @@ const fmt_backend fmt_bvh_backend = {
 	.next = bvh_next,
 	.close = bvh_close,
 };
+
+/* The views of formats/bvh.h: the parsed hierarchy and the last frame's channel values. */
+static const bvh_state *bvh_of(const fmt_reader *r)
+{
+	return r->be == &fmt_bvh_backend ? r->state : NULL;
+}
+
+size_t fmt_bvh_channels(const fmt_reader *r)
+{
+	const bvh_state *st = bvh_of(r);
+	return st ? st->nch : 0;
+}
+
+double fmt_bvh_frame_time(const fmt_reader *r)
+{
+	const bvh_state *st = bvh_of(r);
+	return st ? st->frame_time : 0;
+}
+
+int fmt_bvh_joint_get(const fmt_reader *r, size_t i, fmt_bvh_joint *out)
+{
+	const bvh_state *st = bvh_of(r);
+	if (!st || i >= st->n)
+		return -EINVAL;
+	const bvh_joint *j = &st->j[i];
+	out->parent = j->parent;
+	out->is_end = j->is_end;
+	memcpy(out->offset, j->offset, sizeof(out->offset));
+	out->nch = j->nch;
+	memcpy(out->ch, j->ch, sizeof(out->ch));
+	out->ch_off = j->ch_off;
+	return 0;
+}
+
+const double *fmt_bvh_values(const fmt_reader *r)
+{
+	const bvh_state *st = bvh_of(r);
+	return st && st->frame ? st->vals : NULL;
+}

@@ -6,6 +6,7 @@ formats_tests = {
   'formats_bvh' : 'test_bvh.c',
   'formats_trc' : 'test_trc.c',
   'formats_kin' : 'test_kin.c',
+  'formats_skeleton_grammar' : 'test_skeleton_grammar.c',
 }
 foreach name, src : formats_tests
   exe = executable('test_' + name, src,
@@ -13,7 +14,7 @@ foreach name, src : formats_tests
     dependencies : [formats_dep, m_dep])
   test(name, exe, suite : ['formats'], env : test_env, timeout : 60)
   if name != 'formats_kin'
-    # the readers' AVX2 paths off (MOCAP_NUMROW=off): the scalar paths give the same answers
+    # BVH's AVX2 forward kinematics off (MOCAP_SIMD=off): the scalar path gives the same answers
     test(name + '_scalar', exe, suite : ['formats'], env : test_env_scalar, timeout : 60)
   endif
 endforeach
@@ -68,29 +69,10 @@ if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_
     depends : [client_exes['mocap-convert'], client_exes['mocap-clean']])
 endif
 
-test_fastfloat_exe = executable('test_formats_fastfloat', 'test_fastfloat.c',
-  include_directories : [root_inc, build_inc],
-  dependencies : [formats_dep, m_dep])
-test('formats_fastfloat', test_fastfloat_exe, suite : ['formats'], env : test_env, timeout : 120)
-# The same checks on the portable SWAR form of the inline parser (what non-SSE2 targets use).
-test_fastfloat_swar_exe = executable('test_formats_fastfloat_swar', 'test_fastfloat.c',
-  include_directories : [root_inc, build_inc],
-  c_args : ['-DFMT_FASTFLOAT_NO_SSE2'],
-  dependencies : [formats_dep, m_dep])
-test('formats_fastfloat_swar', test_fastfloat_swar_exe, suite : ['formats'], env : test_env,
-  timeout : 120)
-
 test_outfile_exe = executable('test_formats_outfile', 'test_outfile.c',
   include_directories : [root_inc, build_inc],
   dependencies : [formats_dep])
 test('formats_outfile', test_outfile_exe, suite : ['formats'], env : test_env)
-
-test_numrow_exe = executable('test_formats_numrow', 'test_numrow.c',
-  include_directories : [root_inc, build_inc],
-  dependencies : [formats_dep, m_dep])
-test('formats_numrow', test_numrow_exe, suite : ['formats'], env : test_env, timeout : 60)
-test('formats_numrow_off', test_numrow_exe, suite : ['formats'], env : test_env_scalar,
-  timeout : 60)
 
 # XDF (LabRecorder): every value ../shared/data/xdf/README.md states, clock sync, dejitter.
 test_xdf_exe = executable('test_formats_xdf', 'test_xdf.c',

@@ -11,6 +11,10 @@ for p in $PKGS; do
 		missing="$missing $p"
 	fi
 done
+# node and npm (the browser tests): Debian's nodejs and npm, unless a node and an npm are already
+# on PATH (e.g. a nodejs package from another repository, which conflicts with Debian's npm)
+command -v node >/dev/null 2>&1 || missing="$missing nodejs"
+command -v npm >/dev/null 2>&1 || missing="$missing npm"
 [ -z "$missing" ] && exit 0
 echo "mocapd: installing:$missing" >&2
 SUDO=""

@@ -14,7 +14,7 @@ import os from 'node:os';
 import { spawnSync } from 'node:child_process';
 import * as H from '../../tests/web/harness.mjs';
 
-H.skipWithoutBrowser();
+H.requireBrowser();
 
 // CPU ms used so far by our chromium (the chromium processes descending from `root`, this
 // script; other helpers' browsers are not counted): { main: the renderers' main threads, all:

@@ -8,3 +8,8 @@ if node_bench.found() and fs.exists('bench_draw.mjs')
   benchmark('web-draw', node_bench, args : [meson.current_source_dir() / 'bench_draw.mjs'],
     env : test_env, timeout : 300, depends : bench_web_deps)
 endif
+# the bridge under load (ten tabs): update rates and the daemon's latency against one tab
+if node_bench.found() and fs.exists('bench_load.mjs')
+  benchmark('web-load', node_bench, args : [meson.current_source_dir() / 'bench_load.mjs'],
+    env : test_env, timeout : 600, depends : bench_web_deps)
+endif

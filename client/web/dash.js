@@ -457,9 +457,10 @@
         u = performance.now(); P.g = u - t; t = u;
       }
     }
-    if (t - statsAt > 500) { statsAt = t; renderStats(); }
+    // the stats table: on the first redraw, then at most twice a second
+    if (!(M.drawn.h > 0) || t - statsAt > 500) { statsAt = t; renderStats(); }
   }
-  let statsAt = 0;
+  let statsAt = -Infinity;
   // Frame loop: draw when something changed; count draws per second.
   let fpsCount = 0, fpsT = performance.now();
   function loop() {

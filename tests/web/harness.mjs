@@ -100,15 +100,26 @@ function ensurePlaywright() {
   try {
     if (!fs.existsSync(mod)) {
       const r = spawnSync('npm', ['ci', '--no-audit', '--no-fund', '--loglevel=error'], { cwd: here, stdio: 'inherit' });
+      if (r.error) throw new Error('npm: ' + r.error.message + ' (apt-get install npm)');
       if (r.status !== 0) throw new Error('npm ci failed in ' + here);
     }
   } finally { fs.rmSync(lock, { recursive: true, force: true }); }
 }
 
-export function skipWithoutBrowser() {
+// What the browser tests need, or a failure (exit 1) naming the Debian package to install: a
+// missing browser fails the suite instead of quietly shrinking it.
+export function requireBrowser() {
   const exe = process.env.MOCAP_CHROMIUM || '/usr/bin/chromium';
-  if (!fs.existsSync(exe)) { console.log('SKIP: no ' + exe + ' (apt-get install chromium)'); process.exit(77); }
-  if (!fs.existsSync(bin('mocap-web'))) { console.log('SKIP: mocap-web not built (libwebsockets-dev missing)'); process.exit(77); }
+  const missing = [];
+  if (!fs.existsSync(exe)) missing.push(`no ${exe}: apt-get install chromium (or set MOCAP_CHROMIUM)`);
+  if (!fs.existsSync(bin('mocap-web'))) missing.push('mocap-web not built: apt-get install libwebsockets-dev, then meson setup --reconfigure');
+  if (spawnSync('npm', ['--version']).status !== 0 && !fs.existsSync(path.join(path.dirname(new URL(import.meta.url).pathname), 'node_modules', 'playwright-core')))
+    missing.push('no npm (to install playwright-core): apt-get install npm');
+  if (missing.length) {
+    for (const m of missing) console.log('FAIL ' + m + ' (tools/deps.sh installs it)');
+    console.log(`0 passed, ${missing.length} failed`);
+    process.exit(1);
+  }
 }
 
 export async function browser() {

@@ -1,6 +1,7 @@
 # tests/web/: mocap-web and the HTML report. The C unit test needs nothing else; the browser
 # tests need node, Debian's chromium and playwright-core (npm ci into tests/web/node_modules on
-# first run, from package-lock.json). They skip (77) without chromium or without mocap-web.
+# first run, from package-lock.json). Without node, chromium, npm or mocap-web they FAIL naming
+# the Debian package to install (tools/deps.sh installs them all): the suite never quietly shrinks.
 test('web-client', executable('test_web_client', 'test_web_client.c',
     meson.project_source_root() / 'client' / 'web_client.c',
     include_directories : [root_inc, build_inc], dependencies : [jansson_dep]),
@@ -22,5 +23,8 @@ foreach name, script : web_tests
   if node.found() and fs.exists(script)
     test(name, node, args : [meson.current_source_dir() / script],
       suite : ['web'], env : test_env, timeout : name == 'web-load' ? 600 : 240, depends : web_deps, is_parallel : false)
+  elif fs.exists(script)
+    test(name, find_program('sh'), args : ['-c', 'echo "FAIL ' + name + ': node not found: apt-get install nodejs npm (tools/deps.sh)"; exit 1'],
+      suite : ['web'])
   endif
 endforeach

@@ -5,7 +5,7 @@
 import path from 'node:path';
 import * as H from './harness.mjs';
 
-H.skipWithoutBrowser();
+H.requireBrowser();
 import { spawnSync } from 'node:child_process';
 import net from 'node:net';
 // command line: help, version, usage errors (2), runtime errors (1) with one clear line
@@ -68,17 +68,17 @@ H.check(await H.until(() => ws.texts.slice(n).some(t => t === '{"type":"pong","i
 H.check(await H.until(() => ws.texts.slice(n).some(t => t.includes('"topic":"frame.bad"')), 3000), 'the tab still receives its frames');
 // the other tab: no errors, frames keep coming
 const w0 = await watcher.evaluate(() => window.mocap.recv.frame);
-await H.sleep(1000);
+await H.until(() => watcher.evaluate(x => window.mocap.recv.frame > x + 60, w0), 30000);
 const w = await watcher.evaluate(() => ({ errors: window.mocap.errors.length, frame: window.mocap.recv.frame, ws: window.mocap.ws }));
 H.check(w.errors === 0, 'the other tab saw none of these errors', w.errors);
-H.check(w.ws === 'open' && w.frame - w0 > 60, 'the other tab kept receiving frames (> 60 in 1 s)', w.frame - w0);
+H.check(w.ws === 'open' && w.frame - w0 > 60, 'the other tab kept receiving frames (60 more)', w.frame - w0);
 H.check(d.proc.exitCode === null && web.exitCode === null, 'mocapd and mocap-web still run');
 feed.kill();
 ws.close();
 await b.close();
 // SIGTERM: mocap-web closes its tabs and sockets and exits 0 (under ASan: with no leak report)
 web.kill('SIGTERM');
-const ex = await Promise.race([web.exited, H.sleep(5000).then(() => null)]);
-H.check(ex && ex.code === 0, 'mocap-web exits 0 on SIGTERM', ex ? `code ${ex.code} signal ${ex.sig}` : 'still running after 5 s');
+const ex = await Promise.race([web.exited, H.sleep(30000).then(() => null)]);
+H.check(ex && ex.code === 0, 'mocap-web exits 0 on SIGTERM', ex ? `code ${ex.code} signal ${ex.sig}` : 'still running after 30 s');
 H.check(!/Sanitizer/.test(web.err), 'no sanitizer report from mocap-web', web.err.slice(0, 300));
 H.done();

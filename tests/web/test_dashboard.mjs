@@ -8,7 +8,7 @@ import path from 'node:path';
 import fs from 'node:fs';
 import * as H from './harness.mjs';
 
-H.skipWithoutBrowser();
+H.requireBrowser();
 const d = new H.Daemon({ idle_timeout_s: 2 });
 await d.ready();
 const web = await d.web();
@@ -25,8 +25,10 @@ const M = () => page.evaluate(() => JSON.parse(JSON.stringify({ recv: mocap.recv
   bridge: mocap.bridge, errors: mocap.errors })));
 
 // 1. every panel receives data: wait for a full SDFT window (4 s) and some spectrum rows
-await H.until(async () => { const m = await M(); return m.recv.spectrum > 15 && m.recv.settled > 50; }, 20000);
-await H.sleep(600);
+await H.until(async () => { const m = await M(); return m.recv.spectrum > 15 && m.recv.settled > 50 && m.recv.stats > 0; }, 20000);
+// a redraw after all of that arrived
+const d0 = await page.evaluate(() => mocap.draws);
+await H.until(() => page.evaluate(x => mocap.draws > x + 1, d0), 10000);
 let m = await M();
 H.check(m.stream === 'sig', 'the page picked the stream', m.stream);
 for (const k of ['stream', 'frame', 'settled', 'bands', 'spectrum', 'event', 'stats'])
@@ -39,11 +41,11 @@ H.check(m.events.some(e => e.kind === 'start'), 'event log shows the stream star
 await page.screenshot({ path: path.join(H.ART, 'dashboard.png'), fullPage: true });
 
 // drawing rate while the stream runs at 120 Hz x 20 markers: rAF-driven redraws per second
-const fpsSamples = [];
-for (let i = 0; i < 4; i++) { await H.sleep(1000); fpsSamples.push((await M()).fps); }
+const dr0 = await page.evaluate(() => mocap.draws);
+const redrew = await H.until(() => page.evaluate(x => mocap.draws >= x + 20 ? mocap.draws - x : 0, dr0), 20000);
 const perDraw = await page.evaluate(() => mocap.benchDraw(30));
-console.log(`# drawing: ${fpsSamples.join(', ')} redraws/s (rAF), full redraw ${perDraw.toFixed(2)} ms`);
-H.check(Math.max(...fpsSamples) > 0, 'the page redraws while data arrives', fpsSamples.join(','));
+console.log(`# drawing: ${(await M()).fps} redraws/s (rAF), full redraw ${perDraw.toFixed(2)} ms (bench/web: web-draw measures it)`);
+H.check(redrew >= 20, 'the page redraws while data arrives (20 more redraws)', redrew);
 
 // 2. another marker: the daemon's spectrum subscription moves
 const before = d.ctl('streams').streams.find(s => s.stream === 'sig');

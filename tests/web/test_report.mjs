@@ -7,7 +7,7 @@ import fs from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import * as H from './harness.mjs';
 
-H.skipWithoutBrowser();
+H.requireBrowser();
 const dir = H.tmpDir('mocap-report-');
 const csv = path.join(dir, 'signer.csv');
 let r = spawnSync(H.bin('mocap-synth'), ['--duration', '20', '--markers', '12', '--gaps', '--seed', '5', '-o', csv], { encoding: 'utf8' });
@@ -48,8 +48,9 @@ await page.screenshot({ path: path.join(H.ART, 'report.png'), fullPage: true });
 
 // any marker: choose another, all panels redraw
 const other = await page.evaluate(() => { const s = document.getElementById('marker'); return s.options[s.options.length - 1].value; });
+const draws0 = await page.evaluate(() => mocap.draws);
 await page.selectOption('#marker', other);
-await H.sleep(300);
+await H.until(() => page.evaluate(d0 => mocap.draws > d0, draws0), 10000);
 m = await M();
 H.check(m.marker !== 'LeftHand' && ['a', 'b', 'c', 'd', 'e', 'f', 'g'].every(p => m.drawn[p] > 0), `another marker (${m.marker}) draws every panel`);
 await page.screenshot({ path: path.join(H.ART, 'report-other.png'), fullPage: true });

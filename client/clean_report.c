@@ -51,6 +51,7 @@ typedef struct report {
 	size_t *mean_n;                /* per marker: rows summed */
 	json_t *events;
 	uint64_t filled;
+	bvec fil;                      /* live frames: 1 where the sample was gap-filled */
 } report;
 
 static int grow(void **v, size_t *cap, size_t need, size_t size)
@@ -102,6 +103,13 @@ static void on_frame(void *ud, const dsp_frame_out *f)
 		fput(r, &r->racc, f->raw_accel, n);
 		for (size_t m = 0; m < n; m++)
 			r->filled += f->filled[m] != 0;
+		if (grow((void **)&r->fil.v, &r->fil.cap, r->fil.n + n, 1) < 0) {
+			r->oom = 1;
+			return;
+		}
+		for (size_t m = 0; m < n; m++)
+			r->fil.v[r->fil.n + m] = f->filled && f->filled[m];
+		r->fil.n += n;
 	} else {
 		dput(r, &r->st, f->t);
 		fput(r, &r->spos, f->pos, 3 * n);
@@ -186,7 +194,7 @@ static void report_free(report *r)
 	free(r->lt.v); free(r->st.v); free(r->bt.v); free(r->spt.v);
 	free(r->pos.v); free(r->raw.v); free(r->spd.v); free(r->rspd.v); free(r->acc.v); free(r->racc.v);
 	free(r->spos.v); free(r->sspd.v); free(r->sacc.v);
-	free(r->r2.v); free(r->probe.v);
+	free(r->r2.v); free(r->probe.v); free(r->fil.v);
 	if (r->levels)
 		for (size_t m = 0; m < r->nm; m++)
 			free(r->levels[m].v);
@@ -210,6 +218,7 @@ static int reserve(report *r, uint64_t frames)
 		rc |= grow((void **)&three[i]->v, &three[i]->cap, n * nm * 3, sizeof(float));
 	for (size_t i = 0; i < 6; i++)
 		rc |= grow((void **)&one[i]->v, &one[i]->cap, n * nm, sizeof(float));
+	rc |= grow((void **)&r->fil.v, &r->fil.cap, n * nm, 1);
 	return rc ? -ENOMEM : 0;
 }
 
@@ -287,7 +296,10 @@ const char *clean_report_web_root(void)
 	return MOCAP_WEB_SRCDIR;
 }
 
-static json_t *stream_info(const dsp_engine_info *in, const char *stream, const char *units)
+/* The stream description as the live page gets it, plus "parents" ({marker: parent marker},
+ * as in the ingest stream message) when the file has a hierarchy (parents may be NULL). */
+static json_t *stream_info(const dsp_engine_info *in, const char *stream, const char *units,
+			   const int *parents)
 {
 	json_t *o = json_pack("{s:i,s:s,s:s,s:f,s:s,s:i,s:I,s:I,s:{s:I,s:s},s:f,s:I,s:I}", "v", 1,
 			      "type", "stream", "stream", stream, "rate", in->rate, "units", units,
@@ -312,12 +324,19 @@ static json_t *stream_info(const dsp_engine_info *in, const char *stream, const 
 		json_object_set_new(o, "cutoff_hz", fc);
 		json_object_set_new(o, "delay_s", dl);
 		json_object_set_new(o, "probes_hz", pr);
+		json_t *pa = parents ? json_object() : NULL;
+		for (size_t m = 0; pa && m < in->n_markers; m++)
+			if (parents[m] >= 0 && (size_t)parents[m] < in->n_markers)
+				json_object_set_new(pa, in->markers[m],
+						    json_string(in->markers[parents[m]]));
+		if (pa)
+			json_object_set_new(o, "parents", pa);
 	}
 	return o;
 }
 
 static int write_html(FILE *f, const report *r, const dsp_engine_info *in, const char *stream,
-		      const char *root, char *err, size_t errlen)
+		      const int *parents, const char *root, char *err, size_t errlen)
 {
 	const size_t JF = JSON_COMPACT | JSON_ESCAPE_SLASH;   /* "</script>" can never appear */
 	fprintf(f, "<!doctype html>\n<!-- mocap report: written by mocap-clean --report; data and "
@@ -327,7 +346,7 @@ static int write_html(FILE *f, const report *r, const dsp_engine_info *in, const
 	if (rc < 0)
 		return rc;
 	fprintf(f, "</style></head><body>\n<script>window.MOCAP_REPORT={\"stream\":");
-	json_t *info = stream_info(in, stream, "mm");
+	json_t *info = stream_info(in, stream, "mm", parents);
 	if (!info)
 		return fail(err, errlen, -ENOMEM, "out of memory");
 	json_dumpf(info, f, JF);
@@ -344,6 +363,7 @@ static int write_html(FILE *f, const report *r, const dsp_engine_info *in, const
 	key_b64(f, "raw_speed", r->rspd.v, r->rspd.n * sizeof(float), 1);
 	key_b64(f, "accel", r->acc.v, r->acc.n * sizeof(float), 1);
 	key_b64(f, "raw_accel", r->racc.v, r->racc.n * sizeof(float), 1);
+	key_b64(f, "filled", r->fil.v, r->fil.n, 1);
 	fprintf(f, "},\"settled\":{\"n\":%zu", ns);
 	key_b64(f, "t", r->st.v, ns * sizeof(double), 1);
 	key_b64(f, "pos", r->spos.v, r->spos.n * sizeof(float), 1);
@@ -395,6 +415,7 @@ static int write_html(FILE *f, const report *r, const dsp_engine_info *in, const
 	json_dumpf(r->events, f, JF);
 	fprintf(f, "};</script>\n<script>\n");
 	if ((rc = inline_file(f, root, "plot.js", err, errlen)) < 0 ||
+	    (fprintf(f, "</script>\n<script>\n"), rc = inline_file(f, root, "body3d.js", err, errlen)) < 0 ||
 	    (fprintf(f, "</script>\n<script>\n"), rc = inline_file(f, root, "dash.js", err, errlen)) < 0)
 		return rc;
 	fprintf(f, "</script>\n</body></html>\n");
@@ -465,7 +486,7 @@ int clean_report_write(const char *out_path, const clean_report_opts *o, const p
 		rc = fail(err, errlen, -errno, "%s: %s", out_path, strerror(errno));
 		goto done;
 	}
-	rc = write_html(f, &r, dsp_engine_info_get(e), o->stream, root, err, errlen);
+	rc = write_html(f, &r, dsp_engine_info_get(e), o->stream, in->parents, root, err, errlen);
 	int cr = fmt_outfile_close(f, tmp, out_path, rc == 0);
 	if (cr < 0 && rc == 0)
 		rc = fail(err, errlen, cr, "%s: %s", out_path, cr == -EIO ? "write error" :

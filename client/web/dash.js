@@ -31,7 +31,7 @@
       const cap = this.cap = frames || Math.max(2, Math.round(HISTORY_S * info.rate));
       const F = n => new Float32Array(n).fill(NaN);
       this.live = { n: 0, cap, t: new Float64Array(cap), pos: F(cap * nm * 3), raw: F(cap * nm * 3),
-        spd: F(cap * nm), rspd: F(cap * nm), acc: F(cap * nm), racc: F(cap * nm) };
+        spd: F(cap * nm), rspd: F(cap * nm), acc: F(cap * nm), racc: F(cap * nm), fil: new Uint8Array(cap * nm) };
       this.set = { n: 0, cap, t: new Float64Array(cap), pos: F(cap * nm * 3), spd: F(cap * nm), acc: F(cap * nm) };
       const bcap = this.bcap = REPORT ? Math.max(1, REPORT.bands.n) : Math.max(2, Math.ceil(HISTORY_S * info.rate / (info.bands_every || 12)));
       this.bands = { n: 0, cap: bcap, t: new Float64Array(bcap), r2: F(bcap * nm * 3), probe: F(bcap * nm * 3) };
@@ -52,7 +52,11 @@
       };
       const put1 = (dst, arr) => { for (let m = 0; m < nm; m++) { const v = arr ? arr[m] : null; dst[s * nm + m] = v == null ? NaN : v; } };
       put3(L.pos, msg.pos); put1(L.spd, msg.speed); put1(L.acc, msg.accel);
-      if (L === this.live) { put3(L.raw, msg.raw); put1(L.rspd, msg.raw_speed); put1(L.racc, msg.raw_accel); }
+      if (L === this.live) {
+        put3(L.raw, msg.raw); put1(L.rspd, msg.raw_speed); put1(L.racc, msg.raw_accel);
+        const fl = msg.filled;
+        for (let m = 0; m < nm; m++) L.fil[s * nm + m] = fl && fl[m] ? 1 : 0;
+      }
       L.n++;
     }
     band(msg) {
@@ -112,8 +116,19 @@
       el('label', {}, 'class ', el('select', { id: 'cls' })),
       el('label', {}, 'window ', el('select', { id: 'win' })),
       REPORT ? el('label', {}, 'view end ', el('input', { id: 'viewend', type: 'range', min: '0', max: '1000', value: '1000' })) : '',
+      REPORT ? el('button', { id: 'play', type: 'button' }, 'play') : '',
+      REPORT ? el('span', { id: 'tnow' }, '') : '',
       el('span', { id: 'conn', class: 'conn' }, REPORT ? 'offline report' : 'connecting…'));
+    const sel = (id, opts) => { const e = el('select', { id }); for (const [v, t] of opts) e.append(el('option', { value: v }, t)); return e; };
     const grid = el('main', {},
+      panel('pi', '(i) The body in 3D',
+        'Every marker of the frame (report: at the view end; live: the newest), grey dots the raw input, lines the skeleton. Drag to turn, wheel to zoom, double-click to reset; click a marker to choose it. Rings: gap-filled samples; missing markers are not drawn.',
+        el('div', { class: 'ctl3d' },
+          el('label', {}, 'tier ', sel('b3tier', [['live', 'live'], ['settled', 'settled']])),
+          el('label', {}, 'colour ', sel('b3col', [['class', 'class'], ['speed', 'speed'], ['r2', 'region-2 RMS']])),
+          el('label', {}, 'up ', sel('b3up', [['auto', 'auto'], ['y', 'Y-up'], ['z', 'Z-up'], ['-y', 'Y-down'], ['-z', 'Z-down']])),
+          el('label', {}, el('input', { id: 'b3raw', type: 'checkbox', checked: '' }), ' raw')),
+        cv('pi-c', 'plot body')),
       panel('pa', '(a) Position per axis: raw vs live vs settled',
         'Grey: the input as received (gaps filled). Blue: live tier (causal filter, lags by its group delay). Orange: settled tier (zero-phase, arrives L frames later).',
         cv('pa-x', 'plot small'), cv('pa-y', 'plot small'), cv('pa-z', 'plot small')),
@@ -131,7 +146,20 @@
     $('win').value = REPORT ? 'all' : '20';
     $('win').onchange = () => { winS = $('win').value; dirty = true; };
     if (REPORT) $('viewend').oninput = () => { viewEnd = +$('viewend').value / 1000; dirty = true; };
+    if (REPORT) $('viewend').onchange = $('viewend').oninput;
     $('stream').onchange = () => chooseStream($('stream').value);
+    body = new Body3D.View($('pi-c'), i => chooseMarker(i), () => { dirtyI = true; });
+    $('b3tier').onchange = () => { dirtyI = true; };
+    $('b3col').onchange = () => { body.colour = $('b3col').value; dirtyI = true; };
+    $('b3up').onchange = () => { body.up = $('b3up').value; body.ext = 0; dirtyI = true; };
+    $('b3raw').onchange = () => { body.showRaw = $('b3raw').checked; dirtyI = true; };
+    if (REPORT) $('play').onclick = () => setPlaying(!playing);
+    // panel (g): the full name and value of the bar under the pointer
+    $('pg-c').addEventListener('mousemove', e => {
+      const st = stores[cur], r = e.target.getBoundingClientRect(), i = Plot.barAt(e.target, e.clientX - r.left);
+      const t = st && i >= 0 ? `${st.info.markers[i]}: ${V && V.vals[i] === V.vals[i] ? (+V.vals[i]).toPrecision(3) + ' mm' : 'no data'}` : '';
+      if (e.target.title !== t) e.target.title = t;
+    });
     $('marker').onchange = () => chooseMarker(+$('marker').value);
     for (const c of CLASSES) $('cls').append(el('option', { value: c }, c));
     $('cls').onchange = () => {
@@ -149,6 +177,7 @@
   // dirty: redraw everything; dirtyT: the time-series panels (a-c) got frames; dirtyB: bands or
   // spectrum rows (d-g, 10 per second) arrived.
   let cur = null, marker = 0, dirty = true, dirtyT = false, dirtyB = false, ws = null, ctlId = 0;
+  let body = null, dirtyI = false, playing = false, playAt = 0;   // panel (i); the report's player
   const pending = {};
 
   function logEvent(kind, stream, detail, seq) {
@@ -176,6 +205,7 @@
 
   function fillMarkers() {
     const st = stores[cur], sel = $('marker');
+    if (body.info !== st.info) body.setStream(st.info);
     sel.textContent = '';
     st.info.markers.forEach((n, i) => sel.append(el('option', { value: i }, `${n} (${st.info.classes[i]})`)));
     // Default: a hand or wrist marker, the most lively in the seed's figures.
@@ -318,7 +348,7 @@
   // Panels on screen (IntersectionObserver; panel ids are 'p' + letter): the others are not
   // redrawn until they scroll into view. Spectrum rows are subscribed only while panel (d) or
   // (e) is on screen and the tab is visible.
-  const onScreen = { a: true, b: true, c: true, d: true, e: true, f: true, g: true, h: true };
+  const onScreen = { a: true, b: true, c: true, d: true, e: true, f: true, g: true, h: true, i: true };
   function watchVisibility() {
     const update = () => {
       const w = !document.hidden && (onScreen.d || onScreen.e);
@@ -420,7 +450,7 @@
   }
 
   // Panels drawn, with the script time of each at the last redraw (ms) in M.panelMs.
-  M.panelMs = { a: 0, b: 0, c: 0, d: 0, e: 0, f: 0, g: 0 };
+  M.panelMs = { a: 0, b: 0, c: 0, d: 0, e: 0, f: 0, g: 0, i: 0 };
   const on = p => onScreen[p] && (!M.skip || !M.skip.includes(p));   // M.skip: panels left out (profiling)
 
   function draw(parts) {
@@ -430,6 +460,7 @@
     timeRange(st.live);
     const t0 = winT0, t1 = winT1;
     let t = performance.now(), u;
+    if ((all || parts.t || parts.i) && on('i')) { M.drawn.i = drawBody(st, v); u = performance.now(); P.i = u - t; t = u; }
     if (all || parts.t) {
       if (on('a')) {
         M.drawn.a = Plot.lines(v.cv.a[0], t0, t1, v.a[0]) + Plot.lines(v.cv.a[1], t0, t1, v.a[1]) + Plot.lines(v.cv.a[2], t0, t1, v.a[2]);
@@ -461,12 +492,79 @@
     if (!(M.drawn.h > 0) || t - statsAt > 500) { statsAt = t; renderStats(); }
   }
   let statsAt = -Infinity;
+
+  // Panel (i): the frame to show. Report: the live-tier instant at the view end (the time
+  // slider), live: the newest of the chosen tier; raw input and gap-filled flags of the same
+  // instant from the live ring. BF is reused: a redraw allocates nothing.
+  const BF = { pos: null, off: 0, raw: null, roff: 0, fil: null, foff: 0, spd: null, soff: 0, r2: null, sel: 0, t: null, tier: 'live' };
+  // the ring index (absolute) of the newest sample at or before time t; -1 none
+  function atOrBefore(R, t) {
+    let a = Math.max(0, R.n - R.cap), b = R.n;
+    if (b === a || R.t[a % R.cap] > t) return -1;
+    while (b - a > 1) { const m = (a + b) >> 1; if (R.t[m % R.cap] <= t) a = m; else b = m; }
+    return a;
+  }
+  function bodyTime(st) {
+    const L = st.live;
+    if (!L.n) return null;
+    const last = L.t[(L.n - 1) % L.cap], first = L.t[Math.max(0, L.n - L.cap) % L.cap];
+    return REPORT ? first + (last - first) * viewEnd : last;
+  }
+  function drawBody(st, v) {
+    const nm = st.nm, L = st.live, S = st.set, tier = $('b3tier').value;
+    let T = bodyTime(st);
+    const R = tier === 'settled' ? S : L;
+    let k = T == null ? -1 : REPORT ? atOrBefore(R, T) : R.n - 1;
+    if (k >= 0 && tier === 'settled') T = S.t[k % S.cap];
+    const kl = T == null ? -1 : tier === 'settled' ? atOrBefore(L, T) : k;
+    BF.tier = tier; BF.sel = marker; BF.t = k >= 0 ? R.t[k % R.cap] : T;
+    if (k < 0) { BF.pos = null; return body.draw(BF); }
+    const sr = k % R.cap;
+    BF.pos = R.pos; BF.off = sr * nm * 3; BF.spd = R.spd; BF.soff = sr * nm;
+    if (kl >= 0 && L.t[kl % L.cap] === BF.t) {
+      const sl = kl % L.cap;
+      BF.raw = L.raw; BF.roff = sl * nm * 3; BF.fil = L.fil; BF.foff = sl * nm;
+    } else { BF.raw = null; BF.fil = null; }
+    const r2 = REPORT ? st.r2mean : st.r2now, vals = v.r2b || (v.r2b = new Float64Array(nm));
+    for (let m = 0; m < nm; m++) vals[m] = (r2[m * 3] + r2[m * 3 + 1] + r2[m * 3 + 2]) / 3;
+    BF.r2 = vals;
+    return body.draw(BF);
+  }
+  // the report's player: the view end moves at real time; at the end it stops
+  function setPlaying(on) {
+    const st = stores[cur];
+    if (!REPORT || !st) return;
+    if (on && viewEnd >= 0.9999) { viewEnd = 0; $('viewend').value = 0; }
+    playing = on;
+    playAt = performance.now();
+    $('play').textContent = on ? 'pause' : 'play';
+    M.playing = on;
+  }
+  function playStep(now) {
+    const st = stores[cur], L = st && st.live;
+    if (!playing || !L || L.n < 2) return;
+    const dur = L.t[(L.n - 1) % L.cap] - L.t[0];
+    viewEnd = Math.min(1, viewEnd + (now - playAt) / 1000 / (dur > 0 ? dur : 1));
+    playAt = now;
+    $('viewend').value = Math.round(viewEnd * 1000);
+    if (viewEnd >= 1) setPlaying(false);
+    if (winS === 'all') dirtyI = true; else dirty = true;
+  }
+  function showTime() {
+    const st = stores[cur];
+    if (!REPORT || !st) return;
+    const T = bodyTime(st);
+    const s = T == null ? '' : 't = ' + T.toFixed(2) + ' s';
+    if ($('tnow').textContent !== s) $('tnow').textContent = s;
+  }
   // Frame loop: draw when something changed; count draws per second.
   let fpsCount = 0, fpsT = performance.now();
   function loop() {
-    if (dirty || dirtyT || dirtyB) {
-      draw(dirty ? null : { t: dirtyT, b: dirtyB });
-      dirty = dirtyT = dirtyB = false;
+    if (playing) playStep(performance.now());
+    if (dirty || dirtyT || dirtyB || dirtyI) {
+      draw(dirty ? null : { t: dirtyT, b: dirtyB, i: dirtyI });
+      if (REPORT) showTime();
+      dirty = dirtyT = dirtyB = dirtyI = false;
       M.draws++; fpsCount++;
     }
     const now = performance.now();
@@ -493,6 +591,26 @@
     return L && L.n ? L.t[(L.n - 1) % L.cap] - L.t[Math.max(0, L.n - L.cap) % L.cap] : 0;
   };
   M.control = control;
+  // panel (i) for tests: the projection of the last draw, a marker's screen position (CSS px in
+  // the canvas, null when not drawn), the markers drawn and those drawn as gap-filled
+  M.body3d = () => {
+    const v = body.view, on = [], filled = [];
+    for (let m = 0; m < body.nm; m++) { if (body.on[m]) on.push(body.info.markers[m]); if (body.on[m] === 2) filled.push(body.info.markers[m]); }
+    return { yaw: v.yaw, pitch: v.pitch, zoom: v.zoom, up: v.up, s: v.s, cx: v.cx, cy: v.cy, c: Array.from(v.c), R: Array.from(v.R),
+      w: v.w, h: v.h, dpr: v.dpr, drawn: on, filled, t: BF.t, tier: BF.tier };
+  };
+  M.bodyScreen = name => { const m = body.info.markers.indexOf(name); return m >= 0 && body.on[m] ? [body.sx[m], body.sy[m]] : null; };
+  M.setViewEnd = u => { viewEnd = u; if (REPORT) $('viewend').value = Math.round(u * 1000); dirty = true; };
+  M.animateBody = ms => new Promise(res => {   // benchmark: panel (i) alone on every animation frame
+    const t0 = performance.now(), st = stores[cur], v = view(st);
+    let n = 0;
+    const step = () => {
+      drawBody(st, v); n++;
+      const t = performance.now() - t0;
+      if (t < ms) requestAnimationFrame(step); else res(n * 1000 / t);
+    };
+    requestAnimationFrame(step);
+  });
   M.chooseMarker = name => { const i = stores[cur].info.markers.indexOf(name); if (i >= 0) chooseMarker(i); return i; };
   M.setCutoff = v => { $('cutoff').value = v; cutoffInput(); };
   M.send = text => ws.send(text);
@@ -521,6 +639,7 @@
     L.t.set(b64(R.frames.t, Float64Array));
     for (const [k, f] of [['pos', 'pos'], ['raw', 'raw'], ['spd', 'speed'], ['rspd', 'raw_speed'], ['acc', 'accel'], ['racc', 'raw_accel']])
       L[k].set(b64(R.frames[f], Float32Array));
+    if (R.frames.filled) L.fil.set(b64(R.frames.filled, Uint8Array));
     const S = st.set;
     S.n = R.settled.n;
     S.t.set(b64(R.settled.t, Float64Array));

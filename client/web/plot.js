@@ -62,7 +62,7 @@ const Plot = (() => {
     g.fillStyle = '#222';
     g.textBaseline = 'alphabetic';
     g.textAlign = 'left';
-    if (o.title) g.fillText(o.title, PAD.l, 14);
+    if (o.title) g.fillText(o.series ? fitText(g, o.title, w - PAD.l - PAD.r - legendWidth(g, o.series) - 8) : o.title, PAD.l, 14);
     g.textAlign = 'center';
     if (o.xlabel) g.fillText(o.xlabel, PAD.l + (w - PAD.l - PAD.r) / 2, h - 4);
     if (o.ylabel) {
@@ -72,6 +72,12 @@ const Plot = (() => {
       g.fillText(o.ylabel, 0, 0);
       g.restore();
     }
+  }
+
+  function legendWidth(g, series) {
+    let x = 0;
+    for (let i = 0; i < series.length; i++) x += g.measureText(series[i].name).width + 22;
+    return x;
   }
 
   function legend(g, w, series) {
@@ -456,18 +462,43 @@ const Plot = (() => {
 
   // ---------- bars ----------
 
+  /* s shortened from the middle ("LeftHa…dex1") to fit maxW pixels in g's font; whole if it fits. */
+  function fitText(g, s, maxW) {
+    if (g.measureText(s).width <= maxW) return s;
+    let a = Math.ceil(s.length / 2), b = s.length - a;   // keep s[0, a) and s[s.length - b, end)
+    while (a + b > 1) {
+      if (a >= b) a--; else b--;
+      const t = s.slice(0, a) + '…' + s.slice(s.length - b);
+      if (g.measureText(t).width <= maxW) return t;
+    }
+    return '…';
+  }
+  const BAR_FONT = '10px system-ui, sans-serif', BAR_LABEL_MAX = 96;
+
+  /* The height (CSS px) under the bars that their rotated labels need: the longest name, at most
+   * BAR_LABEL_MAX (longer ones are shortened from the middle). Once per options object. */
+  function barLabelSpace(g, o) {
+    if (o._lh !== undefined) return o._lh;
+    g.font = BAR_FONT;
+    let mx = 0;
+    for (let i = 0; i < o.labels.length; i++) mx = Math.max(mx, g.measureText(o.labels[i]).width);
+    return (o._lh = Math.min(BAR_LABEL_MAX, Math.ceil(mx)) + 8);
+  }
+
   function barLabels(g, w, h, o) {
     const n = o.labels.length, bw = (w - PAD.l - PAD.r) / Math.max(1, n);
-    if (bw < 9) return;
+    const lh = barLabelSpace(g, o), hb = h - Math.max(0, lh - PAD.b);
+    // every k-th label when the bars are narrower than a line of text (hover names every bar)
+    const k = Math.max(1, Math.ceil(11 / bw));
     g.fillStyle = '#333';
-    g.font = '9px system-ui, sans-serif';
+    g.font = BAR_FONT;
     g.textAlign = 'right';
     g.textBaseline = 'middle';
-    for (let i = 0; i < n; i++) {
+    for (let i = 0; i < n; i += k) {
       g.save();
-      g.translate(PAD.l + i * bw + bw / 2 + 3, h - PAD.b + 3);
+      g.translate(PAD.l + i * bw + bw / 2, hb - PAD.b + 4);
       g.rotate(-Math.PI / 2);
-      g.fillText(o.labels[i].slice(0, 8), 0, -3);
+      g.fillText(fitText(g, o.labels[i], lh - 8), 0, 0);
       g.restore();
     }
   }
@@ -475,8 +506,9 @@ const Plot = (() => {
   /* Bars: one per o.labels entry, values (NaN = none) on a log axis; o.highlight: the index drawn
    * in orange. Returns the bars drawn. */
   function bars(cv, values, o) {
-    const f = fit(cv), g = f.g, w = f.w, h = f.h;
+    const f = fit(cv), g = f.g, w = f.w;
     base(cv, f, o, barLabels);
+    const h = f.h - Math.max(0, barLabelSpace(g, o) - PAD.b);   // the labels' room below
     let mx = -Infinity, mn = Infinity;
     for (let i = 0; i < values.length; i++) { const v = values[i]; if (v > 0) { if (v > mx) mx = v; if (v < mn) mn = v; } }
     if (!(mx > 0)) { mx = 1; mn = 0.1; }
@@ -493,8 +525,15 @@ const Plot = (() => {
       g.fillRect(PAD.l + i * bw + bw * 0.1, y, bw * 0.8, PAD.t + ph - y);
       drawn++;
     }
+    cv._barW = bw; cv._barN = o.labels.length;
     return drawn;
   }
 
-  return { lines, spectrum, bars, Heatmap, PAD, HEAT_BAR, size: cv => { fit(cv); return [cv._w, cv._h]; } };
+  /* The bar under x (CSS px in the canvas) at the last bars() draw, or -1. */
+  function barAt(cv, x) {
+    const i = Math.floor((x - PAD.l) / cv._barW);
+    return cv._barW > 0 && i >= 0 && i < cv._barN ? i : -1;
+  }
+
+  return { lines, spectrum, bars, barAt, fitText, Heatmap, PAD, HEAT_BAR, size: cv => { fit(cv); return [cv._w, cv._h]; } };
 })();

@@ -13,6 +13,7 @@ web_tests = {
   'web-report' : 'test_report.mjs',
   'web-load' : 'test_load.mjs',
   'web-badinput' : 'test_badinput.mjs',
+  'web-body3d' : 'test_body3d.mjs',
 }
 web_deps = [mocapd_exe]
 foreach n, e : client_exes

@@ -14,7 +14,7 @@ await d.ready();
 const web = await d.web();
 const file = d.synth(path.join(d.dir, 'signer.csv'), ['--duration', '120', '--markers', '20', '--seed', '3']);
 const b = await H.browser();
-const page = await b.newPage({ viewport: { width: 1400, height: 1750 } });
+const page = await b.newPage({ viewport: { width: 1400, height: 2000 } });
 const pageErrors = [];
 page.on('pageerror', e => pageErrors.push(e.message));
 await page.goto(web.url);
@@ -33,7 +33,7 @@ let m = await M();
 H.check(m.stream === 'sig', 'the page picked the stream', m.stream);
 for (const k of ['stream', 'frame', 'settled', 'bands', 'spectrum', 'event', 'stats'])
   H.check(m.recv[k] > 0, `received ${k} messages`, m.recv[k]);
-for (const p of ['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h'])
+for (const p of ['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h', 'i'])
   H.check(m.drawn[p] > 0, `panel (${p}) drew data`, m.drawn[p]);
 const ink = await page.evaluate(() => mocap.heatInk());
 H.check(ink > 0.2, 'heatmap canvas is not blank (fraction of inked pixels > 0.2)', ink.toFixed(3));
@@ -62,6 +62,24 @@ await H.until(async () => (await M()).recv.spectrum > nSpec + 3, 3000);
 m = await M();
 H.check(m.marker === other && m.recv.spectrum > nSpec, 'spectrum rows of the new marker arrive', m.recv.spectrum - nSpec);
 
+// 2b. panel (i): the live body is drawn; a click on a marker's dot chooses it, and the daemon's
+// spectrum subscription moves as with the list (the dot moves with the live data: the click is
+// where it was drawn last, the pick radius is 10 px)
+const b3 = await page.evaluate(() => mocap.body3d());
+H.check(b3.drawn.length === 20 && b3.tier === 'live', 'panel (i) draws all 20 live markers', b3.drawn.length);
+const pick = 'Hips';
+const at = await page.evaluate(n => { const r = document.getElementById('pi-c').getBoundingClientRect(), p = mocap.bodyScreen(n); return p && [r.left + p[0], r.top + p[1]]; }, pick);
+await page.mouse.click(at[0], at[1]);
+const moved3 = await H.until(() => {
+  const s = d.ctl('streams').streams.find(x => x.stream === 'sig');
+  return s && s.spectrum.includes(pick) && !s.spectrum.includes(other) ? s : null;
+}, 5000);
+H.check(!!moved3 && (await M()).marker === pick, `a click on ${pick}'s dot in panel (i) chooses it and moves the spectrum subscription`, moved3 ? JSON.stringify(moved3.spectrum) : (await M()).marker);
+await page.selectOption('#marker', String(before.markers.indexOf(other)));
+const back = await H.until(() => { const s = d.ctl('streams').streams.find(x => x.stream === 'sig'); return s && s.spectrum.includes(other) ? s : null; }, 5000);
+H.check(!!back && (await M()).marker === other, `the marker list chooses ${other} again`, (await M()).marker);
+m = await M();
+
 // 3. the cut-off slider: the next stream message carries the new cut-off
 const idx = before.markers.indexOf(other);
 const oldFc = m.lastStream.cutoff_hz[idx];
@@ -70,7 +88,8 @@ const nStream = m.recv.stream;
 await page.evaluate(v => mocap.setCutoff(v), want);
 const got = await H.until(async () => {
   const x = await M();
-  return x.recv.stream > nStream && x.lastStream.stream === 'sig' ? x.lastStream : null;
+  // (a stream message also comes with every re-subscription: wait for one with the change)
+  return x.recv.stream > nStream && x.lastStream.stream === 'sig' && Math.abs(x.lastStream.cutoff_hz[idx] - want) < 1e-9 ? x.lastStream : null;
 }, 5000);
 H.check(got && Math.abs(got.cutoff_hz[idx] - want) < 1e-9, `next stream message has cutoff_hz ${want} (was ${oldFc})`,
   got ? got.cutoff_hz[idx] : 'no stream message');

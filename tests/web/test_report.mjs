@@ -25,7 +25,7 @@ r = spawnSync(H.bin('mocap-clean'), ['--report', path.join(dir, 'no', 'such', 'x
 H.check(r.status === 1 && /x\.html/.test(r.stderr) && !fs.existsSync(path.join(dir, 'no')), 'an unwritable output is an error naming the file (1)', r.stderr.trim());
 
 const b = await H.browser();
-const ctx = await b.newContext({ viewport: { width: 1400, height: 1750 } });
+const ctx = await b.newContext({ viewport: { width: 1400, height: 2000 } });
 let external = 0;
 await ctx.route('**/*', route => { if (route.request().url().startsWith('file:')) route.continue(); else { external++; route.abort(); } });
 const page = await ctx.newPage();
@@ -39,7 +39,7 @@ H.check(m.mode === 'report', 'the page runs in report mode');
 for (const k of ['frame', 'settled', 'bands', 'spectrum', 'event'])
   H.check(m.recv[k] > 0, `report carries ${k} data`, m.recv[k]);
 H.check(m.recv.frame === 2400 && m.recv.settled === 2400, 'every frame of both tiers is embedded (2400)', `${m.recv.frame}/${m.recv.settled}`);
-for (const p of ['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h'])
+for (const p of ['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h', 'i'])
   H.check(m.drawn[p] > 0, `panel (${p}) drew data`, m.drawn[p]);
 const ink = await page.evaluate(() => mocap.heatInk());
 H.check(ink > 0.2, 'heatmap is not blank (inked fraction > 0.2)', ink.toFixed(3));

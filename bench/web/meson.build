@@ -13,3 +13,8 @@ if node_bench.found() and fs.exists('bench_load.mjs')
   benchmark('web-load', node_bench, args : [meson.current_source_dir() / 'bench_load.mjs'],
     env : test_env, timeout : 600, depends : bench_web_deps)
 endif
+# panel (i), the body in 3D: redraws per second with 83 markers in the live page
+if node_bench.found() and fs.exists('bench_body.mjs')
+  benchmark('web-body', node_bench, args : [meson.current_source_dir() / 'bench_body.mjs'],
+    env : test_env, timeout : 300, depends : bench_web_deps)
+endif

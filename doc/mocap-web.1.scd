@@ -21,7 +21,10 @@ The page shows, for the chosen stream and marker: (a) position per axis, raw vs 
 settled; (b) speed and (c) change of speed, raw vs clean; (d) the amplitude spectrum with
 regions 1, 2 and 3 shaded and the cut-off and 12 Hz lines; (e) a scrolling heatmap of the
 spectrum (log colour scale); (f) the amplitude at the probe frequency over time; (g) region-2
-RMS of every marker; (h) the stream's stats and the event log.
+RMS of every marker; (h) the stream's stats and the event log; (i) the body in 3D: every marker
+of the newest frame (raw input overlaid, segments along the skeleton, colour by class, speed or
+region-2 RMS; drag to turn, wheel to zoom, double-click to reset, click a marker to choose it;
+gap-filled samples as rings, missing markers not drawn; the up axis found or chosen).
 
 *mocap-clean*(1) *--report* _OUT.html_ _FILE_ writes the same panels for a whole recording into
 one self-contained HTML file.

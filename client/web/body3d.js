@@ -8,7 +8,7 @@
  * The projection: world (x, y, z) in mm -> body axes (right X, up U, toward the viewer D) by the
  * up axis (Y-up: X=x, U=y, D=z; Z-up: X=x, U=z, D=-y; "down" flips U and X), then a turn by yaw
  * about U and a tilt by pitch about X. Screen: sx = cx + s·(X' − X'c), sy = cy − s·(U' − U'c),
- * c the centroid of the frame's drawn markers, s = zoom · 0.42 · min(w, h) / extent (extent: the
+ * c the centroid of the frame's drawn markers, s = zoom · 0.48 · min(w, h) / extent (extent: the
  * largest distance of a marker from the centroid in the first frame drawn after a reset).
  * `view` holds these numbers after every draw (tests compute the expected pixels from them).
  * A draw allocates nothing: screen positions and colour indices live in typed arrays sized per
@@ -192,7 +192,7 @@ const Body3D = (() => {
       }
       this.matrix();
       const R = v.R, top = 22, bottom = 30;
-      const s = v.s = v.zoom * 0.42 * Math.min(w, h - top - bottom) / this.ext;
+      const s = v.s = v.zoom * 0.48 * Math.min(w, h - top - bottom) / this.ext;
       v.cx = w / 2; v.cy = top + (h - top - bottom) / 2;
       v.c[0] = cx; v.c[1] = cy; v.c[2] = cz;
       const SX = this.sx, SY = this.sy, ON = this.on, CI = this.ci;

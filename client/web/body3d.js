@@ -55,9 +55,18 @@ const Body3D = (() => {
       this.listen();
     }
 
-    /* A new stream description: marker classes, skeleton edges, typed arrays; the view resets. */
-    setStream(info) {
-      const nm = this.nm = info.markers.length;
+    /* A new stream description: marker classes, skeleton edges, typed arrays; the view resets.
+     * keep: the same markers with new classes or cut-offs (a re-published description): only
+     * the classes are taken, the view and the skeleton stay. */
+    setStream(info, keep) {
+      const nm = info.markers.length;
+      if (keep && this.info && nm === this.nm) {
+        this.info = info;
+        const names = this.classNames, cls = info.classes || [];
+        for (let m = 0; m < nm; m++) { const k = names.indexOf(cls[m]); this.classOf[m] = k < 0 ? names.length - 1 : k; }
+        return;
+      }
+      this.nm = nm;
       this.info = info;
       this.sx = new Float32Array(nm);
       this.sy = new Float32Array(nm);

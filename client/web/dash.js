@@ -511,6 +511,7 @@
     return REPORT ? first + (last - first) * viewEnd : last;
   }
   function drawBody(st, v) {
+    if (body.info !== st.info) body.setStream(st.info, true);   // re-published: new classes
     const nm = st.nm, L = st.live, S = st.set, tier = $('b3tier').value;
     let T = bodyTime(st);
     const R = tier === 'settled' ? S : L;

@@ -12,6 +12,7 @@ import collections
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -170,7 +171,9 @@ with tempfile.TemporaryDirectory() as tmp:
     for name in sorted(os.listdir(os.path.join(tmp, "elan_ahead"))):
         with open(os.path.join(tmp, "elan_ahead", name), "rb") as f1, \
                 open(os.path.join(tmp, "elan_serial", name), "rb") as f2:
-            same = f1.read().replace(b"elan_ahead", b"elan_serial") == f2.read()  # the URLs
+            # the URLs differ, and the date stamps when the two runs straddle a second
+            stamp = lambda b: re.sub(rb'(date|DATE)="[^"]*"', b'\\1=""', b)
+            same = stamp(f1.read().replace(b"elan_ahead", b"elan_serial")) == stamp(f2.read())
             check(same, "--elan %s: the same bytes read ahead or not" % name)
     with open(rec) as f:
         rows = f.read().splitlines()

@@ -171,10 +171,9 @@ with tempfile.TemporaryDirectory() as tmp:
     for name in sorted(os.listdir(os.path.join(tmp, "elan_ahead"))):
         with open(os.path.join(tmp, "elan_ahead", name), "rb") as f1, \
                 open(os.path.join(tmp, "elan_serial", name), "rb") as f2:
-            # the URLs differ, and the tsconf's date="..." is the second each run wrote it
-            # (two runs straddle a second when slow, as under ASan)
-            nodate = lambda b: re.sub(rb'date="[^"]*"', b'date=""', b)
-            same = nodate(f1.read().replace(b"elan_ahead", b"elan_serial")) == nodate(f2.read())
+            # the URLs differ, and the date stamps when the two runs straddle a second
+            stamp = lambda b: re.sub(rb'(date|DATE)="[^"]*"', b'\\1=""', b)
+            same = stamp(f1.read().replace(b"elan_ahead", b"elan_serial")) == stamp(f2.read())
             check(same, "--elan %s: the same bytes read ahead or not" % name)
     with open(rec) as f:
         rows = f.read().splitlines()

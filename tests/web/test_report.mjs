@@ -7,7 +7,7 @@ import fs from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import * as H from './harness.mjs';
 
-H.skipWithoutBrowser();
+H.requireBrowser();
 const dir = H.tmpDir('mocap-report-');
 const csv = path.join(dir, 'signer.csv');
 let r = spawnSync(H.bin('mocap-synth'), ['--duration', '20', '--markers', '12', '--gaps', '--seed', '5', '-o', csv], { encoding: 'utf8' });
@@ -25,7 +25,7 @@ r = spawnSync(H.bin('mocap-clean'), ['--report', path.join(dir, 'no', 'such', 'x
 H.check(r.status === 1 && /x\.html/.test(r.stderr) && !fs.existsSync(path.join(dir, 'no')), 'an unwritable output is an error naming the file (1)', r.stderr.trim());
 
 const b = await H.browser();
-const ctx = await b.newContext({ viewport: { width: 1400, height: 1750 } });
+const ctx = await b.newContext({ viewport: { width: 1400, height: 2000 } });
 let external = 0;
 await ctx.route('**/*', route => { if (route.request().url().startsWith('file:')) route.continue(); else { external++; route.abort(); } });
 const page = await ctx.newPage();
@@ -39,7 +39,7 @@ H.check(m.mode === 'report', 'the page runs in report mode');
 for (const k of ['frame', 'settled', 'bands', 'spectrum', 'event'])
   H.check(m.recv[k] > 0, `report carries ${k} data`, m.recv[k]);
 H.check(m.recv.frame === 2400 && m.recv.settled === 2400, 'every frame of both tiers is embedded (2400)', `${m.recv.frame}/${m.recv.settled}`);
-for (const p of ['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h'])
+for (const p of ['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h', 'i'])
   H.check(m.drawn[p] > 0, `panel (${p}) drew data`, m.drawn[p]);
 const ink = await page.evaluate(() => mocap.heatInk());
 H.check(ink > 0.2, 'heatmap is not blank (inked fraction > 0.2)', ink.toFixed(3));
@@ -48,8 +48,9 @@ await page.screenshot({ path: path.join(H.ART, 'report.png'), fullPage: true });
 
 // any marker: choose another, all panels redraw
 const other = await page.evaluate(() => { const s = document.getElementById('marker'); return s.options[s.options.length - 1].value; });
+const draws0 = await page.evaluate(() => mocap.draws);
 await page.selectOption('#marker', other);
-await H.sleep(300);
+await H.until(() => page.evaluate(d0 => mocap.draws > d0, draws0), 10000);
 m = await M();
 H.check(m.marker !== 'LeftHand' && ['a', 'b', 'c', 'd', 'e', 'f', 'g'].every(p => m.drawn[p] > 0), `another marker (${m.marker}) draws every panel`);
 await page.screenshot({ path: path.join(H.ART, 'report-other.png'), fullPage: true });

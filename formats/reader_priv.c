@@ -6,6 +6,7 @@
 #include "formats/reader_priv.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -63,6 +64,49 @@ double fmt_units_scale(const char *units)
 	if (strcasecmp(units, "m") == 0)
 		return 1000.0;
 	return 0.0;
+}
+
+double fmt_units_mm(const char *units)
+{
+	if (units && strcasecmp(units, "in") == 0)
+		return 25.4;
+	return units ? fmt_units_scale(units) : 0.0;
+}
+
+int fmt_units_check(const fmt_info *in, const double *pos, char *msg, size_t msgsz)
+{
+	if (msgsz)
+		msg[0] = '\0';
+	if (!in || !pos || !in->units_assumed)
+		return 0;
+	double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+	size_t seen = 0;
+	for (size_t m = 0; m < in->n_markers; m++) {
+		const double *p = pos + 3 * m;
+		if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+			continue;
+		seen++;
+		for (int a = 0; a < 3; a++) {
+			lo[a] = fmin(lo[a], p[a]);
+			hi[a] = fmax(hi[a], p[a]);
+		}
+	}
+	if (seen < 2)
+		return 0;
+	double side = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2])) / 1000.0; /* m */
+	if (in->parents && (side < 1.2 || side > 2.2)) {
+		snprintf(msg, msgsz, "units not declared, assumed %s: the skeleton is %.3g m tall in %s "
+			 "(expected 1.2..2.2 m); give --units if the file is in another unit",
+			 in->units, side, in->units);
+		return 1;
+	}
+	if (side > 20.0) {
+		snprintf(msg, msgsz, "units not declared, assumed %s: the markers spread over %.3g m "
+			 "in %s (more than 20 m); give --units if the file is in another unit",
+			 in->units, side, in->units);
+		return 1;
+	}
+	return 0;
 }
 
 static int cmp_name_idx(const void *a, const void *b, void *names)

@@ -5,7 +5,7 @@
 import path from 'node:path';
 import * as H from './harness.mjs';
 
-H.skipWithoutBrowser();
+H.requireBrowser();
 const d = new H.Daemon({ idle_timeout_s: 5 });
 await d.ready();
 const web = await d.web();

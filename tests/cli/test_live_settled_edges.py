@@ -9,7 +9,8 @@ Recordings (mocap-synth, 120 Hz, 20 markers, default cut-offs 0.25 .. 6 Hz so L 
   gaps 20 s --gaps (short holes filled, a 1 s hole published as null: runs split there)
 Checks: mocap-sub's settled.<s> lines == mocap-clean --ndjson's, byte for byte, one per frame;
 the same for a stream ended by the daemon's idle timeout instead of an `end` message (the ingest
-messages of `mocap-feed --dry-run` without the last, pushed on a PUSH socket); every settled
+messages of `mocap-feed --dry-run` without the last, pushed on a PUSH socket) and for one ended by
+SIGTERM (the daemon's shutdown flush); every settled
 position of mocap-clean within 5e-4 x std(x) (+ 1e-9 x |x| for the 12-digit JSON) of
 sosfiltfilt(butter(order, cutoff_hz[m], fs), run, padlen=min(3 x ntaps, n - 1)) of each
 gap-free run of each axis, the run taken from the live tier's gap-filled `raw`; the stream
@@ -131,6 +132,36 @@ def main():
         got = settled_lines(ndjson_lines(out))
         C.check(len(want) == 384 and got == want, "idle timeout: the flushed settled tail == "
                 "mocap-clean's, byte for byte (%d lines, want %d)" % (len(got), len(want)))
+        # SIGTERM ends the stream: the daemon's shutdown flush publishes the settled tail
+        with Daemon(config={"idle_timeout_s": 600}) as d2:
+            msgs_t = [m.replace(b'"stream":"idle"', b'"stream":"term"') for m in msgs[:-1]]
+            out = d2.path("term.sub")
+            s = d2.sub(out, "--ndjson", "--until-end", "--topic", "settled.term", "--topic",
+                       "event.term", "--topic", "frame.term", "--topic", "stats")
+            C.check(wait_for_line(out, '"topic":"stats"', timeout=5), "sigterm: recorder subscribed")
+            ctx = zmq.Context()
+            push = ctx.socket(zmq.PUSH)
+            push.setsockopt(zmq.LINGER, 5000)
+            push.connect(d2.ingest)
+            for m in msgs_t:
+                push.send(m)
+            push.close()
+            ctx.term()
+            # every input frame is in once the live tier has published the last it can (2-frame
+            # lag: seq 381 of 384) — then stop the daemon
+            C.check(wait_for_line(out, '"tier":"live","n":382,', timeout=60),
+                    "sigterm: the live tier published up to its last frame")
+            d2.proc.terminate()
+            d2.proc.wait(60)
+            C.check(d2.proc.returncode == 0, "sigterm: mocapd exits 0", str(d2.proc.returncode))
+            s.wait(120)
+            C.check(s.returncode == 0, "sigterm: mocap-sub stopped at the end event of the flush")
+            want = [ln.replace(b'"settled.clip"', b'"settled.term"').replace(b'"stream":"clip"',
+                                                                              b'"stream":"term"')
+                    for ln in settled_lines(clean(clip, "--ndjson").stdout.split(b"\n")[:-1])]
+            got = settled_lines(ndjson_lines(out))
+            C.check(len(want) == 384 and got == want, "SIGTERM: the flushed settled tail == "
+                    "mocap-clean's, byte for byte (%d lines, want %d)" % (len(got), len(want)))
         # --summary: the settled -3 dB column
         r = clean(clip, "--summary", "-o", os.devnull)
         st = json.loads(clean(clip, "--ndjson").stdout.split(b"\n")[0])["msg"]

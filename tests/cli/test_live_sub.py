@@ -31,16 +31,26 @@ def frame(seq):
 
 def missed(d):
     # --duration: a safety net so a recorder that missed the end event never outlives the test
+    # frame.m first, stream.m second: a recorder's subscriptions reach the daemon in that order,
+    # and the daemon publishes stream.m when the stream starts and again to each subscriber
+    # that joins, so a recorder that has printed stream.m is subscribed to frame.m too
     cmd = [exe("mocap-sub"), "--endpoint", d.publish, "--ndjson", "--until-end", "--duration", "250",
-           "--topic", "frame.m"]
+           "--topic", "frame.m", "--topic", "stream.m"]
     subs = {"default": subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE),
             "hwm100": subprocess.Popen(cmd + ["--hwm", "100"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)}
-    time.sleep(0.7)
     ctx = zmq.Context()
     push = ctx.socket(zmq.PUSH)
     push.setsockopt(zmq.LINGER, 5000)
     push.connect(d.ingest)
     push.send(b'{"v":1,"type":"stream","stream":"m","rate":120,"markers":["M1"]}')
+    head = {}
+    for k, p in subs.items():  # wait for each recorder's subscription: no sleep
+        head[k] = b""
+        while b'"topic":"stream.m"' not in head[k]:
+            ln = p.stdout.readline()
+            if not ln:
+                break
+            head[k] += ln
     for i in range(BURST):
         push.send(frame(i))
     deadline = time.time() + 120
@@ -61,7 +71,7 @@ def missed(d):
             chunks.append(b)
             last[k] = time.time()
         p.wait(60)
-        res[k] = (b"".join(chunks), p.stderr.read())
+        res[k] = (head[k] + b"".join(chunks), p.stderr.read())
 
     ths = [threading.Thread(target=drain, args=kv) for kv in subs.items()]
     for t in ths:
@@ -84,14 +94,15 @@ def missed(d):
     push.close()
     ctx.term()
     total = BURST + TAIL
+    frames = lambda out: [ln for ln in out.split(b"\n") if b'"topic":"frame.m"' in ln]
     out, err = res["default"]
-    got = out.count(b"\n")
+    got = len(frames(out))
     C.check(subs["default"].returncode == 0 and got == total and err == b"",
             "unlimited queue, slow reader: all %d live frames, nothing reported missed" % got,
             err.decode()[:200])
     out, err = res["hwm100"]
-    got = out.count(b"\n")
-    ns = [json.loads(ln)["msg"]["n"] for ln in out.split(b"\n")[:-1]]
+    got = len(frames(out))
+    ns = [json.loads(ln)["msg"]["n"] for ln in frames(out)]
     lines = err.decode().splitlines()
     want = "mocap-sub: frame.m: %d of %d messages missed" % (total - got, total)
     C.check(subs["hwm100"].returncode == 0 and 0 < got < total and lines == [want],

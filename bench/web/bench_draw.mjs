@@ -13,37 +13,10 @@ import fs from 'node:fs';
 import os from 'node:os';
 import { spawnSync } from 'node:child_process';
 import * as H from '../../tests/web/harness.mjs';
+import { chromiumCpu } from './cpu.mjs';
 
 H.requireBrowser();
 
-// CPU ms used so far by our chromium (the chromium processes descending from `root`, this
-// script; other helpers' browsers are not counted): { main: the renderers' main threads, all:
-// every thread of every chromium process }.
-function chromiumCpu(root) {
-  const tick = 1000 / 100;   // USER_HZ
-  const proc = {};
-  for (const pid of fs.readdirSync('/proc').filter(x => /^\d+$/.test(x))) {
-    try {
-      const st = fs.readFileSync(`/proc/${pid}/stat`, 'utf8'), r = st.slice(st.lastIndexOf(')') + 2).split(' ');
-      proc[pid] = { ppid: +r[1], cpu: (+r[11] + +r[12]) * tick };
-    } catch (e) { /* exited */ }
-  }
-  let main = 0, all = 0;
-  for (const pid in proc) {
-    let a = +pid;
-    while (a > 1 && a !== root) a = proc[a] ? proc[a].ppid : 0;
-    if (a !== root || +pid === root) continue;
-    try {
-      const cmd = fs.readFileSync(`/proc/${pid}/cmdline`, 'utf8');
-      if (!/chromium/.test(cmd)) continue;
-      all += proc[pid].cpu;
-      if (!/--type=renderer/.test(cmd)) continue;
-      const st = fs.readFileSync(`/proc/${pid}/task/${pid}/stat`, 'utf8'), r = st.slice(st.lastIndexOf(')') + 2).split(' ');
-      main += (+r[11] + +r[12]) * tick;
-    } catch (e) { /* exited */ }
-  }
-  return { main, all };
-}
 const perDraw = (c0, c1, n) => `CPU per redraw: main thread ${((c1.main - c0.main) / n).toFixed(1)} ms, all chromium ${((c1.all - c0.all) / n).toFixed(1)} ms`;
 const d = new H.Daemon();
 await d.ready();

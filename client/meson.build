@@ -1,14 +1,19 @@
-# client/: command-line tools. Each program is built when its main source exists.
+# client/: command-line tools, each tool's files in a folder under its name (clean/, convert/,
+# ctl/, enliven/, feed/, sub/, synth/, web/), the helpers they all share in common/. The programs
+# are defined here, so they build to build/client/mocap-* whatever folder their sources are in.
+# Each program is built when its main source exists.
 fs = import('fs')
 client_progs = {
-  'mocap-clean' : ['clean.c', 'clean_out.c', 'clean_report.c', 'clean_suggest.c'],
-  'mocap-synth' : ['synth.c', 'synth_skel.c', 'synth_gen.c', 'synth_out.c'],
-  'mocap-convert' : ['convert.c'],
-  'mocap-feed' : ['feed.c'],
-  'mocap-sub' : ['sub.c', 'sub_out.c', 'sub_topics.c'],
-  'mocap-ctl' : ['ctl.c'],
-  'mocap-enliven' : ['enliven.c', 'enliven_profile.c'],
-  'mocap-web' : ['web.c', 'web_client.c', 'web_origin.c', 'web_relay.c'],
+  'mocap-clean' : ['clean/clean.c', 'clean/clean_out.c', 'clean/clean_report.c',
+                   'clean/clean_suggest.c'],
+  'mocap-synth' : ['synth/synth.c', 'synth/synth_skel.c', 'synth/synth_gen.c',
+                   'synth/synth_out.c'],
+  'mocap-convert' : ['convert/convert.c'],
+  'mocap-feed' : ['feed/feed.c'],
+  'mocap-sub' : ['sub/sub.c', 'sub/sub_out.c', 'sub/sub_topics.c'],
+  'mocap-ctl' : ['ctl/ctl.c'],
+  'mocap-enliven' : ['enliven/enliven.c', 'enliven/enliven_profile.c'],
+  'mocap-web' : ['web/web.c', 'web/web_client.c', 'web/web_origin.c', 'web/web_relay.c'],
 }
 # mocap-web: only with libwebsockets. The page assets install to datadir/mocapd/web
 websockets_dep = dependency('libwebsockets', required : false)
@@ -19,11 +24,16 @@ client_extra = {
   'mocap-web' : {'deps' : [websockets_dep, thread_dep], 'args' : web_args},
   'mocap-clean' : {'deps' : [], 'args' : web_args},
 }
-# (mocap-clean --report inlines them too, so they install even without libwebsockets)
-install_subdir('web', install_dir : get_option('datadir') / 'mocapd')
-# Shared by every tool: usage errors, stream names, clock (client/cli.h); frames read ahead on a
-# second thread (client/cli_readahead.h).
-client_cli = static_library('mocap_cli', 'cli.c', 'cli_readahead.c',
+# (mocap-clean --report inlines them too, so they install even without libwebsockets). The page
+# assets share client/web/ with mocap-web's C, which does not install.
+web_c_files = []
+foreach f : client_progs['mocap-web']
+  web_c_files += [fs.name(f), fs.name(fs.replace_suffix(f, '.h'))]
+endforeach
+install_subdir('web', install_dir : get_option('datadir') / 'mocapd', exclude_files : web_c_files)
+# Shared by every tool: usage errors, stream names, clock (client/common/cli.h); frames read ahead
+# on a second thread (client/common/cli_readahead.h).
+client_cli = static_library('mocap_cli', 'common/cli.c', 'common/cli_readahead.c',
   include_directories : [root_inc, build_inc],
   dependencies : [proto_dep, formats_dep, thread_dep])
 client_exes = {}

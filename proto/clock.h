@@ -1,6 +1,6 @@
 /* proto/clock.h — the one monotonic clock of mocapd and its tools (seconds as a double, from
  * CLOCK_MONOTONIC): ingest and latency stamps in the daemon, pacing and timeouts in the clients.
- * daemon_now (daemon/stream.h) and cli_now (client/cli.h) are this function under their
+ * daemon_now (daemon/stream.h) and cli_now (client/common/cli.h) are this function under their
  * floors' names. */
 #ifndef MOCAP_PROTO_CLOCK_H
 #define MOCAP_PROTO_CLOCK_H

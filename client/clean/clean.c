@@ -16,11 +16,11 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "client/clean_out.h"
-#include "client/clean_report.h"
-#include "client/clean_suggest.h"
-#include "client/cli.h"
-#include "client/cli_readahead.h"
+#include "client/clean/clean_out.h"
+#include "client/clean/clean_report.h"
+#include "client/clean/clean_suggest.h"
+#include "client/common/cli.h"
+#include "client/common/cli_readahead.h"
 #include "config.h"
 #include "dsp/engine.h"
 #include "formats/outfile.h"

@@ -5,7 +5,7 @@
  * a small ring, since settled frames come L..L+B-1 frames after their input; with filter.method
  * "fft" they come at the end of the run, and the ring grows to hold it).
  */
-#include "client/clean_out.h"
+#include "client/clean/clean_out.h"
 
 #include <errno.h>
 #include <math.h>

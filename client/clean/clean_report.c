@@ -15,8 +15,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "client/clean_report.h"
-#include "client/cli_readahead.h"
+#include "client/clean/clean_report.h"
+#include "client/common/cli_readahead.h"
 #include "dsp/engine.h"
 #include "formats/outfile.h"
 

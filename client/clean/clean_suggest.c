@@ -5,7 +5,7 @@
  * --config-out sets each class to its median over all inputs and each marker with a number to its
  * own (the median over the inputs it appears in).
  */
-#include "client/clean_suggest.h"
+#include "client/clean/clean_suggest.h"
 
 #include <errno.h>
 #include <math.h>

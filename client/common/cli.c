@@ -1,5 +1,5 @@
 /* client/cli.c — see cli.h. */
-#include "client/cli.h"
+#include "client/common/cli.h"
 
 #include <errno.h>
 #include <stdarg.h>

@@ -5,7 +5,7 @@
  * and the thread ends) and hands it over; the caller takes frames from the block at tail and
  * gives it back when it asks for the frame after its last. Both wait on a condition variable only
  * when the ring is full or empty. */
-#include "client/cli_readahead.h"
+#include "client/common/cli_readahead.h"
 
 #include <errno.h>
 #include <pthread.h>

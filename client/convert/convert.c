@@ -11,8 +11,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "client/cli.h"
-#include "client/cli_readahead.h"
+#include "client/common/cli.h"
+#include "client/common/cli_readahead.h"
 #include "config.h"
 #include "formats/csv_write.h"
 #include "formats/reader.h"

@@ -13,7 +13,7 @@
 #include <string.h>
 #include <zmq.h>
 
-#include "client/cli.h"
+#include "client/common/cli.h"
 #include "config.h"
 
 #define PROG "mocap-ctl"

@@ -16,7 +16,7 @@
 #include <zmq.h>
 
 #include "config.h"
-#include "client/enliven.h"
+#include "client/enliven/enliven.h"
 #include "dsp/perlin.h"
 #include "formats/anim.h"
 

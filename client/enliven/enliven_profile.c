@@ -13,7 +13,7 @@
 #include <time.h>
 #include <zmq.h>
 
-#include "client/enliven.h"
+#include "client/enliven/enliven.h"
 #include "dsp/engine.h"
 #include "formats/reader.h"
 #include "proto/config.h"

@@ -16,7 +16,7 @@
 #include <time.h>
 #include <zmq.h>
 
-#include "client/cli.h"
+#include "client/common/cli.h"
 #include "config.h"
 #include "formats/reader.h"
 #include "proto/jsonw.h"

@@ -16,9 +16,9 @@
 #include <unistd.h>
 #include <zmq.h>
 
-#include "client/sub_out.h"
-#include "client/sub_topics.h"
-#include "client/cli.h"
+#include "client/sub/sub_out.h"
+#include "client/sub/sub_topics.h"
+#include "client/common/cli.h"
 #include "config.h"
 
 #define PROG "mocap-sub"

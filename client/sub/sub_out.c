@@ -6,9 +6,9 @@
  * so rows equal mocap-clean --csv rows. Frame rows are parsed by a small non-allocating scanner
  * (stream messages, rare, and human lines use jansson). Human lines show the first marker present.
  */
-#include "client/sub_out.h"
+#include "client/sub/sub_out.h"
 
-#include "client/sub_topics.h"
+#include "client/sub/sub_topics.h"
 
 #include <errno.h>
 #include <jansson.h>

@@ -3,7 +3,7 @@
  * probing, grown at 50% load), so a recorder with thousands of spectrum topics stays O(1) per
  * message; allocation happens only when a topic or stream is seen for the first time.
  */
-#include "client/sub_topics.h"
+#include "client/sub/sub_topics.h"
 
 #include <errno.h>
 #include <stdlib.h>

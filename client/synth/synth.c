@@ -13,9 +13,9 @@
 #include <string.h>
 
 #include "config.h"
-#include "client/synth_gen.h"
-#include "client/synth_out.h"
-#include "client/synth_skel.h"
+#include "client/synth/synth_gen.h"
+#include "client/synth/synth_out.h"
+#include "client/synth/synth_skel.h"
 
 #define PROG "mocap-synth"
 

@@ -4,7 +4,7 @@
  * per term and frame), re-anchored from sin() every SYNTH_ANCHOR frames so rounding never builds
  * up; phases are computed as 2*pi*frac(n * f / fs) + phi to stay exact for long recordings.
  */
-#include "client/synth_gen.h"
+#include "client/synth/synth_gen.h"
 
 #include <errno.h>
 #include <math.h>

@@ -12,7 +12,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "client/synth_skel.h"
+#include "client/synth/synth_skel.h"
 
 #define SYNTH_ANCHOR 256           /* frames between exact re-anchorings of the oscillators */
 #define SYNTH_TREMOR_TERMS 6       /* sinusoids per marker axis in region 2 (at most) */

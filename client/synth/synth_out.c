@@ -5,7 +5,7 @@
  * so q has 17 digits; then %g's fixed-notation layout with trailing zeros removed. Outside
  * [1e-4, 1e15) (and for 0, NaN, inf) it falls back to snprintf. tests/cli/test_synth_fmt checks it.
  */
-#include "client/synth_out.h"
+#include "client/synth/synth_out.h"
 
 #include <errno.h>
 #include <math.h>

@@ -6,7 +6,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#include "client/synth_gen.h"
+#include "client/synth/synth_gen.h"
 
 /* Writers. Return 0 or -errno (EIO on a write error). */
 int synth_write_csv(synth_gen *g, FILE *out);

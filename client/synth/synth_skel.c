@@ -4,7 +4,7 @@
  * the left ones (x negated, Euler y and z negated: M*R(x,y,z)*M = R(x,-y,-z) for M = diag(-1,1,1)).
  * PRNG: splitmix64 (Steele et al. 2014) to seed xoshiro256** (Blackman & Vigna 2018).
  */
-#include "client/synth_skel.h"
+#include "client/synth/synth_skel.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -18,10 +18,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "client/cli.h"
-#include "client/web_client.h"
-#include "client/web_origin.h"
-#include "client/web_relay.h"
+#include "client/common/cli.h"
+#include "client/web/web_client.h"
+#include "client/web/web_origin.h"
+#include "client/web/web_relay.h"
 #include "config.h"
 
 #define PROG "mocap-web"

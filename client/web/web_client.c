@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "client/web_client.h"
+#include "client/web/web_client.h"
 
 static web_msg *msg_alloc(size_t len)
 {

@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "client/web_origin.h"
+#include "client/web/web_origin.h"
 
 static void lower(char *s)
 {

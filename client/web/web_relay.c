@@ -13,7 +13,7 @@
 #include <unistd.h>
 #include <zmq.h>
 
-#include "client/web_relay.h"
+#include "client/web/web_relay.h"
 
 typedef enum cmd_kind { CMD_SUB, CMD_UNSUB, CMD_CTL, CMD_STOP } cmd_kind;
 

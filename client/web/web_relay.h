@@ -11,7 +11,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "client/web_client.h"
+#include "client/web/web_client.h"
 
 #define WEB_RELAY_QUEUE 4096        /* messages waiting for the event loop */
 #define WEB_RELAY_CTL_TIMEOUT_MS 2000

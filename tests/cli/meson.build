@@ -60,13 +60,13 @@ if python3.found()
     suite : ['cli'], env : test_env, timeout : 60,
     depends : client_exes.has_key('mocap-ctl') ? [mocapd_exe, client_exes['mocap-ctl']] : [mocapd_exe])
 endif
-if fs.exists(meson.project_source_root() / 'client' / 'sub_topics.c')
+if fs.exists(meson.project_source_root() / 'client' / 'sub' / 'sub_topics.c')
   test('live-sub-topics', executable('test_sub_topics',
-      ['live/test_sub_topics.c', meson.project_source_root() / 'client' / 'sub_topics.c'],
+      ['live/test_sub_topics.c', meson.project_source_root() / 'client' / 'sub' / 'sub_topics.c'],
       include_directories : [root_inc, build_inc]),
     suite : ['cli'], env : test_env, timeout : 60)
 endif
-# Frames read ahead on a second thread (client/cli_readahead.c, used by mocap-clean and
+# Frames read ahead on a second thread (client/common/cli_readahead.c, used by mocap-clean and
 # mocap-convert): the same frames and errors as the reader's own, early ends, no leaks.
 test('cli-readahead', executable('test_readahead', 'test_readahead.c',
     include_directories : [root_inc, build_inc], link_with : client_cli,

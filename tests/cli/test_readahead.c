@@ -1,4 +1,4 @@
-/* tests/cli/test_readahead.c — client/cli_readahead: the frames read ahead on a second thread
+/* tests/cli/test_readahead.c — client/common/cli_readahead: the frames read ahead on a second thread
  * are the reader's own, bit for bit and in order; a file that fails mid-way gives every frame
  * before the failure, then the reader's error, with and without the thread; destroying a
  * read-ahead early (its ring full, the thread waiting) or before any frame never hangs (the
@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "client/cli_readahead.h"
+#include "client/common/cli_readahead.h"
 #include "tests/testutil.h"
 
 static char dir[512];

@@ -107,11 +107,20 @@ def main():
             continue
         for f in fs:
             if f.endswith('.c.o'):
-                objs.append((rel.split(os.sep)[0], os.path.join(d, f), f[:-2]))
-    for top, obj, cname in objs:
-        src = top + '/' + cname
-        if src not in incl:  # compiled from another folder (e.g. a test's helper): skip
+                objs.append((os.path.dirname(rel).replace(os.sep, '/'), os.path.join(d, f), f[:-2]))
+    # meson names an object after its source's path from the target's folder, '/' made '_'
+    # (client/mocap-clean.p/clean_clean_out.c.o is client/clean/clean_out.c)
+    mangled = {}
+    for tdir, _, _ in objs:
+        if tdir not in mangled:
+            mangled[tdir] = {os.path.relpath(f, tdir).replace('/', '_'): f
+                             for f in incl if f.startswith(tdir + '/')}
+    ours = 0
+    for tdir, obj, cname in objs:
+        src = mangled[tdir].get(cname)
+        if src is None:  # compiled from another folder (e.g. a test's helper): skip
             continue
+        ours += 1
         out = subprocess.run(['nm', obj], capture_output=True, text=True, check=True).stdout
         for line in out.splitlines():
             parts = line.split()
@@ -135,7 +144,8 @@ def main():
         bad.append('%s: no objects found (build first)' % build)
     for b in bad:
         print(b)
-    print('%d files, %d objects: %d offences' % (len(files), len(objs), len(bad)))
+    print('%d files, %d objects (%d of them compiled from these files): %d offences'
+          % (len(files), len(objs), ours, len(bad)))
     return 1 if bad else 0
 
 

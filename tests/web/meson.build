@@ -3,7 +3,7 @@
 # first run, from package-lock.json). Without node, chromium, npm or mocap-web they FAIL naming
 # the Debian package to install (tools/deps.sh installs them all): the suite never quietly shrinks.
 test('web-client', executable('test_web_client', 'test_web_client.c',
-    meson.project_source_root() / 'client' / 'web_client.c',
+    meson.project_source_root() / 'client' / 'web' / 'web_client.c',
     include_directories : [root_inc, build_inc], dependencies : [jansson_dep]),
   suite : ['web'], env : test_env, timeout : 30)
 

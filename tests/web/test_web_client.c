@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "client/web_client.h"
+#include "client/web/web_client.h"
 #include "tests/testutil.h"
 
 static web_msg *relay(const char *topic, const char *json)

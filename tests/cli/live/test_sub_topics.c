@@ -1,4 +1,4 @@
-/* tests/cli/live/test_sub_topics.c — mocap-sub's bookkeeping (client/sub_topics.c) against known
+/* tests/cli/live/test_sub_topics.c — mocap-sub's bookkeeping (client/sub/sub_topics.c) against known
  * answers: the top-level field scanner (nesting, strings with escapes and brackets, a key that
  * also occurs nested, malformed text), the "n" counter, missed-message counting (gaps, restarts,
  * messages without n), the report line, stream end tracking, and 20000 truncated/mutated inputs
@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "client/sub_topics.h"
+#include "client/sub/sub_topics.h"
 #include "tests/testutil.h"
 
 static int field(const char *json, const char *key, const char *want)

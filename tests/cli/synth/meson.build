@@ -1,7 +1,7 @@
 # tests/cli/synth/: mocap-synth (the synthetic-recording generator). Owner: synth.
 src_root = meson.project_source_root()
-synth_lib_srcs = files(src_root / 'client' / 'synth_skel.c', src_root / 'client' / 'synth_gen.c',
-                       src_root / 'client' / 'synth_out.c')
+synth_dir = src_root / 'client' / 'synth'
+synth_lib_srcs = files(synth_dir / 'synth_skel.c', synth_dir / 'synth_gen.c', synth_dir / 'synth_out.c')
 synth_test_args = fs.exists(src_root / 'dsp' / 'classes.c') ? ['-DHAVE_DSP_CLASSES'] : []
 synth_inc = [root_inc, build_inc, include_directories('../..')]
 

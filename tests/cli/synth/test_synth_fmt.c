@@ -10,8 +10,8 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "client/synth_out.h"
-#include "client/synth_skel.h"
+#include "client/synth/synth_out.h"
+#include "client/synth/synth_skel.h"
 #include "testutil.h"
 
 static long mismatches;

@@ -15,8 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "client/synth_gen.h"
-#include "client/synth_skel.h"
+#include "client/synth/synth_gen.h"
+#include "client/synth/synth_skel.h"
 #include "testutil.h"
 #ifdef HAVE_DSP_CLASSES
 #include "dsp/classes.h"

@@ -1,7 +1,8 @@
 /* client/web_client.h — mocap-web's per-tab state, independent of the WebSocket library:
  * shared reference-counted messages, a bounded per-tab queue (newest data wins, drops counted),
  * topic subscriptions (prefix match, exact match for spectrum topics) and the validation of
- * what a tab sends (web_req_parse). The relay protocol is described in doc/dashboard.md.
+ * what a tab sends (web_req_parse). The relay protocol is described in
+ * doc/mocap-web.1.scd (BROWSER PROTOCOL).
  * Single-threaded: everything here runs on the bridge's event-loop thread.
  */
 #ifndef MOCAP_CLIENT_WEB_CLIENT_H

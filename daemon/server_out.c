@@ -1,6 +1,6 @@
 /* daemon/server_out.c — the I/O thread's output side: what the engines make (on this thread or
- * on a worker, whose output arrives on the inproc PAIR sv->out) is published on the XPUB socket,
- * counted, and the latency of each live frame (ingest receipt to publish) recorded; the other
+ * on a worker, whose output arrives on the inproc PULL socket sv->out that every worker's PUSH
+ * feeds) is published on the XPUB socket, counted, and the latency of each live frame (ingest receipt to publish) recorded; the other
  * outputs (control replies, streams closed or handed back by a worker, worker exits) are acted on.
  */
 #include <sched.h>

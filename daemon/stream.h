@@ -1,6 +1,8 @@
 /* daemon/stream.h — what the I/O thread and the engine workers share about one stream, and the
- * messages between them. Ownership: the I/O thread creates and frees a dstream; the worker that
- * runs it owns `wpriv` (engine, encoders) from OPEN until it answers CLOSED. Counters the worker
+ * messages between them. Ownership: the I/O thread creates and frees a dstream. `wpriv` (engine,
+ * encoders) belongs to the executor that runs the stream (`worker`: a worker thread, or the I/O
+ * thread's own executor for WORKER_IO), from W_OPEN until it answers WO_CLOSED; it changes hands
+ * only through W_RELEASE / WO_RELEASED, so one thread at a time touches it. Counters the worker
  * writes and the I/O thread reads are atomics.
  */
 #ifndef MOCAP_DAEMON_STREAM_H
@@ -33,7 +35,8 @@ typedef struct dstream {
 	double rate;
 	double scale;                 /* units -> mm for frames */
 	size_t n_markers;
-	char **markers;               /* I/O thread's copy (spectrum matching, control) */
+	char **markers;               /* made by the I/O thread at open, read-only after: read by the
+				       * I/O thread (spectrum, control) and the executor (encoders) */
 	/* I/O thread only */
 	int have_seq;
 	uint64_t last_seq;

@@ -604,6 +604,15 @@ static void check_idle(server *sv, double now)
 	}
 }
 
+/* Try once (no waiting) to hand every worker its pending item: 1 when one is still refused. */
+static int flush_pending_all(server *sv)
+{
+	int blocked = 0;
+	for (int w = 0; w < sv->n_workers; w++)
+		blocked |= server_flush_pending(sv, w, ZMQ_DONTWAIT) < 0;
+	return blocked;
+}
+
 static void shutdown_all(server *sv)
 {
 	for (size_t i = 0; i < sv->n_streams; i++)
@@ -613,12 +622,7 @@ static void shutdown_all(server *sv)
 		server_send_item(sv, w, item_new(W_QUIT, NULL, daemon_now()));
 	double deadline = daemon_now() + 1.5;
 	while (sv->workers_done < sv->n_workers && daemon_now() < deadline) {
-		for (int w = 0; w < sv->n_workers; w++)
-			if (sv->pending[w]) {
-				void *p = sv->pending[w];
-				if (zmq_send(sv->work[w], &p, sizeof(p), ZMQ_DONTWAIT) == sizeof(p))
-					sv->pending[w] = NULL;
-			}
+		flush_pending_all(sv);
 		zmq_pollitem_t it = { sv->out, 0, ZMQ_POLLIN, 0 };
 		zmq_poll(&it, 1, 20);
 		server_read_out(sv);
@@ -629,15 +633,15 @@ static void shutdown_all(server *sv)
 			   sv->n_workers - sv->workers_done);
 }
 
-int server_run(const server_opts *o)
+/* Init: config, signals (blocked before any thread starts, so only the signalfd sees them),
+ * sockets, workers, timers. 0, or -1 with whatever was made left for teardown(). */
+static int init(server *sv, const server_opts *o)
 {
-	server sv_, *sv = &sv_;
 	memset(sv, 0, sizeof(*sv));
 	sv->opts = o;
 	sv->sigfd = -1;
-	int rc = 1;
 	if (load_config(sv, &sv->cfg) < 0)
-		return 1;
+		return -1;
 	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
 	sv->n_workers = o->workers > 0 ? o->workers : (int)(ncpu > 0 ? ncpu : 1);
 	if (sv->n_workers > SERVER_WORKERS_MAX)
@@ -648,13 +652,12 @@ int server_run(const server_opts *o)
 	sigaddset(&mask, SIGTERM);
 	sigaddset(&mask, SIGINT);
 	sigaddset(&mask, SIGHUP);
-	/* Block before threads start so only the signalfd sees them. */
 	pthread_sigmask(SIG_BLOCK, &mask, NULL);
 	signal(SIGPIPE, SIG_IGN);
 	sv->sigfd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
 	sv->io_exec = worker_exec_create(WORKER_IO, server_io_out, sv);
 	if (sv->sigfd < 0 || !sv->buf || !sv->io_exec || setup(sv) < 0)
-		goto out;
+		return -1;
 	sv->started = daemon_now();
 	sv->rebalance_t = sv->started;
 	sv->rebalance_cpu = thread_cpu_s();
@@ -664,87 +667,101 @@ int server_run(const server_opts *o)
 	daemon_log(LOG_NOTICE, "mocapd " MOCAPD_VERSION " ready: ingest %s, publish %s, control %s, %d worker(s)",
 		   sv->cfg->cfg.ingest[0], sv->cfg->cfg.publish, sv->cfg->cfg.control, sv->n_workers);
 	notify_ready();
-	while (!sv->quitting) {
-		reap(sv);
-		zmq_pollitem_t items[4 + PROTO_INGEST_MAX + PROTO_SUBSCRIBE_MAX];
-		int n = 0;
-		items[n++] = (zmq_pollitem_t){ sv->out, 0, ZMQ_POLLIN, 0 };
-		items[n++] = (zmq_pollitem_t){ sv->pub, 0, ZMQ_POLLIN, 0 };
-		items[n++] = (zmq_pollitem_t){ NULL, sv->sigfd, ZMQ_POLLIN, 0 };
-		int ctl_i = -1, ing0 = -1;
-		if (!sv->ctl_waiting) {
-			ctl_i = n;
-			items[n++] = (zmq_pollitem_t){ sv->ctl, 0, ZMQ_POLLIN, 0 };
-		}
-		int blocked = 0;
-		for (int w = 0; w < sv->n_workers; w++)
-			if (sv->pending[w]) {
-				void *p = sv->pending[w];
-				if (zmq_send(sv->work[w], &p, sizeof(p), ZMQ_DONTWAIT) == sizeof(p))
-					sv->pending[w] = NULL;
-				else
-					blocked = 1;
-			}
-		if (!blocked) {
-			ing0 = n;
-			for (size_t i = 0; i < sv->n_ingest; i++)
-				items[n++] = (zmq_pollitem_t){ sv->ingest[i], 0, ZMQ_POLLIN, 0 };
-			for (size_t i = 0; i < sv->n_subs; i++)
-				items[n++] = (zmq_pollitem_t){ sv->subs[i], 0, ZMQ_POLLIN, 0 };
-		}
-		double now = daemon_now();
-		long timeout = blocked ? 1 : (long)fmax(0.0, 1000.0 * (sv->next_stats - now)) + 1;
-		if (timeout > 200)
-			timeout = 200;
-		if (zmq_poll(items, n, timeout) < 0 && zmq_errno() != EINTR) {
-			daemon_log(LOG_ERR, "poll: %s", zmq_strerror(zmq_errno()));
+	return 0;
+}
+
+/* New subscriptions and unsubscriptions on the XPUB socket, up to 256 a turn. */
+static void read_subscriptions(server *sv)
+{
+	for (int k = 0; k < 256; k++) {
+		zmq_msg_t m;
+		zmq_msg_init(&m);
+		if (zmq_msg_recv(&m, sv->pub, ZMQ_DONTWAIT) < 0) {
+			zmq_msg_close(&m);
 			break;
 		}
-		if (items[0].revents & ZMQ_POLLIN)
-			server_read_out(sv);
-		if (items[1].revents & ZMQ_POLLIN)
-			for (int k = 0; k < 256; k++) {
-				zmq_msg_t m;
-				zmq_msg_init(&m);
-				if (zmq_msg_recv(&m, sv->pub, ZMQ_DONTWAIT) < 0) {
-					zmq_msg_close(&m);
-					break;
-				}
-				server_sub_message(sv, zmq_msg_data(&m), zmq_msg_size(&m));
-				zmq_msg_close(&m);
-			}
-		if (items[2].revents & ZMQ_POLLIN) {
-			struct signalfd_siginfo si;
-			while (read(sv->sigfd, &si, sizeof(si)) == (ssize_t)sizeof(si)) {
-				if (si.ssi_signo == SIGHUP)
-					reload(sv);
-				else
-					sv->quitting = 1;
-			}
-		}
-		if (ctl_i >= 0 && (items[ctl_i].revents & ZMQ_POLLIN))
-			server_ctl_request(sv);
-		if (ing0 >= 0)
-			for (int i = ing0; i < n; i++)
-				if (items[i].revents & ZMQ_POLLIN)
-					read_ingest(sv, items[i].socket);
-		now = daemon_now();
-		if (now >= sv->next_stats) {
-			server_stats(sv, now);
-			check_idle(sv, now);
-			rebalance(sv, now);
-			sv->next_stats = now + 1.0;
-		}
-		if (sv->watchdog_usec && now >= sv->next_watchdog) {
-			notify_watchdog();
-			sv->next_watchdog = now + (double)sv->watchdog_usec / 2e6;
-		}
+		server_sub_message(sv, zmq_msg_data(&m), zmq_msg_size(&m));
+		zmq_msg_close(&m);
 	}
-	notify_stopping();
-	daemon_log(LOG_NOTICE, "stopping: flushing %zu stream(s)", sv->n_streams);
-	shutdown_all(sv);
-	rc = 0;
-out:
+}
+
+static void read_signals(server *sv)
+{
+	struct signalfd_siginfo si;
+	while (read(sv->sigfd, &si, sizeof(si)) == (ssize_t)sizeof(si)) {
+		if (si.ssi_signo == SIGHUP)
+			reload(sv);
+		else
+			sv->quitting = 1;
+	}
+}
+
+/* Once a second: stats, idle timeouts, rebalancing; the systemd watchdog at half its period. */
+static void timers(server *sv, double now)
+{
+	if (now >= sv->next_stats) {
+		server_stats(sv, now);
+		check_idle(sv, now);
+		rebalance(sv, now);
+		sv->next_stats = now + 1.0;
+	}
+	if (sv->watchdog_usec && now >= sv->next_watchdog) {
+		notify_watchdog();
+		sv->next_watchdog = now + (double)sv->watchdog_usec / 2e6;
+	}
+}
+
+/* One turn of the loop: reap, poll (ingest only when no worker refused an item), handle what is
+ * ready, timers. 0, or -1 when polling failed. */
+static int turn(server *sv)
+{
+	reap(sv);
+	zmq_pollitem_t items[4 + PROTO_INGEST_MAX + PROTO_SUBSCRIBE_MAX];
+	int n = 0;
+	items[n++] = (zmq_pollitem_t){ sv->out, 0, ZMQ_POLLIN, 0 };
+	items[n++] = (zmq_pollitem_t){ sv->pub, 0, ZMQ_POLLIN, 0 };
+	items[n++] = (zmq_pollitem_t){ NULL, sv->sigfd, ZMQ_POLLIN, 0 };
+	int ctl_i = -1, ing0 = -1;
+	if (!sv->ctl_waiting) {
+		ctl_i = n;
+		items[n++] = (zmq_pollitem_t){ sv->ctl, 0, ZMQ_POLLIN, 0 };
+	}
+	int blocked = flush_pending_all(sv);
+	if (!blocked) {
+		ing0 = n;
+		for (size_t i = 0; i < sv->n_ingest; i++)
+			items[n++] = (zmq_pollitem_t){ sv->ingest[i], 0, ZMQ_POLLIN, 0 };
+		for (size_t i = 0; i < sv->n_subs; i++)
+			items[n++] = (zmq_pollitem_t){ sv->subs[i], 0, ZMQ_POLLIN, 0 };
+	}
+	double now = daemon_now();
+	long timeout = blocked ? 1 : (long)fmax(0.0, 1000.0 * (sv->next_stats - now)) + 1;
+	if (timeout > 200)
+		timeout = 200;
+	if (zmq_poll(items, n, timeout) < 0 && zmq_errno() != EINTR) {
+		daemon_log(LOG_ERR, "poll: %s", zmq_strerror(zmq_errno()));
+		return -1;
+	}
+	if (items[0].revents & ZMQ_POLLIN)
+		server_read_out(sv);
+	if (items[1].revents & ZMQ_POLLIN)
+		read_subscriptions(sv);
+	if (items[2].revents & ZMQ_POLLIN)
+		read_signals(sv);
+	if (ctl_i >= 0 && (items[ctl_i].revents & ZMQ_POLLIN))
+		server_ctl_request(sv);
+	if (ing0 >= 0)
+		for (int i = ing0; i < n; i++)
+			if (items[i].revents & ZMQ_POLLIN)
+				read_ingest(sv, items[i].socket);
+	timers(sv, daemon_now());
+	return 0;
+}
+
+/* Teardown: join the workers, close the sockets (the publisher lingers briefly so the flushed
+ * streams' last messages get out), free everything init() and the loop made. */
+static void teardown(server *sv)
+{
 	/* Workers that answered W_QUIT have left their loops; any other is blocked in a receive,
 	 * which only a context shutdown ends (and that would also cut the publisher's linger). */
 	if (sv->ctx && sv->workers_done < sv->n_workers)
@@ -783,7 +800,24 @@ out:
 	cfgref_put(&sv->cfg);
 	if (sv->sigfd >= 0)
 		close(sv->sigfd);
-	if (rc != 0)
-		daemon_log(LOG_ERR, "mocapd could not start");
-	return rc;
+}
+
+int server_run(const server_opts *o)
+{
+	server sv_, *sv = &sv_;
+	if (init(sv, o) < 0) {
+		int started = sv->cfg != NULL;
+		teardown(sv);
+		if (started)
+			daemon_log(LOG_ERR, "mocapd could not start");
+		return 1;
+	}
+	while (!sv->quitting)
+		if (turn(sv) < 0)
+			break;
+	notify_stopping();
+	daemon_log(LOG_NOTICE, "stopping: flushing %zu stream(s)", sv->n_streams);
+	shutdown_all(sv);
+	teardown(sv);
+	return 0;
 }

@@ -17,6 +17,18 @@ dstream *server_find(server *sv, const char *name)
 	return NULL;
 }
 
+int server_flush_pending(server *sv, int w, int flags)
+{
+	while (sv->pending[w]) {
+		void *p = sv->pending[w];
+		if (zmq_send(sv->work[w], &p, sizeof(p), flags) == sizeof(p))
+			sv->pending[w] = NULL;
+		else if ((flags & ZMQ_DONTWAIT) || zmq_errno() != EINTR)
+			return -1;
+	}
+	return 0;
+}
+
 int server_send_item(server *sv, int w, witem *it)
 {
 	if (it && it->s && it->s->releasing) {
@@ -34,16 +46,8 @@ int server_send_item(server *sv, int w, witem *it)
 		witem_free(&it);
 		return 0;
 	}
-	if (sv->pending[w]) {
-		/* Order matters: queue behind the pending one by waiting for it. */
-		while (sv->pending[w]) {
-			void *p = sv->pending[w];
-			if (zmq_send(sv->work[w], &p, sizeof(p), 0) == sizeof(p))
-				sv->pending[w] = NULL;
-			else if (zmq_errno() != EINTR)
-				break;
-		}
-	}
+	/* Order matters: queue behind the pending one by waiting for it. */
+	server_flush_pending(sv, w, 0);
 	if (zmq_send(sv->work[w], &it, sizeof(it), ZMQ_DONTWAIT) == sizeof(it))
 		return 0;
 	if (zmq_errno() == EAGAIN) {

@@ -72,6 +72,9 @@ void server_spectrum_refresh(server *sv, dstream *only);    /* NULL = every stre
 void server_stats(server *sv, double now);
 
 /* server_priv.c */
+/* Hand worker w the item its full queue refused (sv->pending[w]), if any. flags: ZMQ_DONTWAIT
+ * tries once; 0 waits (EINTR retried). 0 when nothing is pending afterwards, -1 otherwise. */
+int server_flush_pending(server *sv, int w, int flags);
 int server_send_item(server *sv, int w, witem *it);        /* takes ownership; w may be WORKER_IO */
 dstream *server_find(server *sv, const char *name);        /* open (not closing) stream */
 

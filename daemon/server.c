@@ -285,17 +285,12 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 	}
 	s->batch_n++;
 	witem *it = NULL;
-	double *pos = NULL;
 	if (s->worker != WORKER_IO) {
 		/* allocate first: on failure the full decoder takes the message, with the stream's
 		 * sequence state untouched */
-		it = item_new(W_FRAME, s, now);
-		pos = malloc(3 * n * sizeof(double));
-		if (!it || !pos) {
-			free(it);
-			free(pos);
+		it = witem_pool_frame(sv->frames, s, now, 3 * n);
+		if (!it)
 			return 0;
-		}
 	}
 	s->last_input = now;
 	s->have_seq = 1;
@@ -307,8 +302,7 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 		worker_exec_handle(sv->io_exec, &fit);
 		return 1;
 	}
-	memcpy(pos, sv->scratch, 3 * n * sizeof(double));
-	it->pos = pos;
+	memcpy(it->pos, sv->scratch, 3 * n * sizeof(double));
 	it->seq = seq;
 	it->t = t;
 	server_send_item(sv, s->worker, it);
@@ -352,19 +346,15 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 		end_stream(sv, s, NULL, NULL);
 		return;
 	}
-	witem *it = item_new(W_FRAME, s, now);
-	double *pos = malloc(3 * s->n_markers * sizeof(double));
-	if (!it || !pos) {
-		free(it);
-		free(pos);
+	witem *it = witem_pool_frame(sv->frames, s, now, 3 * s->n_markers);
+	if (!it) {
 		json_decref(j);
 		daemon_log(LOG_ERR, "stream %s: out of memory", s->name);
 		/* the frame is lost: counted (rejected) and said, so its seq gap is explained */
 		server_reject(sv, s->name, "frame: out of memory in the daemon, the frame is dropped");
 		return;
 	}
-	it->pos = pos;
-	int r = proto_ingest_frame_decode(j, s->n_markers, s->scale, &it->seq, &it->t, pos, reason,
+	int r = proto_ingest_frame_decode(j, s->n_markers, s->scale, &it->seq, &it->t, it->pos, reason,
 					  sizeof(reason));
 	json_decref(j);
 	if (r < 0) {
@@ -656,7 +646,8 @@ static int init(server *sv, const server_opts *o)
 	signal(SIGPIPE, SIG_IGN);
 	sv->sigfd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
 	sv->io_exec = worker_exec_create(WORKER_IO, server_io_out, sv);
-	if (sv->sigfd < 0 || !sv->buf || !sv->io_exec || setup(sv) < 0)
+	sv->frames = witem_pool_create(SERVER_POOL_KEEP);
+	if (sv->sigfd < 0 || !sv->buf || !sv->io_exec || !sv->frames || setup(sv) < 0)
 		return -1;
 	sv->started = daemon_now();
 	sv->rebalance_t = sv->started;
@@ -800,6 +791,7 @@ static void teardown(server *sv)
 	cfgref_put(&sv->cfg);
 	if (sv->sigfd >= 0)
 		close(sv->sigfd);
+	witem_pool_destroy(&sv->frames); /* last: every item taken from it is freed by now */
 }
 
 int server_run(const server_opts *o)

@@ -16,6 +16,7 @@
 #define SERVER_WORKERS_MAX 8
 #define SERVER_SUBS_MAX 4096          /* distinct subscription prefixes tracked */
 #define SERVER_EVTOPICS_MAX 256       /* counters of events about unknown streams */
+#define SERVER_POOL_KEEP 1024        /* idle frame items kept for reuse (witem_pool) */
 #define SERVER_BATCH 64               /* ingest messages read per turn; a full one is a backlog */
 
 typedef struct sub_entry {
@@ -36,6 +37,7 @@ typedef struct server {
 	worker workers[SERVER_WORKERS_MAX];
 	int n_workers;
 	witem *pending[SERVER_WORKERS_MAX]; /* item a full worker queue refused: sent first */
+	witem_pool *frames;           /* worker-bound frame items, reused */
 	worker_exec *io_exec;         /* runs the streams of worker WORKER_IO on this thread */
 	int sigfd;
 	cfgref *cfg;                  /* current config; streams hold their own refs */

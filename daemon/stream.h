@@ -85,10 +85,29 @@ typedef struct witem {
 	char detail[256];
 	unsigned char *want;
 	json_t *ctl;
-	struct witem *next;           /* I/O thread: next held item */
+	struct witem *next;           /* I/O thread: next held item; the pool: next idle item */
+	struct witem_pool *pool;      /* the pool it goes back to (witem_pool_frame), or NULL */
+	size_t pos_cap;               /* doubles pos can hold (pooled items) */
 } witem;
 
+/* Frees an item and what it owns; a pooled item goes back to its pool (whichever thread frees
+ * it). NULL is fine; *it is NULLed. */
 void witem_free(witem **it);
+
+/* A bounded, thread-safe pool of W_FRAME items with their position buffers, so a worker-bound
+ * frame costs no allocation once the pool is warm: the I/O thread takes items, the thread that
+ * handled one returns it through witem_free. At most `keep` idle items are kept (more are freed);
+ * when none is idle a new item is allocated, as if there were no pool. */
+typedef struct witem_pool witem_pool;
+
+witem_pool *witem_pool_create(size_t keep);    /* NULL when out of memory */
+
+/* A zeroed W_FRAME item for s with pos holding n_pos doubles (contents undefined); the caller
+ * owns it (witem_free). NULL when out of memory. */
+witem *witem_pool_frame(witem_pool *p, dstream *s, double t_ingest, size_t n_pos);
+
+/* Frees the pool and its idle items. Every item taken must have been freed before. NULL fine. */
+void witem_pool_destroy(witem_pool **p);
 
 /* Third frame of every worker -> I/O message. */
 typedef enum wout_kind {

@@ -24,3 +24,10 @@ if python3.found() and get_option('b_sanitize') == 'none'
     failalloc_lib.full_path()], suite : ['daemon'], env : test_env, timeout : 600,
     depends : [mocapd_exe, failalloc_lib])
 endif
+
+# The frame-item pool of daemon/stream.c, alone (bounded, reused, falls back when empty).
+test('daemon-witem-pool', executable('test_witem_pool', 'test_witem_pool.c',
+  meson.project_source_root() / 'daemon/stream.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [proto_dep, jansson_dep, thread_dep]),
+  suite : ['daemon'])

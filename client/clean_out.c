@@ -1,6 +1,6 @@
 /* client/clean_out.c — output sinks of mocap-clean (see clean_out.h).
- * NDJSON lines are built with proto/msg.c exactly as mocapd publishes them; n counts messages per
- * topic from 1. The summary keeps, per marker, the mean power of each region from the bands
+ * NDJSON lines are built by proto/streamenc.c, the encoder mocapd publishes with (topics and the
+ * per-topic counters n, from 1), so they carry the daemon's bytes. The summary keeps, per marker, the mean power of each region from the bands
  * messages and the deviation of the settled positions from the raw input (matched by seq through
  * a small ring, since settled frames come L..L+B-1 frames after their input; with filter.method
  * "fft" they come at the end of the run, and the ring grows to hold it).
@@ -15,10 +15,10 @@
 #include "formats/c3d_write.h"
 #include "formats/elan.h"
 #include "formats/trc_write.h"
+#include "proto/columns.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
-
-enum { T_FRAME, T_SETTLED, T_BANDS, T_EVENT, T_STREAM, T_N };
+#include "proto/streamenc.h"
 
 struct clean_out {
 	FILE *f;
@@ -26,9 +26,7 @@ struct clean_out {
 	dsp_tier tier;
 	bool summary;
 	char stream[128];
-	char topic[T_N][PROTO_TOPIC_MAX];
-	uint64_t n[T_N];
-	uint64_t *spec_n;            /* per marker */
+	proto_streamenc *enc;        /* NDJSON lines: topics, counters, messages */
 	proto_jsonw *w;
 	const dsp_engine *e;
 	size_t nm;
@@ -75,11 +73,6 @@ clean_out *clean_out_create(FILE *f, clean_mode mode, const char *stream, dsp_ti
 		free(o);
 		return NULL;
 	}
-	proto_topic(o->topic[T_FRAME], PROTO_TOPIC_MAX, PROTO_TOPIC_FRAME, stream, NULL);
-	proto_topic(o->topic[T_SETTLED], PROTO_TOPIC_MAX, PROTO_TOPIC_SETTLED, stream, NULL);
-	proto_topic(o->topic[T_BANDS], PROTO_TOPIC_MAX, PROTO_TOPIC_BANDS, stream, NULL);
-	proto_topic(o->topic[T_EVENT], PROTO_TOPIC_MAX, PROTO_TOPIC_EVENT, stream, NULL);
-	proto_topic(o->topic[T_STREAM], PROTO_TOPIC_MAX, PROTO_TOPIC_STREAM, stream, NULL);
 	return o;
 }
 
@@ -200,7 +193,7 @@ void clean_out_destroy(clean_out **op)
 	free(o->mrow);
 	free(o->rawsa);
 	proto_jsonw_destroy(&o->w);
-	free(o->spec_n);
+	proto_streamenc_destroy(&o->enc);
 	for (int r = 0; r < 3; r++)
 		free(o->pw[r]);
 	free(o->pcnt);
@@ -234,16 +227,11 @@ static void flush_line(clean_out *o)
 	proto_jsonw_reset(o->w);
 }
 
-static void ndjson_begin(clean_out *o, int t)
-{
-	proto_jsonw_reset(o->w);
-	proto_msg_ndjson_begin(o->w, o->topic[t]);
-}
 
-static void ndjson_end(clean_out *o)
+static const char *marker_name(const void *ud, size_t m)
 {
-	proto_msg_ndjson_end(o->w);
-	flush_line(o);
+	const clean_out *o = ud;
+	return o->names[m];
 }
 
 int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units)
@@ -252,8 +240,8 @@ int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units)
 	o->e = e;
 	o->nm = in->n_markers;
 	o->names = in->markers;
-	o->spec_n = calloc(o->nm, sizeof(uint64_t));
-	if (!o->spec_n)
+	o->enc = proto_streamenc_create(o->stream, o->nm, o->names, true);
+	if (!o->enc)
 		return -ENOMEM;
 	if (o->summary || o->elan_raw) {
 		o->slots = in->settle_frames + in->block_frames + 8;
@@ -276,34 +264,15 @@ int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units)
 			return -ENOMEM;
 	}
 	if (o->mode == CLEAN_ELAN) {
-		size_t per = o->elan_raw ? 7 : 5, nc = per * o->nm;
-		static const char *const sfx[7] = { "_x", "_y", "_z", "_speed", "_accel", "_raw_speed",
-						    "_raw_accel" };
-		static const char *const uni[7] = { "mm", "mm", "mm", "mm/s", "mm/s^2", "mm/s", "mm/s^2" };
-		char **cols = calloc(nc, sizeof(char *));
-		const char **cunits = calloc(nc, sizeof(char *));
+		size_t per = o->elan_raw ? PROTO_COLUMNS_RAW : PROTO_COLUMNS, nc = per * o->nm;
+		proto_columns cols;
 		o->erow = malloc(nc * sizeof(double));
-		int bad = !cols || !cunits || !o->erow;
-		for (size_t m = 0; !bad && m < o->nm; m++)
-			for (size_t k = 0; k < per; k++) {
-				size_t len = strlen(o->names[m]) + strlen(sfx[k]) + 1;
-				cols[m * per + k] = malloc(len);
-				if (!cols[m * per + k]) {
-					bad = 1;
-					break;
-				}
-				snprintf(cols[m * per + k], len, "%s%s", o->names[m], sfx[k]);
-				cunits[m * per + k] = uni[k];
-			}
+		int bad = proto_columns_make(&cols, o->nm, per, marker_name, o) < 0 || !o->erow;
 		fmt_error err = { "" };
 		if (!bad)
-			o->elan = fmt_elan_create(o->elan_dir, o->stream, (const char *const *)cols, cunits, nc,
-						  in->rate, o->elan_eaf, &err);
-		if (cols)
-			for (size_t i = 0; i < nc; i++)
-				free(cols[i]);
-		free(cols);
-		free(cunits);
+			o->elan = fmt_elan_create(o->elan_dir, o->stream, (const char *const *)cols.names,
+						  cols.units, nc, in->rate, o->elan_eaf, &err);
+		proto_columns_free(&cols);
 		if (!o->elan) {
 			fprintf(stderr, "mocap-clean: %s\n", bad ? "out of memory" : err.msg);
 			o->err = -EIO;
@@ -313,17 +282,16 @@ int clean_out_begin(clean_out *o, const dsp_engine *e, const char *units)
 	if (o->mode == CLEAN_C3D || o->mode == CLEAN_TRC)
 		return markers_begin(o, in->rate);
 	if (o->mode == CLEAN_NDJSON) {
-		ndjson_begin(o, T_STREAM);
-		proto_msg_stream(o->w, o->stream, in, units, ++o->n[T_STREAM]);
-		ndjson_end(o);
+		proto_streamenc_stream(o->enc, o->w, in, units);
+		flush_line(o);
 	} else if (o->mode == CLEAN_CSV) {
 		put(o, "time", 4);
-		static const char *const sfx[5] = { "_x", "_y", "_z", "_speed", "_accel" };
 		for (size_t m = 0; m < o->nm; m++)
-			for (int k = 0; k < 5; k++) {
+			for (int k = 0; k < PROTO_COLUMNS; k++) {
+				const char *sfx = proto_column_suffix[k];
 				put(o, ",", 1);
 				put(o, o->names[m], strlen(o->names[m]));
-				put(o, sfx[k], strlen(sfx[k]));
+				put(o, sfx, strlen(sfx));
 			}
 		put(o, "\n", 1);
 	}
@@ -437,10 +405,10 @@ static void on_frame(void *ud, const dsp_frame_out *f)
 	if (o->ringseq)
 		ring_frame(o, f);
 	if (o->mode == CLEAN_NDJSON) {
-		int t = f->tier == DSP_TIER_LIVE ? T_FRAME : T_SETTLED;
-		ndjson_begin(o, t);
-		proto_msg_frame(o->w, o->stream, ++o->n[t], f);
-		ndjson_end(o);
+		if (!o->enc)
+			return;
+		proto_streamenc_frame(o->enc, o->w, f);
+		flush_line(o);
 	} else if (o->mode == CLEAN_CSV && f->tier == o->tier) {
 		csv_row(o, f);
 	} else if ((o->mode == CLEAN_C3D || o->mode == CLEAN_TRC) && f->tier == o->tier) {
@@ -482,36 +450,28 @@ static void on_bands(void *ud, const dsp_bands_out *b)
 				o->pw[r][m] += (rr[r][0] * rr[r][0] + rr[r][1] * rr[r][1] + rr[r][2] * rr[r][2]) / 3.0;
 			o->pcnt[m]++;
 		}
-	if (o->mode != CLEAN_NDJSON)
+	if (o->mode != CLEAN_NDJSON || !o->enc)
 		return;
-	ndjson_begin(o, T_BANDS);
-	proto_msg_bands(o->w, o->stream, ++o->n[T_BANDS], b);
-	ndjson_end(o);
+	proto_streamenc_bands(o->enc, o->w, b);
+	flush_line(o);
 }
 
 static void on_spectrum(void *ud, const dsp_spectrum_out *s)
 {
 	clean_out *o = ud;
-	if (o->mode != CLEAN_NDJSON)
+	if (o->mode != CLEAN_NDJSON || !o->enc)
 		return;
-	char topic[PROTO_TOPIC_MAX];
-	proto_topic(topic, sizeof(topic), PROTO_TOPIC_SPECTRUM, o->stream, o->names[s->marker]);
-	proto_jsonw_reset(o->w);
-	proto_msg_ndjson_begin(o->w, topic);
-	proto_msg_spectrum(o->w, o->stream, o->names[s->marker], ++o->spec_n[s->marker], s);
-	ndjson_end(o);
+	proto_streamenc_spectrum(o->enc, o->w, s);
+	flush_line(o);
 }
 
 static void on_event(void *ud, const dsp_event_out *e)
 {
 	clean_out *o = ud;
-	if (o->mode != CLEAN_NDJSON)
+	if (o->mode != CLEAN_NDJSON || !o->enc)
 		return;
-	ndjson_begin(o, T_EVENT);
-	const char *marker = e->marker >= 0 && o->names ? o->names[e->marker] : NULL;
-	proto_msg_event(o->w, o->stream, ++o->n[T_EVENT], proto_event_kind_name(e->kind),
-			(int64_t)e->seq, marker, e->detail);
-	ndjson_end(o);
+	proto_streamenc_engine_event(o->enc, o->w, e, NULL);
+	flush_line(o);
 }
 
 dsp_engine_sink clean_out_sink(clean_out *o)

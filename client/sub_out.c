@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "formats/elan.h"
+#include "proto/columns.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -162,42 +163,30 @@ static double num(json_t *v)
 
 /* ELAN files for the recorded stream: per marker x, y, z, speed, accel (mocap-clean --elan's
  * columns without --elan-raw). */
-static int elan_header(sub_out *o, json_t *msg, json_t *mk, const char *const sfx[5])
+static const char *column_marker(const void *mk, size_t m)
 {
-	static const char *const uni[5] = { "mm", "mm", "mm", "mm/s", "mm/s^2" };
-	size_t nc = 5 * o->csv_markers;
-	char **cols = calloc(nc ? nc : 1, sizeof(char *));
-	const char **units = calloc(nc ? nc : 1, sizeof(char *));
+	return json_string_value(json_array_get(mk, m));
+}
+
+static int elan_header(sub_out *o, json_t *msg, json_t *mk)
+{
+	size_t nc = PROTO_COLUMNS * o->csv_markers;
+	proto_columns cols;
 	o->erow = malloc((nc ? nc : 1) * sizeof(double));
-	int rc = (!cols || !units || !o->erow) ? -ENOMEM : 0;
-	for (size_t m = 0; rc == 0 && m < o->csv_markers; m++) {
-		const char *mn = json_string_value(json_array_get(mk, m));
-		for (size_t k = 0; k < 5; k++) {
-			size_t len = strlen(mn ? mn : "") + strlen(sfx[k]) + 1;
-			cols[5 * m + k] = malloc(len);
-			if (!cols[5 * m + k]) {
-				rc = -ENOMEM;
-				break;
-			}
-			snprintf(cols[5 * m + k], len, "%s%s", mn ? mn : "", sfx[k]);
-			units[5 * m + k] = uni[k];
-		}
-	}
+	int bad = proto_columns_make(&cols, o->csv_markers, PROTO_COLUMNS, column_marker, mk) < 0;
+	int rc = bad || !o->erow ? -ENOMEM : 0;
 	if (rc == 0) {
 		fmt_error err = { "" };
-		o->elan = fmt_elan_create(o->elan_dir, o->csv_stream, (const char *const *)cols, units, nc,
-					  num(json_object_get(msg, "rate")), o->elan_eaf, &err);
+		o->elan = fmt_elan_create(o->elan_dir, o->csv_stream, (const char *const *)cols.names,
+					  cols.units, nc, num(json_object_get(msg, "rate")), o->elan_eaf,
+					  &err);
 		if (!o->elan) {
 			fprintf(stderr, "mocap-sub: --elan: %s\n", err.msg);
 			rc = -EIO;
 			o->err = -EIO;
 		}
 	}
-	if (cols)
-		for (size_t i = 0; i < nc; i++)
-			free(cols[i]);
-	free(cols);
-	free(units);
+	proto_columns_free(&cols);
 	return rc < 0 ? rc : 1;
 }
 
@@ -211,19 +200,18 @@ static int csv_header(sub_out *o, json_t *msg)
 	if (!o->csv_stream)
 		return -ENOMEM;
 	o->csv_markers = json_array_size(mk);
-	static const char *const sfx[5] = { "_x", "_y", "_z", "_speed", "_accel" };
 	if (o->mode == SUB_ELAN)
-		return elan_header(o, msg, mk, sfx);
-	o->erow = malloc((o->csv_markers ? 5 * o->csv_markers : 1) * sizeof(double));
+		return elan_header(o, msg, mk);
+	o->erow = malloc((o->csv_markers ? PROTO_COLUMNS * o->csv_markers : 1) * sizeof(double));
 	if (!o->erow)
 		return -ENOMEM;
 	puts_(o, "time");
 	for (size_t m = 0; m < o->csv_markers; m++) {
 		const char *mn = json_string_value(json_array_get(mk, m));
-		for (int k = 0; k < 5; k++) {
+		for (int k = 0; k < PROTO_COLUMNS; k++) {
 			put(o, ",", 1);
 			puts_(o, mn ? mn : "");
-			puts_(o, sfx[k]);
+			puts_(o, proto_column_suffix[k]);
 		}
 	}
 	put(o, "\n", 1);

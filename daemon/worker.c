@@ -1,5 +1,6 @@
 /* daemon/worker.c — engine executors and worker threads (see worker.h). One wstream per stream
- * an executor runs: the engine, topic strings and the per-topic message counters `n` (from 1).
+ * an executor runs: the engine and its message encoder (proto/streamenc.h: topics and the
+ * per-topic counters `n`, shared with mocap-clean).
  */
 #include "daemon/worker.h"
 
@@ -19,8 +20,7 @@
 #include "dsp/profile.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
-
-enum { T_FRAME, T_SETTLED, T_BANDS, T_EVENT, T_STREAM, T_N };
+#include "proto/streamenc.h"
 
 struct worker_exec;
 
@@ -29,9 +29,7 @@ typedef struct wstream {
 	struct worker_exec *x;        /* the executor handling its current item (streams move) */
 	dsp_engine *e;
 	char units[8];
-	char topic[T_N][PROTO_TOPIC_MAX];
-	uint64_t n[T_N];
-	uint64_t *spec_n;
+	proto_streamenc *enc;         /* topics, counters, messages */
 	double t_ingest;
 	dsp_profile_lever *lever;     /* mean parent distance per marker, for profile's rms_deg */
 	cfgref *cfg;                  /* the config the stream was opened with (class table) */
@@ -70,35 +68,28 @@ static void on_frame(void *ud, const dsp_frame_out *f)
 {
 	wstream *ws = ud;
 	wctx *c = ws->x;
-	int t = f->tier == DSP_TIER_LIVE ? T_FRAME : T_SETTLED;
-	proto_msg_frame(c->buf, ws->s->name, ++ws->n[t], f);
-	publish(c, ws, ws->topic[t], t == T_FRAME ? WO_PUBLISH_LIVE : WO_PUBLISH);
+	const char *topic = proto_streamenc_frame(ws->enc, c->buf, f);
+	publish(c, ws, topic, f->tier == DSP_TIER_LIVE ? WO_PUBLISH_LIVE : WO_PUBLISH);
 }
 
 static void on_bands(void *ud, const dsp_bands_out *b)
 {
 	wstream *ws = ud;
 	wctx *c = ws->x;
-	proto_msg_bands(c->buf, ws->s->name, ++ws->n[T_BANDS], b);
-	publish(c, ws, ws->topic[T_BANDS], WO_PUBLISH);
+	publish(c, ws, proto_streamenc_bands(ws->enc, c->buf, b), WO_PUBLISH);
 }
 
 static void on_spectrum(void *ud, const dsp_spectrum_out *sp)
 {
 	wstream *ws = ud;
 	wctx *c = ws->x;
-	char topic[PROTO_TOPIC_MAX];
-	const char *marker = ws->s->markers[sp->marker];
-	proto_topic(topic, sizeof(topic), PROTO_TOPIC_SPECTRUM, ws->s->name, marker);
-	proto_msg_spectrum(c->buf, ws->s->name, marker, ++ws->spec_n[sp->marker], sp);
-	publish(c, ws, topic, WO_PUBLISH);
+	publish(c, ws, proto_streamenc_spectrum(ws->enc, c->buf, sp), WO_PUBLISH);
 }
 
-static void event(wctx *c, wstream *ws, const char *kind, int64_t seq, const char *marker,
-		  const char *detail)
+/* An event of the daemon's own (no marker). */
+static void event(wctx *c, wstream *ws, const char *kind, int64_t seq, const char *detail)
 {
-	proto_msg_event(c->buf, ws->s->name, ++ws->n[T_EVENT], kind, seq, marker, detail);
-	publish(c, ws, ws->topic[T_EVENT], WO_PUBLISH);
+	publish(c, ws, proto_streamenc_event(ws->enc, c->buf, kind, seq, -1, detail), WO_PUBLISH);
 }
 
 static void on_event(void *ud, const dsp_event_out *e)
@@ -114,14 +105,14 @@ static void on_event(void *ud, const dsp_event_out *e)
 			 "memory)", detail ? detail : "", lost);
 		detail = more;
 	}
-	event(c, ws, proto_event_kind_name(e->kind), (int64_t)e->seq,
-	      e->marker >= 0 ? ws->s->markers[e->marker] : NULL, detail);
+	publish(c, ws, proto_streamenc_engine_event(ws->enc, c->buf, e, detail), WO_PUBLISH);
 }
 
 static void stream_msg(wctx *c, wstream *ws)
 {
-	proto_msg_stream(c->buf, ws->s->name, dsp_engine_info_get(ws->e), ws->units, ++ws->n[T_STREAM]);
-	publish(c, ws, ws->topic[T_STREAM], WO_PUBLISH);
+	const char *topic = proto_streamenc_stream(ws->enc, c->buf, dsp_engine_info_get(ws->e),
+						   ws->units);
+	publish(c, ws, topic, WO_PUBLISH);
 }
 
 static void sync_counters(wstream *ws)
@@ -144,7 +135,7 @@ static void wstream_free(wstream **p)
 	dsp_profile_lever_destroy(&(*p)->lever);
 	daemon_recent_destroy(&(*p)->recent);
 	cfgref_put(&(*p)->cfg);
-	free((*p)->spec_n);
+	proto_streamenc_destroy(&(*p)->enc);
 	free(*p);
 	*p = NULL;
 }
@@ -153,7 +144,8 @@ static void do_open(wctx *c, witem *it)
 {
 	dstream *s = it->s;
 	wstream *ws = calloc(1, sizeof(*ws));
-	if (!ws || !(ws->spec_n = calloc(it->desc->n_markers, sizeof(uint64_t)))) {
+	if (!ws || !(ws->enc = proto_streamenc_create(s->name, s->n_markers,
+						      (const char *const *)s->markers, false))) {
 		free(ws);
 		send_out(c, WO_OPEN_FAILED, s, it->t_ingest, NULL, NULL, 0);
 		return;
@@ -161,11 +153,6 @@ static void do_open(wctx *c, witem *it)
 	ws->s = s;
 	ws->t_ingest = it->t_ingest;
 	snprintf(ws->units, sizeof(ws->units), "mm");
-	proto_topic(ws->topic[T_FRAME], PROTO_TOPIC_MAX, PROTO_TOPIC_FRAME, s->name, NULL);
-	proto_topic(ws->topic[T_SETTLED], PROTO_TOPIC_MAX, PROTO_TOPIC_SETTLED, s->name, NULL);
-	proto_topic(ws->topic[T_BANDS], PROTO_TOPIC_MAX, PROTO_TOPIC_BANDS, s->name, NULL);
-	proto_topic(ws->topic[T_EVENT], PROTO_TOPIC_MAX, PROTO_TOPIC_EVENT, s->name, NULL);
-	proto_topic(ws->topic[T_STREAM], PROTO_TOPIC_MAX, PROTO_TOPIC_STREAM, s->name, NULL);
 	dsp_engine_sink sink = { ws, on_frame, on_bands, on_spectrum, on_event };
 	char err[512] = "";
 	ws->x = c;
@@ -176,7 +163,7 @@ static void do_open(wctx *c, witem *it)
 	if (!ws->e) {
 		char d[600];
 		snprintf(d, sizeof(d), "stream message rejected: %s", err);
-		event(c, ws, "rejected", -1, NULL, d);
+		event(c, ws, "rejected", -1, d);
 		daemon_log(LOG_WARNING, "stream %s: %s", s->name, d);
 		wstream_free(&ws);
 		atomic_fetch_add(&s->rejected, 1);
@@ -331,7 +318,7 @@ void worker_exec_handle(worker_exec *c, witem *it)
 			dsp_profile_lever_push(ws->lever, it->pos);
 		if (dsp_engine_push(ws->e, it->seq, it->t, it->pos) < 0) {
 			atomic_fetch_add(&s->rejected, 1);
-			event(c, ws, "rejected", (int64_t)it->seq, NULL, "seq: not after the previous frame");
+			event(c, ws, "rejected", (int64_t)it->seq, "seq: not after the previous frame");
 		} else if (ws->recent) {
 			daemon_recent_push(ws->recent, it->seq, it->pos);
 		}
@@ -340,7 +327,7 @@ void worker_exec_handle(worker_exec *c, witem *it)
 	case W_END:
 		if (ws) {
 			if (it->detail[0])
-				event(c, ws, it->why[0] ? it->why : "notice", -1, NULL, it->detail);
+				event(c, ws, it->why[0] ? it->why : "notice", -1, it->detail);
 			dsp_engine_finish(ws->e);
 			sync_counters(ws);
 			wstream_free(&ws);
@@ -350,7 +337,7 @@ void worker_exec_handle(worker_exec *c, witem *it)
 		break;
 	case W_REJECT:
 		if (ws)
-			event(c, ws, "rejected", -1, NULL, it->detail);
+			event(c, ws, "rejected", -1, it->detail);
 		break;
 	case W_STREAMMSG:
 		if (ws)

@@ -3,6 +3,7 @@ proto_tests = {
   'proto_classes' : 'test_classes.c',
   'proto_jsonw' : 'test_jsonw.c',
   'proto_msg' : 'test_msg.c',
+  'proto_streamenc' : 'test_streamenc.c',
   'proto_config' : 'test_config.c',
   'proto_fastframe' : 'test_fastframe.c',
   'proto_decode' : 'test_decode.c',

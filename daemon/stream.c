@@ -120,16 +120,15 @@ witem *witem_pool_frame(witem_pool *p, dstream *s, double t_ingest, size_t n_pos
 
 void witem_pool_destroy(witem_pool **pp)
 {
-	if (!pp || !*pp)
+	witem_pool *p = pp ? *pp : NULL;
+	if (!p)
 		return;
-	witem_pool *p = *pp;
-	while (p->idle) {
-		witem *it = p->idle;
-		p->idle = it->next;
+	*pp = NULL;
+	for (witem *it = p->idle, *next; it; it = next) {
+		next = it->next;
 		free(it->pos);
 		free(it);
 	}
 	pthread_mutex_destroy(&p->lock);
 	free(p);
-	*pp = NULL;
 }

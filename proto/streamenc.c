@@ -23,10 +23,15 @@ proto_streamenc *proto_streamenc_create(const char *stream, size_t n_markers,
 {
 	if (!stream || strlen(stream) >= PROTO_TOPIC_MAX)
 		return NULL;
-	proto_streamenc *e = calloc(1, sizeof(*e));
-	if (!e)
+	proto_streamenc *e = malloc(sizeof(*e));
+	uint64_t *spec_n = calloc(n_markers ? n_markers : 1, sizeof(uint64_t));
+	if (e) {
+		*e = (proto_streamenc){ .spec_n = spec_n, .n_markers = n_markers, .markers = markers,
+					.ndjson = ndjson };
+	} else {
+		free(spec_n);
 		return NULL;
-	e->spec_n = calloc(n_markers ? n_markers : 1, sizeof(uint64_t));
+	}
 	static const proto_topic_kind kinds[T_N] = { PROTO_TOPIC_FRAME, PROTO_TOPIC_SETTLED,
 						     PROTO_TOPIC_BANDS, PROTO_TOPIC_EVENT,
 						     PROTO_TOPIC_STREAM };
@@ -38,19 +43,17 @@ proto_streamenc *proto_streamenc_create(const char *stream, size_t n_markers,
 		return NULL;
 	}
 	snprintf(e->stream, sizeof(e->stream), "%s", stream);
-	e->n_markers = n_markers;
-	e->markers = markers;
-	e->ndjson = ndjson;
 	return e;
 }
 
 void proto_streamenc_destroy(proto_streamenc **ep)
 {
-	if (!ep || !*ep)
-		return;
-	free((*ep)->spec_n);
-	free(*ep);
-	*ep = NULL;
+	proto_streamenc *e = ep ? *ep : NULL;
+	if (ep)
+		*ep = NULL;
+	if (e)
+		free(e->spec_n);
+	free(e);
 }
 
 static void begin(const proto_streamenc *e, proto_jsonw *buf, const char *topic)

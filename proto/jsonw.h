@@ -5,8 +5,8 @@
  * automatically (one flag, no nesting stack: after a value or a closing bracket a comma is due,
  * after an opening bracket or a key it is not). Nesting is not checked: the caller writes a
  * well-formed sequence (begin/end pairs, a key before every value inside an object).
- * Numbers: doubles with 12 significant digits by a table-driven routine
- * (proto_jsonw_fmt_double), NaN and +-Inf as null, -0 as 0; 64-bit integers exactly.
+ * Numbers: as num/numfmt.h formats them: doubles with 12 significant digits (num_fmt_double,
+ * also as proto_jsonw_fmt_double), NaN and +-Inf as null, -0 as 0; 64-bit integers exactly.
  * Strings: '"', '\\' and control characters escaped; valid UTF-8 passes through unchanged; every
  * byte of an invalid UTF-8 sequence becomes U+FFFD (so the output always parses).
  * Errors are sticky: after an allocation failure every call returns -ENOMEM and writes nothing.
@@ -18,8 +18,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Longest text proto_jsonw_fmt_double writes (incl. NUL): "-d.ddddddddddde-308". */
-#define PROTO_JSONW_DOUBLE_MAX 32
+#include "num/numfmt.h"
+
+/* Longest text proto_jsonw_fmt_double writes (incl. NUL). */
+#define PROTO_JSONW_DOUBLE_MAX NUM_FMT_DOUBLE_MAX
 
 typedef struct proto_jsonw {
 	char *data;   /* the text so far (not NUL-terminated unless proto_jsonw_cstr is called); owned */
@@ -70,8 +72,8 @@ int proto_jsonw_doubles(proto_jsonw *w, const double *v, size_t n);
 int proto_jsonw_bool(proto_jsonw *w, bool v);
 int proto_jsonw_null(proto_jsonw *w);
 
-/* A double written losslessly: 15 significant digits by the fast routine when strtod reads them
- * back to the same value (trailing zeros trimmed, so "0.1", "1234.5678"), else the first of
+/* A double written losslessly (num_fmt_double_exact): 15 significant digits when strtod reads
+ * them back to the same value (trailing zeros trimmed, so "0.1", "1234.5678"), else the first of
  * %.16g / %.17g that does; NaN/Inf -> null, -0 -> 0. For the feeders' ingest messages, where
  * exact replay matters (DESIGN.md section 4); published messages use proto_jsonw_double. */
 int proto_jsonw_double_exact(proto_jsonw *w, double v);
@@ -86,14 +88,8 @@ int proto_jsonw_kv_i64(proto_jsonw *w, const char *key, int64_t v);
 int proto_jsonw_kv_double(proto_jsonw *w, const char *key, double v);
 int proto_jsonw_kv_bool(proto_jsonw *w, const char *key, bool v);
 
-/* Format v with 12 significant digits into out[PROTO_JSONW_DOUBLE_MAX] (NUL-terminated; all
- * PROTO_JSONW_DOUBLE_MAX bytes may be used as scratch, so out must really be that large); returns
- * the length. Algorithm: decimal exponent estimated from the binary exponent (corrected by one
- * comparison), scale by a power-of-ten table to [1e11, 1e12), round to a 12-digit integer, print
- * its digits, trim trailing zeros. Fixed notation for 1e-5 <= |v| < 1e15 after rounding
- * ("0.125", "120", "-0.00001"), exponent notation otherwise, without leading zeros in the
- * exponent ("1.5e-7", "2.5e+20"). -0 and 0 -> "0"; NaN/Inf -> "null". strtod of the text is
- * within one unit of the 12th digit of v (relative error <= 5e-12). */
+/* num_fmt_double (num/numfmt.h: 12 significant digits, its algorithm and guarantees) into
+ * out[PROTO_JSONW_DOUBLE_MAX]; returns the length. */
 size_t proto_jsonw_fmt_double(double v, char *out);
 
 #endif

@@ -232,12 +232,14 @@ size_t num_fmt_double_exact(double v, char *out)
 	size_t n = fmt_sig(v, out, 15);
 	if (strtod(out, NULL) == v)
 		return n;
+	char b[NUM_FMT_DOUBLE_MAX];
 	int k = 0;
 	for (int prec = 16; prec <= 17; prec++) {
-		k = snprintf(out, NUM_FMT_DOUBLE_MAX, "%.*g", prec, v);
-		if (prec == 17 || strtod(out, NULL) == v)
+		k = snprintf(b, sizeof b, "%.*g", prec, v);
+		if (prec == 17 || strtod(b, NULL) == v)
 			break;
 	}
+	memcpy(out, b, (size_t)k + 1);
 	return (size_t)k;
 }
 

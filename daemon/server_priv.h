@@ -16,6 +16,7 @@
 #define SERVER_WORKERS_MAX 8
 #define SERVER_SUBS_MAX 4096          /* distinct subscription prefixes tracked */
 #define SERVER_EVTOPICS_MAX 256       /* counters of events about unknown streams */
+#define SERVER_POOL_KEEP 1024        /* idle frame items kept for reuse (witem_pool) */
 #define SERVER_BATCH 64               /* ingest messages read per turn; a full one is a backlog */
 
 typedef struct sub_entry {
@@ -36,6 +37,7 @@ typedef struct server {
 	worker workers[SERVER_WORKERS_MAX];
 	int n_workers;
 	witem *pending[SERVER_WORKERS_MAX]; /* item a full worker queue refused: sent first */
+	witem_pool *frames;           /* worker-bound frame items, reused */
 	worker_exec *io_exec;         /* runs the streams of worker WORKER_IO on this thread */
 	int sigfd;
 	cfgref *cfg;                  /* current config; streams hold their own refs */
@@ -72,6 +74,9 @@ void server_spectrum_refresh(server *sv, dstream *only);    /* NULL = every stre
 void server_stats(server *sv, double now);
 
 /* server_priv.c */
+/* Hand worker w the item its full queue refused (sv->pending[w]), if any. flags: ZMQ_DONTWAIT
+ * tries once; 0 waits (EINTR retried). 0 when nothing is pending afterwards, -1 otherwise. */
+int server_flush_pending(server *sv, int w, int flags);
 int server_send_item(server *sv, int w, witem *it);        /* takes ownership; w may be WORKER_IO */
 dstream *server_find(server *sv, const char *name);        /* open (not closing) stream */
 

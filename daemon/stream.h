@@ -1,6 +1,8 @@
 /* daemon/stream.h — what the I/O thread and the engine workers share about one stream, and the
- * messages between them. Ownership: the I/O thread creates and frees a dstream; the worker that
- * runs it owns `wpriv` (engine, encoders) from OPEN until it answers CLOSED. Counters the worker
+ * messages between them. Ownership: the I/O thread creates and frees a dstream. `wpriv` (engine,
+ * encoders) belongs to the executor that runs the stream (`worker`: a worker thread, or the I/O
+ * thread's own executor for WORKER_IO), from W_OPEN until it answers WO_CLOSED; it changes hands
+ * only through W_RELEASE / WO_RELEASED, so one thread at a time touches it. Counters the worker
  * writes and the I/O thread reads are atomics.
  */
 #ifndef MOCAP_DAEMON_STREAM_H
@@ -33,7 +35,8 @@ typedef struct dstream {
 	double rate;
 	double scale;                 /* units -> mm for frames */
 	size_t n_markers;
-	char **markers;               /* I/O thread's copy (spectrum matching, control) */
+	char **markers;               /* made by the I/O thread at open, read-only after: read by the
+				       * I/O thread (spectrum, control) and the executor (encoders) */
 	/* I/O thread only */
 	int have_seq;
 	uint64_t last_seq;
@@ -82,10 +85,29 @@ typedef struct witem {
 	char detail[256];
 	unsigned char *want;
 	json_t *ctl;
-	struct witem *next;           /* I/O thread: next held item */
+	struct witem *next;           /* I/O thread: next held item; the pool: next idle item */
+	struct witem_pool *pool;      /* the pool it goes back to (witem_pool_frame), or NULL */
+	size_t pos_cap;               /* doubles pos can hold (pooled items) */
 } witem;
 
+/* Frees an item and what it owns; a pooled item goes back to its pool (whichever thread frees
+ * it). NULL is fine; *it is NULLed. */
 void witem_free(witem **it);
+
+/* A bounded, thread-safe pool of W_FRAME items with their position buffers, so a worker-bound
+ * frame costs no allocation once the pool is warm: the I/O thread takes items, the thread that
+ * handled one returns it through witem_free. At most `keep` idle items are kept (more are freed);
+ * when none is idle a new item is allocated, as if there were no pool. */
+typedef struct witem_pool witem_pool;
+
+witem_pool *witem_pool_create(size_t keep);    /* NULL when out of memory */
+
+/* A zeroed W_FRAME item for s with pos holding n_pos doubles (contents undefined); the caller
+ * owns it (witem_free). NULL when out of memory. */
+witem *witem_pool_frame(witem_pool *p, dstream *s, double t_ingest, size_t n_pos);
+
+/* Frees the pool and its idle items. Every item taken must have been freed before. NULL fine. */
+void witem_pool_destroy(witem_pool **p);
 
 /* Third frame of every worker -> I/O message. */
 typedef enum wout_kind {

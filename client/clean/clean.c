@@ -1,4 +1,4 @@
-/* client/clean.c — mocap-clean: the mocapd engine offline, no network.
+/* client/clean/clean.c — mocap-clean: the mocapd engine offline, no network.
  * Reads each input (marker CSV and the other formats/ readers), runs one engine per file with the
  * shared config, and writes the daemon's messages as NDJSON, or one CSV row per frame of a tier.
  * Inputs are validated completely before anything is written to stdout, and -o files are written

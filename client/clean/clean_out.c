@@ -1,4 +1,4 @@
-/* client/clean_out.c — output sinks of mocap-clean (see clean_out.h).
+/* client/clean/clean_out.c — output sinks of mocap-clean (see clean_out.h).
  * NDJSON lines are built by proto/streamenc.c, the encoder mocapd publishes with (topics and the
  * per-topic counters n, from 1), so they carry the daemon's bytes. The summary keeps, per marker, the mean power of each region from the bands
  * messages and the deviation of the settled positions from the raw input (matched by seq through

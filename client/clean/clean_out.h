@@ -1,4 +1,4 @@
-/* client/clean_out.h — mocap-clean's output sinks: NDJSON (the daemon's messages, one per line),
+/* client/clean/clean_out.h — mocap-clean's output sinks: NDJSON (the daemon's messages, one per line),
  * CSV (one row per frame of one tier), and the per-class summary of what each region held.
  * All write to a FILE the caller owns; they never close it.
  */

@@ -1,4 +1,4 @@
-/* client/clean_report.c — mocap-clean --report: the dashboard's panels for a whole file, offline.
+/* client/clean/clean_report.c — mocap-clean --report: the dashboard's panels for a whole file, offline.
  * The engine runs over the recording with every marker's spectrum on; a sink keeps what the
  * panels draw (live/raw/settled positions, speeds and changes of speed as Float32, times as
  * Float64, region-2 and probe bands, spectrum rows as log-scale bytes plus the mean spectrum per

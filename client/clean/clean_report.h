@@ -1,4 +1,4 @@
-/* client/clean_report.h — mocap-clean --report: one self-contained HTML file with the dashboard's
+/* client/clean/clean_report.h — mocap-clean --report: one self-contained HTML file with the dashboard's
  * panels for a whole recording (data embedded as base64 Float32/Float64/byte arrays, the page's
  * CSS and scripts inlined from the dashboard's web root), which opens from disk without a server.
  */

@@ -1,4 +1,4 @@
-/* client/clean_suggest.c — mocap-clean --suggest-cutoffs (see clean_suggest.h).
+/* client/clean/clean_suggest.c — mocap-clean --suggest-cutoffs (see clean_suggest.h).
  * Each file is read whole into memory (frames x markers x 3 doubles, capped), classes and current
  * cut-offs come from an engine made with the same config (so names match classes exactly as in a
  * cleaning run), the analysis runs on every CPU (proto_suggest_run), and the config written by

@@ -1,4 +1,4 @@
-/* client/clean_suggest.h — mocap-clean --suggest-cutoffs: residual-analysis cut-offs per marker
+/* client/clean/clean_suggest.h — mocap-clean --suggest-cutoffs: residual-analysis cut-offs per marker
  * and per class for whole recordings (proto/suggest.h), printed as a table (or JSON), and
  * --config-out: the config with those cut-offs written as a file mocap-clean and mocapd load.
  */

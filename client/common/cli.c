@@ -1,4 +1,4 @@
-/* client/cli.c — see cli.h. */
+/* client/common/cli.c — see cli.h. */
 #include "client/common/cli.h"
 
 #include <errno.h>

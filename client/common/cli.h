@@ -1,4 +1,4 @@
-/* client/cli.h — the small pieces every command-line tool of mocapd shares: the one-line usage
+/* client/common/cli.h — the small pieces every command-line tool of mocapd shares: the one-line usage
  * error (exit status 2), topic-safe stream names (the rule mocapd applies), a monotonic clock. */
 #ifndef MOCAP_CLIENT_CLI_H
 #define MOCAP_CLIENT_CLI_H

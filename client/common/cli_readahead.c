@@ -1,4 +1,4 @@
-/* client/cli_readahead.c — a reader's frames read ahead on a second thread (cli_readahead.h).
+/* client/common/cli_readahead.c — a reader's frames read ahead on a second thread (cli_readahead.h).
  *
  * A ring of CLI_READAHEAD_BLOCKS blocks. The reading thread fills the block at head (up to
  * per_block frames, or fewer when the file ends or fails: the block then carries that status

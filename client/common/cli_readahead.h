@@ -1,4 +1,4 @@
-/* client/cli_readahead.h — a reader's frames read ahead on a second thread.
+/* client/common/cli_readahead.h — a reader's frames read ahead on a second thread.
  *
  * mocap-clean and mocap-convert read a frame, then clean or write it, one after the other. With
  * a read-ahead, a thread of its own reads the file into a small ring of frame blocks while the

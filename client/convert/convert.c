@@ -1,4 +1,4 @@
-/* client/convert.c — mocap-convert: any supported motion-capture file to marker CSV, or a
+/* client/convert/convert.c — mocap-convert: any supported motion-capture file to marker CSV, or a
  * summary of it (--info: format, rate, frames, markers, units, gaps per marker). Streams frame
  * by frame through fmt_reader, so memory does not grow with the recording's length.
  */

@@ -1,4 +1,4 @@
-/* client/ctl.c — mocap-ctl: mocapd's control calls from the command line.
+/* client/ctl/ctl.c — mocap-ctl: mocapd's control calls from the command line.
  * One REQ request per run ({"cmd":...}, see proto/PROTOCOL.md "Control requests"), one reply
  * awaited with zmq_poll up to --timeout ms (the REQ socket is closed with ZMQ_LINGER 0 either
  * way, so an absent daemon never keeps us waiting). Replies print as tables, or verbatim (--json).

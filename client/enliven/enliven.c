@@ -1,4 +1,4 @@
-/* client/enliven.c — mocap-enliven: region-2 profile -> band-limited Perlin noise for avatars.
+/* client/enliven/enliven.c — mocap-enliven: region-2 profile -> band-limited Perlin noise for avatars.
  *   profile FILE | --endpoint EP --stream S   (enliven_profile.c)
  *   generate: rotation offsets (degrees) per class or per skeleton joint, NDJSON or ZeroMQ PUB
  *   apply: add the noise to every mapped joint's rotation of a BVH/HTR for the whole clip

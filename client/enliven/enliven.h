@@ -1,4 +1,4 @@
-/* client/enliven.h — shared parts of mocap-enliven: the profile (load/save JSON, the seed's
+/* client/enliven/enliven.h — shared parts of mocap-enliven: the profile (load/save JSON, the seed's
  * default, side-by-side table) and the `profile` subcommand (enliven_profile.c).
  */
 #ifndef MOCAP_CLIENT_ENLIVEN_H

@@ -1,4 +1,4 @@
-/* client/enliven_profile.c — mocap-enliven profile: the region-2 profile of a recording (the
+/* client/enliven/enliven_profile.c — mocap-enliven profile: the region-2 profile of a recording (the
  * offline engine, exactly as mocap-clean runs it, then dsp_profile_compute with lever arms from
  * the file's hierarchy or guessed parents) or of a live stream (the daemon's `profile` control
  * reply for region 2, plus a short subscription to frame.<s> for the lever arms); JSON I/O.

@@ -1,4 +1,4 @@
-/* client/feed.c — mocap-feed: replay a recording (any format formats/ reads) into mocapd.
+/* client/feed/feed.c — mocap-feed: replay a recording (any format formats/ reads) into mocapd.
  * Sends one ingest `stream` message, every frame (numbers lossless: proto_jsonw_double_exact, the
  * shortest of %.15g/%.16g/%.17g that reads back exactly), then `end`, over a PUSH socket with
  * blocking sends (nothing is ever dropped; a slow daemon slows the feeder down). Pacing uses

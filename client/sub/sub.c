@@ -1,4 +1,4 @@
-/* client/sub.c — mocap-sub: subscribe to mocapd's publish endpoint, print or record.
+/* client/sub/sub.c — mocap-sub: subscribe to mocapd's publish endpoint, print or record.
  * A SUB socket with the user's topic prefixes (all by default) and an unlimited receive queue, so
  * a recorder never drops what the daemon sent; output is flushed whenever the socket is drained.
  * Internal extra subscriptions (stream. for CSV columns, event. for --until-end) feed the

@@ -1,4 +1,4 @@
-/* client/sub_out.c — output formats of mocap-sub (see sub_out.h).
+/* client/sub/sub_out.c — output formats of mocap-sub (see sub_out.h).
  * NDJSON copies the message bytes verbatim around the topic (proto_msg_ndjson_line, the same
  * builder mocap-clean uses), so a recording is byte-for-byte what mocap-clean writes for the same
  * input. CSV re-prints the published numbers with proto_jsonw_fmt_double: they were written with

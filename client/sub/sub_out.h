@@ -1,4 +1,4 @@
-/* client/sub_out.h — mocap-sub's output formats: NDJSON (exactly mocap-clean --ndjson's line
+/* client/sub/sub_out.h — mocap-sub's output formats: NDJSON (exactly mocap-clean --ndjson's line
  * {"topic":"<topic>","msg":<message bytes verbatim>}), CSV (one row per frame message of one
  * tier, the columns of mocap-clean --csv), ELAN files (formats/elan.h: DIR/<stream>.csv and
  * <stream>_tsconf.xml, the columns of mocap-clean --elan), and one short line per message.

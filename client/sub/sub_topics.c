@@ -1,4 +1,4 @@
-/* client/sub_topics.c — per-topic counters, stream end tracking and a top-level JSON field scanner
+/* client/sub/sub_topics.c — per-topic counters, stream end tracking and a top-level JSON field scanner
  * for mocap-sub (see sub_topics.h). Topics live in an open-addressing hash table (FNV-1a, linear
  * probing, grown at 50% load), so a recorder with thousands of spectrum topics stays O(1) per
  * message; allocation happens only when a topic or stream is seen for the first time.

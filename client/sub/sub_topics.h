@@ -1,4 +1,4 @@
-/* client/sub_topics.h — mocap-sub's bookkeeping: per-topic message counters (what was missed, from
+/* client/sub/sub_topics.h — mocap-sub's bookkeeping: per-topic message counters (what was missed, from
  * gaps in the published "n"), which streams were seen and which have ended, and a tiny scanner
  * that finds one top-level field of a JSON object without parsing the rest.
  */

@@ -1,4 +1,4 @@
-/* client/synth.c — mocap-synth: write a synthetic signing recording (marker CSV or HTR) whose
+/* client/synth/synth.c — mocap-synth: write a synthetic signing recording (marker CSV or HTR) whose
  * region-1 gestures, region-2 tremor and region-3 sensor noise are known exactly (--truth).
  *
  * Skeleton and gestures: synth_skel.c; tremor, noise, holes and writers: synth_gen.c, synth_out.c.

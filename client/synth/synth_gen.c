@@ -1,4 +1,4 @@
-/* client/synth_gen.c — mocap-synth frame generator (tremor, sensor noise, holes) and truth JSON.
+/* client/synth/synth_gen.c — mocap-synth frame generator (tremor, sensor noise, holes) and truth JSON.
  *
  * Every sinusoid runs as a Chebyshev recurrence s[n+1] = 2 cos(w) s[n] - s[n-1] (one multiply-add
  * per term and frame), re-anchored from sin() every SYNTH_ANCHOR frames so rounding never builds

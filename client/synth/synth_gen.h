@@ -1,4 +1,4 @@
-/* client/synth_gen.h — frame generator of mocap-synth: clean FK pose + region-2 tremor + region-3
+/* client/synth/synth_gen.h — frame generator of mocap-synth: clean FK pose + region-2 tremor + region-3
  * sensor noise + occlusion holes, one frame at a time, and the truth JSON of what it added.
  *
  * Tremor and noise are displacements in global millimetres added per marker and axis; each is a sum

@@ -1,4 +1,4 @@
-/* client/synth_out.c — mocap-synth writers: marker CSV (DESIGN section 5), Motion Analysis HTR, and
+/* client/synth/synth_out.c — mocap-synth writers: marker CSV (DESIGN section 5), Motion Analysis HTR, and
  * a fast exact "%.17g" (glibc's exact conversion costs ~0.4 us a number, too slow for 1.6 M numbers).
  *
  * g17: x = m * 2^e exactly; q = round-half-even(m * 10^k / 2^-e) in 128-bit integers with k chosen

@@ -1,4 +1,4 @@
-/* client/synth_out.h — mocap-synth's file writers (marker CSV, HTR) over a generator
+/* client/synth/synth_out.h — mocap-synth's file writers (marker CSV, HTR) over a generator
  * (synth_gen.h, below this file), and its fast exact "%.17g". */
 #ifndef MOCAP_CLIENT_SYNTH_OUT_H
 #define MOCAP_CLIENT_SYNTH_OUT_H

@@ -1,4 +1,4 @@
-/* client/synth_skel.c — skeleton tables, gestures and forward kinematics of mocap-synth.
+/* client/synth/synth_skel.c — skeleton tables, gestures and forward kinematics of mocap-synth.
  *
  * The marker list is a static table (parents first); right-side entries are the mirror images of
  * the left ones (x negated, Euler y and z negated: M*R(x,y,z)*M = R(x,-y,-z) for M = diag(-1,1,1)).

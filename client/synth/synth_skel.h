@@ -1,4 +1,4 @@
-/* client/synth_skel.h — the synthetic signer of mocap-synth: skeleton, joint classes, gestures, FK.
+/* client/synth/synth_skel.h — the synthetic signer of mocap-synth: skeleton, joint classes, gestures, FK.
  *
  * A BVH/HTR-style joint hierarchy (Y up, the figure faces +Z, lengths in mm) plus Vicon-style surface
  * markers rigidly attached to joints. Joint angles are Euler angles in degrees applied as

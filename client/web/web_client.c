@@ -1,4 +1,4 @@
-/* client/web_client.c — mocap-web per-tab state: shared messages, bounded queues, subscriptions
+/* client/web/web_client.c — mocap-web per-tab state: shared messages, bounded queues, subscriptions
  * and request validation. A tab's queue is a ring of message references capped in count and
  * bytes; when a slow tab lets it fill, the oldest entries are dropped (newest data wins) and
  * counted, so a slow tab costs the bridge nothing but its own memory cap.

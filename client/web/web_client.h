@@ -1,4 +1,4 @@
-/* client/web_client.h — mocap-web's per-tab state, independent of the WebSocket library:
+/* client/web/web_client.h — mocap-web's per-tab state, independent of the WebSocket library:
  * shared reference-counted messages, a bounded per-tab queue (newest data wins, drops counted),
  * topic subscriptions (prefix match, exact match for spectrum topics) and the validation of
  * what a tab sends (web_req_parse). The relay protocol is described in

@@ -1,4 +1,4 @@
-/* client/web_origin.c — the WebSocket Origin allow-list of mocap-web (see web_origin.h). */
+/* client/web/web_origin.c — the WebSocket Origin allow-list of mocap-web (see web_origin.h). */
 #include <ctype.h>
 #include <errno.h>
 #include <strings.h>

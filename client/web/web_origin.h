@@ -1,4 +1,4 @@
-/* client/web_origin.h — which web pages may open mocap-web's WebSocket. A browser sends the
+/* client/web/web_origin.h — which web pages may open mocap-web's WebSocket. A browser sends the
  * page's origin (scheme://host[:port], RFC 6454) with every WebSocket upgrade; without this
  * check any page the user opens could drive the daemon through the dashboard (cross-site
  * WebSocket hijacking). The allow-list holds mocap-web's own origins (the listen address, and

@@ -1,4 +1,4 @@
-/* client/web_relay.c — the ZeroMQ thread of mocap-web. It polls the SUB socket, the REQ socket and
+/* client/web/web_relay.c — the ZeroMQ thread of mocap-web. It polls the SUB socket, the REQ socket and
  * an eventfd that wakes it for commands from the event loop (subscribe/unsubscribe, control
  * requests, stop). Each published [topic, json] pair becomes one web_msg handed to the loop
  * through a mutex-guarded ring; control replies become messages addressed to the asking tab.

@@ -1,4 +1,4 @@
-/* client/web_relay.h — mocap-web's ZeroMQ side, on a thread of its own: one SUB socket to the
+/* client/web/web_relay.h — mocap-web's ZeroMQ side, on a thread of its own: one SUB socket to the
  * daemon's publish endpoint (the union of what the tabs hold, plus stream.), one REQ socket to its
  * control endpoint (one request in flight, a 2 s timeout, the rest queued), and a bounded hand-off
  * queue of ready browser messages to the event-loop thread (oldest dropped and counted if the

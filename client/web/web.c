@@ -1,6 +1,6 @@
 /* client/web/web.c — mocap-web: serves the dashboard (client/web/) over HTTP and relays the daemon's
  * topics to browser tabs over WebSocket (libwebsockets, one event-loop thread; the ZeroMQ side
- * runs on its own thread, client/web_relay.c). Each tab holds its own topic set; the bridge
+ * runs on its own thread, client/web/web_relay.c). Each tab holds its own topic set; the bridge
  * subscribes the daemon to the union, so spectrum rows are computed only while a tab shows them.
  * Tabs have bounded queues (client/web/web_client.c): a slow tab loses its oldest data, counted.
  */

@@ -27,6 +27,8 @@
 #define SEND_HWM 1000       /* messages queued before a send blocks (bounds the linger flush) */
 #define LINGER_MS 10000     /* at exit, wait this long for queued messages to reach the daemon */
 #define WAIT_NOTICE_MS 2000 /* say "waiting for the daemon" when a send blocks this long */
+#define RESUME_HOLD_S 0.1   /* after reconnecting, wait this long before resuming, so that the
+			     * subscribers (which retry every 10 ms) are back first */
 
 typedef struct opts {
 	const char *endpoint;
@@ -42,13 +44,25 @@ typedef struct opts {
 	bool dejitter;       /* --dejitter: XDF time stamps */
 } opts;
 
-/* The transport: a PUSH socket, or stdout for --dry-run. */
+/* The transport: a PUSH socket, or stdout for --dry-run. A socket monitor (PAIR on
+ * inproc://) tells connections and disconnections: when the connection comes back after a
+ * disconnection (the daemon restarted, proto/PROTOCOL.md "Restart"), the stream message goes out
+ * again, with "resume_after" = the last seq sent, before the next frame or end. */
 typedef struct feeder {
 	void *ctx;
 	void *sock;
+	void *mon;           /* PAIR connected to the PUSH socket's monitor */
 	bool dry_run;
 	bool waiting;        /* "waiting for the daemon" was said and not taken back yet */
 	const char *endpoint;
+	bool connected_once; /* a connection was made */
+	bool down;           /* disconnected since */
+	bool announce_due;   /* reconnected: resend the stream message first, at resume_at */
+	double resume_at;    /* cli_now() + RESUME_HOLD_S at the reconnection */
+	char *announce;      /* the stream message as first sent (owned), NULL before */
+	size_t announce_len;
+	bool have_sent;      /* a frame went out; sent_seq is the last one's seq */
+	uint64_t sent_seq;
 } feeder;
 
 static void usage(FILE *f)
@@ -111,6 +125,13 @@ static int feeder_open(feeder *fd, const opts *o)
 	 * filling a queue nobody reads and exiting 0 as if the file had been delivered. */
 	int one = 1;
 	zmq_setsockopt(fd->sock, ZMQ_IMMEDIATE, &one, sizeof(one));
+	if (zmq_socket_monitor(fd->sock, "inproc://mocap-feed-monitor",
+			       ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED) < 0 ||
+	    !(fd->mon = zmq_socket(fd->ctx, ZMQ_PAIR)) ||
+	    zmq_connect(fd->mon, "inproc://mocap-feed-monitor") < 0) {
+		fprintf(stderr, PROG ": cannot monitor the ZeroMQ socket: %s\n", zmq_strerror(zmq_errno()));
+		return -1;
+	}
 	if (zmq_connect(fd->sock, o->endpoint) < 0) {
 		fprintf(stderr, PROG ": --endpoint: cannot connect to '%s': %s\n", o->endpoint,
 			zmq_strerror(zmq_errno()));
@@ -118,6 +139,50 @@ static int feeder_open(feeder *fd, const opts *o)
 	}
 	return 0;
 }
+
+/* Take the monitor's pending events (never waits). */
+static void feeder_watch(feeder *fd)
+{
+	for (;;) {
+		zmq_msg_t ev, addr;
+		zmq_msg_init(&ev);
+		if (zmq_msg_recv(&ev, fd->mon, ZMQ_DONTWAIT) < 0) {
+			zmq_msg_close(&ev);
+			return;
+		}
+		uint16_t kind = 0;
+		if (zmq_msg_size(&ev) >= 2)
+			memcpy(&kind, zmq_msg_data(&ev), 2);
+		int more = zmq_msg_more(&ev);
+		zmq_msg_close(&ev);
+		if (more) { /* the endpoint part */
+			zmq_msg_init(&addr);
+			zmq_msg_recv(&addr, fd->mon, 0);
+			zmq_msg_close(&addr);
+		}
+		if (kind == ZMQ_EVENT_DISCONNECTED && !fd->down) {
+			fd->down = true;
+			if (fd->have_sent)
+				fprintf(stderr, PROG ": the daemon at %s went away after frame %llu; "
+					"resuming when it is back\n", fd->endpoint,
+					(unsigned long long)fd->sent_seq);
+			else
+				fprintf(stderr, PROG ": the daemon at %s went away; resuming when it is "
+					"back\n", fd->endpoint);
+		} else if (kind == ZMQ_EVENT_CONNECTED) {
+			if (fd->connected_once && fd->announce) {
+				fd->announce_due = true;
+				fd->resume_at = cli_now() + RESUME_HOLD_S;
+				fprintf(stderr, PROG ": connected to %s again: sending the stream "
+					"message again\n", fd->endpoint);
+			}
+			fd->connected_once = true;
+			fd->down = false;
+		}
+	}
+}
+
+static int feeder_push(feeder *fd, const char *data, size_t len, long give_up_ms, bool announce);
 
 /* Send (or print) one message. Blocks while the daemon's queue is full or no daemon is connected
  * (saying so once after WAIT_NOTICE_MS). give_up_ms >= 0: fail after that long without a daemon.
@@ -141,30 +206,70 @@ static int feeder_send(feeder *fd, const char *data, size_t len, long give_up_ms
 		}
 		return 0;
 	}
-	long waited = 0;
+	return feeder_push(fd, data, len, give_up_ms, true);
+}
+
+/* The socket part of feeder_send: non-blocking sends, waiting in zmq_poll on the socket being
+ * writable and on the monitor, so a reconnection is seen before the next message goes out. With
+ * announce, a due re-announce (feeder_watch) is sent first. */
+static int feeder_push(feeder *fd, const char *data, size_t len, long give_up_ms, bool announce)
+{
+	double t0 = cli_now();
 	for (;;) {
-		if (zmq_send(fd->sock, data, len, 0) >= 0)
-			break;
-		int e = zmq_errno();
-		if (e == EINTR) {
+		feeder_watch(fd);
+		double hold = fd->announce_due ? fd->resume_at - cli_now() : 0;
+		if (announce && hold > 0) {
+			zmq_pollitem_t it = { fd->mon, 0, ZMQ_POLLIN, 0 };
+			zmq_poll(&it, 1, (long)(hold * 1e3) + 1);
 			if (cli_stop)
 				return 1;
 			continue;
 		}
-		if (e == EAGAIN) {
-			waited += WAIT_NOTICE_MS;
-			if (give_up_ms >= 0 && waited >= give_up_ms) {
-				fprintf(stderr, PROG ": no daemon took the messages at %s within %ld ms\n",
-					fd->endpoint, waited);
+		if (announce && fd->announce_due) {
+			/* the stream message again, with "resume_after" once a frame went out: its
+			 * text without the closing brace, then ,"resume_after":N} */
+			fd->announce_due = false;
+			char *m = malloc(fd->announce_len + 48);
+			if (!m) {
+				fprintf(stderr, PROG ": out of memory\n");
 				return -1;
 			}
-			if (!fd->waiting)
-				fprintf(stderr, PROG ": waiting for the daemon at %s\n", fd->endpoint);
-			fd->waiting = true;
-			continue;
+			size_t ml = fd->announce_len;
+			memcpy(m, fd->announce, ml);
+			if (fd->have_sent && ml > 2 && m[ml - 1] == '}')
+				ml += (size_t)snprintf(m + ml - 1, 48, ",\"resume_after\":%llu}",
+						       (unsigned long long)fd->sent_seq) - 1;
+			int r = feeder_push(fd, m, ml, give_up_ms, false);
+			free(m);
+			if (r != 0)
+				return r;
 		}
-		fprintf(stderr, PROG ": sending to %s: %s\n", fd->endpoint, zmq_strerror(e));
-		return -1;
+		if (zmq_send(fd->sock, data, len, ZMQ_DONTWAIT) >= 0)
+			break;
+		int e = zmq_errno();
+		if (e == EINTR || e == EAGAIN) {
+			if (cli_stop)
+				return 1;
+		} else {
+			fprintf(stderr, PROG ": sending to %s: %s\n", fd->endpoint, zmq_strerror(e));
+			return -1;
+		}
+		double now = cli_now();
+		long waited = (long)((now - t0) * 1e3);
+		if (give_up_ms >= 0 && waited >= give_up_ms) {
+			fprintf(stderr, PROG ": no daemon took the messages at %s within %ld ms\n",
+				fd->endpoint, waited);
+			return -1;
+		}
+		if (!fd->waiting && waited >= WAIT_NOTICE_MS) {
+			fprintf(stderr, PROG ": waiting for the daemon at %s\n", fd->endpoint);
+			fd->waiting = true;
+		}
+		zmq_pollitem_t it[2] = { { fd->sock, 0, ZMQ_POLLOUT, 0 }, { fd->mon, 0, ZMQ_POLLIN, 0 } };
+		if (zmq_poll(it, 2, 100) < 0 && zmq_errno() != EINTR) {
+			fprintf(stderr, PROG ": poll: %s\n", zmq_strerror(zmq_errno()));
+			return -1;
+		}
 	}
 	fd->waiting = false;
 	return 0;
@@ -176,6 +281,13 @@ static void feeder_close(feeder *fd, bool hurry)
 	if (fd->dry_run) {
 		fflush(stdout);
 		return;
+	}
+	free(fd->announce);
+	fd->announce = NULL;
+	if (fd->mon) {
+		zmq_socket_monitor(fd->sock, NULL, 0);
+		zmq_close(fd->mon);
+		fd->mon = NULL;
 	}
 	if (fd->sock) {
 		int linger = hurry ? 2000 : LINGER_MS;
@@ -251,6 +363,15 @@ static int feed(const opts *o, const char *stream)
 	if (feeder_open(&fd, o) < 0)
 		goto done;
 	proto_msg_ingest_stream(w, stream, rate, "mm", nm, in->names, NULL, in->parents);
+	if (!o->dry_run && !proto_jsonw_error(w)) {
+		fd.announce = malloc(w->len);
+		if (!fd.announce) {
+			fprintf(stderr, PROG ": out of memory\n");
+			goto done;
+		}
+		memcpy(fd.announce, w->data, w->len);
+		fd.announce_len = w->len;
+	}
 	rc = send_buf(&fd, w, -1);
 	if (rc != 0) {
 		status = rc > 0 ? 0 : 1;
@@ -301,6 +422,8 @@ static int feed(const opts *o, const char *stream)
 			goto done;
 		if (rc > 0)
 			break;
+		fd.have_sent = true;
+		fd.sent_seq = seq;
 		seq++;
 	}
 	status = 0;

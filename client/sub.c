@@ -20,6 +20,7 @@
 #include "client/sub_topics.h"
 #include "client/cli.h"
 #include "config.h"
+#include "proto/seqgap.h"
 
 #define PROG "mocap-sub"
 #define TOPICS_MAX 64
@@ -102,6 +103,7 @@ typedef struct state {
 	FILE *f;
 	sub_out *out;
 	sub_topics *tt;
+	proto_seqgap *gaps;  /* frame seq per frame./settled. topic: missing ranges said at once */
 	zmq_msg_t topic, body;
 	uint64_t taken;      /* messages matching the user's topics */
 } state;
@@ -121,6 +123,17 @@ static int handle(state *st, const opts *o)
 		if (sub_topics_note(st->tt, topic, tlen, sub_json_counter(body, blen)) < 0)
 			goto oom;
 		st->taken++;
+	}
+	if (want && (prefix_of("frame.", topic, tlen) || prefix_of("settled.", topic, tlen))) {
+		/* a jump in seq (e.g. across a daemon restart): which frames never came */
+		int64_t seq = proto_seqgap_seq_of(body, blen);
+		uint64_t a = 0, b = 0;
+		int64_t miss = seq < 0 ? 0 : proto_seqgap_note(st->gaps, topic, tlen, (uint64_t)seq, &a, &b);
+		if (miss < 0)
+			goto oom;
+		if (miss > 0)
+			fprintf(stderr, PROG ": %.*s: frames %llu..%llu missing (%lld)\n", (int)tlen, topic,
+				(unsigned long long)a, (unsigned long long)b, (long long)miss);
 	}
 	if (o->until_end && has_stream && (want || prefix_of("event.", topic, tlen))) {
 		const char *kv;
@@ -346,9 +359,10 @@ int main(int argc, char **argv)
 	if (st.out && o.mode == SUB_ELAN)
 		sub_out_elan(st.out, o.elan_dir, o.eaf);
 	st.tt = sub_topics_create();
+	st.gaps = proto_seqgap_create(TOPICS_MAX * 4);
 	zmq_msg_init(&st.topic);
 	zmq_msg_init(&st.body);
-	if (!st.out || !st.tt) {
+	if (!st.out || !st.tt || !st.gaps) {
 		fprintf(stderr, PROG ": out of memory\n");
 		goto done;
 	}
@@ -361,6 +375,9 @@ int main(int argc, char **argv)
 	int zero = 0;
 	zmq_setsockopt(st.sock, ZMQ_RCVHWM, &o.hwm, sizeof(o.hwm));
 	zmq_setsockopt(st.sock, ZMQ_LINGER, &zero, sizeof(zero));
+	/* back within 10 ms of a restarted daemon's bind, before its feeders resume (PROTOCOL.md) */
+	int ivl = 10;
+	zmq_setsockopt(st.sock, ZMQ_RECONNECT_IVL, &ivl, sizeof(ivl));
 	for (size_t i = 0; i < o.n_topics; i++)
 		zmq_setsockopt(st.sock, ZMQ_SUBSCRIBE, o.topics[i], strlen(o.topics[i]));
 	if (o.mode != SUB_NDJSON && !covered(&o, "stream."))
@@ -393,6 +410,7 @@ done:
 		zmq_ctx_term(st.ctx);
 	sub_out_destroy(&st.out);
 	sub_topics_destroy(&st.tt);
+	proto_seqgap_destroy(&st.gaps);
 	if (st.f && (fflush(st.f) != 0 || (o.out && fclose(st.f) != 0)) && rc == 0) {
 		fprintf(stderr, PROG ": writing %s: %s\n", o.out ? o.out : "stdout", strerror(errno));
 		rc = 1;

@@ -14,6 +14,7 @@
 #include <zmq.h>
 
 #include "client/web_relay.h"
+#include "proto/seqgap.h"
 
 typedef enum cmd_kind { CMD_SUB, CMD_UNSUB, CMD_CTL, CMD_STOP } cmd_kind;
 
@@ -44,7 +45,26 @@ struct web_relay {
 	cmd *ctl_wait, *ctl_wait_tail; /* control requests not yet sent */
 	cmd *ctl_busy;             /* the one in flight */
 	double ctl_deadline;
+	proto_seqgap *gaps;        /* frame seq per frame./settled. topic (a daemon restart's gap) */
 };
+
+/* A jump in a frame topic's seq (e.g. across a daemon restart): said on stderr, counted. */
+static void note_gap(web_relay *r, const char *topic, size_t tlen, const char *json, size_t len)
+{
+	if (!(tlen > 6 && memcmp(topic, "frame.", 6) == 0) &&
+	    !(tlen > 8 && memcmp(topic, "settled.", 8) == 0))
+		return;
+	int64_t seq = proto_seqgap_seq_of(json, len);
+	uint64_t a = 0, b = 0;
+	int64_t miss = seq < 0 ? 0 : proto_seqgap_note(r->gaps, topic, tlen, (uint64_t)seq, &a, &b);
+	if (miss <= 0)
+		return;
+	fprintf(stderr, "mocap-web: %.*s: frames %llu..%llu missing (%lld)\n", (int)tlen, topic,
+		(unsigned long long)a, (unsigned long long)b, (long long)miss);
+	pthread_mutex_lock(&r->lock);
+	r->st.missing += (uint64_t)miss;
+	pthread_mutex_unlock(&r->lock);
+}
 
 static double now_s(void)
 {
@@ -244,6 +264,8 @@ static void recv_sub(web_relay *r)
 			ok = zmq_msg_recv(&x, r->sub, 0) >= 0;
 			zmq_msg_close(&x);
 		}
+		if (ok)
+			note_gap(r, zmq_msg_data(&t), zmq_msg_size(&t), zmq_msg_data(&j), zmq_msg_size(&j));
 		if (ok) {
 			web_msg *m = web_msg_relay(zmq_msg_data(&t), zmq_msg_size(&t), zmq_msg_data(&j),
 						   zmq_msg_size(&j));
@@ -329,7 +351,8 @@ web_relay *web_relay_create(const char *pub_ep, const char *ctl_ep, web_relay_no
 	snprintf(r->ctl_ep, sizeof(r->ctl_ep), "%s", ctl_ep);
 	r->zctx = zmq_ctx_new();
 	r->efd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
-	if (!r->zctx || r->efd < 0) {
+	r->gaps = proto_seqgap_create(4096);
+	if (!r->zctx || r->efd < 0 || !r->gaps) {
 		snprintf(err, errlen, "cannot create a ZeroMQ context or eventfd: %s", strerror(errno));
 		goto fail;
 	}
@@ -341,6 +364,8 @@ web_relay *web_relay_create(const char *pub_ep, const char *ctl_ep, web_relay_no
 	}
 	zmq_setsockopt(r->sub, ZMQ_RCVHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(r->sub, ZMQ_LINGER, &zero, sizeof(zero));
+	int ivl = 10; /* back before a restarted daemon's feeders resume (PROTOCOL.md "Restart") */
+	zmq_setsockopt(r->sub, ZMQ_RECONNECT_IVL, &ivl, sizeof(ivl));
 	zmq_setsockopt(r->sub, ZMQ_SUBSCRIBE, "stream.", 7);   /* the stream cache */
 	if (zmq_connect(r->sub, pub_ep) < 0) {
 		snprintf(err, errlen, "--endpoint: cannot connect to '%s': %s", pub_ep,
@@ -399,6 +424,7 @@ void web_relay_destroy(web_relay **rp)
 		r->count--;
 	}
 	pthread_mutex_destroy(&r->lock);
+	proto_seqgap_destroy(&r->gaps);
 	free(r);
 	*rp = NULL;
 }

@@ -45,6 +45,7 @@ typedef struct web_relay_stats {
 	uint64_t received;          /* messages from the daemon */
 	uint64_t dropped;           /* hand-off queue overflows */
 	uint64_t ctl_timeouts;      /* control requests the daemon did not answer in time */
+	uint64_t missing;           /* frames missing from seq jumps (a daemon restart) */
 } web_relay_stats;
 void web_relay_stats_get(web_relay *r, web_relay_stats *s);
 

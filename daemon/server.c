@@ -26,6 +26,7 @@
 #include "config.h"
 #include "daemon/log.h"
 #include "daemon/notify.h"
+#include "daemon/restart.h"
 #include "daemon/server_priv.h"
 #include "daemon/zsend.h"
 #include "formats/units.h"
@@ -298,6 +299,8 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 		}
 	}
 	s->last_input = now;
+	if (s->resuming)
+		daemon_restart_first_frame(sv, s, seq);
 	s->have_seq = 1;
 	s->last_seq = seq;
 	if (!it) {
@@ -331,11 +334,17 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 	if (type == PROTO_INGEST_STREAM) {
 		proto_stream_desc *desc = proto_stream_desc_decode(j, sv->cfg->cfg.max_markers, reason,
 								   sizeof(reason));
+		int64_t after = daemon_restart_resume_after(j);
 		json_decref(j);
-		if (!desc)
+		if (!desc) {
 			server_reject(sv, name, reason);
-		else
+		} else if (after >= 0 && daemon_restart_still_open(sv, name, desc)) {
+			proto_stream_desc_destroy(&desc); /* only the connection broke */
+		} else {
 			open_stream(sv, name, desc, now);
+			if (after >= 0)
+				daemon_restart_opened(sv, name, (uint64_t)after);
+		}
 		return;
 	}
 	dstream *s = server_find(sv, name);
@@ -379,6 +388,8 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 		server_reject(sv, s->name, reason);
 		return;
 	}
+	if (s->resuming)
+		daemon_restart_first_frame(sv, s, it->seq);
 	s->have_seq = 1;
 	s->last_seq = it->seq;
 	server_send_item(sv, s->worker, it);

@@ -295,6 +295,7 @@ void server_stats(server *sv, double now)
 			.dropped = atomic_load(&s->dropped),
 			.missing_seq = atomic_load(&s->missing_seq),
 			.spikes = atomic_load(&s->spikes),
+			.restart_lost = s->restart_lost,
 			.spectrum = spec + used,
 			.latency_p50_ms = 1e3 * pct(tmp, s->lat_n, 0.50),
 			.latency_p99_ms = 1e3 * pct(tmp, s->lat_n, 0.99),

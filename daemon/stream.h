@@ -50,6 +50,9 @@ typedef struct dstream {
 	size_t lat_n;                  /* how many of lat[] are used (the newest LAT_KEEP) */
 	uint64_t lat_seen;             /* latencies seen this interval */
 	unsigned char *want;          /* spectrum wanted per marker, as last sent */
+	int resuming;                 /* opened by a re-announce after a daemon restart (restart.c) */
+	uint64_t resume_after;        /* the feeder's last seq before the outage */
+	uint64_t restart_lost;        /* frames lost in daemon restarts, from the seq numbers */
 	/* written by the worker (or I/O for rejected), read by I/O for stats */
 	atomic_ullong frames_in, frames_out, settled_out, filled, missing_seq, rejected, dropped;
 	atomic_ullong spikes;          /* marker samples replaced by the spike stage */
@@ -61,7 +64,7 @@ typedef enum witem_kind {
 	W_OPEN = 1,     /* desc: the stream message; cfg: the config snapshot */
 	W_FRAME,        /* seq, t, pos: a frame (positions in mm) */
 	W_END,          /* end of stream (detail: why) */
-	W_REJECT,       /* publish a "rejected" event with detail */
+	W_REJECT,       /* publish a "rejected" event with detail ("restart": see restart.h) */
 	W_STREAMMSG,    /* publish stream.<s> again (a subscriber joined) */
 	W_SPECTRUM,     /* want: new per-marker spectrum wishes (owned by the item) */
 	W_CTL,          /* ctl: a control request for this stream (owned) */
@@ -79,6 +82,7 @@ typedef struct witem {
 	double *pos;                  /* W_FRAME, owned: 3 * n_markers mm, NaN = null */
 	cfgref *cfg;
 	char why[24];                 /* W_END: event kind announcing why ("idle_timeout", ...) */
+	uint64_t lost_after;          /* W_REJECT "restart": the feeder's last seq before it */
 	char detail[256];
 	unsigned char *want;
 	json_t *ctl;

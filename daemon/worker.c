@@ -349,8 +349,13 @@ void worker_exec_handle(worker_exec *c, witem *it)
 		send_out(c, WO_CLOSED, s, it->t_ingest, NULL, NULL, 0);
 		break;
 	case W_REJECT:
-		if (ws)
+		if (ws && strcmp(it->why, "restart") == 0) {
+			proto_msg_event_restart(c->buf, s->name, ++ws->n[T_EVENT], it->lost_after,
+						it->seq, it->detail);
+			publish(c, ws, ws->topic[T_EVENT], WO_PUBLISH);
+		} else if (ws) {
 			event(c, ws, "rejected", -1, NULL, it->detail);
+		}
 		break;
 	case W_STREAMMSG:
 		if (ws)

@@ -33,6 +33,12 @@ waiting. At exit, queued messages get 10 s to reach the daemon; the final *end* 
 taken within 10 s (2 s after a signal), else the feeder exits 1 with "no daemon took
 the messages at EP".
 
+When the daemon goes away and comes back on the same endpoint (a crash and a restart), the
+feeder sees it on its socket monitor, says so on standard error, and 100 ms after the
+reconnection sends its stream message again with "resume_after" (its last frame's seq)
+before the next frame: the stream resumes by itself and the daemon publishes an event of
+kind *restart* with the frames lost (proto/PROTOCOL.md, "Restart").
+
 # OPTIONS
 
 *-e*, *--endpoint* _EP_

@@ -24,6 +24,12 @@ while (a slow disk, a paused pipe) loses nothing as long as the daemon's own que
 100000 messages per subscriber is not exceeded. Output is flushed whenever no message is
 waiting, so a live reader sees every line at once.
 
+A jump in the *seq* of a frame. or settled. topic (frames the daemon never published to
+us, e.g. across a daemon restart: mocap-sub reconnects by itself) is reported on standard
+error when it happens:
+
+	mocap-sub: frame.s1: frames 660..661 missing (2)
+
 At exit, gaps in each topic's message counter *n* are reported on standard error, one
 line per topic that missed messages:
 

@@ -26,6 +26,10 @@ of the newest frame (raw input overlaid, segments along the skeleton, colour by 
 region-2 RMS; drag to turn, wheel to zoom, double-click to reset, click a marker to choose it;
 gap-filled samples as rings, missing markers not drawn; the up axis found or chosen).
 
+When the daemon restarts, mocap-web reconnects by itself (every 10 ms) and prints each jump in
+a frame. or settled. topic's *seq* on standard error: "mocap-web: frame.s1: frames 660..661
+missing (2)"; the page's event log shows the daemon's *restart* event with its *lost* count.
+
 *mocap-clean*(1) *--report* _OUT.html_ _FILE_ writes the same panels for a whole recording into
 one self-contained HTML file.
 

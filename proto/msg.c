@@ -235,6 +235,29 @@ int proto_msg_event(proto_jsonw *w, const char *stream, uint64_t n, const char *
 	return proto_jsonw_obj_end(w);
 }
 
+int proto_msg_event_restart(proto_jsonw *w, const char *stream, uint64_t n, uint64_t last_before,
+			    uint64_t first, const char *detail)
+{
+	uint64_t lost = first > last_before + 1 ? first - last_before - 1 : 0;
+	msg_head(w, "event", stream);
+	proto_jsonw_kv_u64(w, "n", n);
+	proto_jsonw_kv_str(w, "kind", "restart");
+	proto_jsonw_kv_u64(w, "seq", first);
+	proto_jsonw_kv_str(w, "marker", NULL);
+	proto_jsonw_kv_str(w, "detail", detail ? detail : "");
+	proto_jsonw_kv_u64(w, "lost", lost);
+	proto_jsonw_key(w, "missing");
+	if (lost) {
+		proto_jsonw_arr_begin(w);
+		proto_jsonw_u64(w, last_before + 1);
+		proto_jsonw_u64(w, first - 1);
+		proto_jsonw_arr_end(w);
+	} else {
+		proto_jsonw_null(w);
+	}
+	return proto_jsonw_obj_end(w);
+}
+
 int proto_msg_stats(proto_jsonw *w, uint64_t n, double t, const proto_stats_stream *st,
 		    size_t n_streams)
 {
@@ -254,6 +277,7 @@ int proto_msg_stats(proto_jsonw *w, uint64_t n, double t, const proto_stats_stre
 		proto_jsonw_kv_u64(w, "filled", s->filled);
 		proto_jsonw_kv_u64(w, "dropped", s->dropped);
 		proto_jsonw_kv_u64(w, "missing_seq", s->missing_seq);
+		proto_jsonw_kv_u64(w, "restart_lost", s->restart_lost);
 		proto_jsonw_kv_u64(w, "spikes", s->spikes);
 		proto_jsonw_key(w, "spectrum");
 		proto_jsonw_arr_begin(w);

@@ -67,6 +67,13 @@ int proto_msg_spectrum(proto_jsonw *buf, const char *stream, const char *marker_
 int proto_msg_event(proto_jsonw *buf, const char *stream, uint64_t n, const char *kind,
 		    int64_t seq, const char *marker, const char *detail);
 
+/* The "restart" event of a stream resumed after a daemon restart: proto_msg_event's fields (kind
+ * "restart", seq = first, the first frame after the outage) plus "lost" (frames after the
+ * feeder's last one before the outage, last_before, up to first: first - last_before - 1, 0 when
+ * none) and "missing": [last_before + 1, first - 1], or null when none was lost. */
+int proto_msg_event_restart(proto_jsonw *buf, const char *stream, uint64_t n, uint64_t last_before,
+			    uint64_t first, const char *detail);
+
 /* The wire name of an engine event kind: "start" "end" "gap" "filled" "reset" "unknown_class";
  * "unknown" for a value outside the enum. Static storage. */
 const char *proto_event_kind_name(dsp_event_kind kind);
@@ -86,6 +93,7 @@ typedef struct proto_stats_stream {
 	double latency_p50_ms;   /* ingest -> publish of live frames; NaN = no data (null) */
 	double latency_p99_ms;
 	uint64_t spikes;         /* marker samples with a spike replaced (config "spikes") */
+	uint64_t restart_lost;   /* frames lost in daemon restarts (the "restart" events' "lost") */
 } proto_stats_stream;
 
 /* "stats" message: v type n t (daemon uptime s) streams:[{stream frames_in frames_out settled_out

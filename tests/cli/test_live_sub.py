@@ -94,8 +94,13 @@ def missed(d):
     ns = [json.loads(ln)["msg"]["n"] for ln in out.split(b"\n")[:-1]]
     lines = err.decode().splitlines()
     want = "mocap-sub: frame.m: %d of %d messages missed" % (total - got, total)
-    C.check(subs["hwm100"].returncode == 0 and 0 < got < total and lines == [want],
-            "--hwm 100, slow reader: report %r" % want, "stderr %r, %d received" % (err.decode()[:300], got))
+    ranges = [ln.split("frames ")[1].split(" missing")[0].split("..") for ln in lines[:-1]
+              if ln.startswith("mocap-sub: frame.m: frames ")]
+    C.check(subs["hwm100"].returncode == 0 and 0 < got < total and lines[-1:] == [want] and
+            len(ranges) == len(lines) - 1 and
+            sum(int(q) - int(p) + 1 for p, q in ranges) == total - got,
+            "--hwm 100, slow reader: report %r, after the missing seq ranges (as many frames)" % want,
+            "stderr %r, %d received" % (err.decode()[:300], got))
     C.check(ns == sorted(ns) and ns[0] == 1 and ns[-1] == total, "received n increasing, 1 .. %d" % total)
 
 

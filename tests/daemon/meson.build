@@ -6,6 +6,7 @@ daemon_tests = {
   'daemon-placement' : 'test_placement.py',
   'daemon-units' : 'test_units.py',
   'daemon-suggest' : 'test_suggest.py',
+  'daemon-restart' : 'test_restart.py',
 }
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()

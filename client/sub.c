@@ -151,8 +151,7 @@ static int handle(state *st, const opts *o)
 	if (r == -ENOMEM)
 		goto oom;
 	if (r < 0) {
-		fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout",
-			strerror(errno ? errno : EIO));
+		fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout", strerror(-r));
 		return -1;
 	}
 	if (o->count && st->taken >= o->count)
@@ -206,8 +205,9 @@ static int run(state *st, const opts *o)
 			return 1;
 		}
 		/* Drained: flush so a live reader sees every line now, then wait. */
-		if (fflush(st->f) != 0) {
-			fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout", strerror(errno));
+		if (fflush(st->f) != 0 || ferror(st->f)) {
+			int e = sub_out_errno(st->out) ? sub_out_errno(st->out) : errno;
+			fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout", strerror(e));
 			return 1;
 		}
 		long wait_ms = 200;
@@ -352,6 +352,10 @@ int main(int argc, char **argv)
 			fprintf(stderr, PROG ": %s: %s\n", o.out, strerror(errno));
 			return 1;
 		}
+		/* Crash-safety: every line reaches the file as it is written, in one write(2) (the
+		 * buffer holds any message), so a kill -9 leaves whole lines and loses at most the
+		 * message being written; a full disk fails on the first line. */
+		setvbuf(st.f, NULL, _IOLBF, 1 << 20);
 	}
 	if (o.mode < 0)
 		o.mode = isatty(fileno(st.f)) ? SUB_HUMAN : SUB_NDJSON;
@@ -411,8 +415,9 @@ done:
 	sub_out_destroy(&st.out);
 	sub_topics_destroy(&st.tt);
 	proto_seqgap_destroy(&st.gaps);
-	if (st.f && (fflush(st.f) != 0 || (o.out && fclose(st.f) != 0)) && rc == 0) {
-		fprintf(stderr, PROG ": writing %s: %s\n", o.out ? o.out : "stdout", strerror(errno));
+	if (st.f && (fflush(st.f) != 0 || ferror(st.f) || (o.out && fclose(st.f) != 0)) && rc == 0) {
+		fprintf(stderr, PROG ": writing %s: %s\n", o.out ? o.out : "stdout",
+			strerror(errno ? errno : EIO));
 		rc = 1;
 	}
 	return rc;

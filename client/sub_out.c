@@ -100,6 +100,11 @@ int sub_out_finish(sub_out *o, char *err, size_t errlen)
 	return r;
 }
 
+int sub_out_errno(const sub_out *o)
+{
+	return o->err ? -o->err : 0;
+}
+
 unsigned long sub_out_skipped(const sub_out *o)
 {
 	return o->skipped;
@@ -107,8 +112,8 @@ unsigned long sub_out_skipped(const sub_out *o)
 
 static void put(sub_out *o, const char *s, size_t n)
 {
-	if (!o->err && n && fwrite(s, 1, n, o->f) != n)
-		o->err = -EIO;
+	if (!o->err && n && (fwrite(s, 1, n, o->f) != n || ferror(o->f)))
+		o->err = errno > 0 ? -errno : -EIO; /* kept: later calls may change errno */
 }
 
 static void puts_(sub_out *o, const char *s)

@@ -40,4 +40,7 @@ int sub_out_message(sub_out *o, const char *topic, size_t tlen, const char *msg,
 /* Messages skipped because they did not parse or did not fit the CSV (counted for the report). */
 unsigned long sub_out_skipped(const sub_out *o);
 
+/* The errno of the first failed write to the FILE (EIO when unknown), 0 when none failed. */
+int sub_out_errno(const sub_out *o);
+
 #endif

@@ -24,6 +24,12 @@ while (a slow disk, a paused pipe) loses nothing as long as the daemon's own que
 100000 messages per subscriber is not exceeded. Output is flushed whenever no message is
 waiting, so a live reader sees every line at once.
 
+With *-o* _FILE_ (NDJSON or CSV) every line reaches the file as it is written (one
+write per line): a crash or *kill -9* leaves whole lines and loses at most the message
+being written; a full disk ends the run with "mocap-sub: writing FILE: No space left on
+device" and exit status 1. (*--elan* files are completed and renamed into place only at
+the end.)
+
 A jump in the *seq* of a frame. or settled. topic (frames the daemon never published to
 us, e.g. across a daemon restart: mocap-sub reconnects by itself) is reported on standard
 error when it happens:

@@ -7,6 +7,7 @@ daemon_tests = {
   'daemon-units' : 'test_units.py',
   'daemon-suggest' : 'test_suggest.py',
   'daemon-restart' : 'test_restart.py',
+  'daemon-sub-crash' : 'test_sub_crash.py',
 }
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()

@@ -15,6 +15,9 @@ add_project_arguments(cc.get_supported_arguments([
   '-Wpointer-arith', '-Wformat=2', '-Wvla', '-fno-math-errno',
 ]), language : 'c')
 add_project_arguments('-D_GNU_SOURCE', language : 'c')
+if get_option('fuzz') # coverage for libFuzzer in every library the harnesses link (tests/fuzz)
+  add_project_arguments('-fsanitize=fuzzer-no-link', language : 'c')
+endif
 
 m_dep = cc.find_library('m', required : true)
 thread_dep = dependency('threads')

@@ -8,6 +8,9 @@
 #include "dsp/sdft.h"
 
 #include <complex.h>
+#ifndef CMPLX /* clang before 12 with glibc: the exact construction C11 allows */
+#define CMPLX(x, y) ((union { double _Complex z; double p[2]; }){ .p = { (x), (y) } }.z)
+#endif
 #include <errno.h>
 #include <fftw3.h>
 #include <math.h>

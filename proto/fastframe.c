@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "num/fastfloat.h"
+#include "proto/decode.h"
 
 typedef struct scan {
 	const char *p, *end;
@@ -196,6 +197,8 @@ int proto_fastframe_scan(const char *data, size_t len, char *stream, uint64_t *s
 				return 0;
 			memcpy(stream, v, vn);
 			stream[vn] = 0;
+			if (!proto_stream_name_ok(stream))
+				return 0; /* the full decoder rejects it (found by tests/fuzz) */
 		} else if (kn == 3 && memcmp(k, "seq", 3) == 0) {
 			bit = K_SEQ;
 			if (!unum(&s, seq))

@@ -1,6 +1,7 @@
 /* tests/fuzz/fuzz_frame_diff.c — differential harness: whatever the daemon's fast frame scan
  * (proto/fastframe.c) accepts, the full jansson decoder (proto/decode.c) must accept as a frame of
- * the same stream with the same seq, t and every position (equal values; NaN = null). The scan may
+ * the same stream with the same seq, t and every position (equal values; NaN = null), once the
+ * daemon's position bound (fmt_units_to_mm, applied after the scan) has passed. The scan may
  * decline anything (the daemon then uses the full decoder, which words the error). */
 #include <jansson.h>
 #include <math.h>
@@ -8,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "formats/units.h"
 #include "proto/decode.h"
 #include "proto/fastframe.h"
 
@@ -35,6 +37,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	double t = 0, pos[3 * MAXM];
 	size_t n = 0;
 	if (!proto_fastframe_scan((const char *)data, size, name, &seq, &t, pos, MAXM, &n))
+		return 0;
+	/* as the daemon (daemon/server.c fast_frame): the position bound is checked after the scan,
+	 * a value outside it goes to the full decoder */
+	if (fmt_units_to_mm(pos, 3 * n, 1.0) >= 0)
 		return 0;
 	char err[256], sname[PROTO_STREAM_NAME_MAX] = "";
 	proto_ingest_type type;

@@ -96,7 +96,9 @@ typedef uint64_t kin_v4u __attribute__((vector_size(32)));
  * IEEE operations in its order (the avx2 target has no FMA, so nothing is fused), and n mod 4
  * comes from the low bits of q + 1.5 * 2^52 (the rounded integer sits in the low mantissa bits,
  * negative ones in two's complement), the value the scalar's int64 conversion gives mod 4. */
+#if !defined(__clang__) || __clang_major__ >= 15 /* clang 14 leaves the clones unresolved */
 __attribute__((target_clones("avx2", "default")))
+#endif
 void fmt_kin_sincosd_n(const double *deg, size_t n, double *s, double *c)
 {
 	const double magic = 6755399441055744.0;

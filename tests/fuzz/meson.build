@@ -6,6 +6,7 @@ fuzz_harnesses = {
   'frame_diff' : 'fuzz_frame_diff.c',
   'ingest' : 'fuzz_ingest.c',
   'config' : 'fuzz_config.c',
+  'formats' : 'fuzz_formats.c',
 }
 foreach name, src : fuzz_harnesses
   corpus = meson.current_source_dir() / 'corpus' / name

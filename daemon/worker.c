@@ -336,7 +336,10 @@ void worker_exec_handle(worker_exec *c, witem *it)
 		send_out(c, WO_CLOSED, s, it->t_ingest, NULL, NULL, 0);
 		break;
 	case W_REJECT:
-		if (ws)
+		if (ws && strcmp(it->why, "restart") == 0)
+			publish(c, ws, proto_streamenc_event_restart(ws->enc, c->buf, it->lost_after,
+								     it->seq, it->detail), WO_PUBLISH);
+		else if (ws)
 			event(c, ws, "rejected", -1, it->detail);
 		break;
 	case W_STREAMMSG:

@@ -117,6 +117,14 @@ const char *proto_streamenc_event(proto_streamenc *e, proto_jsonw *buf, const ch
 	return end(e, buf, e->topic[T_EVENT]);
 }
 
+const char *proto_streamenc_event_restart(proto_streamenc *e, proto_jsonw *buf,
+					  uint64_t last_before, uint64_t first_after, const char *detail)
+{
+	begin(e, buf, e->topic[T_EVENT]);
+	proto_msg_event_restart(buf, e->stream, ++e->n[T_EVENT], last_before, first_after, detail);
+	return end(e, buf, e->topic[T_EVENT]);
+}
+
 const char *proto_streamenc_engine_event(proto_streamenc *e, proto_jsonw *buf,
 					 const dsp_event_out *ev, const char *detail)
 {

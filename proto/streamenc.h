@@ -53,6 +53,11 @@ const char *proto_streamenc_spectrum(proto_streamenc *e, proto_jsonw *buf,
 const char *proto_streamenc_event(proto_streamenc *e, proto_jsonw *buf, const char *kind,
 				  int64_t seq, int marker, const char *detail);
 
+/* "event.<s>" of kind "restart" (proto_msg_event_restart): the feeder's last seq before the
+ * outage and the first after it. */
+const char *proto_streamenc_event_restart(proto_streamenc *e, proto_jsonw *buf,
+					  uint64_t last_before, uint64_t first_after, const char *detail);
+
 /* "event.<s>" of an engine event, its detail replaced by `detail` when that is non-NULL. */
 const char *proto_streamenc_engine_event(proto_streamenc *e, proto_jsonw *buf,
 					 const dsp_event_out *ev, const char *detail);

@@ -108,17 +108,25 @@ static void usage(FILE *f)
 
 #define usage_error(...) cli_usage_error(PROG, __VA_ARGS__)
 
-/* Read every frame once without processing: all errors surface before output starts. */
-static int validate(const char *path, const opts *o)
+/* The reader of one input with the tool's reading options; NULL after printing why. */
+static fmt_reader *open_input(const char *path, const opts *o)
 {
 	fmt_error err = { "" };
 	fmt_options fo = { .rate = o->rate, .units = o->units, .stream = o->stream,
 			   .dejitter = o->dejitter };
 	fmt_reader *r = fmt_reader_open(path, o->format, &fo, &err);
-	if (!r) {
+	if (!r)
 		fprintf(stderr, PROG ": %s\n", err.msg);
+	return r;
+}
+
+/* Read every frame once without processing: all errors surface before output starts. */
+static int validate(const char *path, const opts *o)
+{
+	fmt_error err = { "" };
+	fmt_reader *r = open_input(path, o);
+	if (!r)
 		return 1;
-	}
 	const fmt_info *in = fmt_reader_info(r);
 	double *pos = malloc((in->n_markers ? in->n_markers : 1) * 3 * sizeof(double));
 	int rc = 0, k;
@@ -141,13 +149,9 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		     const proto_config *cfg, FILE *out)
 {
 	fmt_error err = { "" };
-	fmt_options fo = { .rate = o->rate, .units = o->units, .stream = o->stream,
-			   .dejitter = o->dejitter };
-	fmt_reader *r = fmt_reader_open(path, o->format, &fo, &err);
-	if (!r) {
-		fprintf(stderr, PROG ": %s\n", err.msg);
+	fmt_reader *r = open_input(path, o);
+	if (!r)
 		return 1;
-	}
 	const fmt_info *in = fmt_reader_info(r);
 	int rc = 1;
 	char eerr[512] = "";

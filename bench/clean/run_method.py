@@ -10,18 +10,8 @@ import os
 import statistics
 import subprocess
 import tempfile
-import time
 
-
-def run(cmd):
-    t0 = time.monotonic()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    err = p.stderr.read()
-    _, status, ru = os.wait4(p.pid, 0)
-    dt = time.monotonic() - t0
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise RuntimeError('%s failed: %s' % (cmd[0], err.decode()[-300:]))
-    return dt, ru.ru_utime + ru.ru_stime, ru.ru_maxrss
+from timing import run
 
 
 def main():

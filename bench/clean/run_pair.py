@@ -17,16 +17,12 @@ import sys
 import tempfile
 import time
 
+import timing
+
 
 def run(cmd):
-    t0 = time.monotonic()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    err = p.stderr.read()
-    _, status, ru = os.wait4(p.pid, 0)
-    dt = time.monotonic() - t0
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise RuntimeError('%s failed: %s' % (cmd[0], err.decode()[-300:]))
-    return dt, ru.ru_utime + ru.ru_stime
+    """wall and CPU seconds of one run"""
+    return timing.run(cmd)[:2]
 
 
 def main():

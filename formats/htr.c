@@ -1,8 +1,8 @@
-/* formats/htr.c — Motion Analysis HTR reader (Hierarchical Translation-Rotation, HTR v1), the backend;
- * the open-time index is htr_index.c, the shared state htr_priv.h.
- * Open indexes the file once ([Header], [SegmentNames&Hierarchy], [BasePosition], offset and
- * row count of each segment section; stop at [EndOfFile] or EOF); inside a segment section a
- * row is counted from its first byte alone (fmt_cursor_skip_rows). Frames then read one row per
+/* formats/htr.c — Motion Analysis HTR reader (Hierarchical Translation-Rotation, HTR v1), the backend.
+ * Open indexes the file once through the HTR grammar of formats/htr_head.c ([Header],
+ * [SegmentNames&Hierarchy], [BasePosition], offset and row count of each segment section; stop
+ * at [EndOfFile] or EOF), which the animation loader (anim_htr.c) shares, and converts what it
+ * read as written: base translations to mm, base angles to a rotation. Frames then read one row per
  * segment through a pread cursor per section (bounded read-ahead, HTR_FRAME_READ_AHEAD in all),
  * parsed in place, and forward kinematics: local = T(base_t + frame_t) R(base_r) R(frame_r),
  * global = global(parent) local; marker = segment origin, so only segments with children need
@@ -20,23 +20,55 @@
 #include <unistd.h>
 
 #include "num/fastfloat.h"
-#include "formats/htr_priv.h"
+#include "formats/htr_head.h"
+#include "formats/kin.h"
+#include "formats/reader_priv.h"
+#include "formats/textio.h"
+
+/* The read-ahead of all section cursors together. */
+#define HTR_FRAME_READ_AHEAD ((size_t)4 << 20)
+
+typedef struct htr_seg {
+	int parent;             /* segment index, -1 = GLOBAL */
+	double base_t[3];       /* base translation, mm */
+	double base_r[3][3];    /* base rotation */
+	fmt_cursor cur;         /* frame cursor */
+	int has_children;       /* its global rotation is needed (set at open) */
+	fmt_xform glob;         /* current frame's global transform (r only with children) */
+} htr_seg;
+
+typedef struct htr_state {
+	int fd;                 /* for the cursors */
+	fmt_htr_head head;      /* the structure as written (names moved to r->names) */
+	size_t n;               /* segments */
+	htr_seg *seg;           /* n */
+	const size_t *order;    /* parents before children (head.order) */
+	char euler[4];          /* EulerRotationOrder, upper case */
+	int axis[3];            /* the same as axis numbers 0..2 (X..Z) */
+	double ang;             /* radians per rotation unit */
+	int deg;                /* RotationUnits Degrees: frame sines by fmt_kin_sincosd */
+	double scale;           /* mm per calibration unit */
+	uint64_t n_frames;      /* NumFrames */
+	uint64_t frame;         /* next frame index */
+	double *fv;             /* 6 * n: this frame's Tx..Rz per segment */
+	size_t nrot;            /* 3 * segments with children: the angles needing sines */
+	double *rot;            /* 3 * nrot: those angles (in FK order), their sines, cosines */
+} htr_state;
+
+static inline const char *path_of(const fmt_reader *r)
+{
+	return r->path;
+}
 
 static void htr_close(fmt_reader *r)
 {
 	htr_state *st = r->state;
 	if (!st)
 		return;
-	for (size_t i = 0; i < st->n; i++) {
-		free(st->seg[i].parent_name);
+	for (size_t i = 0; st->seg && i < st->n; i++)
 		fmt_cursor_free(&st->seg[i].cur);
-		if (st->names && (!r->names || r->names[i] != st->names[i]))
-			free(st->names[i]);
-	}
+	fmt_htr_head_free(&st->head);
 	free(st->seg);
-	free(st->names);
-	free(st->sorted);
-	free(st->order);
 	free(st->fv);
 	free(st->rot);
 	if (st->fd >= 0)
@@ -54,45 +86,60 @@ static int htr_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	}
 	r->state = st;
 	st->fd = -1;
-	st->n_segments = -1;
-	strcpy(st->euler, "ZYX");
-	st->ang = M_PI / 180.0;
-	st->deg = 1;
-	st->scale = 1.0;
-	st->gtr = r->info.format == FMT_GTR;
+	fmt_htr_head *h = &st->head;
+	h->path = path_of(r);
+	h->gtr = r->info.format == FMT_GTR;
 	st->fd = open(r->path, O_RDONLY | O_CLOEXEC);
 	if (st->fd < 0) {
 		int e = errno;
 		fmt_err_set(err, "%s: %s", path_of(r), strerror(e));
 		return -e;
 	}
-	int rc = fmt_htr_index(r, st, err);
+	int rc = fmt_htr_head_read(h, st->fd, err);
 	if (rc < 0)
 		return rc;
+	/* The header as written, converted: rotation units to radians, calibration units to mm. */
+	memcpy(st->euler, h->euler, sizeof(st->euler));
+	st->deg = !h->radians;
+	st->ang = h->radians ? 1.0 : M_PI / 180.0;
+	st->scale = h->units[0] ? fmt_units_scale(h->units) : 1.0;
+	if (h->units[0])
+		fmt_reader_set_units(r, h->units);
+	st->n_frames = h->n_frames;
+	st->n = h->n;
+	st->order = h->order;
+	st->seg = calloc(st->n, sizeof(*st->seg));
+	if (!st->seg) {
+		fmt_err_set(err, "%s: out of memory", path_of(r));
+		return -ENOMEM;
+	}
 	/* Hand the names and parents over to the common reader (GTR: no parents). */
-	r->info.format = st->gtr ? FMT_GTR : FMT_HTR;
-	if ((rc = fmt_reader_alloc_markers(r, st->n, !st->gtr, err)) < 0)
+	r->info.format = h->gtr ? FMT_GTR : FMT_HTR;
+	if ((rc = fmt_reader_alloc_markers(r, st->n, !h->gtr, err)) < 0)
 		return rc;
 	for (size_t i = 0; i < st->n; i++) {
-		r->names[i] = st->names[i];
+		r->names[i] = h->names[i];
+		h->names[i] = NULL;
+		st->seg[i].parent = h->seg[i].parent;
 		if (r->parents)
-			r->parents[i] = st->seg[i].parent;
+			r->parents[i] = h->seg[i].parent;
 	}
 	/* Base transforms in mm and radians. */
 	for (size_t i = 0; i < st->n; i++) {
 		htr_seg *g = &st->seg[i];
-		double a[3] = { g->base_a[0] * st->ang, g->base_a[1] * st->ang,
-				g->base_a[2] * st->ang };
+		const double *b = h->seg[i].base;
+		double a[3] = { b[3] * st->ang, b[4] * st->ang, b[5] * st->ang };
 		fmt_kin_euler(st->euler, a, g->base_r);
 		for (int k = 0; k < 3; k++)
-			g->base_t[k] *= st->scale;
+			g->base_t[k] = b[k] * st->scale;
 	}
 	/* Read-ahead per section: HTR_FRAME_READ_AHEAD in all, between 4 and 64 KiB each. */
 	size_t ahead = HTR_FRAME_READ_AHEAD / st->n;
 	ahead = ahead < 4096 ? 4096 : ahead > 65536 ? 65536 : ahead;
 	for (size_t i = 0; i < st->n; i++) {
 		htr_seg *g = &st->seg[i];
-		if (fmt_cursor_init(&g->cur, st->fd, g->sec_off, g->sec_line, ahead) < 0) {
+		const fmt_htr_hseg *hs = &h->seg[i];
+		if (fmt_cursor_init(&g->cur, st->fd, hs->sec_off, hs->sec_line, ahead) < 0) {
 			fmt_err_set(err, "%s: out of memory", path_of(r));
 			return -ENOMEM;
 		}
@@ -110,7 +157,7 @@ static int htr_open(fmt_reader *r, const fmt_options *opt, fmt_error *err)
 	}
 	for (int k = 0; k < 3; k++)
 		st->axis[k] = st->euler[k] - 'X';
-	r->info.rate = st->rate;
+	r->info.rate = h->rate;
 	r->info.n_frames = st->n_frames;
 	(void)opt;
 	return 0;
@@ -187,27 +234,9 @@ static int read_row(fmt_reader *r, htr_state *st, size_t i, double v[6], fmt_err
 		char *l = rc ? fmt_strip_comment(line) : NULL;
 		if (l && !*l)
 			continue;
-		if (!l || *l == '[') {
-			/* indexing counted enough rows: the file changed under us */
-			fmt_err_set(err, "%s:%llu: [%s]: frame %llu missing", path_of(r),
-				    (unsigned long long)g->cur.lineno, r->names[i],
-				    (unsigned long long)st->frame + 1);
-			return -EINVAL;
-		}
-		char where[160];
-		snprintf(where, sizeof(where), "[%s]", r->names[i]);
-		char *p = l;
-		fmt_next_token(&p); /* frame number: ignored, rows are indexed by position */
-		int rc2 = fmt_htr_parse_six(r, &p, v, where, g->cur.lineno, err);
-		if (rc2 < 0)
-			return rc2;
-		fmt_next_token(&p); /* SF: ignored (some writers put 0) */
-		if (fmt_next_token(&p)) {
-			fmt_err_set(err, "%s:%llu: %s: more than 8 values", path_of(r),
-				    (unsigned long long)g->cur.lineno, where);
-			return -EINVAL;
-		}
-		return 0;
+		/* the general path: the grammar's row (frame number and SF dropped) */
+		return fmt_htr_head_row(path_of(r), r->names[i], l, g->cur.lineno, st->frame, v,
+					NULL, NULL, err);
 	}
 }
 

@@ -1,7 +1,7 @@
 # formats/: motion-capture file readers and writers.
 fs = import('fs')
 formats_sources = []
-foreach f : ['reader.c', 'reader_priv.c', 'csv.c', 'csv_write.c', 'htr.c', 'htr_index.c', 'bvh.c', 'trc.c', 'c3d.c', 'kin.c',
+foreach f : ['reader.c', 'reader_priv.c', 'csv.c', 'csv_write.c', 'htr.c', 'htr_head.c', 'bvh.c', 'trc.c', 'c3d.c', 'kin.c',
              'textio.c', 'outfile.c', 'elan.c', 'htr_write.c', 'bvh_write.c',
              'anim.c', 'anim_bvh.c', 'anim_htr.c', 'anim_data.c', 'xdf.c', 'xdf_mocap.c', 'c3d_write.c', 'trc_write.c']
   if fs.exists(f)

@@ -111,3 +111,9 @@ if python3.found() and client_exes.has_key('mocap-convert') and client_exes.has_
     depends : [client_exes['mocap-convert'], client_exes['mocap-clean'], client_exes['mocap-feed'],
                client_exes['mocap-synth']])
 endif
+
+# Not a test: a fingerprint of every reader's output per file (pos_hash.c), diffed between two
+# builds to show that a refactoring changed no bit.
+executable('pos_hash', 'pos_hash.c',
+  include_directories : [root_inc, build_inc],
+  dependencies : [formats_dep, m_dep])

@@ -23,15 +23,18 @@ static fmt_format sniff(const char *path)
 		return FMT_AUTO;
 	char line[256];
 	fmt_format r = FMT_AUTO;
-	while (r == FMT_AUTO && fgets(line, sizeof line, f)) {
+	for (int first = 1; r == FMT_AUTO && fgets(line, sizeof line, f); first = 0) {
 		char *s = line;
+		if (first && (unsigned char)s[0] == 0xef && (unsigned char)s[1] == 0xbb &&
+		    (unsigned char)s[2] == 0xbf)
+			s += 3; /* a UTF-8 BOM, as the position reader */
 		while (*s == ' ' || *s == '\t' || *s == '\r' || *s == '\n')
 			s++;
 		if (!*s || *s == '#')
 			continue;
 		if (strncasecmp(s, "HIERARCHY", 9) == 0)
 			r = FMT_BVH;
-		else if (strncasecmp(s, "[Header]", 8) == 0)
+		else if (*s == '[') /* as the position reader: HTR or GTR, [Header] or not */
 			r = FMT_HTR;
 		else
 			break;
@@ -43,6 +46,8 @@ static fmt_format sniff(const char *path)
 			r = FMT_BVH;
 		else if (dot && strcasecmp(dot, ".htr") == 0)
 			r = FMT_HTR;
+		else if (dot && strcasecmp(dot, ".gtr") == 0)
+			r = FMT_GTR;
 	}
 	return r;
 }
@@ -57,7 +62,8 @@ fmt_anim *fmt_anim_load(const char *path, fmt_format fmt, fmt_error *err)
 	fclose(probe);
 	if (fmt == FMT_AUTO)
 		fmt = sniff(path);
-	if (fmt == FMT_GTR) /* HTR without hierarchy: the same loader and writer */
+	int gtr = fmt == FMT_GTR; /* HTR without hierarchy: the same loader and writer */
+	if (gtr)
 		fmt = FMT_HTR;
 	if (fmt != FMT_BVH && fmt != FMT_HTR) {
 		fmt_err_set(err, "%s: not a BVH, HTR or GTR file (rotation data is needed)", path);
@@ -70,7 +76,7 @@ fmt_anim *fmt_anim_load(const char *path, fmt_format fmt, fmt_error *err)
 	}
 	a->format = fmt;
 	a->deg_per_unit = 1.0;
-	int rc = fmt == FMT_BVH ? fmt_anim_bvh_load(a, path, err) : fmt_anim_htr_load(a, path, err);
+	int rc = fmt == FMT_BVH ? fmt_anim_bvh_load(a, path, err) : fmt_anim_htr_load(a, path, gtr, err);
 	if (rc < 0) {
 		fmt_anim_destroy(&a);
 		return NULL;

@@ -8,9 +8,10 @@
 
 #include "formats/anim.h"
 
-/* anim_bvh.c, anim_htr.c: load into a (format, deg_per_unit set), write a to f. */
+/* anim_bvh.c, anim_htr.c: load into a (format, deg_per_unit set), write a to f. gtr: the file
+ * was opened as GTR (FMT_GTR), as the position reader takes it. */
 int fmt_anim_bvh_load(fmt_anim *a, const char *path, fmt_error *err);
-int fmt_anim_htr_load(fmt_anim *a, const char *path, fmt_error *err);
+int fmt_anim_htr_load(fmt_anim *a, const char *path, int gtr, fmt_error *err);
 int fmt_anim_bvh_save(const fmt_anim *a, FILE *f);
 int fmt_anim_htr_save(const fmt_anim *a, FILE *f);
 /* anim_data.c. Print v as the shortest of %.15g / %.16g / %.17g that round-trips. */

@@ -52,6 +52,11 @@ runs all the time, signing or at rest.
 	reject the same files: keywords in upper case as written (HIERARCHY, ROOT, JOINT,
 	End Site, OFFSET, CHANNELS, MOTION), one OFFSET per joint, at least one frame, one line
 	per frame with exactly one value per channel.
+	An HTR or GTR file is read by the same grammar as *mocap-clean*'s too (the same
+	files accepted, the same errors): NumFrames frames are loaded and rows beyond them
+	ignored; the frame-number, SF and BoneLength columns, which the position reader
+	ignores, are written back as read (a value that is not a number as nan, an absent SF
+	as 1).
 
 Without *--profile* the seed's table is used: 6.37e-3° at the hips, 4.78e-3° waist and
 upper spine, 2.39e-3° elsewhere, band [fc, 12 Hz]. A band edge at or above 0.45 times the

@@ -24,8 +24,8 @@
 #include "formats/htr_head.h"
 #include "formats/textio.h"
 
-/* Read-ahead of each segment's row cursor (the loader holds one per segment, as the reader). */
-#define ANIM_HTR_READ_AHEAD ((size_t)16 << 10)
+/* Read-ahead of the segments' row cursors together (one per segment, as the reader). */
+#define ANIM_HTR_READ_AHEAD ((size_t)4 << 20)
 
 /* A free-text column: its number, NaN when it is not one, dflt when absent. */
 static double free_value(const char *tok, double dflt)
@@ -88,8 +88,8 @@ static int load(fmt_anim *a, fmt_htr_head *h, int fd, fmt_error *err)
 	h->header = NULL;
 	h->n_header = 0;
 	a->n_channels = 7 * a->n_joints;
-	/* every segment has NumFrames rows or more (checked by the grammar), each of at least two
-	 * bytes: the memory is bounded by the file, and by this limit */
+	/* every segment has NumFrames rows or more (checked by the grammar), each a line of the
+	 * file: the memory is bounded by the file's size, and by this limit */
 	if (h->n_frames > ((uint64_t)1 << 34) / (a->n_channels + 1)) {
 		fmt_err_set(err, "%s: %llu frames of %zu segments: too many frames for memory",
 			    h->path, (unsigned long long)h->n_frames, a->n_joints);
@@ -104,9 +104,10 @@ static int load(fmt_anim *a, fmt_htr_head *h, int fd, fmt_error *err)
 		fmt_err_set(err, "%s: out of memory", h->path);
 		goto out;
 	}
+	size_t ahead = ANIM_HTR_READ_AHEAD / h->n; /* between 4 and 64 KiB each */
+	ahead = ahead < 4096 ? 4096 : ahead > 65536 ? 65536 : ahead;
 	for (size_t i = 0; i < h->n; i++)
-		if (fmt_cursor_init(&cur[i], fd, h->seg[i].sec_off, h->seg[i].sec_line,
-				    ANIM_HTR_READ_AHEAD) < 0) {
+		if (fmt_cursor_init(&cur[i], fd, h->seg[i].sec_off, h->seg[i].sec_line, ahead) < 0) {
 			fmt_err_set(err, "%s: out of memory", h->path);
 			goto out;
 		}

@@ -5,12 +5,11 @@
  * for each segment section its offset and row count; inside a section a row is counted from its
  * first byte alone (fmt_cursor_skip_rows); it stops at [EndOfFile] or EOF. */
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <unistd.h>
 
 #include "formats/htr_head.h"
 #include "formats/kin.h"
@@ -19,7 +18,6 @@
 enum { SEC_NONE, SEC_HEADER, SEC_HIER, SEC_BASE, SEC_SEG, SEC_END };
 
 static const char *const ROW_FIELDS[] = { "frame", "Tx", "Ty", "Tz", "Rx", "Ry", "Rz", "SF" };
-
 
 /* The section that lists the segments, for messages. */
 static const char *list_sec(const fmt_htr_head *h)

@@ -65,39 +65,43 @@ static int add_segment(fmt_htr_head *h, const char *name, const char *parent,
 			nc = FMT_MAX_MARKERS;
 		}
 		fmt_htr_hseg *ns = realloc(h->seg, nc * sizeof(*ns));
-		if (ns)
-			h->seg = ns;
-		char **nn = realloc(h->names, nc * sizeof(*nn));
-		if (nn)
-			h->names = nn;
-		if (!ns || !nn) {
+		if (!ns) {
 			fmt_err_set(err, "%s: out of memory", h->path);
 			return -ENOMEM;
 		}
+		h->seg = ns;
 		h->cap = nc;
 	}
-	fmt_htr_hseg *s = &h->seg[h->n];
+	fmt_htr_hseg *s = &h->seg[h->n++];
 	memset(s, 0, sizeof(*s));
 	s->parent = -1;
 	s->hier_line = line;
-	h->names[h->n] = strdup(name);
+	s->name = strdup(name);
 	s->parent_name = strdup(parent);
-	h->n++;
-	if (!h->names[h->n - 1] || !s->parent_name) {
+	if (!s->name || !s->parent_name) {
 		fmt_err_set(err, "%s: out of memory", h->path);
 		return -ENOMEM;
 	}
 	return 0;
 }
 
-/* After the hierarchy: sort for lookup, check duplicates, resolve parents, detect cycles and
- * compute a parents-first order. */
+/* After the hierarchy: the names into their table, sort for lookup, check duplicates, resolve
+ * parents, detect cycles and compute a parents-first order. */
 static int finish_hierarchy(fmt_htr_head *h, uint64_t line, fmt_error *err)
 {
 	if (h->n == 0) {
 		fmt_err_set(err, "%s:%llu: %s lists no segments", h->path,
 			    (unsigned long long)line, list_sec(h));
 		return -EINVAL;
+	}
+	h->names = malloc(h->n * sizeof(*h->names));
+	if (!h->names) {
+		fmt_err_set(err, "%s: out of memory", h->path);
+		return -ENOMEM;
+	}
+	for (size_t i = 0; i < h->n; i++) {
+		h->names[i] = h->seg[i].name;
+		h->seg[i].name = NULL;
 	}
 	h->sorted = malloc(h->n * sizeof(size_t));
 	h->order = malloc(h->n * sizeof(size_t));
@@ -553,18 +557,19 @@ void fmt_htr_head_free(fmt_htr_head *h)
 {
 	if (!h)
 		return;
-	for (size_t i = 0; i < h->n; i++) {
-		free(h->seg[i].parent_name);
-		if (h->names)
-			free(h->names[i]);
-	}
 	for (size_t i = 0; i < h->n_header; i++)
 		free(h->header[i]);
+	free(h->header);
+	for (size_t i = 0; i < h->n; i++) {
+		free(h->seg[i].name);
+		free(h->seg[i].parent_name);
+	}
+	for (size_t i = 0; h->names && i < h->n; i++)
+		free(h->names[i]);
 	free(h->seg);
 	free(h->names);
 	free(h->sorted);
 	free(h->order);
-	free(h->header);
 	const char *path = h->path;
 	memset(h, 0, sizeof(*h));
 	h->path = path;

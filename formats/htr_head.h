@@ -28,6 +28,7 @@
 
 typedef struct fmt_htr_hseg {
 	int parent;             /* segment index, -1 = GLOBAL */
+	char *name;             /* while reading; moved to names[] when the list is complete */
 	char *parent_name;      /* while reading; freed after resolution */
 	uint64_t hier_line;     /* line of its hierarchy row ([BasePosition] row in GTR) */
 	int have_base;
@@ -43,9 +44,10 @@ typedef struct fmt_htr_hseg {
 typedef struct fmt_htr_head {
 	const char *path;       /* borrowed, for messages */
 	size_t n;               /* segments, in the order listed */
-	size_t cap;             /* allocated entries of seg and names */
+	size_t cap;             /* allocated entries of seg */
 	fmt_htr_hseg *seg;      /* owned */
-	char **names;           /* owned n names; a caller may take them (set the entries NULL) */
+	char **names;           /* owned n names once the list is complete (after a successful
+				 * read); a caller may take them (set the entries NULL) */
 	size_t *sorted;         /* owned: indices sorted by name, for lookup */
 	size_t *order;          /* owned: parents before children */
 	char euler[4];          /* EulerRotationOrder upper case ("ZYX" when absent) */

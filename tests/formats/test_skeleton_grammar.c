@@ -9,7 +9,7 @@
  * corpus, of ../shared/data/htr and of tests/formats/grammar (where the two used to disagree: no
  * SF, text in the frame-number, SF or BoneLength column, rows beyond NumFrames, a BOM, a
  * three-token hierarchy row, a segment's base given twice, an empty DataFrameRate, ...), and
- * about 700 one-edit mutations of three of them (a line deleted, doubled or swapped with the
+ * about 900 one-edit mutations of three of them (a line deleted, doubled or swapped with the
  * next; a token deleted or replaced by "x", "0" or "1e999"). Two rejections carry the same
  * message (file:line and text); two acceptances the same segments, parents and frame count.
  * pos_* files are the one designed difference: the grammar accepts them (the loader too) and the

@@ -19,6 +19,7 @@
 #include "client/common/cli.h"
 #include "config.h"
 #include "formats/reader.h"
+#include "proto/hrw.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -74,7 +75,9 @@ static void usage(FILE *f)
 		"Replay a motion-capture recording into mocapd in real time (or X times faster, or as\n"
 		"fast as the daemon accepts). Sends one stream message, every frame, then end.\n"
 		"\n"
-		"  -e, --endpoint EP   the daemon's ingest endpoint (default tcp://127.0.0.1:5570)\n"
+		"  -e, --endpoint EP   the daemon's ingest endpoint (default tcp://127.0.0.1:5570);\n"
+		"                      several daemons: repeat it or list EP,EP,... -- the stream goes\n"
+		"                      to one of them, picked by a hash of its name (PROTOCOL.md)\n"
 		"  -s, --stream NAME   stream name (default: the file's base name without extension,\n"
 		"                      other characters than A-Z a-z 0-9 _ - replaced by _)\n"
 		"  --speed X           play X times real time (default 1)\n"
@@ -467,10 +470,16 @@ int main(int argc, char **argv)
 	};
 	int c;
 	bool speed_given = false;
+	const char *eps[PROTO_HRW_MAX_NODES]; /* --endpoint items, pointing into argv */
+	size_t n_eps = 0;
 	opterr = 0;
 	while ((c = getopt_long(argc, argv, ":e:s:nhV", lo, NULL)) != -1) {
 		switch (c) {
-		case 'e': o.endpoint = optarg; break;
+		case 'e':
+			if (proto_hrw_split(optarg, eps, &n_eps, PROTO_HRW_MAX_NODES) < 0)
+				return usage_error("--endpoint: expected EP[,EP...] without empty items, at "
+						   "most %d in all", PROTO_HRW_MAX_NODES);
+			break;
 		case 's':
 			if (!cli_stream_name_ok(optarg))
 				return usage_error("--stream: '%s' is not a name of 1..100 letters, digits, '_' or '-'",
@@ -515,15 +524,20 @@ int main(int argc, char **argv)
 	if (argc - optind > 1)
 		return usage_error("unexpected argument '%s' (one input file)", argv[optind + 1]);
 	o.path = argv[optind];
-	if (strncmp(o.endpoint, "tcp://", 6) != 0 && strncmp(o.endpoint, "ipc://", 6) != 0 &&
-	    strncmp(o.endpoint, "inproc://", 9) != 0)
-		return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint",
-				   o.endpoint);
+	for (size_t i = 0; i < n_eps; i++) {
+		o.endpoint = eps[i];
+		if (strncmp(o.endpoint, "tcp://", 6) != 0 && strncmp(o.endpoint, "ipc://", 6) != 0 &&
+		    strncmp(o.endpoint, "inproc://", 9) != 0)
+			return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint",
+					   o.endpoint);
+	}
 	char name[CLI_STREAM_NAME_MAX];
 	if (o.stream)
 		snprintf(name, sizeof(name), "%s", o.stream);
 	else
 		cli_stream_name(o.path, name, sizeof(name));
+	if (n_eps) /* several daemons: rendezvous hash of the stream name (PROTOCOL.md) */
+		o.endpoint = eps[proto_hrw_pick(eps, n_eps, name)];
 
 	cli_stop_on_signals(); /* blocking sends, sleeps and polls return EINTR */
 	if (!o.dry_run)

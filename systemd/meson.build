@@ -16,3 +16,9 @@ if systemd_pc.found()
 endif
 install_data(mocapd_unit, install_dir : unit_dir)
 install_data('mocapd.json', install_dir : get_option('sysconfdir') / 'mocapd')
+# mocap-hub (issue 19): its unit, hardened as mocapd's, and an example config fronting the local
+# mocapd on its default endpoints.
+mocap_hub_unit = configure_file(input : 'mocap-hub.service.in', output : 'mocap-hub.service',
+  configuration : unit_conf)
+install_data(mocap_hub_unit, install_dir : unit_dir)
+install_data('mocap-hub.json', install_dir : get_option('sysconfdir') / 'mocapd')

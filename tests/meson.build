@@ -15,7 +15,7 @@ test_env = environment(test_env_vars)
 test_env_scalar = environment(test_env_vars)
 test_env_scalar.set('MOCAP_SIMD', 'off')
 foreach d : ['filter', 'sdft', 'proto', 'engine', 'num', 'formats', 'cli', 'layout', 'daemon', 'elan', 'enliven', 'web',
-           'residual', 'spikes', 'fuzz']
+           'residual', 'spikes', 'fuzz', 'hub']
   if fs.exists(d / 'meson.build')
     subdir(d)
   endif

@@ -78,7 +78,7 @@ static double pct(const double *v, size_t n, double q)
 
 int main(int argc, char **argv)
 {
-	const char *ep = NULL, *stamps_path = NULL, *stats_out = NULL;
+	const char *ep = NULL, *stamps_path = NULL, *stats_out = NULL, *recv_out = NULL;
 	const char *topics[32];
 	int n_topics = 0;
 	long long expect = 0;
@@ -90,7 +90,8 @@ int main(int argc, char **argv)
 		{ "streams", required_argument, 0, 'S' },  { "frames", required_argument, 0, 'F' },
 		{ "lag", required_argument, 0, 'l' },      { "timeout", required_argument, 0, 't' },
 		{ "idle", required_argument, 0, 'i' },     { "stats-out", required_argument, 0, 'o' },
-		{ "prime", required_argument, 0, 'P' },    { 0, 0, 0, 0 },
+		{ "prime", required_argument, 0, 'P' },    { "recv-out", required_argument, 0, 'R' },
+		{ 0, 0, 0, 0 },
 	};
 	int c;
 	while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
@@ -106,10 +107,13 @@ int main(int argc, char **argv)
 		case 'i': idle = strtod(optarg, NULL); break;
 		case 'o': stats_out = optarg; break;
 		case 'P': prime = strtol(optarg, NULL, 10); break;
+		case 'R': recv_out = optarg; break;
 		default:
 			fprintf(stderr, "usage: bench_sub --endpoint EP [--topic P]... [--expect N]\n"
 					"       [--stamps FILE --streams S --frames F [--lag 2]] [--timeout S]\n"
-					"       [--idle S] [--stats-out FILE] [--prime N]\n"
+					"       [--idle S] [--stats-out FILE] [--prime N] [--recv-out FILE]\n"
+					"  --recv-out FILE: with --stamps, the receive time (CLOCK_MONOTONIC s) of\n"
+					"  each live frame, as doubles in the stamps' layout (0 = not received)\n"
 					"  --prime N: the feeder's N untimed frames per stream come first; \"primed\"\n"
 					"  on stderr once the frame messages of all of them are in\n");
 			return 2;
@@ -138,6 +142,11 @@ int main(int argc, char **argv)
 	FILE *so = stats_out ? fopen(stats_out, "w") : NULL;
 	if ((stamps && !lat) || (stats_out && !so)) {
 		fprintf(stderr, "bench_sub: cannot allocate or open %s\n", stats_out ? stats_out : "");
+		return 1;
+	}
+	double *recv = stamps && recv_out ? calloc(S * F, sizeof(double)) : NULL;
+	if (recv_out && !recv) {
+		fprintf(stderr, "bench_sub: --recv-out needs --stamps (and memory)\n");
 		return 1;
 	}
 	size_t n_lat = 0;
@@ -239,6 +248,8 @@ int main(int argc, char **argv)
 				double ts = stamps[(size_t)si * F + (size_t)(seq + lag)];
 				if (ts > 0)
 					lat[n_lat++] = now - ts;
+				if (recv)
+					recv[(size_t)si * F + (size_t)(seq + lag)] = now;
 			}
 			if (expect > 0 && (long long)count[0] >= expect)
 				break;
@@ -266,6 +277,14 @@ int main(int argc, char **argv)
 	fflush(stdout);
 	if (so)
 		fclose(so);
+	if (recv) {
+		FILE *ro = fopen(recv_out, "wb");
+		if (!ro || fwrite(recv, sizeof(double), S * F, ro) != S * F)
+			fprintf(stderr, "bench_sub: cannot write %s\n", recv_out);
+		if (ro)
+			fclose(ro);
+		free(recv);
+	}
 	free(lat);
 	int linger = 0;
 	zmq_setsockopt(sock, ZMQ_LINGER, &linger, sizeof(linger));

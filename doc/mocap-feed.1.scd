@@ -42,7 +42,11 @@ kind *restart* with the frames lost (proto/PROTOCOL.md, "Restart").
 # OPTIONS
 
 *-e*, *--endpoint* _EP_
-	The daemon's ingest endpoint (default *tcp://127.0.0.1:5570*).
+	The daemon's ingest endpoint (default *tcp://127.0.0.1:5570*). Several daemons:
+	repeat the option or give _EP_,_EP_,... (at most 64): the stream goes to one of them,
+	picked by rendezvous hashing of the stream name (FNV-1a 64; the rule is in
+	proto/PROTOCOL.md, "Several daemons"), so a name always lands on the same daemon of the
+	same list. *mocap-hub*(8) then shows all of them as one.
 
 *-s*, *--stream* _NAME_
 	Stream name: 1 to 100 characters of A-Z a-z 0-9 _ -. Default: the file's base name

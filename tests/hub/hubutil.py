@@ -165,6 +165,15 @@ class Cluster:
         return rc
 
 
+def schema_errors(msg):
+    """jsonschema errors of an event message against proto/schema/event.json ([] when valid)."""
+    import jsonschema
+    src = os.environ.get("MOCAP_SOURCE_ROOT") or os.path.join(HERE, "../..")
+    with open(os.path.join(src, "proto", "schema", "event.json")) as f:
+        schema = json.load(f)
+    return [e.message for e in jsonschema.Draft202012Validator(schema).iter_errors(msg)]
+
+
 def has_end(path, name):
     try:
         lines = ndjson_lines(path)

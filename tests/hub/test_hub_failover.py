@@ -18,7 +18,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from hubutil import (Checks, Cluster, by_stream, clean_lines, compare_stream, ndjson_lines,  # noqa: E402
-                     synth, topic_of, until)
+                     schema_errors, synth, topic_of, until)
 
 C = Checks("hub-failover")
 FRAMES = 6 * 120
@@ -99,6 +99,8 @@ def run(cl):
         C.check(kinds[0] == "start" and "start" in after and "restart" in after and after[-1] == "end",
                 "%s (on d%d): start, the hub's end, then start, restart (resumed) and its own end" % (n, victim),
                 str(kinds))
+        C.check(not schema_errors(ev[k_end]), "%s: the hub's end event validates against the event schema" % n,
+                str(schema_errors(ev[k_end])))
         rs = next(e for e in ev[k_end:] if e["kind"] == "restart")
         C.check(rs["seq"] > 0 and rs["lost"] >= 0, "%s: the restart event says where it resumed (seq %d, %d lost)"
                 % (n, rs["seq"], rs["lost"]))

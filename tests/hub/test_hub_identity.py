@@ -26,7 +26,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from hubutil import (Checks, Cluster, WebSocket, by_stream, clean_lines, compare_stream, exe,  # noqa: E402
-                     ndjson_lines, synth, until, wait_for_line)
+                     ndjson_lines, schema_errors, synth, until, wait_for_line)
 
 C = Checks("hub-identity")
 N_STREAMS = 30
@@ -193,6 +193,8 @@ def part2_3(cl):
     C.check(len(conf) == 1 and conf[0]["stream"] == spec and "'d%d'" % cl.owner(spec) in conf[0]["detail"]
             and "'d%d'" % other in conf[0]["detail"], "one conflict event naming both daemons",
             json.dumps(conf)[:300])
+    C.check(conf and not schema_errors(conf[0]), "the conflict event validates against proto/schema/event.json",
+            str(conf and schema_errors(conf[0])))
     for p in feeds:
         p.terminate()
         p.wait(30)

@@ -218,14 +218,16 @@ int hub_conf_load_file(hub_conf *c, const char *path, char *err, size_t errlen)
 
 int hub_conf_add_daemon(hub_conf *c, const char *spec, char *err, size_t errlen)
 {
-	if (c->n_daemons >= HUB_DAEMONS_MAX)
-		return fail(err, errlen, "--daemon: at most %d daemons", HUB_DAEMONS_MAX), -E2BIG;
+	if (c->n_daemons >= HUB_DAEMONS_MAX) {
+		fail(err, errlen, "--daemon: at most %d daemons in all", HUB_DAEMONS_MAX);
+		return -E2BIG;
+	}
 	hub_daemon_conf *dc = &c->daemons[c->n_daemons];
 	memset(dc, 0, sizeof(*dc));
 	const char *eq = strchr(spec, '=');
-	const char *comma;
+	const char *comma, *scheme = strstr(spec, "://");
 	/* NAME= only when '=' comes before the endpoints' "://" */
-	if (eq && strstr(spec, "://") > eq) {
+	if (eq && scheme && scheme > eq) {
 		size_t n = (size_t)(eq - spec);
 		if (n == 0 || n >= HUB_NAME_MAX)
 			return fail(err, errlen, "--daemon: name of 1..%d characters before '='",

@@ -209,7 +209,7 @@ static void print_status(json_t *r)
 {
 	static const char *const keys[] = { "version", "uptime_s", "streams", "workers", "ingest",
 					    "publish", "control", "published", "rejected_unrouted",
-					    "config" };
+					    "config", "daemons_up", "daemons_total", "conflicts" /* mocap-hub */ };
 	for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++) {
 		json_t *v = json_object_get(r, keys[i]);
 		if (!v)

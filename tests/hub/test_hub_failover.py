@@ -10,6 +10,9 @@ on the hub. Mid-run the daemon holding the most streams is killed (-9):
   resume (a `restart` event of each of its streams comes through the hub, then frames, then its
   own end); a stream started on it after the restart comes through the hub complete,
   byte-identical to mocap-clean.
+Then another daemon leaves cleanly (SIGTERM) while it runs a stream: the stream ends with the
+daemon's own shutdown and end events, the hub adds none, shows the daemon down, and up again once
+it is restarted.
 Every wait is on a message in the recording or a control reply. Tolerance: none (byte equality).
 """
 import json
@@ -111,6 +114,31 @@ def run(cl):
     log = cl.hub_logtext()
     C.check(log.count("daemon 'd%d'" % victim + " (") >= 2 and log.count("is down") == 1,
             "the hub logged the death once and the rejoin", log[-300:])
+
+    # a daemon that leaves cleanly (SIGTERM) ends its streams itself: the hub adds no end event
+    leaver = (victim + 1) % cl.n
+    name = next("leave%d" % i for i in range(1000) if cl.owner("leave%d" % i) == leaver)
+    lfile = synth(cl.path(name + ".csv"), "--duration", "600", "--markers", "4")
+    rec2 = cl.path("leave.ndjson")
+    sub2 = cl.sub(rec2, "--ndjson", "--topic", "event.")
+    cl.probe_subscribed(rec2, "b")
+    lp = cl.feed(lfile)
+    until(lambda: any(e["stream"] == name for e in cl.hub_call({"cmd": "streams"})["streams"]), 30,
+          name + " listed")
+    cl.procs[leaver].terminate()
+    cl.procs[leaver].wait(30)
+    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][leaver]["state"] == "down", 30, "leaver down")
+    until(lambda: any(e["kind"] == "end" for e in events(ndjson_lines(rec2), name)), 30, "leaver's end")
+    lp.terminate()
+    lp.wait(30)
+    cl.start_daemon(leaver)
+    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][leaver]["state"] == "up", 30, "leaver back")
+    sub2.terminate()
+    sub2.wait(30)
+    kinds = [(e["kind"], e["detail"].startswith("mocap-hub:")) for e in events(ndjson_lines(rec2), name)]
+    C.check([k for k, _ in kinds] == ["start", "shutdown", "end"] and not any(h for _, h in kinds),
+            "d%d stopped cleanly: its stream's own shutdown and end events, none from the hub; it rejoins"
+            % leaver, str(kinds))
 
 
 def main():

@@ -40,8 +40,9 @@ unknown, its stream count and its last *status* reply) and *streams* (every daem
 *streams* entries, each with a *"daemon"* field), both from the last poll. *config*,
 *reset*, *profile* and *suggest* with a *"stream"* go, unchanged, to the daemon running the
 stream, and its reply comes back unchanged; one without *"stream"* is refused with an error
-naming the field. The hub's events have the shape of mocapd's (*PROTOCOL.md*), with the
-hub's own count *n* per topic.
+naming the field. A routed request waits up to *timeout_ms* for the daemon's reply; the
+hub's control and polls wait meanwhile, its data path does not. The hub's events have the
+shape of mocapd's (*PROTOCOL.md*), with the hub's own count *n* per topic.
 
 # OPTIONS
 

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """mocap-hub when a daemon dies and comes back: three real mocapd behind the hub, 9 streams fed in
-real time through mocap-feed's endpoint list (rendezvous hash), recorded by `mocap-sub --ndjson`
+real time through mocap-feed's endpoint list (rendezvous hash; names picked so that each daemon
+gets three), recorded by `mocap-sub --ndjson`
 on the hub. Mid-run the daemon holding the most streams is killed (-9):
 - the others' streams are unaffected: every line, every seq (frame.<s> seq 0..N-1) byte-identical
   to `mocap-clean` of the same file;
@@ -32,10 +33,18 @@ def events(lines, name):
 
 
 def run(cl):
-    names = ["s%02d" % i for i in range(9)]
+    # three names per daemon (the hash of the temp dir's endpoints decides which names)
+    names, per_d = [], [0] * cl.n
+    for i in range(1000):
+        n = "s%02d" % i
+        if per_d[cl.owner(n)] < 3:
+            per_d[cl.owner(n)] += 1
+            names.append(n)
+        if len(names) == 9:
+            break
     owners = {n: cl.owner(n) for n in names}
     per = [sum(1 for n in names if owners[n] == k) for k in range(cl.n)]
-    C.check(all(p > 0 for p in per), "9 streams spread over 3 daemons by the hash", str(per))
+    C.check(per == [3, 3, 3], "9 streams, 3 on each daemon by the hash", str(per))
     victim = per.index(max(per))
     dead = [n for n in names if owners[n] == victim]
     alive = [n for n in names if owners[n] != victim]

@@ -23,6 +23,7 @@
 #define EVENTS_EP "inproc://mocap-hub-events"
 #define STEER_EP "inproc://mocap-hub-steer"
 #define PUB_HWM 100000 /* as mocapd's publish socket */
+#define HUB_EVN_MAX 65536 /* stream names whose hub-event count is kept */
 
 static void *proxy_main(void *arg)
 {
@@ -95,6 +96,8 @@ static uint64_t next_n(hub *h, const char *stream)
 	for (size_t i = 0; i < h->n_evn; i++)
 		if (strcmp(h->evn[i].name, stream) == 0)
 			return ++h->evn[i].n;
+	if (h->n_evn == HUB_EVN_MAX)
+		h->n_evn = 0; /* a bound on names remembered: counts start again at 1 */
 	if (h->n_evn == h->cap_evn) {
 		size_t cap = h->cap_evn ? 2 * h->cap_evn : 16;
 		hub_evcount *n = realloc(h->evn, cap * sizeof(*n));

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """mocap-hub's command line, config errors, shipped config and systemd unit:
-- --help / --version exit 0; an unknown option, a missing value, a bad endpoint, a bad --daemon
+- --help / --version exit 0; an unknown option, a missing value, a bad endpoint, a bad --daemon,
+  and mocap-feed's bad --endpoint lists (an empty item, a bad endpoint, more than 64)
   exit 2 with one line naming it;
 - config errors exit 1 with one line: JSON syntax as FILE:line:column, a bad field by its path
   (daemons[1].publish), an unknown key by name, duplicate names, no daemon at all, security
@@ -42,6 +43,16 @@ for args, want in [(["--bogus"], "unknown option '--bogus'"), (["--config"], "op
     r = run(*args)
     C.check(r.returncode == 2 and want in r.stderr and r.stderr.count("\n") == 1,
             "usage error %s -> exit 2, one line" % args, r.stderr.strip())
+
+# mocap-feed's endpoint lists: an empty item or a bad endpoint in the list is a usage error
+from hubutil import exe  # noqa: E402
+for args, want in [(["-e", "tcp://a:1,,tcp://b:2"], "--endpoint: expected EP[,EP...] without empty items"),
+                   (["-e", "tcp://a:1,"], "--endpoint: expected EP[,EP...]"),
+                   (["-e", "tcp://a:1", "-e", "udp://b"], "--endpoint: 'udp://b' is not a tcp://"),
+                   (["-e", ",".join("tcp://h:%d" % i for i in range(65))], "at most 64 in all")]:
+    r = subprocess.run([exe("mocap-feed")] + args + ["x.csv"], capture_output=True, text=True, timeout=30)
+    C.check(r.returncode == 2 and want in r.stderr, "mocap-feed %s -> exit 2" % " ".join(args)[:60],
+            r.stderr.strip()[:200])
 
 D = {"name": "a", "publish": "ipc:///tmp/x-pub", "control": "ipc:///tmp/x-ctl"}
 cases = [

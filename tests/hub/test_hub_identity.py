@@ -124,15 +124,16 @@ def part2_3(cl):
     C.check(sorted((e["stream"], e["daemon"]) for e in ss) ==
             sorted((n, "d%d" % cl.owner(n)) for n in names), "hub streams: each live stream with its daemon",
             str([(e["stream"], e["daemon"]) for e in ss]))
-    def fixed(r):  # profile: the region-2 RMS moves on as frames come in; the rest is fixed
+    def fixed(r):  # profile: the region-2 RMS and the lever estimate move on as frames come in
         for m in r.get("markers", []):
             m.pop("region2_rms_mm", None)
+            m.pop("lever_mm", None)
         r.pop("classes", None)
         return r
     for req in ({"cmd": "profile", "stream": spec}, {"cmd": "config", "stream": spec, "marker": "Hips"}):
         a, b = cl.hub_call(req), cl.call(own, req)
         C.check(a and a.get("ok") and fixed(a) == fixed(b),
-                "%s through the hub = the owner's own reply (profile: but for the moving RMS)" % req["cmd"],
+                "%s through the hub = the owner's own reply (profile: but for the moving RMS and lever)" % req["cmd"],
                 json.dumps(a)[:200])
     r = cl.hub_call({"cmd": "reset", "stream": names[1]})
     C.check(r and r.get("ok") and r.get("stream") == names[1], "reset routed to %s's daemon" % names[1],

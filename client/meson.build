@@ -5,7 +5,8 @@
 fs = import('fs')
 client_progs = {
   'mocap-clean' : ['clean/clean.c', 'clean/clean_out.c', 'clean/clean_report.c',
-                   'clean/clean_suggest.c'],
+                   'clean/clean_suggest.c', 'clean/clean_corpus.c', 'clean/clean_walk.c',
+                   'clean/clean_summary.c'],
   'mocap-synth' : ['synth/synth.c', 'synth/synth_skel.c', 'synth/synth_gen.c',
                    'synth/synth_out.c'],
   'mocap-convert' : ['convert/convert.c'],

@@ -155,6 +155,17 @@ static int detect(const char *path, fmt_format *out, fmt_error *err)
 	return 0;
 }
 
+int fmt_format_detect(const char *path, fmt_format *out, fmt_error *err)
+{
+	if (err)
+		err->msg[0] = '\0';
+	if (!path || !out) {
+		fmt_err_set(err, "(null): no path");
+		return -EINVAL;
+	}
+	return detect(path, out, err);
+}
+
 fmt_reader *fmt_reader_open(const char *path, fmt_format fmt, const fmt_options *opt,
 			    fmt_error *err)
 {

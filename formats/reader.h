@@ -57,6 +57,11 @@ typedef struct fmt_reader fmt_reader;
 fmt_reader *fmt_reader_open(const char *path, fmt_format fmt, const fmt_options *opt,
 			    fmt_error *err);
 
+/* The format fmt_reader_open(path, FMT_AUTO, ...) would use: by content (the first 512 bytes),
+ * then by extension. 0 with *out set, or negative errno with err filled (unreadable, a directory,
+ * empty, unknown format). Reads the file's head only. */
+int fmt_format_detect(const char *path, fmt_format *out, fmt_error *err);
+
 /* Borrowed; valid until the reader is destroyed. */
 const fmt_info *fmt_reader_info(const fmt_reader *r);
 

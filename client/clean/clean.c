@@ -4,6 +4,7 @@
  * Inputs are validated completely before anything is written to stdout, and -o files are written
  * to a temporary name and renamed at the end, so an error never leaves partial output behind.
  */
+#include <ctype.h>
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
@@ -16,9 +17,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "client/clean/clean_corpus.h"
 #include "client/clean/clean_out.h"
 #include "client/clean/clean_report.h"
 #include "client/clean/clean_suggest.h"
+#include "client/clean/clean_summary.h"
 #include "client/common/cli.h"
 #include "client/common/cli_readahead.h"
 #include "config.h"
@@ -49,6 +52,13 @@ typedef struct opts {
 	bool dejitter;           /* --dejitter: XDF time stamps */
 	bool suggest;            /* --suggest-cutoffs */
 	const char *config_out;  /* --config-out FILE */
+	/* a corpus at once (clean_corpus.h) */
+	int jobs;                /* --jobs N, 0 = the CPUs */
+	bool force;              /* --force */
+	const char *manifest;    /* --manifest FILE */
+	int shard_k, shard_n;    /* --shard K/N, shard_n 0 = none */
+	bool merge;              /* --merge-summaries */
+	proto_config *cfg;       /* the loaded config, for the corpus's per-file cleaner */
 } opts;
 
 static void usage(FILE *f)
@@ -61,6 +71,9 @@ static void usage(FILE *f)
 		"                   [--to c3d|trc|csv] [--speed] [--units mm|cm|m|in] [--dejitter]\n"
 		"       " PROG " --report OUT.html FILE [--config FILE] [--stream NAME] [--format F] [--rate HZ]\n"
 		"       " PROG " --suggest-cutoffs FILE... [--config FILE] [--config-out FILE] [--ndjson]\n"
+		"       " PROG " DIR_OR_FILE... -o OUTDIR [--jobs N] [--force] [--manifest FILE]\n"
+		"                   [--shard K/N] [--ndjson | --csv | --to c3d|trc] [reading options]\n"
+		"       " PROG " --merge-summaries OUTDIR_OR_CSV... [-o OUT.csv]\n"
 		"\n"
 		"Clean motion-capture recordings with the same engine as mocapd, offline.\n"
 		"\n"
@@ -98,6 +111,17 @@ static void usage(FILE *f)
 		"                      (with --ndjson: one JSON object per input); no cleaning\n"
 		"  --config-out FILE   with --suggest-cutoffs: write the config (--config or defaults)\n"
 		"                      with the suggested class and marker cut-offs\n"
+		);
+	fprintf(f,
+		"  --jobs N            corpus mode: clean N files at a time (default: the CPUs)\n"
+		"  --force             corpus mode: redo outputs that are newer than input and config\n"
+		"  --manifest FILE     corpus mode: the inputs, one path a line\n"
+		"  --shard K/N         corpus mode: only shard K (0..N-1) of the sorted list: file i\n"
+		"                      when i mod N = K (one Slurm array task)\n"
+		"                      A directory among the inputs, or any of these four options,\n"
+		"                      makes -o a directory: each input's output at its path relative\n"
+		"                      to its directory argument, OUTDIR/mocap-clean-summary.csv lists them\n"
+		"  --merge-summaries   merge the shard summaries of OUTDIRs (or CSV files) into one\n"
 		"  --summary           print per-class RMS of the three regions and the deviation\n"
 		"                      of the cleaned positions on stderr\n"
 		"  -q, --quiet         no progress display\n"
@@ -145,8 +169,45 @@ static int validate(const char *path, const opts *o)
 	return rc;
 }
 
+/* The engine's sink with the "filled" events counted on the way (the corpus summary's gaps). */
+typedef struct counting_sink {
+	dsp_engine_sink inner;
+	uint64_t filled;
+} counting_sink;
+
+static void counting_event(void *ud, const dsp_event_out *ev)
+{
+	counting_sink *c = ud;
+	if (ev->kind == DSP_EVENT_FILLED)
+		c->filled++;
+	if (c->inner.event)
+		c->inner.event(c->inner.ud, ev);
+}
+
+static void counting_frame(void *ud, const dsp_frame_out *f)
+{
+	counting_sink *c = ud;
+	if (c->inner.frame)
+		c->inner.frame(c->inner.ud, f);
+}
+
+static void counting_bands(void *ud, const dsp_bands_out *b)
+{
+	counting_sink *c = ud;
+	if (c->inner.bands)
+		c->inner.bands(c->inner.ud, b);
+}
+
+static void counting_spectrum(void *ud, const dsp_spectrum_out *sp)
+{
+	counting_sink *c = ud;
+	if (c->inner.spectrum)
+		c->inner.spectrum(c->inner.ud, sp);
+}
+
+/* st: counts for the corpus summary and its progress ticks, or NULL. */
 static int clean_one(const char *path, const char *stream, const opts *o,
-		     const proto_config *cfg, FILE *out)
+		     const proto_config *cfg, FILE *out, clean_file_stats *st)
 {
 	fmt_error err = { "" };
 	fmt_reader *r = open_input(path, o);
@@ -167,7 +228,13 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		fprintf(stderr, PROG ": %s: out of memory\n", path);
 		goto done;
 	}
-	dsp_engine_sink sink = clean_out_sink(co);
+	counting_sink cs = { .inner = clean_out_sink(co) };
+	dsp_engine_sink sink = cs.inner;
+	if (st) {
+		sink = (dsp_engine_sink){ .ud = &cs, .frame = counting_frame, .bands = counting_bands,
+					  .spectrum = counting_spectrum, .event = counting_event };
+		st->markers = in->n_markers;
+	}
 	e = dsp_engine_create(in->rate, in->n_markers, in->names, NULL, &cfg->engine, &sink, eerr,
 			      sizeof(eerr));
 	if (!e) {
@@ -219,6 +286,8 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 			goto done;
 		}
 		seq++;
+		if (st && (seq & 255) == 0 && st->tick)
+			st->tick(st->tick_ud, seq);
 		if (progress && (seq & 255) == 0 && cli_now() - last > 0.2) {
 			last = cli_now();
 			fprintf(stderr, "\r%s: %3.0f%% (%llu/%llu frames)", path,
@@ -228,6 +297,8 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		if (clean_out_error(co) < 0)
 			break;
 	}
+	if (st)
+		st->frames = seq;
 	if (progress)
 		fprintf(stderr, "\r%*s\r", 60, "");
 	if (k < 0) {
@@ -246,6 +317,8 @@ static int clean_one(const char *path, const char *stream, const opts *o,
 		fprintf(stderr, PROG ": writing output: %s\n", strerror(errno ? errno : EIO));
 		goto done;
 	}
+	if (st)
+		st->gaps_filled = cs.filled; /* finish resolves the open gaps */
 	if (o->summary)
 		clean_out_summary(co, stderr);
 	rc = 0;
@@ -293,13 +366,64 @@ static int finish_tmp(FILE *f, const char *tmp, const char *path, int ok)
 	return ok && rc == 0 ? 0 : 1;
 }
 
+/* The corpus's one-file cleaner (clean_corpus.h): exactly the `mocap-clean INPUT -o OUTPUT`
+ * branch of main, run in a child process per file. */
+static int clean_file(void *ud, const char *input, const char *output, clean_file_stats *st)
+{
+	const opts *o = ud;
+	opts one = *o;
+	one.out = output;
+	one.quiet = true;
+	char name[128], tmp[4200];
+	cli_stream_name(input, name, sizeof(name));
+	FILE *f = open_tmp(output, tmp, sizeof(tmp));
+	if (!f)
+		return 1;
+	int rc = clean_one(input, name, &one, o->cfg, f, st);
+	return finish_tmp(f, tmp, output, rc == 0);
+}
+
+/* DIR_OR_FILE... -o OUTDIR [--jobs N] [--force] [--manifest FILE] [--shard K/N]. */
+static int corpus_main(opts *o, int nin, char **in)
+{
+	if (!o->out)
+		return usage_error("%s", "a corpus run (a directory, --jobs, --force, --manifest or --shard) needs -o OUTDIR");
+	if (nin < 1 && !o->manifest)
+		return usage_error("%s", "no input file, directory or --manifest");
+	if (o->mode == CLEAN_ELAN || o->report || o->suggest || o->stream || o->config_out)
+		return usage_error("%s", "a corpus run writes --ndjson, --csv or --to c3d|trc (no --elan, --report, --suggest-cutoffs, --stream)");
+	if (o->speed && o->mode != CLEAN_C3D)
+		return usage_error("%s", "--speed goes with --to c3d");
+	static const char *const ext[] = { [CLEAN_NDJSON] = ".ndjson", [CLEAN_CSV] = ".csv",
+					   [CLEAN_C3D] = ".c3d", [CLEAN_TRC] = ".trc" };
+	proto_config cfg;
+	proto_config_defaults(&cfg);
+	char cerr[512] = "";
+	if (o->config && proto_config_load_file(&cfg, o->config, cerr, sizeof(cerr)) < 0) {
+		fprintf(stderr, PROG ": %s\n", cerr);
+		proto_config_free(&cfg);
+		return 1;
+	}
+	if (o->method >= 0)
+		cfg.engine.method = (dsp_method)o->method;
+	o->cfg = &cfg;
+	clean_corpus_opts co = { .prog = PROG, .args = (const char *const *)in, .n_args = (size_t)nin,
+				 .manifest = o->manifest, .outdir = o->out, .ext = ext[o->mode],
+				 .config = o->config, .jobs = o->jobs ? o->jobs : clean_corpus_cpus(),
+				 .shard_k = o->shard_k, .shard_n = o->shard_n, .force = o->force,
+				 .quiet = o->quiet, .clean = clean_file, .clean_ud = o };
+	int rc = clean_corpus_run(&co);
+	proto_config_free(&cfg);
+	return rc;
+}
+
 int main(int argc, char **argv)
 {
 	opts o = { .mode = CLEAN_NDJSON, .tier = DSP_TIER_SETTLED, .format = FMT_AUTO,
 		   .method = -1 };
 	enum { O_CONFIG = 256, O_NDJSON, O_CSV, O_TIER, O_STREAM, O_FORMAT, O_RATE, O_SPECTRUM,
 	       O_SUMMARY, O_ELAN, O_EAF, O_ELANRAW, O_REPORT, O_METHOD, O_TO, O_SPEED, O_UNITS,
-	       O_DEJITTER, O_SUGGEST, O_CONFIG_OUT };
+	       O_DEJITTER, O_SUGGEST, O_CONFIG_OUT, O_JOBS, O_FORCE, O_MANIFEST, O_SHARD, O_MERGE };
 	static const struct option lo[] = {
 		{ "config", required_argument, 0, O_CONFIG },
 		{ "ndjson", no_argument, 0, O_NDJSON },
@@ -322,6 +446,11 @@ int main(int argc, char **argv)
 		{ "summary", no_argument, 0, O_SUMMARY },
 		{ "suggest-cutoffs", no_argument, 0, O_SUGGEST },
 		{ "config-out", required_argument, 0, O_CONFIG_OUT },
+		{ "jobs", required_argument, 0, O_JOBS },
+		{ "force", no_argument, 0, O_FORCE },
+		{ "manifest", required_argument, 0, O_MANIFEST },
+		{ "shard", required_argument, 0, O_SHARD },
+		{ "merge-summaries", no_argument, 0, O_MERGE },
 		{ "quiet", no_argument, 0, 'q' },
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
@@ -404,12 +533,51 @@ int main(int argc, char **argv)
 		case O_SUMMARY: o.summary = true; break;
 		case O_SUGGEST: o.suggest = true; break;
 		case O_CONFIG_OUT: o.config_out = optarg; break;
+		case O_JOBS: {
+			char *end;
+			errno = 0;
+			long j = strtol(optarg, &end, 10);
+			if (errno || *end || end == optarg || j < 1 || j > 1024)
+				return usage_error("--jobs: expected a number of 1..1024, got '%s'", optarg);
+			o.jobs = (int)j;
+			break;
+		}
+		case O_FORCE: o.force = true; break;
+		case O_MANIFEST: o.manifest = optarg; break;
+		case O_SHARD: {
+			int k, n, used = 0;
+			if (sscanf(optarg, "%d/%d%n", &k, &n, &used) != 2 || optarg[used] || n < 1 ||
+			    n > 100000 || k < 0 || k >= n || !isdigit((unsigned char)optarg[0]))
+				return usage_error("--shard: expected K/N with 0 <= K < N <= 100000, got '%s'", optarg);
+			o.shard_k = k;
+			o.shard_n = n;
+			break;
+		}
+		case O_MERGE: o.merge = true; break;
 		case 'q': o.quiet = true; break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
 		default: return usage_error("unknown option '%s'", argv[optind - 1]);
 		}
+	}
+	if (o.merge) {
+		if (modes || o.jobs || o.force || o.manifest || o.shard_n || o.report || o.suggest)
+			return usage_error("%s", "--merge-summaries takes OUTDIR_OR_CSV... and -o OUT.csv only");
+		if (argc - optind < 1)
+			return usage_error("%s", "--merge-summaries: no directory or summary file");
+		return clean_summary_merge_main((const char *const *)argv + optind,
+						(size_t)(argc - optind), o.out, PROG);
+	}
+	int corpus = o.jobs || o.force || o.manifest || o.shard_n;
+	for (int i = optind; !corpus && i < argc; i++) {
+		struct stat sb;
+		corpus = stat(argv[i], &sb) == 0 && S_ISDIR(sb.st_mode);
+	}
+	if (corpus) {
+		if (modes > 1)
+			return usage_error("%s", "choose one of --ndjson, --csv and --to");
+		return corpus_main(&o, argc - optind, argv + optind);
 	}
 	if (!modes && o.out) {
 		/* -o OUT.c3d / OUT.trc: the marker file format from the extension */
@@ -506,14 +674,14 @@ int main(int argc, char **argv)
 		}
 	} else if (o.mode == CLEAN_ELAN) {
 		for (int i = 0; i < nin && rc == 0; i++)
-			rc = clean_one(argv[optind + i], names[i], &o, &cfg, NULL);
+			rc = clean_one(argv[optind + i], names[i], &o, &cfg, NULL, NULL);
 	} else if (!o.out) {
 		if (!isatty(1))
 			setvbuf(stdout, out_buf, _IOFBF, sizeof(out_buf));
 		for (int i = 0; i < nin && rc == 0; i++)
 			rc = validate(argv[optind + i], &o);
 		for (int i = 0; i < nin && rc == 0; i++)
-			rc = clean_one(argv[optind + i], names[i], &o, &cfg, stdout);
+			rc = clean_one(argv[optind + i], names[i], &o, &cfg, stdout, NULL);
 	} else if (multi_dir) {
 		for (int i = 0; i < nin && rc == 0; i++) {
 			char path[4096], tmp[4200];
@@ -523,7 +691,7 @@ int main(int argc, char **argv)
 				rc = 1;
 				break;
 			}
-			rc = clean_one(argv[optind + i], names[i], &o, &cfg, f);
+			rc = clean_one(argv[optind + i], names[i], &o, &cfg, f, NULL);
 			rc = finish_tmp(f, tmp, path, rc == 0);
 		}
 	} else {
@@ -533,7 +701,7 @@ int main(int argc, char **argv)
 			rc = 1;
 		} else {
 			for (int i = 0; i < nin && rc == 0; i++)
-				rc = clean_one(argv[optind + i], names[i], &o, &cfg, f);
+				rc = clean_one(argv[optind + i], names[i], &o, &cfg, f, NULL);
 			rc = finish_tmp(f, tmp, o.out, rc == 0);
 		}
 	}

@@ -510,8 +510,7 @@ stop:
 		fprintf(stderr, "%s: %zu of %zu files failed:\n", o->prog, r.failed, r.w.n);
 		for (size_t i = 0; i < r.sum.n; i++)
 			if (strcmp(r.sum.rows[i].f[CLEAN_SUMMARY_STATUS], "failed") == 0)
-				fprintf(stderr, "  %s: %s\n", r.sum.rows[i].f[CLEAN_SUMMARY_INPUT],
-					r.sum.rows[i].f[CLEAN_SUMMARY_ERROR]);
+				clean_summary_print_failure(stderr, &r.sum.rows[i]);
 		rc = 1;
 	}
 	if (cli_stop) {

@@ -254,6 +254,15 @@ void clean_summary_free(clean_summary *s)
 	memset(s, 0, sizeof(*s));
 }
 
+void clean_summary_print_failure(FILE *f, const clean_summary_row *r)
+{
+	const char *in = r->f[CLEAN_SUMMARY_INPUT], *e = r->f[CLEAN_SUMMARY_ERROR];
+	if (strncmp(e, in, strlen(in)) == 0)
+		fprintf(f, "  %s\n", e);
+	else
+		fprintf(f, "  %s: %s\n", in, e);
+}
+
 /* A directory's shard summaries: read them all, noting which k of which n were seen. Returns
  * the exit-status contribution (0 or 1). */
 static int merge_dir(clean_summary *s, const char *dir, const char *prog)
@@ -347,8 +356,7 @@ int clean_summary_merge_main(const char *const *args, size_t n, const char *out,
 		for (size_t i = 0; i < s.n; i++) {
 			const char *st = s.rows[i].f[CLEAN_SUMMARY_STATUS];
 			if (strcmp(st, "ok") != 0 && strcmp(st, "skipped") != 0)
-				fprintf(stderr, "  %s: %s\n", s.rows[i].f[CLEAN_SUMMARY_INPUT],
-					s.rows[i].f[CLEAN_SUMMARY_ERROR]);
+				clean_summary_print_failure(stderr, &s.rows[i]);
 		}
 		rc = 1;
 	}

@@ -10,6 +10,7 @@
 #define MOCAP_CLIENT_CLEAN_SUMMARY_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 enum { CLEAN_SUMMARY_INPUT, CLEAN_SUMMARY_OUTPUT, CLEAN_SUMMARY_FRAMES, CLEAN_SUMMARY_MARKERS,
        CLEAN_SUMMARY_GAPS, CLEAN_SUMMARY_SECONDS, CLEAN_SUMMARY_STATUS, CLEAN_SUMMARY_ERROR,
@@ -46,6 +47,9 @@ int clean_summary_write(const clean_summary *s, const char *path, char *err, siz
 int clean_summary_read(clean_summary *s, const char *path, char *err, size_t errlen);
 
 void clean_summary_free(clean_summary *s);
+
+/* One line "  ERROR" for a failed row ("  INPUT: ERROR" when the error does not name it). */
+void clean_summary_print_failure(FILE *f, const clean_summary_row *r);
 
 /* mocap-clean --merge-summaries ARG... [-o OUT]: each ARG a summary file, or a directory whose
  * shard summaries (mocap-clean-summary.shard-*-of-N.csv; else its mocap-clean-summary.csv) are

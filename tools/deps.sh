@@ -4,7 +4,8 @@
 set -eu
 PKGS="gcc libc6-dev pkg-config meson ninja-build libzmq3-dev libfftw3-dev libjansson-dev
 libsystemd-dev scdoc python3 python3-numpy python3-scipy python3-jsonschema python3-zmq
-libwebsockets-dev chromium"
+libwebsockets-dev chromium
+parallel slurm-wlm munge"
 missing=""
 for p in $PKGS; do
 	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

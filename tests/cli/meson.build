@@ -21,6 +21,22 @@ if python3.found() and client_exes.has_key('mocap-clean')
     depends : [client_exes['mocap-clean'], mocapd_exe])
 endif
 
+# mocap-clean over a corpus (issue 19): walk, resume, interruption, summary, shards, merge; and the
+# Slurm job array on a private single-node Slurm (skips, exit 77, without root or slurm-wlm/munge).
+if python3.found() and client_exes.has_key('mocap-clean') and client_exes.has_key('mocap-synth')
+  test('clean-corpus', python3,
+    args : [meson.current_source_dir() / 'test_corpus.py', client_exes['mocap-clean'],
+            client_exes['mocap-synth']],
+    suite : ['cli'], env : test_env, timeout : 120,
+    depends : [client_exes['mocap-clean'], client_exes['mocap-synth']])
+  test('clean-slurm', python3,
+    args : [meson.current_source_dir() / 'test_slurm.py', client_exes['mocap-clean'],
+            client_exes['mocap-synth'],
+            meson.project_source_root() / 'tools' / 'slurm' / 'mocap-clean.sbatch'],
+    suite : ['cli', 'slurm'], env : test_env, timeout : 180, is_parallel : false,
+    depends : [client_exes['mocap-clean'], client_exes['mocap-synth']])
+endif
+
 # mocap-synth's own tests live in tests/cli/synth/ (owner: synth). Keep this block.
 if fs.exists('synth' / 'meson.build')
   subdir('synth')

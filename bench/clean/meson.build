@@ -30,3 +30,11 @@ if python3.found() and 'mocap-clean' in client_exes and 'mocap-feed' in client_e
     depends : [client_exes['mocap-clean'], client_exes['mocap-feed'], client_exes['mocap-synth']],
     timeout : 900)
 endif
+
+# A corpus at once (issue 19): --jobs 2 against --jobs 1 and against GNU parallel over single runs.
+if python3.found() and 'mocap-clean' in client_exes and 'mocap-synth' in client_exes
+  benchmark('clean-corpus', python3,
+    args : [files('run_corpus.py'), '--synth', client_exes['mocap-synth'],
+            '--clean', client_exes['mocap-clean']],
+    timeout : 900)
+endif

@@ -12,6 +12,10 @@ mocap-clean - clean motion-capture recordings offline with mocapd's engine
 
 *mocap-clean* _FILE_... [*--config* _FILE_] [*--ndjson* | *--csv* | *--elan*] [*--tier* live|settled] [*-o* _OUT_] [*--stream* _NAME_] [*--format* _F_] [*--rate* _HZ_] [*--spectrum* _MARKER_|all]... [*--eaf*] [*--elan-raw*] [*--summary*] [*--quiet*] [*--method* iir|fft] [*--to* c3d|trc|csv] [*--speed*] [*--units* _U_] [*--dejitter*]
 
+*mocap-clean* _DIR_OR_FILE_... *-o* _OUTDIR_ [*--jobs* _N_] [*--force*] [*--manifest* _FILE_] [*--shard* _K_/_N_] [*--ndjson* | *--csv* | *--to* c3d|trc] [*--config* _FILE_] [reading and cleaning options]
+
+*mocap-clean* *--merge-summaries* _OUTDIR_OR_CSV_... [*-o* _OUT.csv_]
+
 # DESCRIPTION
 
 *mocap-clean* reads each _FILE_ (marker CSV, HTR or its GTR variant, BVH, TRC, C3D or XDF), runs the engine of
@@ -53,6 +57,62 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 *--report* _OUT.html_
 	One self-contained HTML page with the dashboard's panels for the whole file (any
 	marker can be chosen in the page; it opens from disk, no server needed).
+
+# A CORPUS AT ONCE
+
+A directory among the inputs, or any of *--jobs*, *--force*, *--manifest* and *--shard*,
+makes a corpus run: *-o* names a directory (made as *mkdir -p* would) and every
+recording is cleaned into its own file there.
+
+*Which files.* A directory is walked (its subdirectories too; entries whose names start
+with "." and symbolic links to directories are not followed, nor _OUTDIR_ when it lies
+inside). A file in it is a recording when the readers recognise it: by its content (the
+first 512 bytes: C3D's parameter key, "XDF:", an HTR "[" section, BVH's HIERARCHY, TRC's
+PathFileType, a CSV "time," header), else by its extension, as *--format* detects; other
+files are ignored. A file named on the command line or in a manifest is always cleaned
+(and fails when it is no recording).
+
+*Where outputs go.* At the input's path relative to its directory argument (a file
+argument: its base name; a relative manifest entry: its path as written, "./" dropped,
+".." refused; an absolute one: its whole path without the leading "/"), with the last
+extension replaced by the output's: _.ndjson_ (default), _.csv_ (*--csv*), _.c3d_ or
+_.trc_ (*--to*). Two inputs that would give one output are refused before anything runs
+(exit 1). Each output is byte for byte what *mocap-clean* _INPUT_ *-o* _OUTPUT_ with the
+same options writes (the stream name is the file's, as there).
+
+*Resuming.* An output whose modification time is later than its input's and the
+*--config* file's is up to date and skipped (*--force* redoes it). Options are not
+compared: after changing one, use *--force* or a new _OUTDIR_. Each output is written
+to _OUTPUT.tmp.PID_ and renamed when complete, and the temporary file of a worker that
+ends without finishing is removed, so no partial output survives an error, a crash of a
+worker or an interruption.
+
+*Parallel.* *--jobs* _N_ files are cleaned at a time, each in a child process (fork);
+the one-file path is not thread-safe (FFTW's planner, a static output buffer), and a
+process per file confines a failure to that file. SIGINT or SIGTERM (Ctrl-C) stops the
+run: the running files are abandoned (their temporaries removed), the summary lists the
+files that finished, and a new run resumes.
+
+*Progress.* On a terminal (unless *-q*), one line for the corpus: a bar by input
+bytes, files done of all and running, frames cleaned, frames per second and the
+estimated time left (from the bytes cleaned so far). Nothing when standard error is no
+terminal. The messages of each file (warnings, errors) are printed as it ends.
+
+*Summary.* _OUTDIR/mocap-clean-summary.csv_ (with *--shard* _K_/_N_:
+_mocap-clean-summary.shard-K-of-N.csv_), written at the end (also when interrupted),
+one row per file of the run sorted by output path, columns *input*, *output* (relative to
+_OUTDIR_), *frames* (read), *markers*, *gaps_filled* (short gaps interpolated, the
+"filled" events), *seconds* (wall time of the file), *status* (*ok*, *skipped*: up to
+date, with the previous summary's numbers, or *failed*) and *error* (the reason, one
+line, naming the file). When a file failed, the run lists them on standard error and
+exits 1.
+
+*Shards (Slurm).* *--shard* _K_/_N_ cleans only shard _K_ (0 <= _K_ < _N_) of the
+file list: the list (walked, or from *--manifest*) sorted by output path in byte order,
+file _i_ (from 0) belonging to shard _i_ mod _N_. The same inputs give the same shards
+on every node, and _N_ shard runs together clean every file once.
+_tools/slurm/mocap-clean.sbatch_ runs them as a job array (*sbatch --array=0-*(_N_-1)) and
+merges the summaries in a job that runs after all tasks (*--dependency=afterany*).
 
 # OPTIONS
 
@@ -150,6 +210,28 @@ _/dev/null_) is written in place instead: it is never replaced by a renamed file
 	each class's cut-off set to its suggested median over all inputs and each marker that
 	has a suggestion given its own; *mocap-clean* and *mocapd* load it as is.
 
+*--jobs* _N_
+	Corpus run: clean _N_ files at a time (1 to 1024; default: the CPUs this process
+	may run on, as *nproc* counts them).
+
+*--force*
+	Corpus run: clean files whose output is up to date too.
+
+*--manifest* _FILE_
+	Corpus run: the inputs, one path a line (relative to the current directory; blank
+	lines and lines starting with "#" ignored; a directory is walked), besides any given
+	as arguments.
+
+*--shard* _K_/_N_
+	Corpus run: shard _K_ of _N_ only (see *A CORPUS AT ONCE*).
+
+*--merge-summaries*
+	Read the summaries of the _OUTDIR_s (their _mocap-clean-summary.shard-K-of-N.csv_
+	files, or their _mocap-clean-summary.csv_ when they have none) or CSV files given, and
+	write one, sorted by output path, to *-o* _OUT.csv_ (default standard output). A
+	shard of _N_ that is missing is named; the failed files are listed. Exit 1 when a
+	shard is missing, a summary cannot be read or a file failed.
+
 *-q*, *--quiet*
 	No progress display (shown on a terminal only).
 
@@ -177,7 +259,11 @@ the config key), 2 usage error.
 	mocap-clean session.htr --summary --csv -o session-clean.csv++
 	mocap-clean --suggest-cutoffs session.htr --config-out suggested.json++
 mocap-clean --elan --eaf -o elan/ \*.htr++
-mocap-clean take.c3d --config /etc/mocapd/mocapd.json --spectrum RWRA > take.ndjson
+mocap-clean take.c3d --config /etc/mocapd/mocapd.json --spectrum RWRA > take.ndjson++
+mocap-clean corpus/ -o clean/ --csv --config lab.json++
+mocap-clean --manifest trials.txt -o clean/ --shard 3/8 -q++
+mocap-clean --merge-summaries clean/ -o clean/mocap-clean-summary.csv++
+sbatch --array=0-7 tools/slurm/mocap-clean.sbatch clean/ corpus/ --csv
 
 # SEE ALSO
 

@@ -35,7 +35,7 @@ typedef struct corpus_msg {
 	uint64_t frames, markers, gaps;
 	double seconds;
 	uint32_t textlen;
-	char text[MSG_TEXT];        /* the child's stderr (first MSG_TEXT bytes) */
+	char text[MSG_TEXT];        /* the child's stderr (its last MSG_TEXT - 1 bytes) */
 } corpus_msg;
 
 _Static_assert(sizeof(corpus_msg) <= PIPE_BUF, "one write, one message");
@@ -146,7 +146,10 @@ static _Noreturn void child_main(const clean_corpus_opts *o, const char *in, con
 	m.gaps = st.gaps_filled;
 	m.seconds = cli_now() - t0;
 	fflush(stderr);
-	if (efd >= 0 && lseek(efd, 0, SEEK_SET) == 0) {
+	/* the end of what it printed (the error is its last line) */
+	off_t size = efd >= 0 ? lseek(efd, 0, SEEK_END) : -1;
+	off_t from = size > MSG_TEXT - 1 ? size - (MSG_TEXT - 1) : 0;
+	if (size >= 0 && lseek(efd, from, SEEK_SET) == from) {
 		ssize_t r, k = 0;
 		while (k < MSG_TEXT - 1 && (r = read(efd, m.text + k, (size_t)(MSG_TEXT - 1 - k))) > 0)
 			k += r;
@@ -202,6 +205,8 @@ static void bar_draw(run *r, size_t running, int force)
 		double left = el * (double)(r->bytes_total - r->bytes_done) / (double)r->bytes_worked;
 		long s = (long)(left + 0.5);
 		snprintf(eta, sizeof(eta), "ETA %ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+	} else if (r->bytes_total > 0 && r->bytes_done >= r->bytes_total) {
+		snprintf(eta, sizeof(eta), "done");
 	} else {
 		snprintf(eta, sizeof(eta), "ETA --:--:--");
 	}
@@ -397,6 +402,13 @@ static int make_list(run *r)
 		fprintf(stderr, "%s: %s\n", o->prog, err);
 		return -1;
 	}
+	size_t ol = strlen(o->outdir);
+	for (size_t i = 0; i < r->w.n; i++)
+		if (ol + strlen(r->w.items[i].rel) + 2 + 40 > PATH_CAP) {
+			fprintf(stderr, "%s: %s: its output path under %s is too long\n", o->prog,
+				r->w.items[i].input, o->outdir);
+			return -1;
+		}
 	if (o->shard_n > 0)
 		clean_walk_shard(&r->w, o->shard_k, o->shard_n);
 	for (size_t i = 0; i < r->w.n; i++)

@@ -104,6 +104,7 @@ try:
     tail = r.stderr[r.stderr.find("files failed:"):]
     check("2 of %d files failed:" % len(expect) in r.stderr and "bad.bvh:5" in tail and
           "short.c3d" in tail, "the failed files listed", r.stderr[-400:])
+    check("\r" not in r.stderr and "ETA" not in r.stderr, "no progress bar when stderr is no terminal")
     got = tree(out)
     check(got == (expect - bad) | {"mocap-clean-summary.csv"}, "outputs at the relative paths",
           str(sorted(got)))
@@ -139,6 +140,35 @@ try:
           all(same_as_single(x["input"], os.path.join(outc, x["output"]), ["--csv"]) for x in okc),
           "--csv outputs (file arguments: base names) byte-identical to single runs",
           str([x["output"] for x in rc_]))
+
+    # --to trc and --to c3d: the marker files too
+    outt = os.path.join(tmp, "outtrc")
+    r = run(os.path.join(c, "real"), os.path.join(c, "d.csv"), "-o", outt, "--to", "trc", "-q")
+    _, rt = rows(os.path.join(outt, "mocap-clean-summary.csv"))
+    check(r.returncode == 0 and len(rt) == len(real) + 1 and
+          all(same_as_single(x["input"], os.path.join(outt, x["output"])) for x in rt),
+          "--to trc outputs byte-identical to single runs (-o NAME.trc)", r.stderr[-300:])
+
+    # a terminal: one progress line for the corpus
+    import pty
+    master, slave = pty.openpty()
+    p = subprocess.Popen([clean, c, "-o", os.path.join(tmp, "outtty"), "--jobs", "2"],
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    tty = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        tty += chunk
+    p.wait()
+    os.close(master)
+    bar = tty.decode(errors="replace")
+    check("\r[" in bar and "/%d files" % len(expect) in bar and "frames/s" in bar and
+          ("ETA" in bar or "done" in bar), "on a terminal: the corpus progress line", bar[-300:])
 
     # resume: everything up to date is skipped, nothing rewritten, numbers kept
     mt = {o: os.stat(os.path.join(out, o)).st_mtime_ns for o in good}

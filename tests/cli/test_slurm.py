@@ -88,6 +88,8 @@ def alive(pid):
 
 
 check = pyutil.Checks()
+# meson's timeout sends SIGTERM: leave through the finally below, which stops the daemons
+signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
 tmp = tempfile.mkdtemp(prefix="mocap-slurm-")
 os.chmod(tmp, 0o755)  # munged wants every directory above its socket searchable by all
 run = os.path.join(tmp, "run")

@@ -28,7 +28,7 @@ def main():
     ap.add_argument('--synth', required=True)
     ap.add_argument('--clean', required=True)
     ap.add_argument('--files', type=int, default=200)
-    ap.add_argument('--rounds', type=int, default=3)
+    ap.add_argument('--rounds', type=int, default=5)
     ap.add_argument('--out', choices=['csv', 'ndjson'], default='csv')
     a = ap.parse_args()
     par = shutil.which('parallel')
@@ -88,16 +88,21 @@ def main():
                 w, c, _ = timing.run(cmd(k))
                 wall[k].append(w)
                 cpu[k].append(c)
-            print('round %d: jobs1 %.2f s, jobs2 %.2f s, parallel %.2f s (load %.1f)' %
+            print('round %d: jobs1 %.2f s, jobs2 %.2f s, parallel %.2f s: jobs2 %.2fx jobs1, '
+                  '%.2fx parallel (load %.1f)' %
                   (r + 1, wall['jobs1'][-1], wall['jobs2'][-1], wall['parallel'][-1],
+                   wall['jobs1'][-1] / wall['jobs2'][-1], wall['parallel'][-1] / wall['jobs2'][-1],
                    os.getloadavg()[0]))
         for k in kinds:
-            print('%-9s wall median %.2f s (%.0f frames/s), CPU %.2f s' %
+            print('%-9s wall median %.2f s (%.0f frames/s), CPU %.2f s, %.2f CPUs busy' %
                   (k, statistics.median(wall[k]), frames / statistics.median(wall[k]),
-                   statistics.median(cpu[k])))
+                   statistics.median(cpu[k]),
+                   statistics.median([c / w for c, w in zip(cpu[k], wall[k])])))
         r12 = statistics.median([x / y for x, y in zip(wall['jobs1'], wall['jobs2'])])
         r2p = statistics.median([x / y for x, y in zip(wall['parallel'], wall['jobs2'])])
-        print('--jobs 2 vs --jobs 1: %.2fx wall (median of the rounds\' ratios; target >= 1.7x)' % r12)
+        best = max(x / y for x, y in zip(wall['jobs1'], wall['jobs2']))
+        print('--jobs 2 vs --jobs 1: %.2fx wall (median of the rounds\' ratios, best %.2fx; '
+              'target >= 1.7x)' % (r12, best))
         print('--jobs 2 vs parallel -j 2 of single runs: %.2fx wall (target >= 1.0x)' % r2p)
         print('load average at end: %.1f %.1f %.1f' % os.getloadavg())
     return 0

@@ -284,6 +284,10 @@ static void finish_slot(run *r, slot *s)
 	out_path(r, s->item, out, sizeof(out));
 	snprintf(tmp, sizeof(tmp), "%s.tmp.%ld", out, (long)s->pid);
 	unlink(tmp);
+	/* Ctrl-C on a terminal reaches the whole process group: a worker dead of SIGINT is the
+	 * user's interruption even when the parent's own signal has not been seen yet */
+	if (!s->have_result && WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
+		cli_stop = 1;
 	const char *prog = r->o->prog;
 	const clean_walk_item *it = &r->w.items[s->item];
 	char why[600];

@@ -237,6 +237,24 @@ try:
           sorted(["skipped"] * len(done) + ["ok"] * (6 - len(done))),
           "a second run completes it, skipping what was done")
 
+    # Ctrl-C on a terminal: SIGINT to the whole process group, the workers die of it directly
+    outg = os.path.join(tmp, "outg")
+    p = subprocess.Popen([clean, big, "-o", outg, "--jobs", "2", "-q"], stderr=subprocess.PIPE,
+                         text=True, start_new_session=True)
+
+    def first_output_g():
+        return os.path.isdir(outg) and any(f.endswith(".ndjson") for f in os.listdir(outg))
+    appeared = wait_for(first_output_g, 60)
+    os.killpg(p.pid, signal.SIGINT)
+    err = p.communicate(timeout=60)[1]
+    left = tree(outg)
+    _, rg = rows(os.path.join(outg, "mocap-clean-summary.csv"))
+    done = sorted(f for f in left if f.endswith(".ndjson"))
+    check(appeared and p.returncode == 1 and "interrupted" in err and "failed" not in err and
+          not any(".tmp." in f for f in left) and sorted(x["output"] for x in rg) == done,
+          "SIGINT to the process group: interrupted, no failure reported, no temporary, summary "
+          "= the outputs", "rc %s %s %s" % (p.returncode, err[-200:], sorted(left)))
+
     # shards: stable partition of the sorted list; merge
     outs = os.path.join(tmp, "outs")
     order = sorted(expect)

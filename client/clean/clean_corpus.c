@@ -230,8 +230,11 @@ static void error_line(const char *text, const char *prog, char *out, size_t len
 			s += pl + 2;
 			l -= pl + 2;
 		}
-		if (l && !(l >= 8 && strncmp(s, "warning:", 8) == 0))
-			snprintf(out, len, "%.*s", (int)l, s);
+		if (l && !(l >= 8 && strncmp(s, "warning:", 8) == 0)) {
+			size_t n = l < len - 1 ? l : len - 1;
+			memcpy(out, s, n);
+			out[n] = '\0';
+		}
 		p += (e ? (size_t)(e - p) + 1 : strlen(p));
 	}
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """mocap-clean over a corpus (issue 19 point 1 and --shard/--merge-summaries of point 2).
 
-A corpus of mocap-synth recordings in nested folders, real files of ../shared/data, an HTR file
+A corpus of mocap-synth recordings in nested folders, real files of ../shared/data (read in
+place, given as file arguments: outputs at their base names), an HTR file
 named .dat (found by content), a text file and a hidden file (not recordings: ignored) and two
 bad files from tests/formats/bad. Checks: outputs at the inputs' relative paths; each output
 byte-identical to `mocap-clean INPUT -o OUT` (NDJSON and --csv); the summary CSV's columns and
@@ -28,7 +29,8 @@ import pyutil  # noqa: E402
 
 clean, synth = [os.path.abspath(a) for a in sys.argv[1:3]]
 here = os.path.dirname(os.path.abspath(__file__))
-data = os.path.normpath(os.path.join(here, "..", "..", "..", "shared", "data"))
+data = os.path.join(os.environ.get("MOCAP_SHARED") or os.path.join(here, "..", "..", "..", "shared"),
+                    "data")
 badd = os.path.join(here, "..", "formats", "bad")
 check = pyutil.Checks()
 COLS = ["input", "output", "frames", "markers", "gaps_filled", "seconds", "status", "error"]
@@ -84,13 +86,12 @@ try:
                    check=True)
     shutil.copy(os.path.join(c, "d.csv"), os.path.join(c, ".hidden", "x.csv"))
     open(os.path.join(c, "README.txt"), "w").write("not a recording\n")
-    real = []
-    for rel in ("c3d/Eb015pi.c3d", "trc/T.trc", "htr/jab.HTR", "bvh/test_mocapbank.bvh"):
-        if os.path.exists(os.path.join(data, rel)):
-            os.makedirs(os.path.join(c, "real"), exist_ok=True)
-            shutil.copy(os.path.join(data, rel), os.path.join(c, "real", os.path.basename(rel)))
-            real.append("real/" + os.path.basename(rel))
-    check(len(real) == 4, "real files of ../shared/data in the corpus", str(real))
+    realp = [os.path.join(data, rel) for rel in ("c3d/Eb015pi.c3d", "trc/T.trc", "htr/jab.HTR",
+                                                 "bvh/test_mocapbank.bvh")
+             if os.path.exists(os.path.join(data, rel))]
+    real = [os.path.basename(p) for p in realp]
+    check(len(real) == 4, "real files of ../shared/data", str(real))
+    ins = [c] + realp
     shutil.copy(os.path.join(badd, "bvh_bad_channel.bvh"), os.path.join(c, "s1", "bad.bvh"))
     shutil.copy(os.path.join(badd, "c3d_short.c3d"), os.path.join(c, "s2", "short.c3d"))
     expect = {"s1/a.ndjson", "s1/deep/b.ndjson", "s2/c.ndjson", "d.ndjson", "s2/h.ndjson",
@@ -99,7 +100,7 @@ try:
     bad = {"s1/bad.ndjson", "s2/short.ndjson"}
 
     out = os.path.join(tmp, "out")
-    r = run(c, "-o", out, "--jobs", "2")
+    r = run(*ins, "-o", out, "--jobs", "2")
     check(r.returncode == 1, "a bad file: exit 1", "rc %d" % r.returncode)
     tail = r.stderr[r.stderr.find("files failed:"):]
     check("2 of %d files failed:" % len(expect) in r.stderr and "bad.bvh:5" in tail and
@@ -133,7 +134,7 @@ try:
 
     # --csv: the same for the CSV tier output
     outc = os.path.join(tmp, "outcsv")
-    r = run(os.path.join(c, "s1"), os.path.join(c, "real"), "-o", outc, "--csv", "--jobs", "2", "-q")
+    r = run(os.path.join(c, "s1"), *realp, "-o", outc, "--csv", "--jobs", "2", "-q")
     _, rc_ = rows(os.path.join(outc, "mocap-clean-summary.csv"))
     okc = [x for x in rc_ if x["status"] == "ok"]
     check(len(okc) == 2 + len(real) and
@@ -143,7 +144,7 @@ try:
 
     # --to trc and --to c3d: the marker files too
     outt = os.path.join(tmp, "outtrc")
-    r = run(os.path.join(c, "real"), os.path.join(c, "d.csv"), "-o", outt, "--to", "trc", "-q")
+    r = run(*realp, os.path.join(c, "d.csv"), "-o", outt, "--to", "trc", "--jobs", "1", "-q")
     _, rt = rows(os.path.join(outt, "mocap-clean-summary.csv"))
     check(r.returncode == 0 and len(rt) == len(real) + 1 and
           all(same_as_single(x["input"], os.path.join(outt, x["output"])) for x in rt),
@@ -152,7 +153,7 @@ try:
     # a terminal: one progress line for the corpus
     import pty
     master, slave = pty.openpty()
-    p = subprocess.Popen([clean, c, "-o", os.path.join(tmp, "outtty"), "--jobs", "2"],
+    p = subprocess.Popen([clean] + ins + ["-o", os.path.join(tmp, "outtty"), "--jobs", "2"],
                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave)
     os.close(slave)
     tty = b""
@@ -172,7 +173,7 @@ try:
 
     # resume: everything up to date is skipped, nothing rewritten, numbers kept
     mt = {o: os.stat(os.path.join(out, o)).st_mtime_ns for o in good}
-    r = run(c, "-o", out, "--jobs", "2")
+    r = run(*ins, "-o", out, "--jobs", "2")
     _, rs2 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     by2 = {x["output"]: x for x in rs2}
     check(all(by2[o]["status"] == "skipped" for o in good) and
@@ -182,26 +183,27 @@ try:
           "skipped rows keep the previous numbers")
     past = time.time() - 100  # outputs made older than their inputs, not inputs dated ahead
     os.utime(os.path.join(out, "s2", "c.ndjson"), (past, past))
-    r = run(c, "-o", out, "--jobs", "2")
+    r = run(*ins, "-o", out, "--jobs", "2")
     _, rs3 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     redone = sorted(x["output"] for x in rs3 if x["status"] == "ok")
     check(redone == ["s2/c.ndjson"], "an input newer than its output is redone", str(redone))
     cfg = os.path.join(tmp, "mocapd.json")
     open(cfg, "w").write("{}\n")
     for o in good:  # inputs older than outputs, outputs older than the config
-        os.utime(by[o]["input"], (past - 100, past - 100))
+        if by[o]["input"].startswith(tmp):  # (the shared files are old, and never touched)
+            os.utime(by[o]["input"], (past - 100, past - 100))
         os.utime(os.path.join(out, o), (past, past))
-    r = run(c, "-o", out, "-q")
+    r = run(*ins, "-o", out, "-q")
     _, rs4 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     check(all(x["status"] != "ok" for x in rs4), "outputs newer than inputs: skipped without --config")
-    r = run(c, "-o", out, "--config", cfg, "-q")
+    r = run(*ins, "-o", out, "--config", cfg, "-q")
     _, rs4 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     check(sorted(x["output"] for x in rs4 if x["status"] == "ok") == good,
           "a config newer than the outputs: all redone")
-    r = run(c, "-o", out, "--config", cfg, "-q")
+    r = run(*ins, "-o", out, "--config", cfg, "-q")
     _, rs5 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     check(all(x["status"] != "ok" for x in rs5), "then up to date again")
-    r = run(c, "-o", out, "--config", cfg, "--force", "-q")
+    r = run(*ins, "-o", out, "--config", cfg, "--force", "-q")
     _, rs6 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     check(sorted(x["output"] for x in rs6 if x["status"] == "ok") == good, "--force redoes all")
 
@@ -260,7 +262,7 @@ try:
     order = sorted(expect)
     parts = []
     for k in range(3):
-        r = run(c, "-o", outs, "--shard", "%d/3" % k, "-q")
+        r = run(*ins, "-o", outs, "--shard", "%d/3" % k, "-q")
         _, rk = rows(os.path.join(outs, "mocap-clean-summary.shard-%d-of-3.csv" % k))
         parts.append(sorted(x["output"] for x in rk))
     flat = sorted(x for pp in parts for x in pp)

@@ -26,7 +26,8 @@ import pyutil  # noqa: E402
 
 clean, synth, script = [os.path.abspath(a) for a in sys.argv[1:4]]
 here = os.path.dirname(os.path.abspath(__file__))
-data = os.path.normpath(os.path.join(here, "..", "..", "..", "shared", "data"))
+data = os.path.join(os.environ.get("MOCAP_SHARED") or os.path.join(here, "..", "..", "..", "shared"),
+                    "data")
 bad = os.path.join(here, "..", "formats", "bad", "bvh_bad_channel.bvh")
 
 if os.geteuid() != 0:
@@ -162,19 +163,21 @@ PartitionName=test Nodes={host} Default=YES MaxTime=INFINITE State=UP
         sub = "a" if i < 3 else os.path.join("a", "b")
         subprocess.run([synth, "--duration", "2", "--seed", str(i + 1), "--gaps", "-o",
                         os.path.join(corpus, sub, "take%d.csv" % i)], check=True)
-    for rel in ("c3d/Eb015pi.c3d", "trc/T.trc", "htr/jab.HTR", "bvh/test_mocapbank.bvh"):
-        if os.path.exists(os.path.join(data, rel)):
-            shutil.copy(os.path.join(data, rel), os.path.join(corpus, os.path.basename(rel)))
+    # the real files are read in place (file arguments: outputs at their base names)
+    realp = [os.path.join(data, rel) for rel in ("c3d/Eb015pi.c3d", "trc/T.trc", "htr/jab.HTR",
+                                                 "bvh/test_mocapbank.bvh")
+             if os.path.exists(os.path.join(data, rel))]
     shutil.copy(bad, os.path.join(corpus, "a", "broken.bvh"))
 
     local = os.path.join(tmp, "local")
-    lr = subprocess.run([clean, corpus, "-o", local, "--jobs", "1", "-q"], capture_output=True, text=True)
+    lr = subprocess.run([clean, corpus] + realp + ["-o", local, "--jobs", "1", "-q"],
+                        capture_output=True, text=True)
     check(lr.returncode == 1, "local run: exit 1 (one bad file)", "rc %d" % lr.returncode)
 
     out = os.path.join(tmp, "out")
     sub = subprocess.run(["sbatch", "--parsable", "--array=0-2", "--chdir", tmp,
                           "--output", os.path.join(tmp, "logs", "task-%A_%a.out"),
-                          script, out, corpus], env=env, capture_output=True, text=True)
+                          script, out, corpus] + realp, env=env, capture_output=True, text=True)
     check(sub.returncode == 0, "sbatch --array=0-2 accepted", sub.stderr.strip())
     merged = os.path.join(out, "mocap-clean-summary.csv")
 
@@ -212,9 +215,9 @@ PartitionName=test Nodes={host} Default=YES MaxTime=INFINITE State=UP
               "shards disjoint, their union every file")
     mrows = read_rows(merged)
     key = ["input", "output", "frames", "markers", "gaps_filled", "status"]
-    def strip(rows, base):
-        return [tuple(r[k].replace(base, "") for k in key) for r in rows]
-    check(strip(mrows, corpus) == strip(lrows, corpus), "merged summary = local summary (seconds aside)")
+    def strip(rows):
+        return [tuple(r[k] for k in key) for r in rows]
+    check(strip(mrows) == strip(lrows), "merged summary = local summary (seconds aside)")
     failed = [r["input"] for r in mrows if r["status"] == "failed"]
     check(failed == [os.path.join(corpus, "a", "broken.bvh")], "the bad file failed", str(failed))
     mlog = [f for f in os.listdir(out) if f.startswith("mocap-clean-merge-")]

@@ -36,6 +36,11 @@ def main():
         print('GNU parallel missing (Debian package parallel, tools/deps.sh): skip')
         return 77
     print('load average at start: %.1f %.1f %.1f on %d CPUs' % (*os.getloadavg(), os.cpu_count()))
+    try:  # with autogroups, a session's processes share one session's CPU share when it is busy
+        with open('/proc/sys/kernel/sched_autogroup_enabled') as f:
+            print('scheduler autogroups: %s' % ('on' if f.read().strip() == '1' else 'off'))
+    except OSError:
+        pass
     shm = '/dev/shm' if os.path.isdir('/dev/shm') else None
     with tempfile.TemporaryDirectory(prefix='mocap-bench-corpus-', dir=shm) as tmp:
         corpus = os.path.join(tmp, 'corpus')

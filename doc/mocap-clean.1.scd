@@ -68,8 +68,8 @@ recording is cleaned into its own file there.
 with "." and symbolic links to directories are not followed, nor _OUTDIR_ when it lies
 inside). A file in it is a recording when the readers recognise it: by its content (the
 first 512 bytes: C3D's parameter key, "XDF:", an HTR "[" section, BVH's HIERARCHY, TRC's
-PathFileType, a CSV "time," header), else by its extension, as *--format* detects; other
-files are ignored. A file named on the command line or in a manifest is always cleaned
+PathFileType, a CSV "time," header), else by its extension, as the default *--format* (detect) does;
+other files are ignored. A file named on the command line or in a manifest is always cleaned
 (and fails when it is no recording).
 
 *Where outputs go.* At the input's path relative to its directory argument (a file
@@ -104,7 +104,8 @@ one row per file of the run sorted by output path, columns *input*, *output* (re
 _OUTDIR_), *frames* (read), *markers*, *gaps_filled* (short gaps interpolated, the
 "filled" events), *seconds* (wall time of the file), *status* (*ok*, *skipped*: up to
 date, with the previous summary's numbers, or *failed*) and *error* (the reason, one
-line, naming the file). When a file failed, the run lists them on standard error and
+line, naming the file). Each run rewrites it with its own files (keep one output
+format per _OUTDIR_). When a file failed, the run lists them on standard error and
 exits 1.
 
 *Shards (Slurm).* *--shard* _K_/_N_ cleans only shard _K_ (0 <= _K_ < _N_) of the

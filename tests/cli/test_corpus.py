@@ -284,6 +284,27 @@ try:
     check(r.returncode == 1 and "shard-1-of-3.csv is missing" in r.stderr,
           "--merge-summaries names a missing shard", r.stderr[-300:])
 
+    # the summary CSV's quoting: commas, doubled quotes, line breaks survive a merge (against
+    # Python's csv module); a malformed file is named with its line
+    q = os.path.join(tmp, "quoted.csv")
+    tricky = [["in,1.csv", "o1.ndjson", "1", "2", "3", "0.5", "failed", 'say "no", twice\nthen stop'],
+              ["in2.csv", "o0.ndjson", "4", "5", "6", "0.25", "ok", ""]]
+    with open(q, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLS)
+        w.writerows(tricky)
+    mq = os.path.join(tmp, "merged-q.csv")
+    r = run("--merge-summaries", q, "-o", mq)
+    with open(mq, newline="") as f:
+        back = list(csv.reader(f))
+    check(r.returncode == 1 and back == [COLS] + sorted(tricky, key=lambda x: x[1]),
+          "--merge-summaries: quoted fields kept exactly, sorted by output", str(back))
+    with open(q, "w") as f:
+        f.write(",".join(COLS) + "\n" + "a,b,1,2,3,4,ok,\n" + 'a,b,1,2,3,4,ok,"open\n')
+    r = run("--merge-summaries", q)
+    check(r.returncode == 1 and "quoted.csv:3:" in r.stderr, "a malformed summary: file:line",
+          r.stderr.strip())
+
     # --manifest: relative paths kept under OUTDIR
     man = os.path.join(tmp, "list.txt")
     open(man, "w").write("# two files\ncorpus/s1/a.csv\n\n./corpus/s2/c.csv\n")

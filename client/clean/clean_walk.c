@@ -214,7 +214,7 @@ int clean_walk_add_manifest(clean_walk *w, const char *manifest, char *err, size
 		}
 		char rel[WALK_PATH_MAX];
 		if (!manifest_rel(line, rel, sizeof(rel))) {
-			snprintf(err, errlen, "%s:%zu: '%.200s': a path without '..' components expected",
+			snprintf(err, errlen, "%s:%zu: '%.200s': a path without '..' components (under 4096 bytes) expected",
 				 manifest, lineno, line);
 			rc = -EINVAL;
 			break;

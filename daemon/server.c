@@ -27,6 +27,7 @@
 #include "daemon/log.h"
 #include "daemon/notify.h"
 #include "daemon/restart.h"
+#include "daemon/security.h"
 #include "daemon/server_priv.h"
 #include "daemon/zsend.h"
 #include "formats/units.h"
@@ -534,6 +535,8 @@ static int setup(server *sv)
 	 * wake-up preemption): it runs on the other core, when this one sleeps, or when it yields
 	 * after publishing a live frame (server_io_out) */
 	zmq_ctx_set(sv->ctx, ZMQ_THREAD_SCHED_POLICY, SCHED_BATCH);
+	if (daemon_security_open(sv->ctx, cfg, sv->opts->config_path, &sv->sec) < 0)
+		return -1;
 	int zero = 0;
 	int one = 1;
 	int64_t maxmsg = (int64_t)(cfg->max_message_bytes * 4 > (64u << 20) ? cfg->max_message_bytes * 4
@@ -542,7 +545,8 @@ static int setup(server *sv)
 		sv->ingest[i] = zmq_socket(sv->ctx, ZMQ_PULL);
 		zmq_setsockopt(sv->ingest[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
 		zmq_setsockopt(sv->ingest[i], ZMQ_LINGER, &zero, sizeof(zero));
-		if (bind_sock(sv->ingest[i], cfg->ingest[i], "ingest") < 0)
+		if (daemon_security_server(sv->sec, sv->ingest[i], "ingest") < 0 ||
+		    bind_sock(sv->ingest[i], cfg->ingest[i], "ingest") < 0)
 			return -1;
 		sv->n_ingest++;
 	}
@@ -551,6 +555,8 @@ static int setup(server *sv)
 		zmq_setsockopt(sv->subs[i], ZMQ_SUBSCRIBE, "", 0);
 		zmq_setsockopt(sv->subs[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
 		zmq_setsockopt(sv->subs[i], ZMQ_LINGER, &zero, sizeof(zero));
+		if (daemon_security_upstream(sv->sec, sv->subs[i]) < 0)
+			return -1;
 		if (zmq_connect(sv->subs[i], cfg->subscribe[i]) < 0) {
 			daemon_log(LOG_ERR, "subscribe: cannot connect %s: %s", cfg->subscribe[i],
 				   zmq_strerror(zmq_errno()));
@@ -563,13 +569,15 @@ static int setup(server *sv)
 	int hwm = 100000;
 	zmq_setsockopt(sv->pub, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(sv->pub, ZMQ_LINGER, &zero, sizeof(zero));
-	if (bind_sock(sv->pub, cfg->publish, "publish") < 0)
+	if (daemon_security_server(sv->sec, sv->pub, "publish") < 0 ||
+	    bind_sock(sv->pub, cfg->publish, "publish") < 0)
 		return -1;
 	sv->ctl = zmq_socket(sv->ctx, ZMQ_REP);
 	zmq_setsockopt(sv->ctl, ZMQ_LINGER, &zero, sizeof(zero));
 	int64_t ctlmax = 1 << 20;
 	zmq_setsockopt(sv->ctl, ZMQ_MAXMSGSIZE, &ctlmax, sizeof(ctlmax));
-	if (bind_sock(sv->ctl, cfg->control, "control") < 0)
+	if (daemon_security_server(sv->sec, sv->ctl, "control") < 0 ||
+	    bind_sock(sv->ctl, cfg->control, "control") < 0 || daemon_security_start(sv->sec) < 0)
 		return -1;
 	sv->out = zmq_socket(sv->ctx, ZMQ_PULL);
 	zmq_setsockopt(sv->out, ZMQ_RCVHWM, &zero, sizeof(zero));
@@ -641,7 +649,7 @@ static int init(server *sv, const server_opts *o)
 	memset(sv, 0, sizeof(*sv));
 	sv->opts = o;
 	sv->sigfd = -1;
-	if (load_config(sv, &sv->cfg) < 0)
+	if (load_config(sv, &sv->cfg) < 0 || daemon_security_check(&sv->cfg->cfg) < 0)
 		return -1;
 	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
 	sv->n_workers = o->workers > 0 ? o->workers : (int)(ncpu > 0 ? ncpu : 1);
@@ -789,6 +797,7 @@ static void teardown(server *sv)
 		zmq_close(sv->ctl);
 	if (sv->out)
 		zmq_close(sv->out);
+	daemon_security_destroy(&sv->sec);
 	if (sv->ctx)
 		zmq_ctx_term(sv->ctx);
 	while (sv->n_streams)

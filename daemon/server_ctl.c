@@ -12,6 +12,7 @@
 
 #include "config.h"
 #include "daemon/log.h"
+#include "daemon/security.h"
 #include "daemon/server_priv.h"
 #include "daemon/zsend.h"
 #include "proto/msg.h"
@@ -69,8 +70,15 @@ void server_ctl_request(server *sv)
 	}
 	json_error_t je;
 	json_t *req = json_loadb(zmq_msg_data(&m), zmq_msg_size(&m), JSON_REJECT_DUPLICATES, &je);
-	zmq_msg_close(&m);
 	char err[300];
+	/* the sender's role (security.c): a read key's config set / reset is answered with a refusal */
+	int denied = json_is_object(req) && daemon_security_ctl_check(sv->sec, &m, req, err, sizeof(err)) < 0;
+	zmq_msg_close(&m);
+	if (denied) {
+		json_decref(req);
+		reply_error(sv, err);
+		return;
+	}
 	if (!req || !json_is_object(req)) {
 		snprintf(err, sizeof(err), "request: not a JSON object%s%s", req ? "" : ": ", req ? "" : je.text);
 		json_decref(req);
@@ -310,6 +318,7 @@ void server_stats(server *sv, double now)
 	}
 	proto_jsonw_reset(sv->buf);
 	proto_msg_stats(sv->buf, ++sv->stats_n, now - sv->started, st, n);
+	daemon_security_stats(sv->sec, sv->buf);
 	daemon_zsend2(sv->pub, "stats", 5, sv->buf->data, sv->buf->len);
 	free(st);
 	free(tmp);

@@ -64,6 +64,7 @@ typedef struct server {
 	uint64_t backlogs;            /* full ingest batches and backpressure stops, so far */
 	uint64_t rebalance_backlogs;  /* backlogs at the previous rebalance */
 	double rebalance_t, rebalance_cpu; /* time and this thread's CPU seconds then */
+	struct daemon_security *sec;  /* CURVE and the ZAP handler; NULL without "security" */
 } server;
 
 /* server_ctl.c */

@@ -402,7 +402,8 @@ static int cfg_markers(cfg_ctx *c, proto_config *cfg, const json_t *root)
 
 static const char *const cfg_top_keys[] = {
 	"ingest", "publish", "control", "subscribe", "idle_timeout_s", "filter", "classes",
-	"markers", "noise_floor_hz", "sdft", "settled", "gaps", "output", "limits", "spikes", NULL,
+	"markers", "noise_floor_hz", "sdft", "settled", "gaps", "output", "limits", "spikes",
+	"security", "insecure", NULL,
 };
 static const char *const cfg_spikes_keys[] = { "enabled", "k", "t", "min_mm", NULL };
 static const char *const cfg_filter_keys[] = { "order", "method", NULL };
@@ -581,6 +582,12 @@ static int cfg_apply(cfg_ctx *c, proto_config *cfg, const json_t *root)
 				      &cfg->max_markers)) < 0)
 			return r;
 	}
+	if ((r = cfg_get_obj(c, root, "", "security", &o, proto_config_security_keys)) < 0)
+		return r;
+	char sm[200];
+	if (proto_config_security_apply(cfg, r > 0 ? o : NULL, json_object_get(root, "insecure"), sm,
+					sizeof(sm)) < 0)
+		return cfg_fail(c, "%s", sm);
 	return 0;
 }
 
@@ -799,5 +806,6 @@ int proto_config_dump(const proto_config *cfg, proto_jsonw *w)
 	proto_jsonw_kv_u64(w, "max_streams", cfg->max_streams);
 	proto_jsonw_kv_u64(w, "max_markers", cfg->max_markers);
 	proto_jsonw_obj_end(w);
+	proto_config_security_dump(cfg, w);
 	return proto_jsonw_obj_end(w);
 }

@@ -10,6 +10,7 @@
 #include <stddef.h>
 
 #include "dsp/engine.h"
+#include "proto/config_security.h"
 #include "proto/jsonw.h"
 
 #define PROTO_ENDPOINT_MAX 256     /* bytes incl. NUL */
@@ -35,6 +36,12 @@ typedef struct proto_config {
 	dsp_engine_config engine;
 	size_t n_markers;                /* per-marker overrides from "markers" */
 	dsp_marker_override *markers;    /* owned (proto_config_free) */
+	/* "security" (proto/config_security.h): CURVE key files, paths as written */
+	bool security;                          /* the object is present: CURVE on every socket */
+	char server_key[PROTO_KEYPATH_MAX];     /* the daemon's key pair file */
+	char clients[PROTO_KEYPATH_MAX];        /* allowed client keys: file or directory */
+	char upstream_key[PROTO_KEYPATH_MAX];   /* "subscribe" upstreams' public key; "" = none */
+	bool insecure;                          /* allow non-local endpoints without security */
 } proto_config;
 
 /* Fill every default (the engine part by dsp_engine_config_defaults). Owns nothing afterwards;

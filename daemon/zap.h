@@ -1,0 +1,53 @@
+/* daemon/zap.h — mocapd's ZAP handler (ZeroMQ RFC 27) and refusal bookkeeping. A thread answers
+ * the requests libzmq sends to inproc://zeromq.zap.01 for every CURVE handshake on a socket with a
+ * ZAP domain: the client's public key must be listed (proto/keys.h) with a role the domain admits
+ * (ingest: feed, admin; publish and control: read, admin); the reply's user id is the role, which
+ * control requests read back as the "User-Id" message property. The same thread reads socket
+ * monitors, so clients that never reach ZAP (plain, non-CURVE clients; a wrong server key) are
+ * counted too. Every refusal is counted by reason and logged once per (reason, peer, key).
+ */
+#ifndef MOCAP_DAEMON_ZAP_H
+#define MOCAP_DAEMON_ZAP_H
+
+#include <stdint.h>
+
+#include "proto/keys.h"
+
+typedef enum zap_reason {
+	ZAP_UNKNOWN_KEY = 0, /* a CURVE key not in the client list */
+	ZAP_WRONG_ROLE,      /* a listed key whose role this socket does not admit */
+	ZAP_NOT_CURVE,       /* a client without CURVE (mechanism mismatch) */
+	ZAP_BAD_HANDSHAKE,   /* a CURVE handshake that failed (e.g. the wrong server key) */
+	ZAP_REQUEST_ROLE,    /* a control request the key's role may not make (read: config set, reset) */
+	ZAP_REASONS
+} zap_reason;
+
+#define ZAP_WATCH_MAX 24 /* monitored sockets */
+
+typedef struct daemon_zap daemon_zap;
+
+/* The stats / status name of a reason: "unknown_key", "wrong_role", ... */
+const char *daemon_zap_reason_name(zap_reason r);
+
+/* Bind the handler on ctx (before any CURVE socket binds). keys is taken (emptied). NULL, with
+ * the reason logged, on failure. */
+daemon_zap *daemon_zap_create(void *ctx, proto_keys *keys);
+
+/* Watch sock's handshake failures (zmq_socket_monitor), named domain in logs. Call on the thread
+ * that owns sock, before daemon_zap_start. 0 or -1 (logged). */
+int daemon_zap_watch(daemon_zap *z, void *sock, const char *domain);
+
+/* Start the handler thread. 0 or -1 (logged). */
+int daemon_zap_start(daemon_zap *z);
+
+/* Count a refusal and log it unless this (reason, peer, key) was logged before. Thread-safe. */
+void daemon_zap_refuse(daemon_zap *z, zap_reason r, const char *domain, const char *peer,
+		       const char *key, const char *detail);
+
+/* The refusal counters so far. Thread-safe. */
+void daemon_zap_counts(daemon_zap *z, uint64_t out[ZAP_REASONS]);
+
+/* Stop the thread, close its sockets (before the context terminates), free. NULL is fine. */
+void daemon_zap_destroy(daemon_zap **z);
+
+#endif

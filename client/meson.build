@@ -33,9 +33,9 @@ endforeach
 install_subdir('web', install_dir : get_option('datadir') / 'mocapd', exclude_files : web_c_files)
 # Shared by every tool: usage errors, stream names, clock (client/common/cli.h); frames read ahead
 # on a second thread (client/common/cli_readahead.h).
-client_cli = static_library('mocap_cli', 'common/cli.c', 'common/cli_readahead.c',
+client_cli = static_library('mocap_cli', 'common/cli.c', 'common/cli_readahead.c', 'common/cli_curve.c',
   include_directories : [root_inc, build_inc],
-  dependencies : [proto_dep, formats_dep, thread_dep])
+  dependencies : [proto_dep, formats_dep, thread_dep, zmq_dep])
 client_exes = {}
 foreach name, srcs : client_progs
   extra = client_extra.get(name, {'deps' : [], 'args' : []})

@@ -543,15 +543,16 @@ static int setup(server *sv)
 									     : (64u << 20));
 	for (size_t i = 0; i < cfg->n_ingest; i++) {
 		sv->ingest[i] = zmq_socket(sv->ctx, ZMQ_PULL);
+		sv->n_ingest++; /* counted before binding, so teardown closes it even if binding fails */
 		zmq_setsockopt(sv->ingest[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
 		zmq_setsockopt(sv->ingest[i], ZMQ_LINGER, &zero, sizeof(zero));
 		if (daemon_security_server(sv->sec, sv->ingest[i], "ingest") < 0 ||
 		    bind_sock(sv->ingest[i], cfg->ingest[i], "ingest") < 0)
 			return -1;
-		sv->n_ingest++;
 	}
 	for (size_t i = 0; i < cfg->n_subscribe; i++) {
 		sv->subs[i] = zmq_socket(sv->ctx, ZMQ_SUB);
+		sv->n_subs++;
 		zmq_setsockopt(sv->subs[i], ZMQ_SUBSCRIBE, "", 0);
 		zmq_setsockopt(sv->subs[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
 		zmq_setsockopt(sv->subs[i], ZMQ_LINGER, &zero, sizeof(zero));
@@ -562,7 +563,6 @@ static int setup(server *sv)
 				   zmq_strerror(zmq_errno()));
 			return -1;
 		}
-		sv->n_subs++;
 	}
 	sv->pub = zmq_socket(sv->ctx, ZMQ_XPUB);
 	zmq_setsockopt(sv->pub, ZMQ_XPUB_VERBOSER, &one, sizeof(one));

@@ -4,7 +4,8 @@
  * user id and the key's first 8 Z85 characters as the "X-Key" property, or 400. Monitors give
  * handshake failures without the peer; the peer's address is taken when its connection is
  * accepted (getpeername, or SO_PEERCRED on ipc) and matched by file descriptor at the
- * disconnection that follows the failure.
+ * disconnection that follows the failure; a connection closed before that is read counts as
+ * peer "?" (logged once per reason and socket, like any other peer).
  */
 #include "daemon/zap.h"
 
@@ -209,12 +210,12 @@ static void peer_of_fd(int fd, char *out, size_t cap)
 		char a[INET_ADDRSTRLEN];
 		struct sockaddr_in *in = (struct sockaddr_in *)&ss;
 		if (inet_ntop(AF_INET, &in->sin_addr, a, sizeof(a)))
-			snprintf(out, cap, "%s:%u", a, ntohs(in->sin_port));
+			snprintf(out, cap, "%s", a); /* no port: a reconnecting client is one peer */
 	} else if (ss.ss_family == AF_INET6) {
 		char a[INET6_ADDRSTRLEN];
 		struct sockaddr_in6 *in6 = (struct sockaddr_in6 *)&ss;
 		if (inet_ntop(AF_INET6, &in6->sin6_addr, a, sizeof(a)))
-			snprintf(out, cap, "[%s]:%u", a, ntohs(in6->sin6_port));
+			snprintf(out, cap, "%s", a);
 	} else if (ss.ss_family == AF_UNIX) {
 		struct ucred uc;
 		socklen_t ul = sizeof(uc);

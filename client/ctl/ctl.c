@@ -14,6 +14,7 @@
 #include <zmq.h>
 
 #include "client/common/cli.h"
+#include "client/common/cli_curve.h"
 #include "config.h"
 
 #define PROG "mocap-ctl"
@@ -37,10 +38,13 @@ static void usage(FILE *f)
 		"  profile STREAM                    the region-2 profile (input of mocap-enliven)\n"
 		"  suggest STREAM                    residual-analysis cut-offs per marker and class over\n"
 		"                                    the stream's last 10 s of raw input\n"
+		"  keygen OUT                        write a new CURVE key pair to OUT (mode 0600) and its\n"
+		"                                    public part to OUT.pub; print the public key (no daemon)\n"
 		"\n"
 		"  -e, --endpoint EP   control endpoint (default tcp://127.0.0.1:5572)\n"
 		"  -t, --timeout MS    wait this long for the reply (default 3000)\n"
 		"  -j, --json          print the daemon's JSON reply as is\n"
+		CLI_CURVE_HELP
 		"  -h, --help          this help;  -V, --version  the version\n"
 		"\n"
 		"Exit status: 0 ok, 1 the daemon refused (ok:false) or did not answer in time,\n"
@@ -108,7 +112,7 @@ static json_t *build_request(int n, char **w)
 		usage_error("config: unknown subcommand '%s' (get, set)", w[1]);
 		return NULL;
 	}
-	usage_error("unknown command '%s' (status, streams, config, reset, profile, suggest)", cmd);
+	usage_error("unknown command '%s' (status, streams, config, reset, profile, suggest, keygen)", cmd);
 	return NULL;
 }
 
@@ -125,6 +129,8 @@ static char *call(const char *endpoint, const char *req, int timeout_ms, size_t 
 	}
 	int zero = 0;
 	zmq_setsockopt(s, ZMQ_LINGER, &zero, sizeof(zero));
+	if (cli_curve_apply(PROG, s) < 0)
+		goto done;
 	if (zmq_connect(s, endpoint) < 0) {
 		fprintf(stderr, PROG ": --endpoint: cannot connect to '%s': %s\n", endpoint,
 			zmq_strerror(zmq_errno()));
@@ -318,6 +324,7 @@ int main(int argc, char **argv)
 		{ "json", no_argument, 0, 'j' },
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
+		CLI_CURVE_OPTIONS,
 		{ 0, 0, 0, 0 },
 	};
 	opterr = 0;
@@ -335,6 +342,8 @@ int main(int argc, char **argv)
 			break;
 		}
 		case 'j': json_out = 1; break;
+		case CLI_OPT_SERVER_KEY:
+		case CLI_OPT_KEY: cli_curve_option(c, optarg); break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
@@ -342,7 +351,15 @@ int main(int argc, char **argv)
 		}
 	}
 	if (optind >= argc)
-		return usage_error("%s", "no command (status, streams, config, reset, profile, suggest)");
+		return usage_error("%s", "no command (status, streams, config, reset, profile, suggest, keygen)");
+	if (strcmp(argv[optind], "keygen") == 0) {
+		if (argc - optind != 2)
+			return usage_error("%s", "keygen: expected OUT (the key pair file to create)");
+		return cli_curve_keygen(PROG, argv[optind + 1]);
+	}
+	int kr = cli_curve_load(PROG);
+	if (kr)
+		return kr;
 	if (strncmp(endpoint, "tcp://", 6) != 0 && strncmp(endpoint, "ipc://", 6) != 0 &&
 	    strncmp(endpoint, "inproc://", 9) != 0)
 		return usage_error("--endpoint: '%s' is not a tcp://, ipc:// or inproc:// endpoint", endpoint);

@@ -40,7 +40,7 @@ static void usage(FILE *f)
 	fprintf(f,
 		"Usage: " PROG " profile FILE [--config FILE] [--units mm|cm|m|in] [-o profile.json]\n"
 		"       " PROG " profile --endpoint EP --stream S [--publish-endpoint EP] [--listen S]\n"
-		"                      [-o profile.json]\n"
+		"                      [--server-key FILE --key FILE] [-o profile.json]\n"
 		"       " PROG " generate [--profile P] [--skeleton FILE] --rate HZ --duration S\n"
 		"                      [--seed N] [--bandpass N] [--publish EP | -o OUT]\n"
 		"       " PROG " apply IN.bvh|IN.htr|IN.gtr [--profile P] -o OUT [--hips-only] [--seed N]\n"
@@ -60,6 +60,7 @@ static void usage(FILE *f)
 		"  --profile P    profile JSON (default: the seed's table, band [fc, 12 Hz])\n"
 		"  --seed N       noise seed (default 1): same seed, same output\n"
 		"  --bandpass N   Butterworth band-pass order shaping the noise (0 = none, default 2)\n"
+		"  --server-key FILE, --key FILE   profile --endpoint: CURVE, as mocap-ctl (--help)\n"
 		"A band edge at or above 0.45 x rate is lowered to 0.45 x rate (said once on stderr).\n"
 		"Exit status: 0 ok, 1 runtime error, 2 usage error.\n");
 }

@@ -13,6 +13,7 @@
 #include <time.h>
 #include <zmq.h>
 
+#include "client/common/cli_curve.h"
 #include "client/enliven/enliven.h"
 #include "dsp/engine.h"
 #include "formats/reader.h"
@@ -232,7 +233,8 @@ static json_t *zmq_request(void *ctx, const char *ep, const char *req, int timeo
 	if (!s)
 		return NULL;
 	zmq_setsockopt(s, ZMQ_LINGER, &zero, sizeof zero);
-	if (zmq_connect(s, ep) == 0 && zmq_send(s, req, strlen(req), 0) >= 0) {
+	if (cli_curve_apply(PROG, s) == 0 && zmq_connect(s, ep) == 0 &&
+	    zmq_send(s, req, strlen(req), 0) >= 0) {
 		zmq_pollitem_t it = { s, 0, ZMQ_POLLIN, 0 };
 		if (zmq_poll(&it, 1, timeout_ms) > 0) {
 			zmq_msg_t m;
@@ -298,7 +300,7 @@ static int profile_live(const char *ctl, const char *pub, const char *stream, do
 	sub = zmq_socket(ctx, ZMQ_SUB);
 	char topic[160];
 	snprintf(topic, sizeof topic, "frame.%s", stream);
-	if (lv && sub && zmq_connect(sub, pub) == 0 &&
+	if (lv && sub && cli_curve_apply(PROG, sub) == 0 && zmq_connect(sub, pub) == 0 &&
 	    zmq_setsockopt(sub, ZMQ_SUBSCRIBE, topic, strlen(topic)) == 0) {
 		double end = mono_s() + listen_s;
 		zmq_pollitem_t it = { sub, 0, ZMQ_POLLIN, 0 };
@@ -375,6 +377,7 @@ int enliven_cmd_profile(int argc, char **argv)
 		{ "config", required_argument, 0, O_CONFIG },
 		{ "units", required_argument, 0, O_UNITS },
 		{ "output", required_argument, 0, 'o' },
+		CLI_CURVE_OPTIONS,
 		{ 0, 0, 0, 0 },
 	};
 	const char *ep = NULL, *stream = NULL, *config = NULL, *out = NULL;
@@ -402,11 +405,16 @@ int enliven_cmd_profile(int argc, char **argv)
 			}
 			break;
 		case 'o': out = optarg; break;
+		case CLI_OPT_SERVER_KEY:
+		case CLI_OPT_KEY: cli_curve_option(c, optarg); break;
 		default:
 			fprintf(stderr, PROG ": profile: bad option '%s' (try --help)\n", argv[optind - 1]);
 			return 2;
 		}
 	}
+	int key_rc = cli_curve_load(PROG);
+	if (key_rc)
+		return key_rc;
 	enliven_profile p = { 0 };
 	int rc;
 	if (ep) {

@@ -17,6 +17,7 @@
 #include <zmq.h>
 
 #include "client/common/cli.h"
+#include "client/common/cli_curve.h"
 #include "config.h"
 #include "formats/reader.h"
 #include "proto/jsonw.h"
@@ -88,6 +89,7 @@ static void usage(FILE *f)
 		"                      <unit>): mm (default), cm, m or in; sent as mm\n"
 		"  --dejitter          XDF: fit regular streams' time stamps to a line first\n"
 		"                      (for XDF, --stream NAME also picks the LSL stream)\n"
+		CLI_CURVE_HELP
 		"  -h, --help          this help;  -V, --version  the version\n"
 		"\n"
 		"SIGINT/SIGTERM: send end, exit 0. Exit status: 0 ok, 1 bad input or runtime error,\n"
@@ -132,6 +134,8 @@ static int feeder_open(feeder *fd, const opts *o)
 		fprintf(stderr, PROG ": cannot monitor the ZeroMQ socket: %s\n", zmq_strerror(zmq_errno()));
 		return -1;
 	}
+	if (cli_curve_apply(PROG, fd->sock) < 0)
+		return -1;
 	if (zmq_connect(fd->sock, o->endpoint) < 0) {
 		fprintf(stderr, PROG ": --endpoint: cannot connect to '%s': %s\n", o->endpoint,
 			zmq_strerror(zmq_errno()));
@@ -461,6 +465,7 @@ int main(int argc, char **argv)
 		{ "rate", required_argument, 0, O_RATE },
 		{ "units", required_argument, 0, O_UNITS },
 		{ "dejitter", no_argument, 0, O_DEJITTER },
+		CLI_CURVE_OPTIONS,
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
 		{ 0, 0, 0, 0 },
@@ -502,12 +507,17 @@ int main(int argc, char **argv)
 			o.units = optarg;
 			break;
 		case O_DEJITTER: o.dejitter = true; break;
+		case CLI_OPT_SERVER_KEY:
+		case CLI_OPT_KEY: cli_curve_option(c, optarg); break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
 		default: return usage_error("unknown option '%s'", argv[optind - 1]);
 		}
 	}
+	int key_rc = cli_curve_load(PROG);
+	if (key_rc)
+		return key_rc;
 	if (speed_given && o.fast)
 		return usage_error("%s", "choose one of --speed and --fast");
 	if (optind >= argc)

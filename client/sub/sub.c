@@ -19,6 +19,7 @@
 #include "client/sub/sub_out.h"
 #include "client/sub/sub_topics.h"
 #include "client/common/cli.h"
+#include "client/common/cli_curve.h"
 #include "config.h"
 #include "proto/seqgap.h"
 
@@ -67,6 +68,7 @@ static void usage(FILE *f)
 		"  --human             one short line per message (default on a terminal)\n"
 		"  -o, --output FILE   write to FILE instead of stdout\n"
 		"  --hwm N             receive queue limit in messages (default 0 = unlimited)\n"
+		CLI_CURVE_HELP
 		"  -h, --help          this help;  -V, --version  the version\n"
 		"\n"
 		"At exit, messages missed (gaps in each topic's n counter) are reported on stderr.\n"
@@ -257,6 +259,7 @@ int main(int argc, char **argv)
 		{ "eaf", no_argument, 0, O_EAF },
 		{ "output", required_argument, 0, 'o' },
 		{ "hwm", required_argument, 0, O_HWM },
+		CLI_CURVE_OPTIONS,
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
 		{ 0, 0, 0, 0 },
@@ -309,12 +312,17 @@ int main(int argc, char **argv)
 			o.hwm = (int)v;
 			break;
 		}
+		case CLI_OPT_SERVER_KEY:
+		case CLI_OPT_KEY: cli_curve_option(c, optarg); break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
 		default: return usage_error("unknown option '%s'", argv[optind - 1]);
 		}
 	}
+	int key_rc = cli_curve_load(PROG);
+	if (key_rc)
+		return key_rc;
 	if (optind < argc)
 		return usage_error("unexpected argument '%s'", argv[optind]);
 	if (modes > 1)
@@ -388,6 +396,8 @@ int main(int argc, char **argv)
 		zmq_setsockopt(st.sock, ZMQ_SUBSCRIBE, "stream.", 7); /* columns, marker names */
 	if (o.until_end && !covered(&o, "event."))
 		zmq_setsockopt(st.sock, ZMQ_SUBSCRIBE, "event.", 6);  /* to see the end events */
+	if (cli_curve_apply(PROG, st.sock) < 0)
+		goto done;
 	if (zmq_connect(st.sock, o.endpoint) < 0) {
 		fprintf(stderr, PROG ": --endpoint: cannot connect to '%s': %s\n", o.endpoint,
 			zmq_strerror(zmq_errno()));

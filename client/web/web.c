@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "client/common/cli.h"
+#include "client/common/cli_curve.h"
 #include "client/web/web_client.h"
 #include "client/web/web_origin.h"
 #include "client/web/web_relay.h"
@@ -391,6 +392,7 @@ static void usage(FILE *f)
 		"                      (scheme://host[:port]; repeatable; '*' = any page: unsafe).\n"
 		"                      By default only this dashboard's own origin is accepted\n"
 		"  -v, --verbose       log tabs opening and closing\n"
+		CLI_CURVE_HELP
 		"  -h, --help          this help;  -V, --version  the version\n"
 		"\n"
 		"Prints 'mocap-web: listening on http://ADDR:PORT/' when ready.\n"
@@ -434,6 +436,7 @@ int main(int argc, char **argv)
 		{ "web-root", required_argument, 0, 'w' },
 		{ "allow-origin", required_argument, 0, 'o' },
 		{ "verbose", no_argument, 0, 'v' },
+		CLI_CURVE_OPTIONS,
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
 		{ 0, 0, 0, 0 },
@@ -457,12 +460,17 @@ int main(int argc, char **argv)
 			break;
 		}
 		case 'v': B.verbose = true; break;
+		case CLI_OPT_SERVER_KEY:
+		case CLI_OPT_KEY: cli_curve_option(c, optarg); break;
 		case 'h': usage(stdout); return 0;
 		case 'V': printf(PROG " " MOCAPD_VERSION "\n"); return 0;
 		case ':': return usage_error("option '%s' needs a value", argv[optind - 1]);
 		default: return usage_error("unknown option '%s'", argv[optind - 1]);
 		}
 	}
+	int key_rc = cli_curve_load(PROG);
+	if (key_rc)
+		return key_rc;
 	if (optind < argc)
 		return usage_error("unexpected argument '%s'", argv[optind]);
 	char host[256];

@@ -13,6 +13,7 @@
 #include <unistd.h>
 #include <zmq.h>
 
+#include "client/common/cli_curve.h"
 #include "client/web/web_relay.h"
 #include "proto/seqgap.h"
 
@@ -153,7 +154,7 @@ static void *open_req(web_relay *r)
 	if (!s)
 		return NULL;
 	zmq_setsockopt(s, ZMQ_LINGER, &zero, sizeof(zero));
-	if (zmq_connect(s, r->ctl_ep) < 0) {
+	if (cli_curve_apply("mocap-web", s) < 0 || zmq_connect(s, r->ctl_ep) < 0) {
 		zmq_close(s);
 		return NULL;
 	}
@@ -367,6 +368,10 @@ web_relay *web_relay_create(const char *pub_ep, const char *ctl_ep, web_relay_no
 	int ivl = 10; /* back before a restarted daemon's feeders resume (PROTOCOL.md "Restart") */
 	zmq_setsockopt(r->sub, ZMQ_RECONNECT_IVL, &ivl, sizeof(ivl));
 	zmq_setsockopt(r->sub, ZMQ_SUBSCRIBE, "stream.", 7);   /* the stream cache */
+	if (cli_curve_apply("mocap-web", r->sub) < 0) {
+		snprintf(err, errlen, "%s", "CURVE keys could not be set");
+		goto fail;
+	}
 	if (zmq_connect(r->sub, pub_ep) < 0) {
 		snprintf(err, errlen, "--endpoint: cannot connect to '%s': %s", pub_ep,
 			 zmq_strerror(zmq_errno()));

@@ -16,13 +16,19 @@ MOCAPD = os.path.join(BUILD, "daemon", "mocapd")
 
 
 class Daemon:
-    def __init__(self, config=None, workers=None, extra=(), env=None):
+    def __init__(self, config=None, workers=None, extra=(), env=None, curve=None, endpoints=None):
+        """curve: (server public, client public, client secret) Z85 keys for the sockets this
+        object makes; endpoints: (ingest, publish, control) instead of ipc:// in the temp dir."""
+        self.curve = curve
         self.dir = tempfile.mkdtemp(prefix="mocapd-test-")
         if os.environ.get("MOCAP_KEEP_TMP") is None:  # removed when the test exits
             atexit.register(shutil.rmtree, self.dir, True)
         self.ingest = "ipc://%s/ingest" % self.dir
         self.publish = "ipc://%s/publish" % self.dir
         self.control = "ipc://%s/control" % self.dir
+        if endpoints:  # None keeps that one's ipc:// default
+            self.ingest, self.publish, self.control = [
+                e or d for e, d in zip(endpoints, (self.ingest, self.publish, self.control))]
         self.config_path = os.path.join(self.dir, "config.json")
         with open(self.config_path, "w") as f:
             json.dump(config or {}, f)
@@ -57,6 +63,7 @@ class Daemon:
         if self.req is None:
             self.req = self.ctx.socket(zmq.REQ)
             self.req.setsockopt(zmq.LINGER, 0)
+            self.secure(self.req)
             self.req.connect(self.control)
         self.req.send_string(json.dumps(req))
         if not self.req.poll(timeout):
@@ -68,15 +75,25 @@ class Daemon:
     def pusher(self):
         s = self.ctx.socket(zmq.PUSH)
         s.setsockopt(zmq.LINGER, 2000)
+        self.secure(s)
         s.connect(self.ingest)
         return s
 
     def subscriber(self, *prefixes):
         s = self.ctx.socket(zmq.SUB)
         s.setsockopt(zmq.RCVHWM, 0)
+        self.secure(s)
         s.connect(self.publish)
         for p in prefixes or ("",):
             s.setsockopt_string(zmq.SUBSCRIBE, p)
+        return s
+
+    def secure(self, s, curve=None):
+        """Make s a CURVE client with curve (or this daemon's default keys), if any."""
+        keys = curve or self.curve
+        if keys:
+            s.curve_serverkey, s.curve_publickey, s.curve_secretkey = [
+                k.encode() if isinstance(k, str) else k for k in keys]
         return s
 
     def signal(self, sig):

@@ -8,6 +8,7 @@ daemon_tests = {
   'daemon-suggest' : 'test_suggest.py',
   'daemon-restart' : 'test_restart.py',
   'daemon-sub-crash' : 'test_sub_crash.py',
+  'daemon-security' : 'test_security.py',
 }
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()

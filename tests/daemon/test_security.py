@@ -1,0 +1,386 @@
+#!/usr/bin/env python3
+"""tests/daemon/test_security.py — CURVE authentication, encryption and roles (issue 17 point 2),
+with pyzmq as an independent client against the real mocapd:
+
+1. roles on ipc://: feed key feeds, read key subscribes and reads control, admin key changes a
+   marker and resets; a read key's config set / reset is refused with a reply naming the role;
+   a feed key on the publish or control socket, a read key on ingest, an unknown key, a plain
+   client and a wrong server key get nothing (no data, no reply); every refusal is counted in
+   `stats.refused` by reason and logged once per peer;
+2. bad key files stop the daemon with one line naming file:line;
+3. the bytes on the wire (a TCP relay between clients and daemon) hold no marker name and no
+   JSON with security on, and do hold them with security off (so the check can fail);
+4. a non-loopback endpoint without `security` stops the daemon with one line naming it.
+"""
+import json
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+
+import zmq
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import dutil  # noqa: E402
+
+FAILS = []
+
+
+def check(cond, what, detail=""):
+    print(("ok   " if cond else "FAIL ") + what + ("" if cond else "  " + str(detail)[:600]))
+    if not cond:
+        FAILS.append(what)
+
+
+def keypair():
+    pub, sec = zmq.curve_keypair()
+    return pub.decode(), sec.decode()
+
+
+def write_keyfiles(d):
+    srv = keypair()
+    roles = {r: keypair() for r in ("feed", "read", "admin")}
+    path = os.path.join(d, "server.key")
+    with open(path, "w") as f:
+        f.write("# test server\npublic %s\nsecret %s\n" % srv)
+    os.chmod(path, 0o600)
+    with open(os.path.join(d, "clients.keys"), "w") as f:
+        f.write("# role key comment\n\n")
+        for r, (p, _) in roles.items():
+            f.write("%s %s the %s client\n" % (r, p, r))
+    return srv, roles
+
+
+MARKERS = ["PLAINTEXTMARKER_A", "PLAINTEXTMARKER_B"]
+
+
+def frames(name, seq0, n):
+    return [dutil.frame_msg(name, s, dutil.signal_pos(s, len(MARKERS))) for s in range(seq0, seq0 + n)]
+
+
+def stats_until(sub, cond, timeout=15.0):
+    """The first stats message (parsed) for which cond(msg) holds, or None."""
+    got = dutil.collect(sub, lambda out: any(t == "stats" and cond(json.loads(b)) for t, b in out),
+                        timeout=timeout)
+    for t, b in got:
+        if t == "stats" and cond(json.loads(b)):
+            return json.loads(b)
+    return None
+
+
+def refused(m, reason):
+    return m.get("refused", {}).get(reason, 0)
+
+
+def no_reply(sock):
+    return sock.poll(0) == 0
+
+
+def test_roles(keydir, srv, roles):
+    spub = srv[0]
+    cfg = {"security": {"server_key": "server.key", "clients": "clients.keys"}, "idle_timeout_s": 0}
+    # relative key paths resolve against $CREDENTIALS_DIRECTORY (systemd LoadCredential=)
+    d = dutil.Daemon(config=cfg, curve=(spub,) + roles["admin"],
+                     env={"CREDENTIALS_DIRECTORY": keydir})
+    ctx = d.ctx
+    try:
+        def client(kind, role_keys, ep, server=spub):
+            s = ctx.socket(kind)
+            s.setsockopt(zmq.LINGER, 0)
+            if role_keys is not None:
+                d.secure(s, (server,) + tuple(role_keys))
+            s.connect(ep)
+            return s
+
+        rsub = client(zmq.SUB, roles["read"], d.publish)
+        rsub.setsockopt(zmq.RCVHWM, 0)
+        rsub.setsockopt_string(zmq.SUBSCRIBE, "")
+        check(stats_until(rsub, lambda m: True) is not None, "read key: stats arrive on the publish socket")
+
+        push = client(zmq.PUSH, roles["feed"], d.ingest)
+        push.send_string(dutil.stream_msg("s1", MARKERS))
+        for f in frames("s1", 0, 40):
+            push.send_string(f)
+        got = dutil.collect(rsub, lambda out: sum(t == "frame.s1" for t, _ in out) >= 38)
+        check(sum(t == "frame.s1" for t, _ in got) >= 38, "feed key feeds, read key receives frames",
+              [t for t, _ in got][:10])
+
+        rreq = client(zmq.REQ, roles["read"], d.control)
+
+        def rcall(req):
+            rreq.send_string(json.dumps(req))
+            if not rreq.poll(5000):
+                return None
+            return json.loads(rreq.recv_string())
+
+        for req in ({"cmd": "status"}, {"cmd": "streams"}, {"cmd": "config"},
+                    {"cmd": "config", "stream": "s1", "marker": MARKERS[0]},
+                    {"cmd": "profile", "stream": "s1"}):
+            r = rcall(req)
+            check(r is not None and r.get("ok") is True, "read key may %s" % json.dumps(req), r)
+        before = rcall({"cmd": "config", "stream": "s1", "marker": MARKERS[0]})["cutoff_hz"]
+        r = rcall({"cmd": "config", "stream": "s1", "marker": MARKERS[0], "cutoff_hz": 3.25})
+        check(r is not None and r.get("ok") is False and "needs the admin role" in r.get("error", ""),
+              "read key: config set refused with a reply naming the role", r)
+        r = rcall({"cmd": "reset", "stream": "s1"})
+        check(r is not None and r.get("ok") is False and "admin" in r.get("error", ""),
+              "read key: reset refused", r)
+        after = rcall({"cmd": "config", "stream": "s1", "marker": MARKERS[0]})["cutoff_hz"]
+        check(after == before, "read key's config set changed nothing", (before, after))
+
+        r = d.call({"cmd": "config", "stream": "s1", "marker": MARKERS[0], "cutoff_hz": 3.25})
+        check(r.get("ok") is True and abs(r.get("cutoff_hz", 0) - 3.25) < 1e-12,
+              "admin key: config set", r)
+        check(d.call({"cmd": "reset", "stream": "s1"}).get("ok") is True, "admin key: reset")
+
+        # ---- peers that must get nothing ----
+        stranger = keypair()
+        wrong_server = keypair()[0]
+        fsub = client(zmq.SUB, roles["feed"], d.publish)
+        fsub.setsockopt_string(zmq.SUBSCRIBE, "")
+        freq = client(zmq.REQ, roles["feed"], d.control)
+        freq.send_string('{"cmd":"status"}')
+        rpush = client(zmq.PUSH, roles["read"], d.ingest)
+        rpush.send_string(dutil.stream_msg("intruder", MARKERS))
+        ureq = client(zmq.REQ, stranger, d.control)
+        ureq.send_string('{"cmd":"status"}')
+        usub = client(zmq.SUB, stranger, d.publish)
+        usub.setsockopt_string(zmq.SUBSCRIBE, "")
+        preq = client(zmq.REQ, None, d.control)
+        preq.send_string('{"cmd":"status"}')
+        psub = client(zmq.SUB, None, d.publish)
+        psub.setsockopt_string(zmq.SUBSCRIBE, "")
+        ppush = client(zmq.PUSH, None, d.ingest)
+        ppush.send_string(dutil.stream_msg("plain", MARKERS))
+        wreq = client(zmq.REQ, roles["admin"], d.control, server=wrong_server)
+        wreq.send_string('{"cmd":"status"}')
+
+        want = {"wrong_role": 3, "unknown_key": 2, "not_curve": 8, "bad_handshake": 1,
+                "request_role": 2}
+        m = stats_until(rsub, lambda m: all(refused(m, k) >= v for k, v in want.items()))
+        check(m is not None, "every refusal counted in stats.refused by reason (%s)" % want,
+              m and m.get("refused"))
+        # more good data after the refusals: the refused peers still have nothing
+        for f in frames("s1", 40, 20):
+            push.send_string(f)
+        got = dutil.collect(rsub, lambda out: sum(t == "frame.s1" for t, _ in out) >= 18)
+        check(sum(t == "frame.s1" for t, _ in got) >= 18, "data still flows to the read key",
+              [(t, b[:200]) for t, b in got if not t.startswith("stats")][:8])
+        check(all(t.split(".")[-1] not in ("intruder", "plain") for t, _ in got),
+              "a read key and a plain client could not feed", [t for t, _ in got if "s1" not in t][:5])
+        for name, s in (("feed key on publish", fsub), ("unknown key on publish", usub),
+                        ("plain client on publish", psub)):
+            check(no_reply(s), name + ": no data")
+        for name, s in (("feed key on control", freq), ("unknown key on control", ureq),
+                        ("plain client on control", preq), ("wrong server key on control", wreq)):
+            check(no_reply(s), name + ": no reply")
+        streams = [x["stream"] for x in d.call({"cmd": "streams"})["streams"]]
+        check(streams == ["s1"], "only the feed key's stream is open", streams)
+
+        log = d.logtext()
+        lines = [ln for ln in log.splitlines() if "security: refused" in ln]
+        check(any("unknown_key" in ln and stranger[0][:8] in ln for ln in lines),
+              "log: the unknown key is named by its prefix", lines)
+        plain_ctl = [ln for ln in lines if "refused control" in ln and "not_curve" in ln]
+        # (once with its address; at most once more as peer "?" when its connection closed
+        # before the daemon read the address), while it was refused and counted many times
+        check(1 <= len(plain_ctl) <= 2 and (len(plain_ctl) == 1 or "peer ?" in plain_ctl[1] or
+                                            "peer ?" in plain_ctl[0]),
+              "log: a reconnecting plain client is logged once", plain_ctl)
+        check(any("request_role" in ln and roles["read"][0][:8] in ln for ln in lines),
+              "log: the read key's refused request names the key", lines)
+        for s in (rsub, push, rreq, fsub, freq, rpush, ureq, usub, preq, psub, ppush, wreq):
+            s.close(0)
+    finally:
+        check(d.stop() == 0, "daemon exits 0")
+
+
+def run_mocapd(cfg, extra=()):
+    with tempfile.TemporaryDirectory(prefix="mocapd-sec-") as t:
+        p = os.path.join(t, "c.json")
+        with open(p, "w") as f:
+            json.dump(cfg, f)
+        args = [dutil.MOCAPD, "--config", p, "--ingest", "ipc://%s/i" % t, "--publish",
+                "ipc://%s/p" % t, "--control", "ipc://%s/c" % t] + list(extra)
+        r = subprocess.run(args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, timeout=30)
+        return r.returncode, r.stderr.decode()
+
+
+def test_bad_files(keydir, srv, roles):
+    base = {"server_key": os.path.join(keydir, "server.key"),
+            "clients": os.path.join(keydir, "clients.keys")}
+    with tempfile.TemporaryDirectory(prefix="mocapd-badkeys-") as t:
+        def case(name, text, expect, mode=0o644, key="clients"):
+            p = os.path.join(t, name)
+            with open(p, "w") as f:
+                f.write(text)
+            os.chmod(p, mode)
+            rc, err = run_mocapd({"security": dict(base, **{key: p})})
+            check(rc == 1 and expect in err, "bad key file %s: exit 1, '%s'" % (name, expect), (rc, err))
+
+        good = roles["read"][0]
+        case("role.keys", "# c\nreader %s\n" % good, "role.keys:2: unknown role 'reader' (feed, read, admin)")
+        case("short.keys", "read %s\n" % good[:39], "short.keys:1: a key is 40 Z85 characters (got 39)")
+        case("chars.keys", "read %s\n" % (good[:10] + "\"" + good[11:]),
+             "chars.keys:1: '\"' at column 11 is not a Z85 character")
+        case("dup.keys", "read %s\nadmin %s\n" % (good, good), "dup.keys:2: key %s... is already listed at" % good[:8])
+        case("empty.keys", "# nobody\n", "no client keys")
+        case("nokey.keys", "feed\n", "nokey.keys:1: role 'feed' without a key")
+        case("open.key", "public %s\nsecret %s\n" % srv, "mode 0644 lets group or others reach a secret key",
+             mode=0o644, key="server_key")
+        case("half.key", "public %s\n" % srv[0], "needs a 'public' and a 'secret' line", mode=0o600,
+             key="server_key")
+        rc, err = run_mocapd({"security": dict(base, clients=os.path.join(t, "absent"))})
+        check(rc == 1 and "absent: No such file or directory" in err, "missing clients file named", err)
+        # a directory of client files is read in name order
+        kd = os.path.join(t, "clients.d")
+        os.mkdir(kd)
+        with open(os.path.join(kd, "a.keys"), "w") as f:
+            f.write("read %s\n" % good)
+        with open(os.path.join(kd, "b.keys"), "w") as f:
+            f.write("feed %s\n" % good)
+        with open(os.path.join(kd, ".hidden"), "w") as f:
+            f.write("junk\n")
+        rc, err = run_mocapd({"security": dict(base, clients=kd)})
+        check(rc == 1 and "b.keys:1: key %s... is already listed at %s/a.keys:1" % (good[:8], kd) in err,
+              "a clients directory: files in name order, dot files skipped", err)
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+class Relay:
+    """A TCP forwarder on 127.0.0.1 that records every byte in both directions."""
+
+    def __init__(self, target_port):
+        self.target = target_port
+        self.lsock = socket.socket()
+        self.lsock.bind(("127.0.0.1", 0))
+        self.lsock.listen(8)
+        self.port = self.lsock.getsockname()[1]
+        self.data = bytearray()
+        self.lock = threading.Lock()
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self):
+        while True:
+            try:
+                c, _ = self.lsock.accept()
+            except OSError:
+                return
+            u = socket.create_connection(("127.0.0.1", self.target))
+            threading.Thread(target=self._pump, args=(c, u), daemon=True).start()
+            threading.Thread(target=self._pump, args=(u, c), daemon=True).start()
+
+    def _pump(self, a, b):
+        while True:
+            try:
+                buf = a.recv(65536)
+            except OSError:
+                buf = b""
+            if not buf:
+                for s in (a, b):
+                    try:
+                        s.shutdown(socket.SHUT_RDWR)
+                    except OSError:
+                        pass
+                return
+            with self.lock:
+                self.data += buf
+            try:
+                b.sendall(buf)
+            except OSError:
+                return
+
+    def seen(self):
+        with self.lock:
+            return bytes(self.data)
+
+
+def test_wire(keydir, srv, roles, secure):
+    ports = [free_port() for _ in range(3)]
+    eps = tuple("tcp://127.0.0.1:%d" % p for p in ports)
+    cfg = {"security": {"server_key": os.path.join(keydir, "server.key"),
+                        "clients": os.path.join(keydir, "clients.keys")}} if secure else {}
+    d = dutil.Daemon(config=cfg, endpoints=eps, curve=((srv[0],) + roles["admin"]) if secure else None)
+    try:
+        rin, rpub = Relay(ports[0]), Relay(ports[1])
+        sub = d.ctx.socket(zmq.SUB)
+        sub.setsockopt(zmq.RCVHWM, 0)
+        if secure:
+            d.secure(sub, (srv[0],) + roles["read"])
+        sub.connect("tcp://127.0.0.1:%d" % rpub.port)
+        sub.setsockopt_string(zmq.SUBSCRIBE, "")
+        stats_until(sub, lambda m: True)
+        push = d.ctx.socket(zmq.PUSH)
+        push.setsockopt(zmq.LINGER, 2000)
+        if secure:
+            d.secure(push, (srv[0],) + roles["feed"])
+        push.connect("tcp://127.0.0.1:%d" % rin.port)
+        push.send_string(dutil.stream_msg("wire", MARKERS))
+        for f in frames("wire", 0, 30):
+            push.send_string(f)
+        got = dutil.collect(sub, lambda out: sum(t == "frame.wire" for t, _ in out) >= 28)
+        n = sum(t == "frame.wire" for t, _ in got)
+        label = "security on" if secure else "security off"
+        check(n >= 28, "%s: frames flow through the relays (%d)" % (label, n))
+        wire = rin.seen() + rpub.seen()
+        leaks = [w for w in (b"PLAINTEXTMARKER", b'"type"', b'"pos"', b"frame.wire") if w in wire]
+        check(len(wire) > 10000, "%s: the relays carried %d bytes" % (label, len(wire)))
+        if secure:
+            check(not leaks, "security on: no marker name, topic or JSON key on the wire", leaks)
+        else:
+            check(len(leaks) == 4, "security off: the same check sees the plaintext", leaks)
+        sub.close(0)
+        push.close(0)
+    finally:
+        check(d.stop() == 0, "daemon exits 0 (%s)" % ("secure" if secure else "plain"))
+
+
+def test_refuse_start():
+    port = free_port()
+    for which, ep in (("ingest", "tcp://0.0.0.0:%d" % port), ("ingest", "tcp://*:%d" % port),
+                      ("publish", "tcp://[::]:%d" % port), ("control", "tcp://192.168.1.10:%d" % port),
+                      ("ingest", "tcp://eth0:%d" % port), ("ingest", "tcp://127.0.0.1;10.0.0.1:%d" % port)):
+        extra = ["--" + which, ep]
+        rc, err = run_mocapd({}, extra)
+        lines = [ln for ln in err.splitlines() if "not loopback" in ln]
+        check(rc == 1 and len(lines) == 1 and ("%s endpoint %s is not loopback" % (which, ep)) in lines[0],
+              "refused to start on %s %s without security" % (which, ep), err)
+    rc, err = run_mocapd({"subscribe": ["tcp://10.1.2.3:%d" % port]})
+    check(rc == 1 and "subscribe endpoint tcp://10.1.2.3:%d is not loopback" % port in err,
+          "refused a non-local subscribe upstream without security", err)
+    # loopback forms are accepted: bound (ingest) and connected (subscribe; libzmq binds only
+    # addresses and interface names, so "localhost" is a connect form)
+    for ep, cfg in (("tcp://127.0.0.1:%d" % port, {}), ("tcp://127.3.4.5:%d" % port, {}),
+                    (None, {"subscribe": ["tcp://localhost:%d" % port, "tcp://[::1]:%d" % port]})):
+        d = dutil.Daemon(config=cfg, endpoints=(ep, None, None) if ep else None)
+        if ep:
+            d.ingest = ep
+        ok = d.call({"cmd": "status"}).get("ok")
+        rc = d.stop()
+        check(ok and rc == 0 and "not loopback" not in d.logtext(),
+              "loopback endpoint accepted: %s" % (ep or cfg["subscribe"]), d.logtext())
+
+
+def main():
+    keydir = tempfile.mkdtemp(prefix="mocapd-keys-")
+    srv, roles = write_keyfiles(keydir)
+    test_roles(keydir, srv, roles)
+    test_bad_files(keydir, srv, roles)
+    test_wire(keydir, srv, roles, secure=True)
+    test_wire(keydir, srv, roles, secure=False)
+    test_refuse_start()
+    print("%d failed" % len(FAILS))
+    sys.exit(1 if FAILS else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -28,7 +28,7 @@ endif
 
 # Live pipeline (issue 4, owner: clients): mocap-feed, mocap-sub, mocap-ctl against the real
 # mocapd on ipc:// endpoints in a temp dir; the default config and the systemd unit.
-live_progs = ['mocap-feed', 'mocap-sub', 'mocap-ctl', 'mocap-clean', 'mocap-synth']
+live_progs = ['mocap-feed', 'mocap-sub', 'mocap-ctl', 'mocap-clean', 'mocap-synth', 'mocap-enliven']
 live_ok = python3.found()
 foreach p : live_progs
   live_ok = live_ok and client_exes.has_key(p)
@@ -46,7 +46,8 @@ if live_ok
                ['live-sub', 'test_live_sub.py', 600],
                ['live-cli', 'test_live_cli.py', 120],
                ['live-docs', 'test_live_docs.py', 60],
-               ['live-settled-edges', 'test_live_settled_edges.py', 300]]
+               ['live-settled-edges', 'test_live_settled_edges.py', 300],
+               ['live-security', 'test_live_security.py', 180]]
     if fs.exists(t[1])
       test(t[0], python3, args : [meson.current_source_dir() / t[1]],
         suite : ['cli'], env : test_env, timeout : t[2], depends : live_depends)

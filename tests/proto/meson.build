@@ -8,6 +8,7 @@ proto_tests = {
   'proto_fastframe' : 'test_fastframe.c',
   'proto_decode' : 'test_decode.c',
   'proto_fuzz' : 'test_fuzz.c',
+  'proto_keys' : 'test_keys.c',
 }
 foreach name, src : proto_tests
   if fs.exists(src)

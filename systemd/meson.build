@@ -16,3 +16,5 @@ if systemd_pc.found()
 endif
 install_data(mocapd_unit, install_dir : unit_dir)
 install_data('mocapd.json', install_dir : get_option('sysconfdir') / 'mocapd')
+# The unit's LoadCredential= directory for CURVE keys (empty: no security until keys are put in).
+install_emptydir(get_option('sysconfdir') / 'mocapd' / 'keys', install_mode : 'rwx------')

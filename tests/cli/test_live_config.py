@@ -5,7 +5,7 @@
   without any config reports (`mocap-ctl config`), after the file's loopback endpoints are put in;
 - the endpoints are the loopback defaults tcp://127.0.0.1:5570/5571/5572;
 - the unit has the directives the service contract names, and when systemd-analyze is installed,
-  `systemd-analyze security --offline=true` rates its overall exposure <= 2.0.
+  `systemd-analyze security --offline=true` rates its overall exposure <= 1.0 (issue 17).
 Usage: test_live_config.py MOCAPD CONFIG UNIT
 """
 import json
@@ -49,7 +49,8 @@ for directive in ["Type=notify", "WatchdogSec=10s", "Restart=on-failure", "Dynam
                   "PrivateTmp=yes", "PrivateDevices=yes", "NoNewPrivileges=yes",
                   "MemoryDenyWriteExecute=yes", "RestrictAddressFamilies=AF_UNIX AF_INET AF_INET6",
                   "SystemCallFilter=@system-service", "SystemCallArchitectures=native",
-                  "RuntimeDirectory=mocapd", "CapabilityBoundingSet=\n", "PrivateUsers=yes"]:
+                  "RuntimeDirectory=mocapd", "CapabilityBoundingSet=\n", "PrivateUsers=yes",
+                  "LoadCredential=mocapd:"]:
     C.check(directive in text, "unit has %s" % directive.strip())
 m = re.search(r"^ExecStart=(\S+)/mocapd --config (\S+)/mocapd/mocapd.json$", text, re.M)
 C.check(m is not None and "@SBINDIR@" not in text and "@SYSCONFDIR@" not in text, "ExecStart paths filled in from the prefix",
@@ -64,7 +65,7 @@ if sa:
                        timeout=60)
     shutil.rmtree(tmp, ignore_errors=True)
     m = re.search(r"Overall exposure level for mocapd.service: ([0-9.]+)", r.stdout)
-    C.check(m is not None and float(m.group(1)) <= 2.0, "systemd-analyze security exposure <= 2.0",
+    C.check(m is not None and float(m.group(1)) <= 1.0, "systemd-analyze security exposure <= 1.0",
             m.group(0) if m else (r.stdout + r.stderr)[-300:])
 else:
     print("skip systemd-analyze not installed")

@@ -6,7 +6,7 @@ mocap-ctl - operate a running mocapd
 
 # SYNOPSIS
 
-*mocap-ctl* [*--endpoint* _EP_] [*--timeout* _MS_] [*--json*] _COMMAND_ [_ARG_...]
+*mocap-ctl* [*--endpoint* _EP_] [*--timeout* _MS_] [*--json*] [*--server-key* _FILE_ *--key* _FILE_] _COMMAND_ [_ARG_...]
 
 # DESCRIPTION
 
@@ -45,6 +45,13 @@ as "mocap-ctl: <the daemon's message>" (it names the field at fault).
 	The region-2 profile: per marker its class, cut-off and mean region-2 RMS (mm) over
 	all bands so far ("-" before the first), the input of *mocap-enliven*.
 
+*keygen* _OUT_
+	Write a new CURVE key pair (Z85, as *zmq_curve_keypair*(3)): _OUT_ with a "public
+	_KEY_" and a "secret _KEY_" line, mode 0600, and _OUT_*.pub* with the public line only,
+	mode 0644, to hand to the other side (the daemon's *security.clients* with a role, or
+	clients' *--server-key*). Prints the public line. Refuses to overwrite either file
+	(exit 1). Talks to no daemon.
+
 *suggest* _STREAM_
 	Residual-analysis cut-offs (as *mocap-clean --suggest-cutoffs*) over the stream's
 	last 10 s of raw input: per marker and class the current and the suggested cut-off,
@@ -55,6 +62,17 @@ as "mocap-ctl: <the daemon's message>" (it names the field at fault).
 
 *-e*, *--endpoint* _EP_
 	The daemon's control endpoint (default *tcp://127.0.0.1:5572*).
+
+*--server-key* _FILE_
+	Use CURVE (encryption and authentication, *mocapd.conf*(5) "SECURITY"): _FILE_
+	holds the daemon's public key as a line "public _KEY_" (the *.pub* file *mocap-ctl
+	keygen* writes beside the daemon's key pair). Needs *--key*.
+
+*--key* _FILE_
+	This client's key pair (lines "public _KEY_" and "secret _KEY_", mode 0600 or
+	stricter: a file group or others may read is refused). Its public key must be listed
+	in the daemon's *security.clients* with a role that admits control (*read*; *config set* and *reset* need *admin*). Without one, or
+	with the wrong server key, the daemon answers nothing.
 
 *-t*, *--timeout* _MS_
 	Wait this long for the reply (default 3000, at most 3600000). Without a reply in

@@ -8,7 +8,7 @@ mocap-enliven - region-2 profiles and band-limited Perlin noise for avatars
 
 *mocap-enliven profile* _FILE_ [*--config* _FILE_] [*--units* mm|cm|m|in] [*-o* _profile.json_]
 
-*mocap-enliven profile* *--endpoint* _EP_ *--stream* _S_ [*--publish-endpoint* _EP_] [*--listen* _S_] [*-o* _profile.json_]
+*mocap-enliven profile* *--endpoint* _EP_ *--stream* _S_ [*--publish-endpoint* _EP_] [*--listen* _S_] [*--server-key* _FILE_ *--key* _FILE_] [*-o* _profile.json_]
 
 *mocap-enliven generate* [*--profile* _P_] [*--skeleton* _FILE_] *--rate* _HZ_ *--duration* _S_ [*--seed* _N_] [*--bandpass* _N_] [*--publish* _EP_ | *-o* _OUT_]
 
@@ -28,6 +28,8 @@ runs all the time, signing or at rest.
 	along the class chain for files without a hierarchy). Live: the region-2 values come
 	from *mocapd*(8)'s *profile* control call on _EP_, lever arms from *frame.*_S_ on the
 	publish endpoint (default tcp://127.0.0.1:5571) for *--listen* seconds (default 2).
+	With the daemon's *security* on, *--server-key* _FILE_ (its public key) and *--key*
+	_FILE_ (a *read* key pair) as in *mocap-ctl*(1).
 	Writes {"<class>":{"band_hz":[fc,12],"rms_mm":..,"rms_deg":..,"lever_mm":..,
 	"markers":..,"seed_deg":..}} to *-o* or stdout, and a table beside the seed's values
 	on stderr. Measure from still or slowly moving recordings: large gestures leak into a

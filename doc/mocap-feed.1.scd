@@ -44,6 +44,17 @@ kind *restart* with the frames lost (proto/PROTOCOL.md, "Restart").
 *-e*, *--endpoint* _EP_
 	The daemon's ingest endpoint (default *tcp://127.0.0.1:5570*).
 
+*--server-key* _FILE_
+	Use CURVE (encryption and authentication, *mocapd.conf*(5) "SECURITY"): _FILE_
+	holds the daemon's public key as a line "public _KEY_" (the *.pub* file *mocap-ctl
+	keygen* writes beside the daemon's key pair). Needs *--key*.
+
+*--key* _FILE_
+	This client's key pair (lines "public _KEY_" and "secret _KEY_", mode 0600 or
+	stricter: a file group or others may read is refused). Its public key must be listed
+	in the daemon's *security.clients* with a role that admits ingest (*feed* or *admin*). Without one, or
+	with the wrong server key, the daemon answers nothing.
+
 *-s*, *--stream* _NAME_
 	Stream name: 1 to 100 characters of A-Z a-z 0-9 _ -. Default: the file's base name
 	without its last extension, every other character replaced by _ ("take 3.v2.htr"

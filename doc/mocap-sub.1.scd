@@ -82,6 +82,17 @@ line per topic that missed messages:
 *-e*, *--endpoint* _EP_
 	The daemon's publish endpoint (default *tcp://127.0.0.1:5571*).
 
+*--server-key* _FILE_
+	Use CURVE (encryption and authentication, *mocapd.conf*(5) "SECURITY"): _FILE_
+	holds the daemon's public key as a line "public _KEY_" (the *.pub* file *mocap-ctl
+	keygen* writes beside the daemon's key pair). Needs *--key*.
+
+*--key* _FILE_
+	This client's key pair (lines "public _KEY_" and "secret _KEY_", mode 0600 or
+	stricter: a file group or others may read is refused). Its public key must be listed
+	in the daemon's *security.clients* with a role that admits the publish socket (*read* or *admin*). Without one, or
+	with the wrong server key, the daemon answers nothing.
+
 *-t*, *--topic* _PREFIX_
 	Subscribe to this topic prefix (repeatable, up to 64). Default: all topics; with
 	*--csv* and *--elan*, *settled.* or *frame.* after *--tier*.

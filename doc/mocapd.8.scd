@@ -38,7 +38,10 @@ identical messages.
 *--ingest* _EP_, *--publish* _EP_, *--control* _EP_
 	Bind this ZeroMQ endpoint (*tcp://*, *ipc://* or *inproc://*) instead of the
 	config's. Defaults: *tcp://127.0.0.1:5570* (ingest, PULL), *tcp://127.0.0.1:5571*
-	(publish, XPUB), *tcp://127.0.0.1:5572* (control, REP).
+	(publish, XPUB), *tcp://127.0.0.1:5572* (control, REP). A non-local endpoint (not
+	*ipc://* nor tcp on 127.x.y.z, [::1] or localhost) needs *security* (CURVE keys)
+	or *"insecure": true* in the config, see *mocapd.conf*(5) "SECURITY"; otherwise
+	mocapd exits 1 with one line naming the endpoint.
 
 *--workers* _N_
 	Engine threads, 1 to 8 (default: the number of CPUs, at most 8). A stream starts on
@@ -97,7 +100,11 @@ sockets are bound), a 10 s watchdog, _DynamicUser=yes_ and a strict sandbox
 Its *RuntimeDirectory* is _/run/mocapd_ for *ipc://* endpoints; the unit keeps that
 directory's sockets private to the service (UMask=0077), so clients of other users
 need a drop-in (for example UMask=0000). Binding beyond loopback also needs a drop-in
-that widens _IPAddressAllow=_.
+that widens _IPAddressAllow=_, and *security* in the config. CURVE keys come from
+_SYSCONFDIR/mocapd/keys/_ through *LoadCredential=mocapd:...*: the file server.key there
+is $CREDENTIALS\_DIRECTORY/mocapd\_server.key for the service, and a relative key path in
+the config resolves against that directory. *systemd-analyze security* rates the unit
+0.9 (SAFE).
 
 # LOGGING
 
@@ -107,7 +114,8 @@ with a "<N>" syslog priority prefix otherwise (journald reads it).
 # EXIT STATUS
 
 0 after a clean shutdown, 1 on a runtime error (an endpoint that cannot be bound, a
-config that does not load), 2 on a usage error.
+config that does not load, a non-local endpoint without *security*, a bad key file), 2 on
+a usage error.
 
 # EXAMPLES
 

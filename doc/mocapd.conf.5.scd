@@ -203,6 +203,46 @@ a marker's class: *markers.*_NAME_*.class*, then the ingest stream message's
 *limits.max_markers* (integer 1 to 2^20; default 1024)
 	Markers per stream.
 
+# SECURITY
+
+Without *security* every endpoint must be local: *ipc://*, *inproc://*, or *tcp://* with
+host 127.x.y.z, [::1] or localhost. Otherwise *mocapd* exits 1 with one line naming the
+endpoint, e.g. "ingest endpoint tcp://0.0.0.0:5570 is not loopback or ipc: refusing to run
+it without "security" (CURVE keys) in the config, or "insecure": true". The host \*, 0.0.0.0, a LAN
+address or an interface name are not local. Key files and roles are described in
+PROTOCOL.md ("Security"); *mocap-ctl keygen* _OUT_ writes a key pair.
+
+*security* (object; default absent: off)
+	CURVE (encryption and authentication) on the ingest, publish and control sockets, a
+	ZAP handler in the daemon and roles: *feed* may use ingest, *read* the publish
+	socket and the control requests that change nothing (*status*, *streams*, *config*
+	get, *profile*, *suggest*), *admin* everything (also *config* set and *reset*). An
+	unknown key, a key of the wrong role, a plain client or a wrong server key gets no
+	data and no reply; a *read* key's *config* set or *reset* gets an error reply. Each
+	refusal is counted in the *stats* message (*refused*, by reason) and logged once per
+	peer. Relative paths below resolve against *$CREDENTIALS_DIRECTORY* when it is set
+	(the systemd unit's *LoadCredential=*: its keys directory's file server.key is
+	mocapd\_server.key there), else against
+	the config file's directory. Keys are read at start only.
+
+*security.server_key* (string; required in *security*)
+	The daemon's key pair file: lines "public _KEY_" and "secret _KEY_" (Z85, 40
+	characters). Refused when group or others have any permission on it (chmod 600).
+
+*security.clients* (string; required in *security*)
+	The allowed clients: a file of lines "_ROLE_ _KEY_ [_comment_]" (_ROLE_ feed, read
+	or admin; # starts a comment line), or a directory whose files (in name order, names
+	starting with . skipped) are such files. At most 4096 keys, each listed once. Errors
+	name _file_:_line_.
+
+*security.upstream_key* (string; default none)
+	A file with the public key of the *subscribe* upstreams: the daemon connects to them
+	as a CURVE client with its own key pair. Required for a non-local upstream.
+
+*insecure* (boolean; default false)
+	Allow non-local endpoints without *security*: plaintext, and anyone who can reach
+	them may feed, subscribe and change the daemon. For a trusted, isolated network only.
+
 # EXAMPLE
 
 	{"ingest": ["tcp://127.0.0.1:5570", "ipc:///run/mocapd/ingest"],++
@@ -219,6 +259,11 @@ back unchanged.
 _SYSCONFDIR/mocapd/mocapd.json_
 	The default config installed with mocapd (every key at its default, loopback
 	endpoints), used by the systemd unit.
+
+_SYSCONFDIR/mocapd/keys/_
+	CURVE key files for the systemd unit (mode 0700, empty when installed): each file
+	reaches the service as $CREDENTIALS\_DIRECTORY/mocapd\_FILE, so the config says
+	"security": {"server\_key": "mocapd\_server.key", "clients": "mocapd\_clients.keys"}.
 
 # SEE ALSO
 

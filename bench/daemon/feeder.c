@@ -21,6 +21,7 @@
 #include <unistd.h>
 #include <zmq.h>
 
+#include "bench/daemon/curve_env.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
 
@@ -146,7 +147,7 @@ int main(int argc, char **argv)
 	int hwm = 1000, linger = -1;
 	zmq_setsockopt(sock, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(sock, ZMQ_LINGER, &linger, sizeof(linger));
-	if (zmq_connect(sock, ep) < 0) {
+	if (bench_curve_env(sock) < 0 || zmq_connect(sock, ep) < 0) {
 		fprintf(stderr, "bench_feeder: connect %s: %s\n", ep, zmq_strerror(zmq_errno()));
 		return 1;
 	}

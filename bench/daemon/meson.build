@@ -19,4 +19,5 @@ if python3.found()
     timeout : 600)
   benchmark('daemon-latency', python3, args : bench_daemon_args + ['latency'], timeout : 300)
   benchmark('daemon-soak', python3, args : bench_daemon_args + ['soak'], timeout : 900)
+  benchmark('daemon-curve', python3, args : bench_daemon_args + ['curve'], timeout : 600)
 endif

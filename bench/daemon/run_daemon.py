@@ -8,6 +8,8 @@ bench/reference_daemon.py (pyzmq+numpy/scipy). Free ports come from binding port
   latency     one 58-marker stream paced at 120 Hz, one subscriber to everything: the daemon's own
               ingest->publish p50/p99 (stats topic) and the feeder->subscriber wall latency
   soak        one hour of session time at 10x (1200 frames/s for 360 s): mocapd VmRSS start/end
+  curve       throughput as above, mocapd with CURVE on every socket (config security; feeder and
+              subscriber as CURVE clients) against mocapd without, side by side, 5x (issue 17)
 Prints a table with the target and met/MISSED per line. Exit status 0 (benchmarks do not fail).
 """
 import argparse
@@ -40,13 +42,35 @@ def ep(port):
     return 'tcp://127.0.0.1:%d' % port
 
 
+def curve_files(tmp):
+    """Key files and a config with security in tmp: (config path, client env, client keys)."""
+    srv = [k.decode() for k in zmq.curve_keypair()]
+    cli = [k.decode() for k in zmq.curve_keypair()]
+    sk = os.path.join(tmp, 'server.key')
+    with open(sk, 'w') as f:
+        f.write('public %s\nsecret %s\n' % tuple(srv))
+    os.chmod(sk, 0o600)
+    ck = os.path.join(tmp, 'clients.keys')
+    with open(ck, 'w') as f:
+        f.write('admin %s bench\n' % cli[0])
+    cfg = os.path.join(tmp, 'curve.json')
+    with open(cfg, 'w') as f:
+        json.dump({'security': {'server_key': sk, 'clients': ck}}, f)
+    return cfg, {'BENCH_CURVE': '%s %s %s' % (srv[0], cli[0], cli[1])}, (srv[0], cli[0], cli[1])
+
+
 class Server:
     def __init__(self, kind, a, log):
         self.kind = kind
+        self.env, self.keys, self.tmp = {}, None, None
         self.ing, self.pub, self.ctl = free_port(), free_port(), free_port()
-        if kind == 'mocapd':
+        if kind in ('mocapd', 'curve'):
             cmd = [a.mocapd, '--ingest', ep(self.ing), '--publish', ep(self.pub),
                    '--control', ep(self.ctl)]
+            if kind == 'curve':
+                self.tmp = tempfile.mkdtemp(prefix='mocap-bench-keys-')
+                cfg, self.env, self.keys = curve_files(self.tmp)
+                cmd += ['--config', cfg]
         elif kind == 'relay':
             cmd = [a.relay, '--ingest', ep(self.ing), '--publish', ep(self.pub)]
         else:
@@ -61,6 +85,8 @@ class Server:
         s = ctx.socket(zmq.REQ)
         s.setsockopt(zmq.LINGER, 0)
         s.setsockopt(zmq.RCVTIMEO, 3000)
+        if self.keys:
+            s.curve_serverkey, s.curve_publickey, s.curve_secretkey = [k.encode() for k in self.keys]
         s.connect(ep(self.ctl))
         s.send(b'{"cmd":"streams"}')
         r = json.loads(s.recv())
@@ -87,6 +113,10 @@ class Server:
         except subprocess.TimeoutExpired:
             self.p.kill()
             self.p.wait()
+        if self.tmp:
+            for f in os.listdir(self.tmp):
+                os.unlink(os.path.join(self.tmp, f))
+            os.rmdir(self.tmp)
 
 
 def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=None, rss=None,
@@ -109,7 +139,9 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
             sub_cmd += ['--stamps', st]
         for t in (SUB_TOPICS if topics is None else topics):
             sub_cmd += ['--topic', t]
-        sub = subprocess.Popen(sub_cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        env = dict(os.environ, **srv.env) if srv.env else None
+        sub = subprocess.Popen(sub_cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env=env)
         sub.stderr.readline()  # "ready"
         feed_cmd = [a.feeder, '--endpoint', ep(srv.ing), '--streams', str(streams), '--markers',
                     str(MARKERS), '--frames', str(frames), '--pace', str(pace),
@@ -118,7 +150,7 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
         if stamps:
             feed_cmd += ['--stamps', st]
         cpu0 = srv.cpu_s()
-        feed = subprocess.Popen(feed_cmd, stdout=subprocess.PIPE, text=True)
+        feed = subprocess.Popen(feed_cmd, stdout=subprocess.PIPE, text=True, env=env)
         if prime > 2:
             line = sub.stderr.readline()  # "primed": all priming frames are through
             if 'primed' not in line:
@@ -142,7 +174,7 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
         res['server_cpu_s'] = cpu1 - cpu0
         res['feeder'] = fout
         res['rss'] = rss_samples
-        if kind == 'mocapd':
+        if kind in ('mocapd', 'curve'):
             res['frames_in'] = sum(s['frames_in'] for s in srv.streams())
             res['hwm_kb'] = srv.rss_kb('VmHWM')
         res['stats'] = []
@@ -164,7 +196,7 @@ def run_once(a, kind, streams, frames, pace=0.0, topics=None, stamps=True, log=N
                        else float('nan'))
     res['complete'] = (res['frame'] == streams * (frames - 2 + (prime if prime > 2 else 0)) and
                        res['missed'] == 0)
-    if kind == 'mocapd':
+    if kind in ('mocapd', 'curve'):
         res['complete'] = res['complete'] and res['frames_in'] == streams * (frames + prime)
     return res
 
@@ -217,6 +249,43 @@ def throughput(a, log):
     zero = all(x['complete'] for k, v in rows.items() if k[1] == 'mocapd' for x in v)
     print('%-8s %-22s %10s %10s %s' % ('all', 'mocapd ingest loss', 'none' if zero else 'LOSS',
                                        'none', mark(zero)))
+
+
+def curve(a, log):
+    """CURVE on every socket vs off: the same feeder -> mocapd -> subscriber runs, alternating,
+    ratios taken within each repetition (the machine is shared), then their median."""
+    plan = [('1 x 58', 1, 24000), ('20 x 58', 20, 1200)]
+    reps = a.repeat if a.repeat else 5
+    rows = {}
+    for r in range(reps):
+        for label, streams, fr in plan:
+            for kind in ('mocapd', 'curve'):
+                res = run_once(a, kind, streams, fr, log=log, prime=PRIME)
+                rows.setdefault((label, kind), []).append(res)
+                print('  rep %d %-8s %-7s %6d frames  %10.0f marker-frames/s  server CPU %6.2f s'
+                      '  complete=%s' % (r + 1, label, 'CURVE' if kind == 'curve' else 'plain',
+                                         streams * fr, res['mfps'], res['server_cpu_s'],
+                                         res['complete']), flush=True)
+    print()
+    print('%-8s %-7s %16s %22s %9s' % ('streams', 'sockets', 'marker-frames/s', 'marker-frames/CPU-s',
+                                       'loss'))
+    for label, streams, fr in plan:
+        for kind in ('mocapd', 'curve'):
+            xs = rows[(label, kind)]
+            lost = sum(0 if x['complete'] else 1 for x in xs)
+            print('%-8s %-7s %16.0f %22.0f %9s' % (
+                label, 'CURVE' if kind == 'curve' else 'plain',
+                statistics.median(x['mfps'] for x in xs), statistics.median(x['cpu_mfps'] for x in xs),
+                'none' if lost == 0 else '%d runs' % lost))
+    print()
+    for label, streams, fr in plan:
+        m, c = rows[(label, 'mocapd')], rows[(label, 'curve')]
+        rr = statistics.median(c[i]['mfps'] / m[i]['mfps'] for i in range(reps))
+        rc = statistics.median(c[i]['cpu_mfps'] / m[i]['cpu_mfps'] for i in range(reps))
+        print('%-8s %-30s %6.2f %8s %s' % (label, 'CURVE / plain throughput', rr, '>= 0.8', mark(rr >= 0.8)))
+        print('%-8s %-30s %6.2f %8s %s' % (label, '  same, per mocapd CPU-s', rc, '', '(the cost in mocapd alone)'))
+    zero = all(x['complete'] for v in rows.values() for x in v)
+    print('%-8s %-30s %6s %8s %s' % ('all', 'ingest loss', 'none' if zero else 'LOSS', 'none', mark(zero)))
 
 
 def latency_run(a, log, topics):
@@ -293,14 +362,14 @@ def main():
                     help='repetitions (default: throughput 5, soak and latency 1)')
     ap.add_argument('--seconds', type=float, default=None,
                     help='latency: session length (default 45); soak: wall seconds (default 360)')
-    ap.add_argument('mode', choices=['throughput', 'latency', 'soak'])
+    ap.add_argument('mode', choices=['throughput', 'latency', 'soak', 'curve'])
     a = ap.parse_args()
     log = open(os.devnull, 'w') if not os.environ.get('BENCH_VERBOSE') else None
     print('load average at start: %.1f %.1f %.1f on %d CPUs (a shared machine: tails are scheduling)'
           % (*os.getloadavg(), os.cpu_count()), flush=True)
     if a.seconds is None:
         a.seconds = {'latency': 45.0, 'soak': 360.0}.get(a.mode, 0)
-    {'throughput': throughput, 'latency': latency, 'soak': soak}[a.mode](a, log)
+    {'throughput': throughput, 'latency': latency, 'soak': soak, 'curve': curve}[a.mode](a, log)
     return 0
 
 

@@ -18,6 +18,8 @@
 #include <unistd.h>
 #include <zmq.h>
 
+#include "bench/daemon/curve_env.h"
+
 #define KINDS 8
 #define MAX_STREAMS 256
 
@@ -155,7 +157,7 @@ int main(int argc, char **argv)
 		zmq_setsockopt(sock, ZMQ_SUBSCRIBE, "", 0);
 	for (int i = 0; i < n_topics; i++)
 		zmq_setsockopt(sock, ZMQ_SUBSCRIBE, topics[i], strlen(topics[i]));
-	if (zmq_connect(sock, ep) < 0) {
+	if (bench_curve_env(sock) < 0 || zmq_connect(sock, ep) < 0) {
 		fprintf(stderr, "bench_sub: connect %s: %s\n", ep, zmq_strerror(zmq_errno()));
 		return 1;
 	}

@@ -7,6 +7,7 @@
 
 #include "config.h"
 #include "daemon/log.h"
+#include "daemon/security.h"
 #include "daemon/server.h"
 #include "proto/config.h"
 
@@ -96,11 +97,31 @@ int main(int argc, char **argv)
 			snprintf(err, sizeof(err), "%s: " DAEMON_FFT_REFUSED, o.config_path);
 			r = -EINVAL;
 		}
-		proto_config_free(&cfg);
 		if (r < 0) {
+			proto_config_free(&cfg);
 			fprintf(stderr, "mocapd: %s\n", err);
 			return 1;
 		}
+		/* the endpoint rule (with the command line's endpoints) and the key files too (each
+		 * logs its one line) */
+		if (o.ingest) {
+			cfg.n_ingest = 1;
+			snprintf(cfg.ingest[0], PROTO_ENDPOINT_MAX, "%s", o.ingest);
+		}
+		if (o.publish)
+			snprintf(cfg.publish, PROTO_ENDPOINT_MAX, "%s", o.publish);
+		if (o.control)
+			snprintf(cfg.control, PROTO_ENDPOINT_MAX, "%s", o.control);
+		void *ctx = cfg.security ? zmq_ctx_new() : NULL;
+		daemon_security *ds = NULL;
+		r = daemon_security_check(&cfg) < 0 ||
+		    (cfg.security && (!ctx || daemon_security_open(ctx, &cfg, o.config_path, &ds) < 0));
+		daemon_security_destroy(&ds);
+		if (ctx)
+			zmq_ctx_term(ctx);
+		proto_config_free(&cfg);
+		if (r)
+			return 1;
 		printf("mocapd: %s: ok\n", o.config_path ? o.config_path : "(defaults)");
 		return 0;
 	}

@@ -354,6 +354,33 @@ def test_refuse_start():
         lines = [ln for ln in err.splitlines() if "not loopback" in ln]
         check(rc == 1 and len(lines) == 1 and ("%s endpoint %s is not loopback" % (which, ep)) in lines[0],
               "refused to start on %s %s without security" % (which, ep), err)
+    with tempfile.TemporaryDirectory(prefix="mocapd-chk-") as t:
+        cp = os.path.join(t, "c.json")
+        with open(cp, "w") as f:
+            json.dump({"security": {"server_key": "server.key", "clients": "absent.keys"}}, f)
+        with open(os.path.join(t, "server.key"), "w") as f:
+            f.write("public %s\nsecret %s\n" % keypair())
+        os.chmod(os.path.join(t, "server.key"), 0o600)
+        r = subprocess.run([dutil.MOCAPD, "--check-config", "--config", cp], capture_output=True, text=True)
+        check(r.returncode == 1 and "%s/absent.keys: No such file" % t in r.stderr,
+              "--check-config loads the key files (relative to the config's directory)", r.stderr)
+        r = subprocess.run([dutil.MOCAPD, "--check-config", "--config", cp, "--ingest",
+                            "tcp://0.0.0.0:%d" % port], capture_output=True, text=True)
+        check(r.returncode == 1 and "not loopback" not in r.stderr,
+              "--check-config: with security a non-local endpoint is fine (keys still checked)", r.stderr)
+        with open(cp, "w") as f:
+            f.write("{}")
+        r = subprocess.run([dutil.MOCAPD, "--check-config", "--config", cp, "--ingest",
+                            "tcp://0.0.0.0:%d" % port], capture_output=True, text=True)
+        check(r.returncode == 1 and "ingest endpoint tcp://0.0.0.0:%d is not loopback" % port in r.stderr,
+              "--check-config applies the start-up rule", r.stderr)
+        with open(cp, "w") as f:
+            f.write('{"insecure": true}')
+        r = subprocess.run([dutil.MOCAPD, "--check-config", "--config", cp, "--ingest",
+                            "tcp://0.0.0.0:%d" % port], capture_output=True, text=True)
+        check(r.returncode == 0 and r.stdout.endswith(": ok\n"),
+              "--check-config: \"insecure\": true allows a non-local endpoint (checked, not bound)",
+              r.stdout + r.stderr)
     rc, err = run_mocapd({"subscribe": ["tcp://10.1.2.3:%d" % port]})
     check(rc == 1 and "subscribe endpoint tcp://10.1.2.3:%d is not loopback" % port in err,
           "refused a non-local subscribe upstream without security", err)

@@ -52,7 +52,8 @@ identical messages.
 
 *--check-config*
 	Load the config, print "mocapd: FILE: ok" or the first problem (naming file:line or
-	the key), and exit 0 or 1.
+	the key), and exit 0 or 1. Also applies the non-local endpoint rule (with *--ingest*,
+	*--publish*, *--control*) and reads the *security* key files, binding nothing.
 
 *-v*, *--verbose*
 	Also log debug messages (each rejected message).

@@ -128,6 +128,38 @@ try:
              "--stream", "sec", "--listen", "0.2", "-o", prof] + keyargs("read"))
     C.check(r.returncode == 0 and os.path.exists(prof), "mocap-enliven profile --endpoint with the read key",
             (r.returncode, r.stderr[:300]))
+    # mocap-web: its publish connection with a feed key is refused (counted), with a read key not
+    web = exe("mocap-web")
+    if os.path.exists(web):
+        st = d.subscriber("stats")
+
+        def refused_total(until):
+            got = dutil.collect(st, lambda out: any(t == "stats" and until(json.loads(b)) for t, b in out),
+                                timeout=15)
+            ms = [json.loads(b) for t, b in got if t == "stats"]
+            return ms[-1].get("refused", {}) if ms else {}
+
+        base = refused_total(lambda m: True)
+        for role, want_refused in (("feed", True), ("read", False)):
+            w = subprocess.Popen([web, "--endpoint", d.publish, "--control", d.control, "--listen",
+                                  "127.0.0.1:0"] + keyargs(role), stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True)
+            line = w.stdout.readline()
+            if want_refused:
+                r = refused_total(lambda m: m.get("refused", {}).get("wrong_role", 0) > base.get("wrong_role", 0))
+                C.check("listening on" in line and r.get("wrong_role", 0) > base.get("wrong_role", 0),
+                        "mocap-web with a feed key: refused on the publish socket (counted)", (line, r, base))
+                base = r
+            else:
+                # three more stats messages with the read key's relay connected: no new refusal
+                got = dutil.collect(st, lambda out: sum(t == "stats" for t, _ in out) >= 3, timeout=15)
+                ms = [json.loads(b) for t, b in got if t == "stats"]
+                r = ms[-1].get("refused", {}) if len(ms) >= 3 else None
+                C.check("listening on" in line and r == base and w.poll() is None,
+                        "mocap-web with a read key: connected, nothing refused", (line, r, base))
+            w.terminate()
+            w.wait(timeout=10)
+        st.close(0)
     feed.terminate()
     feed.wait(timeout=30)
 finally:

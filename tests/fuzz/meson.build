@@ -7,6 +7,7 @@ fuzz_harnesses = {
   'ingest' : 'fuzz_ingest.c',
   'config' : 'fuzz_config.c',
   'formats' : 'fuzz_formats.c',
+  'keys' : 'fuzz_keys.c',
 }
 foreach name, src : fuzz_harnesses
   corpus = meson.current_source_dir() / 'corpus' / name

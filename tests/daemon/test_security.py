@@ -197,6 +197,46 @@ def test_roles(keydir, srv, roles):
         check(d.stop() == 0, "daemon exits 0")
 
 
+def test_upstream(keydir, srv, roles):
+    """security.upstream_key: the daemon SUB-connects to a CURVE PUB upstream with its own pair
+    (the upstream, a pyzmq CURVE server, accepts only CURVE clients: a plain SUB cannot join)."""
+    up = keypair()
+    upfile = os.path.join(keydir, "upstream.pub")
+    with open(upfile, "w") as f:
+        f.write("public %s\n" % up[0])
+    ctx = zmq.Context()
+    pub = ctx.socket(zmq.PUB)
+    pub.setsockopt(zmq.LINGER, 0)
+    pub.curve_server = True
+    pub.curve_secretkey = up[1].encode()
+    tmpd = tempfile.mkdtemp(prefix="mocapd-up-")
+    upep = "ipc://%s/up" % tmpd
+    pub.bind(upep)
+    cfg = {"security": {"server_key": os.path.join(keydir, "server.key"),
+                        "clients": os.path.join(keydir, "clients.keys"), "upstream_key": upfile},
+           "subscribe": [upep], "idle_timeout_s": 0}
+    d = dutil.Daemon(config=cfg, curve=(srv[0],) + roles["admin"])
+    try:
+        sub = d.subscriber("frame.up1")
+        stats = d.subscriber("stats")
+        stats_until(stats, lambda m: True)
+        # a PUB drops what no one has subscribed to yet: repeat the stream message until the
+        # daemon has the stream open (event-driven: each round waits for a control reply)
+        for _ in range(200):
+            pub.send_string(dutil.stream_msg("up1", MARKERS))
+            if any(s["stream"] == "up1" for s in d.call({"cmd": "streams"})["streams"]):
+                break
+        for f in frames("up1", 0, 30):
+            pub.send_string(f)
+        got = dutil.collect(sub, lambda out: len(out) >= 28)
+        check(len(got) >= 28, "upstream over CURVE (security.upstream_key): %d frames published" % len(got))
+        sub.close(0)
+        stats.close(0)
+    finally:
+        check(d.stop() == 0, "daemon exits 0 (upstream)")
+        ctx.destroy(0)
+
+
 def run_mocapd(cfg, extra=()):
     with tempfile.TemporaryDirectory(prefix="mocapd-sec-") as t:
         p = os.path.join(t, "c.json")
@@ -402,6 +442,7 @@ def main():
     srv, roles = write_keyfiles(keydir)
     test_roles(keydir, srv, roles)
     test_bad_files(keydir, srv, roles)
+    test_upstream(keydir, srv, roles)
     test_wire(keydir, srv, roles, secure=True)
     test_wire(keydir, srv, roles, secure=False)
     test_refuse_start()

@@ -7,7 +7,8 @@ with pyzmq as an independent client against the real mocapd:
    a feed key on the publish or control socket, a read key on ingest, an unknown key, a plain
    client and a wrong server key get nothing (no data, no reply); every refusal is counted in
    `stats.refused` by reason and logged once per peer;
-2. bad key files stop the daemon with one line naming file:line;
+2. bad key files stop the daemon with one line naming file:line; a `subscribe` upstream that is
+   a CURVE server is read through security.upstream_key;
 3. the bytes on the wire (a TCP relay between clients and daemon) hold no marker name and no
    JSON with security on, and do hold them with security off (so the check can fail);
 4. a non-loopback endpoint without `security` stops the daemon with one line naming it.

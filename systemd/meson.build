@@ -22,3 +22,5 @@ mocap_hub_unit = configure_file(input : 'mocap-hub.service.in', output : 'mocap-
   configuration : unit_conf)
 install_data(mocap_hub_unit, install_dir : unit_dir)
 install_data('mocap-hub.json', install_dir : get_option('sysconfdir') / 'mocapd')
+# The unit's LoadCredential= directory for CURVE keys (empty: no security until keys are put in).
+install_emptydir(get_option('sysconfdir') / 'mocapd' / 'keys', install_mode : 'rwx------')

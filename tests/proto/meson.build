@@ -9,6 +9,7 @@ proto_tests = {
   'proto_decode' : 'test_decode.c',
   'proto_fuzz' : 'test_fuzz.c',
   'proto_hrw' : 'test_hrw.c',
+  'proto_keys' : 'test_keys.c',
 }
 foreach name, src : proto_tests
   if fs.exists(src)

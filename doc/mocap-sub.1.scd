@@ -27,8 +27,12 @@ waiting, so a live reader sees every line at once.
 With *-o* _FILE_ (NDJSON or CSV) every line reaches the file as it is written (one
 write per line): a crash or *kill -9* leaves whole lines and loses at most the message
 being written; a full disk ends the run with "mocap-sub: writing FILE: No space left on
-device" and exit status 1. (*--elan* files are completed and renamed into place only at
-the end.)
+device" and exit status 1. *--elan* is crash-safe too: its CSV gets every row as it is
+written, and _STREAM_tsconf.xml_ (and _STREAM.eaf_) are complete from the start and the
+tsconf is rewritten (a temporary file renamed over it) after each second of rows, so after
+a *kill -9* every file parses and the CSV holds every row received; only the track ranges
+of the last second's rows may be missing from the tsconf. A full disk: "mocap-sub: writing
+DIR/STREAM.csv: No space left on device", exit status 1.
 
 A jump in the *seq* of a frame. or settled. topic (frames the daemon never published to
 us, e.g. across a daemon restart: mocap-sub reconnects by itself) is reported on standard
@@ -73,8 +77,8 @@ line per topic that missed messages:
 	writes them: _DIR/STREAM.csv_ (time, then per marker x, y, z, speed, change of
 	speed, 6 fixed decimals), _DIR/STREAM_tsconf.xml_ and, with *--eaf*,
 	_DIR/STREAM.eaf_. _DIR_ is made, with its missing parents, as *mkdir -p* would
-	(a file in the way is an error, exit 1). They are completed and moved into place at exit (also after
-	SIGINT). Because the wire carries 12 significant digits, a cell can differ from
+	(a file in the way is an error, exit 1). They are written in place as frames come
+	(an existing recording of the same stream is overwritten); see above. Because the wire carries 12 significant digits, a cell can differ from
 	*mocap-clean --elan* of the same file by one unit of the 6th decimal.
 
 # OPTIONS

@@ -1,5 +1,6 @@
 /* formats/elan.c — ELAN CSV + tsconf (+ eaf) writer (see elan.h). Column ranges are tracked while
- * rows are written, so the tsconf can give each track a range from the data. */
+ * rows are written, so the tsconf can give each track a range from the data. A live writer appends
+ * the CSV in place and rewrites the (small) tsconf through a temporary file on each sync. */
 #include "formats/elan.h"
 
 #include <errno.h>
@@ -19,6 +20,8 @@ struct fmt_elan {
 	double *lo, *hi;
 	double rate;
 	int eaf, finished;
+	int live;            /* fmt_elan_create_live: written in place, tsconf by fmt_elan_sync */
+	int err;             /* errno of the first failed CSV write (live) */
 	char path_csv[PATH_MAX], path_ts[PATH_MAX], path_eaf[PATH_MAX];
 	char tmp_csv[PATH_MAX + 16];
 	char name[256];
@@ -35,9 +38,14 @@ static void seterr(fmt_error *err, const char *fmt, ...)
 	va_end(ap);
 }
 
-fmt_elan *fmt_elan_create(const char *dir, const char *name, const char *const *cols,
-			  const char *const *units, size_t ncols, double rate, int eaf,
-			  fmt_error *err)
+static int write_tsconf(fmt_elan *w, const char *tmp);
+static int write_eaf(fmt_elan *w, const char *tmp);
+static int replace_file(fmt_elan *w, int (*write)(fmt_elan *, const char *), const char *path,
+			fmt_error *err);
+
+static fmt_elan *create(const char *dir, const char *name, const char *const *cols,
+			const char *const *units, size_t ncols, double rate, int eaf, int live,
+			fmt_error *err)
 {
 	if (!dir || !name || !*name || !cols || ncols == 0 || !(rate > 0)) {
 		seterr(err, "%.400s: invalid ELAN output arguments", dir ? dir : "");
@@ -55,6 +63,7 @@ fmt_elan *fmt_elan_create(const char *dir, const char *name, const char *const *
 	w->n = ncols;
 	w->rate = rate;
 	w->eaf = eaf;
+	w->live = live;
 	snprintf(w->name, sizeof(w->name), "%s", name);
 	char absdir[PATH_MAX];
 	if (!realpath(dir, absdir)) {
@@ -86,16 +95,30 @@ fmt_elan *fmt_elan_create(const char *dir, const char *name, const char *const *
 		w->lo[i] = INFINITY;
 		w->hi[i] = -INFINITY;
 	}
-	w->csv = fopen(w->tmp_csv, "w");
+	w->csv = fopen(live ? w->path_csv : w->tmp_csv, "w");
 	if (!w->csv) {
 		seterr(err, "%.400s: %s", w->path_csv, strerror(errno));
 		fmt_elan_destroy(&w);
 		return NULL;
 	}
+	/* live: every row reaches the file in one write(2) as it is written (a row of the widest
+	 * table fits the buffer), so a kill -9 leaves whole rows */
+	if (live && setvbuf(w->csv, NULL, _IOLBF, 1 << 20) != 0)
+		goto oom_free;
+	errno = 0;
 	fputs("#time", w->csv);
 	for (size_t i = 0; i < ncols; i++)
 		fprintf(w->csv, ",%s", w->cols[i]);
-	fputc('\n', w->csv);
+	if (fputc('\n', w->csv) == EOF || (live && fflush(w->csv) != 0)) {
+		seterr(err, "%.400s: %s", w->path_csv, strerror(errno ? errno : EIO));
+		fmt_elan_destroy(&w);
+		return NULL;
+	}
+	if (live && (replace_file(w, write_tsconf, w->path_ts, err) < 0 ||
+		     (eaf && replace_file(w, write_eaf, w->path_eaf, err) < 0))) {
+		fmt_elan_destroy(&w);
+		return NULL;
+	}
 	return w;
 oom_free:
 	fmt_elan_destroy(&w);
@@ -104,10 +127,27 @@ oom:
 	return NULL;
 }
 
+fmt_elan *fmt_elan_create(const char *dir, const char *name, const char *const *cols,
+			  const char *const *units, size_t ncols, double rate, int eaf,
+			  fmt_error *err)
+{
+	return create(dir, name, cols, units, ncols, rate, eaf, 0, err);
+}
+
+fmt_elan *fmt_elan_create_live(const char *dir, const char *name, const char *const *cols,
+			       const char *const *units, size_t ncols, double rate, int eaf,
+			       fmt_error *err)
+{
+	return create(dir, name, cols, units, ncols, rate, eaf, 1, err);
+}
+
 int fmt_elan_row(fmt_elan *w, double t, const double *vals)
 {
 	if (w->finished || !w->csv)
 		return -EINVAL;
+	if (w->err)
+		return -w->err;
+	errno = 0;
 	fprintf(w->csv, "%.6f", t);
 	for (size_t i = 0; i < w->n; i++) {
 		double v = vals[i];
@@ -121,7 +161,11 @@ int fmt_elan_row(fmt_elan *w, double t, const double *vals)
 			fputs(",NaN", w->csv);
 		}
 	}
-	return fputc('\n', w->csv) == EOF ? -EIO : 0;
+	if (fputc('\n', w->csv) == EOF || ferror(w->csv)) {
+		w->err = errno > 0 ? errno : EIO;
+		return -w->err;
+	}
+	return 0;
 }
 
 static void xml_text(FILE *f, const char *s)
@@ -165,6 +209,7 @@ static const char *const palette[] = {
 
 static int write_tsconf(fmt_elan *w, const char *tmp)
 {
+	errno = 0;
 	FILE *f = fopen(tmp, "w");
 	if (!f)
 		return -errno;
@@ -201,12 +246,13 @@ static int write_tsconf(fmt_elan *w, const char *tmp)
 	fputs("    </tracksource>\n</timeseries>\n", f);
 	int bad = ferror(f);
 	if (fclose(f) != 0 || bad)
-		return -EIO;
+		return -(errno > 0 ? errno : EIO);
 	return 0;
 }
 
 static int write_eaf(fmt_elan *w, const char *tmp)
 {
+	errno = 0;
 	FILE *f = fopen(tmp, "w");
 	if (!f)
 		return -errno;
@@ -232,12 +278,52 @@ static int write_eaf(fmt_elan *w, const char *tmp)
 	      "TIME_ALIGNABLE=\"true\"/>\n</ANNOTATION_DOCUMENT>\n", f);
 	int bad = ferror(f);
 	if (fclose(f) != 0 || bad)
-		return -EIO;
+		return -(errno > 0 ? errno : EIO);
 	return 0;
+}
+
+/* Write path through path.tmp with write(), renamed over path when complete. */
+static int replace_file(fmt_elan *w, int (*write)(fmt_elan *, const char *), const char *path,
+			fmt_error *err)
+{
+	char tmp[PATH_MAX + 16];
+	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+	int r = write(w, tmp);
+	if (r == 0 && rename(tmp, path) != 0)
+		r = -errno;
+	if (r < 0) {
+		seterr(err, "%.400s: %s", path, strerror(-r));
+		unlink(tmp);
+	}
+	return r;
+}
+
+int fmt_elan_sync(fmt_elan *w, fmt_error *err)
+{
+	if (!w->live || w->finished || !w->csv)
+		return -EINVAL;
+	if (w->err || fflush(w->csv) != 0 || ferror(w->csv)) {
+		if (!w->err)
+			w->err = errno > 0 ? errno : EIO;
+		seterr(err, "%.400s: %s", w->path_csv, strerror(w->err));
+		return -w->err;
+	}
+	return replace_file(w, write_tsconf, w->path_ts, err);
 }
 
 int fmt_elan_finish(fmt_elan *w, fmt_error *err)
 {
+	if (w->live) {
+		int r = fmt_elan_sync(w, err);
+		w->finished = 1;
+		int bad = fclose(w->csv) != 0;
+		w->csv = NULL;
+		if (r == 0 && bad) {
+			r = -(errno > 0 ? errno : EIO);
+			seterr(err, "%.400s: %s", w->path_csv, strerror(-r));
+		}
+		return r;
+	}
 	if (w->finished)
 		return -EINVAL;
 	w->finished = 1;
@@ -271,7 +357,8 @@ void fmt_elan_destroy(fmt_elan **wp)
 	fmt_elan *w = *wp;
 	if (w->csv) {
 		fclose(w->csv);
-		unlink(w->tmp_csv);
+		if (!w->live) /* a live recording stays: it is valid up to its last row */
+			unlink(w->tmp_csv);
 	}
 	if (w->cols)
 		for (size_t i = 0; i < w->n; i++)

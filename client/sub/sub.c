@@ -60,8 +60,8 @@ static void usage(FILE *f)
 		"  --csv               one row per frame of one tier: time, then per marker\n"
 		"                      x,y,z,speed,accel (as mocap-clean --csv; the first stream seen)\n"
 		"  --elan DIR          for ELAN: DIR/STREAM.csv and STREAM_tsconf.xml (per marker x, y,\n"
-		"                      z, speed, accel; as mocap-clean --elan), written at exit; DIR\n"
-		"                      is made if missing (as mkdir -p)\n"
+		"                      z, speed, accel; as mocap-clean --elan), written as frames come\n"
+		"                      (the tsconf each second); DIR is made if missing (as mkdir -p)\n"
 		"  --eaf               with --elan: also DIR/STREAM.eaf linking both\n"
 		"  --tier T            tier for --csv and --elan: settled (default) or live\n"
 		"  --human             one short line per message (default on a terminal)\n"
@@ -151,7 +151,12 @@ static int handle(state *st, const opts *o)
 	if (r == -ENOMEM)
 		goto oom;
 	if (r < 0) {
-		fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout", strerror(-r));
+		const char *em = sub_out_errmsg(st->out);
+		if (em)
+			fprintf(stderr, PROG ": writing %s\n", em);
+		else
+			fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout",
+				strerror(-r));
 		return -1;
 	}
 	if (o->count && st->taken >= o->count)
@@ -205,9 +210,14 @@ static int run(state *st, const opts *o)
 			return 1;
 		}
 		/* Drained: flush so a live reader sees every line now, then wait. */
-		if (fflush(st->f) != 0 || ferror(st->f)) {
+		if (sub_out_flush(st->out) < 0 || fflush(st->f) != 0 || ferror(st->f)) {
 			int e = sub_out_errno(st->out) ? sub_out_errno(st->out) : errno;
-			fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout", strerror(e));
+			const char *em = sub_out_errmsg(st->out);
+			if (em)
+				fprintf(stderr, PROG ": writing %s\n", em);
+			else
+				fprintf(stderr, PROG ": writing %s: %s\n", o->out ? o->out : "stdout",
+					strerror(e));
 			return 1;
 		}
 		long wait_ms = 200;

@@ -15,6 +15,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "formats/elan.h"
 #include "proto/columns.h"
@@ -42,6 +43,10 @@ struct sub_out {
 	const char *elan_dir;   /* SUB_ELAN: borrowed */
 	bool elan_eaf;
 	fmt_elan *elan;
+	size_t elan_rows;    /* rows since the last fmt_elan_sync */
+	size_t elan_every;   /* sync after this many rows (one second of the stream) */
+	double elan_synced;  /* CLOCK_MONOTONIC seconds of the last sync */
+	char errmsg[600];    /* "<file>: <reason>" of a failed ELAN write, or "" */
 	double *erow;        /* 5 * csv_markers values of one CSV/ELAN row */
 	char *text;          /* NUL-terminated copy of a frame message; owned, grows only */
 	size_t text_cap;
@@ -93,12 +98,53 @@ int sub_out_finish(sub_out *o, char *err, size_t errlen)
 {
 	if (!o->elan)
 		return 0;
+	if (o->err) { /* said by the caller (sub_out_errmsg); the files stay as they are */
+		fmt_elan_destroy(&o->elan);
+		return 0;
+	}
 	fmt_error fe = { "" };
 	int r = fmt_elan_finish(o->elan, &fe);
 	if (r < 0)
 		snprintf(err, errlen, "%s", fe.msg);
 	fmt_elan_destroy(&o->elan);
 	return r;
+}
+
+static double mono_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ELAN: the tsconf rewritten when rows came since the last time and a second of the stream or
+ * of wall time has passed. 0 or negative errno (o->errmsg names the file). */
+static int elan_sync(sub_out *o)
+{
+	if (!o->elan || o->elan_rows == 0 || o->err)
+		return o->err;
+	double now = mono_s();
+	if (o->elan_rows < o->elan_every && now - o->elan_synced < 1.0)
+		return 0;
+	fmt_error fe = { "" };
+	int r = fmt_elan_sync(o->elan, &fe);
+	o->elan_rows = 0;
+	o->elan_synced = now;
+	if (r < 0) {
+		o->err = r;
+		snprintf(o->errmsg, sizeof(o->errmsg), "%s", fe.msg); /* names the file */
+	}
+	return r;
+}
+
+int sub_out_flush(sub_out *o)
+{
+	return elan_sync(o);
+}
+
+const char *sub_out_errmsg(const sub_out *o)
+{
+	return o->errmsg[0] ? o->errmsg : NULL;
 }
 
 int sub_out_errno(const sub_out *o)
@@ -182,11 +228,14 @@ static int elan_header(sub_out *o, json_t *msg, json_t *mk)
 	int rc = bad || !o->erow ? -ENOMEM : 0;
 	if (rc == 0) {
 		fmt_error err = { "" };
-		o->elan = fmt_elan_create(o->elan_dir, o->csv_stream, (const char *const *)cols.names,
-					  cols.units, nc, num(json_object_get(msg, "rate")), o->elan_eaf,
-					  &err);
+		double rate = num(json_object_get(msg, "rate"));
+		o->elan = fmt_elan_create_live(o->elan_dir, o->csv_stream,
+					       (const char *const *)cols.names, cols.units, nc, rate,
+					       o->elan_eaf, &err);
+		o->elan_every = rate >= 1 && rate < 1e6 ? (size_t)ceil(rate) : 1;
+		o->elan_synced = mono_s();
 		if (!o->elan) {
-			fprintf(stderr, "mocap-sub: --elan: %s\n", err.msg);
+			snprintf(o->errmsg, sizeof(o->errmsg), "%s", err.msg);
 			rc = -EIO;
 			o->err = -EIO;
 		}
@@ -339,9 +388,16 @@ static int csv_row(sub_out *o, const char *msg, size_t len)
 			p[0] = p[1] = p[2] = NAN;
 	}
 	if (o->mode == SUB_ELAN) {
-		if (fmt_elan_row(o->elan, t, row) < 0)
-			o->err = -EIO;
-		return o->err ? o->err : 1;
+		int r = fmt_elan_row(o->elan, t, row);
+		if (r < 0) {
+			o->err = r;
+			snprintf(o->errmsg, sizeof(o->errmsg), "%s: %s", fmt_elan_csv_path(o->elan),
+				 strerror(-r));
+			return r;
+		}
+		o->elan_rows++;
+		r = elan_sync(o);
+		return r < 0 ? r : 1;
 	}
 	size_t k = proto_jsonw_fmt_double(t, o->num); /* as mocap-clean: NaN -> "null" */
 	put(o, o->num, k);

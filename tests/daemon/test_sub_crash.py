@@ -6,6 +6,11 @@ stream), both recorders are killed with SIGKILL: each file must end with a compl
 line must parse (JSON / as many CSV fields as the header) and frame S must be in it — so a crash
 loses less than the last two seconds (the recorder writes every line as it gets it). Then
 -o /dev/full (a full disk) for both formats: exit 1 and one error line naming the file.
+A third recorder writes --elan DIR --eaf (live tier) beside them and is killed first: its
+<stream>.eaf and _tsconf.xml must parse (xml.etree), its CSV end with a whole row whose time is
+within 1 s of the last frame the NDJSON recorder (killed just after) got, and the tsconf ranges
+must hold every row but the last second's (the tsconf is rewritten each second). --elan into a
+DIR whose <stream>.csv is a link to /dev/full: exit 1, one line naming that file.
 Waits are on messages and process exits. Usage: test_sub_crash.py"""
 import atexit
 import json
@@ -14,6 +19,7 @@ import signal
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ET
 
 import zmq
 
@@ -58,6 +64,9 @@ def wait_for(pred, what, limit=60.0):
 
 nd = os.path.join(d.dir, "rec.ndjson")
 cs = os.path.join(d.dir, "rec.csv")
+ed = os.path.join(d.dir, "elan")
+elan = subprocess.Popen([SUB, "-e", d.publish, "--elan", ed, "--eaf", "--tier", "live"])
+procs.append(elan)
 subs = [subprocess.Popen([SUB, "-e", d.publish, "-t", "frame.rec", "-t", "event.rec", "--ndjson",
                           "-o", nd]),
         subprocess.Popen([SUB, "-e", d.publish, "--csv", "--tier", "live", "-o", cs])]
@@ -67,6 +76,8 @@ feed = subprocess.Popen([FEED, "-e", d.ingest, "-s", "rec", "--loop", "--rate", 
 procs.append(feed)
 s = wait_for(lambda t, m: t == "frame.rec" and m["seq"] >= 300, "frame 300")
 wait_for(lambda t, m: t == "frame.rec" and m["seq"] >= s["seq"] + 240, "240 frames more")
+elan.send_signal(signal.SIGKILL)  # first: the NDJSON recorder then has at least its frames
+elan.wait()
 for p in subs:
     p.send_signal(signal.SIGKILL)
     p.wait()
@@ -99,6 +110,60 @@ times = [float(r.split(",")[0]) for r in body]
 C(any(abs(t - s["t"]) < 1e-6 for t in times),
   "CSV after kill -9: the row of frame %d (t %.4f) is there" % (s["seq"], s["t"]),
   "last t %r" % times[-1:])
+
+# ELAN, killed just before the NDJSON recorder: valid XML, whole rows up to about the last frame
+for f in ("rec.eaf", "rec_tsconf.xml"):
+    try:
+        root = ET.parse(os.path.join(ed, f)).getroot()
+        C(True, "ELAN after kill -9: %s parses (%s)" % (f, root.tag))
+    except (OSError, ET.ParseError) as e:
+        C(False, "ELAN after kill -9: %s parses" % f, str(e))
+        root = None
+    if f == "rec_tsconf.xml" and root is not None:
+        tracks = root.findall("./tracksource/track")
+text = open(os.path.join(ed, "rec.csv")).read()
+rows = text.split("\n")
+hdr = rows[0].split(",")
+body = [r.split(",") for r in rows[1:-1]]
+C(text.endswith("\n") and hdr[0] == "#time" and len(body) > 0 and
+  all(len(r) == len(hdr) for r in body),
+  "ELAN CSV after kill -9: ends with a whole row; all %d rows have the header's %d fields" %
+  (len(body), len(hdr)))
+last_nd = None
+for ln in reversed(lines[:-1]):
+    m = json.loads(ln)
+    if m["topic"] == "frame.rec":
+        last_nd = m["msg"]["t"]
+        break
+last_el = float(body[-1][0]) if body else float("nan")
+C(last_nd is not None and last_nd - 1.0 <= last_el <= last_nd + 1e-6,
+  "ELAN CSV after kill -9: last row t %.4f within 1 s of the NDJSON recording's last frame t %r"
+  % (last_el, last_nd))
+C(any(abs(float(r[0]) - s["t"]) < 1e-6 for r in body),
+  "ELAN CSV after kill -9: the row of frame %d is there" % s["seq"])
+# the tsconf was rewritten within the last second of rows: its ranges hold all earlier rows
+old = body[:max(0, len(body) - 120)]
+bad = []
+C(len(tracks) == len(hdr) - 1, "ELAN tsconf: one track per data column (%d)" % len(tracks))
+for i, tr in enumerate(tracks):
+    rg = tr.find("range")
+    lo, hi = float(rg.get("min")), float(rg.get("max"))
+    vals = [float(r[i + 1]) for r in old if r[i + 1] != "NaN"]
+    if vals and not (lo <= min(vals) + 1e-6 and max(vals) <= hi + 1e-6):
+        bad.append((tr.get("name"), lo, hi, min(vals), max(vals)))
+C(len(old) > 0 and not bad, "ELAN tsconf after kill -9: ranges hold the %d rows before the last "
+  "second's 120" % len(old), repr(bad[:3]))
+
+full = os.path.join(d.dir, "full")
+os.mkdir(full)
+os.symlink("/dev/full", os.path.join(full, "rec.csv"))
+p = subprocess.run([SUB, "-e", d.publish, "--elan", full, "--tier", "live", "--count", "200"],
+                   stderr=subprocess.PIPE, text=True, timeout=60)
+err = p.stderr.strip().splitlines()
+want = os.path.join(os.path.realpath(full), "rec.csv")
+C(p.returncode == 1 and len(err) == 1 and want in err[0] and "No space" in err[0],
+  "--elan DIR with DIR/rec.csv on a full disk: exit 1, one line naming the file",
+  "%d %r" % (p.returncode, err))
 
 for mode in (["--ndjson"], ["--csv", "--tier", "live"]):
     p = subprocess.run([SUB, "-e", d.publish] + mode + ["-o", "/dev/full",

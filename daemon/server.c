@@ -76,6 +76,7 @@ void server_publish_event(server *sv, const char *stream, const char *kind, cons
 	proto_msg_event(sv->buf, stream && *stream ? stream : "_", ++sv->evt[i].n, kind, -1, NULL,
 			detail);
 	daemon_zsend2(sv->pub, topic, strlen(topic), sv->buf->data, sv->buf->len);
+	sv->pub_other++;
 }
 
 int server_reject(server *sv, const char *stream, const char *detail)
@@ -560,11 +561,12 @@ static int setup(server *sv)
 	}
 	sv->pub = zmq_socket(sv->ctx, ZMQ_XPUB);
 	zmq_setsockopt(sv->pub, ZMQ_XPUB_VERBOSER, &one, sizeof(one));
-	int hwm = 100000;
+	int hwm = (int)cfg->publish_hwm; /* bounds a stuck subscriber's queue (peers.h) */
 	zmq_setsockopt(sv->pub, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(sv->pub, ZMQ_LINGER, &zero, sizeof(zero));
 	if (bind_sock(sv->pub, cfg->publish, "publish") < 0)
 		return -1;
+	sv->peers = daemon_peers_create(sv->ctx, sv->pub, cfg->publish_hwm);
 	sv->ctl = zmq_socket(sv->ctx, ZMQ_REP);
 	zmq_setsockopt(sv->ctl, ZMQ_LINGER, &zero, sizeof(zero));
 	int64_t ctlmax = 1 << 20;
@@ -779,6 +781,7 @@ static void teardown(server *sv)
 		zmq_close(sv->ingest[i]);
 	for (size_t i = 0; i < sv->n_subs; i++)
 		zmq_close(sv->subs[i]);
+	daemon_peers_destroy(&sv->peers);
 	if (sv->pub) {
 		/* Let the flushed streams' last messages reach subscribers (bounded: exit < 2 s). */
 		int linger = 500;

@@ -310,7 +310,16 @@ void server_stats(server *sv, double now)
 	}
 	proto_jsonw_reset(sv->buf);
 	proto_msg_stats(sv->buf, ++sv->stats_n, now - sv->started, st, n);
+	if (sv->peers && sv->buf->len && sv->buf->data[sv->buf->len - 1] == '}') {
+		/* reopen the finished object for the subscribers' counts (daemon/peers.h) */
+		daemon_peers_tick(sv->peers, sv->published + sv->pub_failed + sv->pub_other, now);
+		sv->buf->len--;
+		sv->buf->comma = true;
+		daemon_peers_json(sv->peers, sv->buf, now);
+		proto_jsonw_obj_end(sv->buf);
+	}
 	daemon_zsend2(sv->pub, "stats", 5, sv->buf->data, sv->buf->len);
+	sv->pub_other++;
 	free(st);
 	free(tmp);
 	free(spec);

@@ -8,6 +8,7 @@
 #include <stdint.h>
 #include <zmq.h>
 
+#include "daemon/peers.h"
 #include "daemon/server.h"
 #include "daemon/stream.h"
 #include "daemon/worker.h"
@@ -53,6 +54,8 @@ typedef struct server {
 	uint64_t stats_n;
 	uint64_t rejected_unrouted;   /* rejected messages that named no known stream */
 	uint64_t published, pub_failed;
+	uint64_t pub_other;           /* stats and events published from this thread */
+	daemon_peers *peers;          /* publish-socket connections, stalls (NULL: not watched) */
 	double started, next_stats, next_watchdog;
 	int ctl_waiting;              /* a control request is with a worker */
 	int quitting, workers_done;

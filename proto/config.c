@@ -412,7 +412,7 @@ static const char *const cfg_settled_keys[] = { "settle", "two_pass_correct", NU
 static const char *const cfg_gaps_keys[] = { "max_gap_s", NULL };
 static const char *const cfg_output_keys[] = { "raw", NULL };
 static const char *const cfg_limits_keys[] = { "max_message_bytes", "max_streams", "max_markers",
-					       NULL };
+					       "publish_hwm", NULL };
 
 static int cfg_sdft(cfg_ctx *c, dsp_engine_config *e, const json_t *root)
 {
@@ -580,6 +580,9 @@ static int cfg_apply(cfg_ctx *c, proto_config *cfg, const json_t *root)
 		if ((r = cfg_get_size(c, o, "limits", "max_markers", 1LL << 20,
 				      &cfg->max_markers)) < 0)
 			return r;
+		if ((r = cfg_get_size(c, o, "limits", "publish_hwm", 1LL << 24,
+				      &cfg->publish_hwm)) < 0)
+			return r;
 	}
 	return 0;
 }
@@ -595,6 +598,7 @@ void proto_config_defaults(proto_config *cfg)
 	cfg->max_message_bytes = 1048576;
 	cfg->max_streams = 64;
 	cfg->max_markers = 1024;
+	cfg->publish_hwm = 10000;
 	dsp_engine_config_defaults(&cfg->engine);
 	cfg->engine.n_overrides = 0;
 	cfg->engine.overrides = NULL;
@@ -798,6 +802,7 @@ int proto_config_dump(const proto_config *cfg, proto_jsonw *w)
 	proto_jsonw_kv_u64(w, "max_message_bytes", cfg->max_message_bytes);
 	proto_jsonw_kv_u64(w, "max_streams", cfg->max_streams);
 	proto_jsonw_kv_u64(w, "max_markers", cfg->max_markers);
+	proto_jsonw_kv_u64(w, "publish_hwm", cfg->publish_hwm);
 	proto_jsonw_obj_end(w);
 	return proto_jsonw_obj_end(w);
 }

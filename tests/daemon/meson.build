@@ -8,6 +8,7 @@ daemon_tests = {
   'daemon-suggest' : 'test_suggest.py',
   'daemon-restart' : 'test_restart.py',
   'daemon-sub-crash' : 'test_sub_crash.py',
+  'daemon-stuck' : 'test_stuck.py',
 }
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()

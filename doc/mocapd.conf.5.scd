@@ -203,6 +203,12 @@ a marker's class: *markers.*_NAME_*.class*, then the ingest stream message's
 *limits.max_markers* (integer 1 to 2^20; default 1024)
 	Markers per stream.
 
+*limits.publish_hwm* (integer 1 to 2^24; default 10000)
+	Messages queued in the daemon per subscriber; what does not fit is dropped for
+	that subscriber (its "n" counters show the gap). Bounds the daemon's memory under
+	subscribers that stop reading to subscribers x publish_hwm x (largest published
+	message + 64 bytes). The stats message's "subscribers" names the stalled ones.
+
 # EXAMPLE
 
 	{"ingest": ["tcp://127.0.0.1:5570", "ipc:///run/mocapd/ingest"],++

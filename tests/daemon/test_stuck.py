@@ -136,6 +136,14 @@ try:
     # the stats after the end: every stuck peer stalled, named by pid
     st = wait(lambda t, m: t == "stats" and m["subscribers"]["stalled"] >= 3, "3 stalled peers")
     sb = st["subscribers"]
+    import jsonschema
+    sch = json.load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                      "proto", "schema", "stats.json")))
+    try:
+        jsonschema.validate(st, sch)
+        C(True, "the stats message with subscribers matches proto/schema/stats.json")
+    except jsonschema.ValidationError as e:
+        C(False, "the stats message with subscribers matches proto/schema/stats.json", e.message)
     peers = {p["peer"]: p for p in sb["peers"]}
     pids = ["ipc pid %d" % p.pid for p in stuck]
     C(sorted(peers) == sorted(pids) and all(peers[k]["stalled"] for k in pids),

@@ -163,8 +163,21 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 	if (old)
 		end_stream(sv, old, "restart", "a new stream message restarts the stream");
 	size_t open = 0;
-	for (size_t i = 0; i < sv->n_streams; i++)
+	double load = (double)desc->n_markers * desc->rate; /* engine memory and CPU grow with it */
+	for (size_t i = 0; i < sv->n_streams; i++) {
 		open += !sv->streams[i]->closing;
+		if (!sv->streams[i]->closing)
+			load += (double)sv->streams[i]->n_markers * sv->streams[i]->rate;
+	}
+	if (open < sv->cfg->cfg.max_streams && !(load <= sv->cfg->cfg.max_marker_rate)) {
+		char d[240];
+		snprintf(d, sizeof(d), "stream: %zu markers at %g Hz would make %g marker-samples/s "
+			 "over the open streams, the limit is %g (limits.max_marker_rate)",
+			 desc->n_markers, desc->rate, load, sv->cfg->cfg.max_marker_rate);
+		server_reject(sv, name, d);
+		proto_stream_desc_destroy(&desc);
+		return;
+	}
 	if (open >= sv->cfg->cfg.max_streams) {
 		char d[200];
 		snprintf(d, sizeof(d), "stream: %zu streams are open, the limit is %zu", open,

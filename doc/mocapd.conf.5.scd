@@ -203,6 +203,11 @@ a marker's class: *markers.*_NAME_*.class*, then the ingest stream message's
 *limits.max_markers* (integer 1 to 2^20; default 1024)
 	Markers per stream.
 
+*limits.max_marker_rate* (number > 0; default 2000000)
+	Markers times rate (Hz), summed over the open streams: a stream message that would
+	go beyond it is rejected. Engine memory and CPU grow with it (about 41 kB per
+	marker at 120 Hz with the default window).
+
 *limits.publish_hwm* (integer 1 to 2^24; default 10000)
 	Messages queued in the daemon per subscriber; what does not fit is dropped for
 	that subscriber (its "n" counters show the gap). Bounds the daemon's memory under

@@ -412,7 +412,7 @@ static const char *const cfg_settled_keys[] = { "settle", "two_pass_correct", NU
 static const char *const cfg_gaps_keys[] = { "max_gap_s", NULL };
 static const char *const cfg_output_keys[] = { "raw", NULL };
 static const char *const cfg_limits_keys[] = { "max_message_bytes", "max_streams", "max_markers",
-					       "publish_hwm", NULL };
+					       "publish_hwm", "max_marker_rate", NULL };
 
 static int cfg_sdft(cfg_ctx *c, dsp_engine_config *e, const json_t *root)
 {
@@ -583,6 +583,9 @@ static int cfg_apply(cfg_ctx *c, proto_config *cfg, const json_t *root)
 		if ((r = cfg_get_size(c, o, "limits", "publish_hwm", 1LL << 24,
 				      &cfg->publish_hwm)) < 0)
 			return r;
+		if ((r = cfg_get_num(c, o, "limits", "max_marker_rate", CFG_GT0,
+				     &cfg->max_marker_rate)) < 0)
+			return r;
 	}
 	return 0;
 }
@@ -599,6 +602,7 @@ void proto_config_defaults(proto_config *cfg)
 	cfg->max_streams = 64;
 	cfg->max_markers = 1024;
 	cfg->publish_hwm = 10000;
+	cfg->max_marker_rate = 2e6;
 	dsp_engine_config_defaults(&cfg->engine);
 	cfg->engine.n_overrides = 0;
 	cfg->engine.overrides = NULL;
@@ -803,6 +807,7 @@ int proto_config_dump(const proto_config *cfg, proto_jsonw *w)
 	proto_jsonw_kv_u64(w, "max_streams", cfg->max_streams);
 	proto_jsonw_kv_u64(w, "max_markers", cfg->max_markers);
 	proto_jsonw_kv_u64(w, "publish_hwm", cfg->publish_hwm);
+	proto_jsonw_kv_double(w, "max_marker_rate", cfg->max_marker_rate);
 	proto_jsonw_obj_end(w);
 	return proto_jsonw_obj_end(w);
 }

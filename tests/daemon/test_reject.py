@@ -16,7 +16,8 @@ import pyutil  # noqa: E402
 check = pyutil.Checks(quiet=True)
 
 
-CFG = {"limits": {"max_message_bytes": 20000, "max_streams": 3, "max_markers": 10},
+CFG = {"limits": {"max_message_bytes": 20000, "max_streams": 3, "max_markers": 10,
+                  "max_marker_rate": 2000},
        "idle_timeout_s": 30}
 GOOD = ["Hips", "Spine1", "RightHand", "RWRA"]
 BAD = ["Hips", "Neck", "LeftHand", "LELB"]
@@ -28,6 +29,9 @@ def bad_inputs():
     big = json.dumps({"type": "frame", "v": 1, "stream": "bad", "seq": 999999,
                       "pos": [[1, 2, 3]] * 4, "pad": "x" * 21000})
     return [
+        # first, while only good and bad are open (8 markers at 120 Hz = 960): one more marker
+        # at 1500 Hz is beyond 2000
+        (dutil.stream_msg("fast", ["a"], rate=1500), "event.fast", "limit is 2000 (limits.max_marker_rate)"),
         ("garbage{", "event._", "invalid JSON at 1:7"),
         # a broken stream message is still routed by its "stream" key, not by the value
         # "stream" of its "type" that comes first

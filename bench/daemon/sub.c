@@ -141,7 +141,7 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	size_t n_lat = 0;
-	unsigned long long count[KINDS] = { 0 }, bytes = 0, missed = 0;
+	unsigned long long count[KINDS] = { 0 }, bytes = 0, missed = 0, max_bytes = 0;
 	long long last_n[KINDS][MAX_STREAMS];
 	for (int k = 0; k < KINDS; k++)
 		for (size_t s = 0; s < MAX_STREAMS; s++)
@@ -199,6 +199,8 @@ int main(int argc, char **argv)
 		const char *msg = zmq_msg_data(&body);
 		size_t len = zmq_msg_size(&body), lim = len < 256 ? len : 256;
 		bytes += len;
+		if (len > max_bytes)
+			max_bytes = len;
 		t_last = now;
 		size_t dot;
 		int k = kind_of(topic, (size_t)tl, &dot);
@@ -252,8 +254,8 @@ int main(int argc, char **argv)
 				t0 = stamps[i];
 	if (lat)
 		qsort(lat, n_lat, sizeof(double), cmp_double);
-	printf("{\"why\":\"%s\",\"bytes\":%llu,\"missed\":%llu", why == 0 ? "expect" : why == 1 ? "idle" : "timeout",
-	       bytes, missed);
+	printf("{\"why\":\"%s\",\"bytes\":%llu,\"max_bytes\":%llu,\"missed\":%llu",
+	       why == 0 ? "expect" : why == 1 ? "idle" : "timeout", bytes, max_bytes, missed);
 	for (int k = 0; k < KINDS; k++)
 		printf(",\"%s\":%llu", KIND_NAME[k], count[k]);
 	printf(",\"t_first_frame\":%.9f,\"t_last_frame\":%.9f,\"t_first_send\":%.9f", t_first, t_last_frame, t0);

@@ -401,12 +401,15 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 
 /* Ingest outruns this thread (a full batch was waiting): the streams it runs that had more than
  * one frame in the batch move to worker threads, so parsing and publishing (here) and their
- * engines (there) run in parallel. A stream paced in real time has one frame in a batch or none. */
+ * engines (there) run in parallel. A stream paced in real time has one frame in a batch or none.
+ * A big stream (SERVER_OFFLOAD_MARKERS markers or more) in a full batch moves even with one frame:
+ * many of them sent in turn would otherwise keep every engine here (bench/overload). */
 static void offload(server *sv)
 {
 	for (size_t i = 0; i < sv->n_streams; i++) {
 		dstream *s = sv->streams[i];
-		if (s->worker != WORKER_IO || s->closing || s->batch != sv->batch || s->batch_n < 2)
+		if (s->worker != WORKER_IO || s->closing || s->batch != sv->batch ||
+		    (s->batch_n < 2 && s->n_markers < SERVER_OFFLOAD_MARKERS))
 			continue;
 		s->worker = least_loaded(sv);
 		daemon_log(LOG_INFO, "stream %s: ingest backlog, moved to worker %d", s->name, s->worker);

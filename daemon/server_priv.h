@@ -19,6 +19,7 @@
 #define SERVER_EVTOPICS_MAX 256       /* counters of events about unknown streams */
 #define SERVER_POOL_KEEP 1024        /* idle frame items kept for reuse (witem_pool) */
 #define SERVER_BATCH 64               /* ingest messages read per turn; a full one is a backlog */
+#define SERVER_OFFLOAD_MARKERS 256    /* a stream this big leaves at a backlog with one frame */
 
 typedef struct sub_entry {
 	char *prefix;

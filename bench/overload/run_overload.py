@@ -16,7 +16,8 @@ Modes:
            limits.max_marker_rate lets them have) and sends them frames padded to
            limits.max_message_bytes as fast as the daemon takes them. The normal stream runs
            15 s alone, then beside the hostile feeder (its set-up, until the daemon has taken
-           a frame of every hostile stream, reported apart; then 1 s, then 15 s measured), then
+           a frame of every hostile stream, and the 15 s after it, reported apart; then 15 s
+           measured), then
            15 s alone again: latency p99 per phase (loaded / alone) and mocapd peak RSS against
            the bound
            base + markers x (per-marker engine memory, measured with one 1024-marker stream).
@@ -380,7 +381,8 @@ def hostile(a):
                 break
         t_ready = time.monotonic()
         f_ready = sum(s['frames_in'] for s in opened)
-        t_end = t_ready + 1.0 + phase
+        t_meas = t_ready + phase  # the normal stream's backlog from the set-up drains first
+        t_end = t_meas + phase
         while time.monotonic() < t_end:
             time.sleep(0.25)
             peak = max(peak, d.status_kb('VmRSS'))
@@ -418,8 +420,9 @@ def hostile(a):
     finally:
         d.stop()
     un = [x for t, x in norm.lat if t < t1 or t >= t2 + 1.0]   # alone (before, after +1 s)
-    su = [x for t, x in norm.lat if t1 <= t < t_ready + 1.0]   # while the hostile streams open
-    lo = [x for t, x in norm.lat if t_ready + 1.0 <= t < t2]   # beside the hostile feeder
+    su = [x for t, x in norm.lat if t1 <= t < t_ready]          # while the hostile streams open
+    rc = [x for t, x in norm.lat if t_ready <= t < t_meas]      # its backlog from that drains
+    lo = [x for t, x in norm.lat if t_meas <= t < t2]           # beside the hostile feeder
     p_un, p_lo = p99(un), p99(lo)
     markers = sum(s['n_markers'] for s in opened)
     bound_kb = base_kb + (markers + MARKERS) * per_marker_kb * 1.25 + 64 * 1024
@@ -437,6 +440,8 @@ def hostile(a):
                                          1e3 * sorted(su)[len(su) // 2] if su else 0, 1e3 * p99(su),
                                          len(su), f_end - f_ready, t2 - t_ready,
                                          (f_end - f_ready) * size / (t2 - t_ready) / 1e6))
+    print('  the %.0f s after the set-up (its backlog drains): normal latency p50/p99 %.0f/%.0f ms'
+          % (t_meas - t_ready, 1e3 * sorted(rc)[len(rc) // 2] if rc else 0, 1e3 * p99(rc)))
     print('  normal stream: %d frames; wall latency p50/p99 alone %.2f/%.2f ms (%d), beside the '
           'hostile feeder %.2f/%.2f ms (%d)' % (norm.seq, 1e3 * sorted(un)[len(un) // 2] if un else 0,
                                                 1e3 * p_un, len(un),

@@ -12,8 +12,8 @@
  * kernel buffers are full; only then can its libzmq queue fill and messages be dropped for it.
  * So the messages published from the start of the interval before it stalled to the end of the
  * interval in which it moved again bound the drops of that stall from above (`missed_max`):
- * the real drops are at most that, and for a subscriber to every topic at least that minus the
- * queue (publish_hwm). Not covered: a subscriber that keeps reading, slower than the daemon
+ * the real drops are at most that (what got out in the second before the stall is in it too).
+ * Not covered: a subscriber that keeps reading, slower than the daemon
  * publishes (never stalled, it can still lose messages at the queue limit; its own "n" counters
  * show it).
  *

@@ -555,13 +555,9 @@ static int setup(server *sv)
 	int one = 1;
 	int64_t maxmsg = (int64_t)(cfg->max_message_bytes * 4 > (64u << 20) ? cfg->max_message_bytes * 4
 									     : (64u << 20));
-	/* messages queued per feeder connection: about 64 MiB of the largest ones (1000 small) */
-	size_t rq = ((size_t)64 << 20) / (cfg->max_message_bytes ? cfg->max_message_bytes : 1);
-	int rcvhwm = rq < 16 ? 16 : rq > 1000 ? 1000 : (int)rq;
 	for (size_t i = 0; i < cfg->n_ingest; i++) {
 		sv->ingest[i] = zmq_socket(sv->ctx, ZMQ_PULL);
 		zmq_setsockopt(sv->ingest[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
-		zmq_setsockopt(sv->ingest[i], ZMQ_RCVHWM, &rcvhwm, sizeof(rcvhwm));
 		zmq_setsockopt(sv->ingest[i], ZMQ_LINGER, &zero, sizeof(zero));
 		if (bind_sock(sv->ingest[i], cfg->ingest[i], "ingest") < 0)
 			return -1;

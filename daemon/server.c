@@ -77,6 +77,7 @@ void server_publish_event(server *sv, const char *stream, const char *kind, cons
 	proto_msg_event(sv->buf, stream && *stream ? stream : "_", ++sv->evt[i].n, kind, -1, NULL,
 			detail);
 	daemon_zsend2(sv->pub, topic, strlen(topic), sv->buf->data, sv->buf->len);
+	sv->pub_other++;
 }
 
 int server_reject(server *sv, const char *stream, const char *detail)
@@ -163,8 +164,21 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 	if (old)
 		end_stream(sv, old, "restart", "a new stream message restarts the stream");
 	size_t open = 0;
-	for (size_t i = 0; i < sv->n_streams; i++)
+	double load = (double)desc->n_markers * desc->rate; /* engine memory and CPU grow with it */
+	for (size_t i = 0; i < sv->n_streams; i++) {
 		open += !sv->streams[i]->closing;
+		if (!sv->streams[i]->closing)
+			load += (double)sv->streams[i]->n_markers * sv->streams[i]->rate;
+	}
+	if (open < sv->cfg->cfg.max_streams && !(load <= sv->cfg->cfg.max_marker_rate)) {
+		char d[240];
+		snprintf(d, sizeof(d), "stream: %zu markers at %g Hz would make %g marker-samples/s "
+			 "over the open streams, the limit is %g (limits.max_marker_rate)",
+			 desc->n_markers, desc->rate, load, sv->cfg->cfg.max_marker_rate);
+		server_reject(sv, name, d);
+		proto_stream_desc_destroy(&desc);
+		return;
+	}
 	if (open >= sv->cfg->cfg.max_streams) {
 		char d[200];
 		snprintf(d, sizeof(d), "stream: %zu streams are open, the limit is %zu", open,
@@ -388,12 +402,15 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 
 /* Ingest outruns this thread (a full batch was waiting): the streams it runs that had more than
  * one frame in the batch move to worker threads, so parsing and publishing (here) and their
- * engines (there) run in parallel. A stream paced in real time has one frame in a batch or none. */
+ * engines (there) run in parallel. A stream paced in real time has one frame in a batch or none.
+ * A big stream (SERVER_OFFLOAD_MARKERS markers or more) in a full batch moves even with one frame:
+ * many of them sent in turn would otherwise keep every engine here (bench/overload). */
 static void offload(server *sv)
 {
 	for (size_t i = 0; i < sv->n_streams; i++) {
 		dstream *s = sv->streams[i];
-		if (s->worker != WORKER_IO || s->closing || s->batch != sv->batch || s->batch_n < 2)
+		if (s->worker != WORKER_IO || s->closing || s->batch != sv->batch ||
+		    (s->batch_n < 2 && s->n_markers < SERVER_OFFLOAD_MARKERS))
 			continue;
 		s->worker = least_loaded(sv);
 		daemon_log(LOG_INFO, "stream %s: ingest backlog, moved to worker %d", s->name, s->worker);
@@ -569,12 +586,13 @@ static int setup(server *sv)
 	}
 	sv->pub = zmq_socket(sv->ctx, ZMQ_XPUB);
 	zmq_setsockopt(sv->pub, ZMQ_XPUB_VERBOSER, &one, sizeof(one));
-	int hwm = 100000;
+	int hwm = (int)cfg->publish_hwm; /* bounds a stuck subscriber's queue (peers.h) */
 	zmq_setsockopt(sv->pub, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(sv->pub, ZMQ_LINGER, &zero, sizeof(zero));
 	if (daemon_security_server(sv->sec, sv->pub, "publish") < 0 ||
 	    bind_sock(sv->pub, cfg->publish, "publish") < 0)
 		return -1;
+	sv->peers = daemon_peers_create(sv->ctx, sv->pub, cfg->publish_hwm);
 	sv->ctl = zmq_socket(sv->ctx, ZMQ_REP);
 	zmq_setsockopt(sv->ctl, ZMQ_LINGER, &zero, sizeof(zero));
 	int64_t ctlmax = 1 << 20;
@@ -790,6 +808,7 @@ static void teardown(server *sv)
 		zmq_close(sv->ingest[i]);
 	for (size_t i = 0; i < sv->n_subs; i++)
 		zmq_close(sv->subs[i]);
+	daemon_peers_destroy(&sv->peers);
 	if (sv->pub) {
 		/* Let the flushed streams' last messages reach subscribers (bounded: exit < 2 s). */
 		int linger = 500;

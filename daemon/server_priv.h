@@ -8,6 +8,7 @@
 #include <stdint.h>
 #include <zmq.h>
 
+#include "daemon/peers.h"
 #include "daemon/server.h"
 #include "daemon/stream.h"
 #include "daemon/worker.h"
@@ -18,6 +19,7 @@
 #define SERVER_EVTOPICS_MAX 256       /* counters of events about unknown streams */
 #define SERVER_POOL_KEEP 1024        /* idle frame items kept for reuse (witem_pool) */
 #define SERVER_BATCH 64               /* ingest messages read per turn; a full one is a backlog */
+#define SERVER_OFFLOAD_MARKERS 256    /* a stream this big leaves at a backlog with one frame */
 
 typedef struct sub_entry {
 	char *prefix;
@@ -53,6 +55,8 @@ typedef struct server {
 	uint64_t stats_n;
 	uint64_t rejected_unrouted;   /* rejected messages that named no known stream */
 	uint64_t published, pub_failed;
+	uint64_t pub_other;           /* stats and events published from this thread */
+	daemon_peers *peers;          /* publish-socket connections, stalls (NULL: not watched) */
 	double started, next_stats, next_watchdog;
 	int ctl_waiting;              /* a control request is with a worker */
 	int quitting, workers_done;

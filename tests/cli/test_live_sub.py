@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """mocap-sub against the real mocapd.
 - missed-message report: two recorders of frame.m whose output pipes are not read during a burst
-  of 150000 frames (so they cannot keep up; the daemon queues 100000 per subscriber): the default (unlimited receive queue) misses nothing
+  of 150000 frames (so they cannot keep up; the daemon is told to queue 100000 per subscriber,
+  limits.publish_hwm, the value before publish_hwm existed: a burst of 150000 overflows it only for a reader whose own
+  queue is bounded): the default (unlimited receive queue) misses nothing
   and gets all 150100 live frames; --hwm 100 misses some, and its report line
   "mocap-sub: frame.m: M of N messages missed" has N = 150100 and M = N - lines received exactly;
 - SIGINT while recording to -o FILE: exit 0, the file ends with a complete line, every line parses;
@@ -163,7 +165,9 @@ def small(d):
     C.check(r.returncode == 0 and r.stdout == b"" and el >= 0.5, "--duration 0.5: exit 0 after %.2f s" % el)
 
 
-d = Daemon()
+# the default publish_hwm (10000) could drop for the slow reader on a loaded host before its own
+# unlimited queue takes the messages; this test is about mocap-sub's queue (the daemon's as it was before)
+d = Daemon({"limits": {"publish_hwm": 100000}})
 try:
     missed(d)
     sigint(d)

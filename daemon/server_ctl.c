@@ -14,6 +14,7 @@
 #include "daemon/log.h"
 #include "daemon/server_priv.h"
 #include "daemon/zsend.h"
+#include "proto/ctlreq.h"
 #include "proto/msg.h"
 
 void server_ctl_reply(server *sv, const char *json, size_t len)
@@ -67,23 +68,15 @@ void server_ctl_request(server *sv)
 		zmq_msg_init(&m);
 		zmq_msg_recv(&m, sv->ctl, 0);
 	}
-	json_error_t je;
-	json_t *req = json_loadb(zmq_msg_data(&m), zmq_msg_size(&m), JSON_REJECT_DUPLICATES, &je);
-	zmq_msg_close(&m);
 	char err[300];
-	if (!req || !json_is_object(req)) {
-		snprintf(err, sizeof(err), "request: not a JSON object%s%s", req ? "" : ": ", req ? "" : je.text);
-		json_decref(req);
+	proto_ctl_req r;
+	json_t *req = proto_ctl_request_parse(zmq_msg_data(&m), zmq_msg_size(&m), &r, err, sizeof(err));
+	zmq_msg_close(&m);
+	if (!req) {
 		reply_error(sv, err);
 		return;
 	}
-	const char *cmd = json_string_value(json_object_get(req, "cmd"));
-	if (!cmd) {
-		json_decref(req);
-		reply_error(sv, "cmd: missing or not a string");
-		return;
-	}
-	if (strcmp(cmd, "status") == 0) {
+	if (r.cmd == PROTO_CTL_STATUS) {
 		size_t open = 0;
 		for (size_t i = 0; i < sv->n_streams; i++)
 			open += !sv->streams[i]->closing;
@@ -99,7 +92,7 @@ void server_ctl_request(server *sv)
 		json_decref(req);
 		return;
 	}
-	if (strcmp(cmd, "streams") == 0) {
+	if (r.cmd == PROTO_CTL_STREAMS) {
 		json_t *arr = json_array();
 		for (size_t i = 0; i < sv->n_streams; i++)
 			if (!sv->streams[i]->closing)
@@ -108,7 +101,7 @@ void server_ctl_request(server *sv)
 		json_decref(req);
 		return;
 	}
-	if (strcmp(cmd, "config") == 0 && !json_object_get(req, "stream")) {
+	if (r.cmd == PROTO_CTL_CONFIG_ALL) {
 		proto_jsonw_reset(sv->buf);
 		proto_config_dump(&sv->cfg->cfg, sv->buf);
 		json_t *c = json_loadb(sv->buf->data, sv->buf->len, 0, NULL);
@@ -116,13 +109,10 @@ void server_ctl_request(server *sv)
 		json_decref(req);
 		return;
 	}
-	if (strcmp(cmd, "config") == 0 || strcmp(cmd, "reset") == 0 || strcmp(cmd, "profile") == 0 ||
-	    strcmp(cmd, "suggest") == 0) {
-		const char *name = json_string_value(json_object_get(req, "stream"));
-		dstream *s = name ? server_find(sv, name) : NULL;
+	{ /* a per-stream command: the stream's worker answers */
+		dstream *s = server_find(sv, r.stream);
 		if (!s) {
-			snprintf(err, sizeof(err), "stream: %s%.100s%s", name ? "no stream '" : "missing",
-				 name ? name : "", name ? "'" : "");
+			snprintf(err, sizeof(err), "stream: no stream '%.100s'", r.stream);
 			json_decref(req);
 			reply_error(sv, err);
 			return;
@@ -140,12 +130,7 @@ void server_ctl_request(server *sv)
 		sv->ctl_waiting = 1;
 		if (server_send_item(sv, s->worker, it) < 0)
 			reply_error(sv, "internal: worker queue");
-		return;
 	}
-	snprintf(err, sizeof(err), "cmd: unknown command '%.40s' (status, streams, config, reset, profile, suggest)",
-		 cmd);
-	json_decref(req);
-	reply_error(sv, err);
 }
 
 /* ---- subscriptions ---- */

@@ -1,7 +1,7 @@
 # proto/: wire protocol encode/decode and the shared config file, used by daemon and clients.
 fs = import('fs')
 proto_sources = []
-foreach f : ['jsonw.c', 'msg.c', 'streamenc.c', 'columns.c', 'config.c', 'decode.c', 'fastframe.c', 'suggest.c', 'seqgap.c']
+foreach f : ['jsonw.c', 'msg.c', 'streamenc.c', 'columns.c', 'config.c', 'decode.c', 'fastframe.c', 'suggest.c', 'seqgap.c', 'ctlreq.c']
   if fs.exists(f)
     proto_sources += files(f)
   endif

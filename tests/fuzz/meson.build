@@ -1,29 +1,43 @@
 # tests/fuzz/: libFuzzer harnesses (LLVMFuzzerTestOneInput). Every build runs each harness once
-# over its seed corpus through driver.c (any compiler, seconds); -Dfuzz=true (clang) also builds
-# the libFuzzer binaries and a benchmark target per harness that runs a campaign
-# (FUZZ_SECONDS, default 60, each): meson test -C build-fuzz --benchmark --suite fuzz.
+# over its committed corpus (hand-made seeds and regression inputs) through driver.c (any
+# compiler, seconds); -Dfuzz=true (clang-14, bench/README.md "Fuzzing") also builds the libFuzzer
+# binaries and the campaign benchmarks (tools/fuzz.sh: each harness to 10 M execs or 20 min,
+# whichever first): meson test -C build-fuzz --benchmark --verbose fuzz-campaign.
+web_src = meson.project_source_root() / 'client' / 'web'
 fuzz_harnesses = {
-  'frame_diff' : 'fuzz_frame_diff.c',
-  'ingest' : 'fuzz_ingest.c',
-  'config' : 'fuzz_config.c',
-  'formats' : 'fuzz_formats.c',
+  'frame_diff' : ['fuzz_frame_diff.c'],
+  'ingest' : ['fuzz_ingest.c'],
+  'config' : ['fuzz_config.c'],
+  'ctl' : ['fuzz_ctl.c'],
+  'web' : ['fuzz_web.c', web_src / 'web_client.c', web_src / 'web_origin.c'],
+  'formats' : ['fuzz_formats.c'],
+  'xdf' : ['fuzz_xdf.c'],
 }
+fuzz_sh = find_program(meson.project_source_root() / 'tools' / 'fuzz.sh')
+fuzz_bins = []
 foreach name, src : fuzz_harnesses
   corpus = meson.current_source_dir() / 'corpus' / name
-  drv = executable('fuzz-' + name + '-corpus', [src, 'driver.c'],
+  drv = executable('fuzz-' + name + '-corpus', src + ['driver.c'],
     include_directories : [root_inc],
     dependencies : [proto_dep, jansson_dep, m_dep])
-  test('fuzz-' + name, drv, args : [corpus], suite : ['fuzz'])
+  extra = []
+  if name == 'xdf' # the XDF fixtures and the bad-file corpus as they are (no format byte)
+    extra = [meson.current_source_dir() / '..' / 'formats' / 'xdf',
+             meson.current_source_dir() / '..' / 'formats' / 'bad']
+  endif
+  test('fuzz-' + name, drv, args : [corpus] + extra, suite : ['fuzz'])
   if get_option('fuzz')
     fz = executable('fuzz-' + name, src,
       include_directories : [root_inc],
       dependencies : [proto_dep, jansson_dep, m_dep],
       c_args : ['-fsanitize=fuzzer'], link_args : ['-fsanitize=fuzzer'])
-    work = meson.current_build_dir() / 'corpus-' + name
-    benchmark('fuzz-campaign-' + name, find_program('sh'),
-      args : ['-c', 'mkdir -p "$1" && exec "$2" -max_total_time="${FUZZ_SECONDS:-60}" ' +
-              '-print_final_stats=1 -artifact_prefix="$1/../crash-' + name + '-" "$1" "$3"',
-              'sh', work, fz.full_path(), corpus],
-      depends : fz, suite : ['fuzz'], timeout : 0)
+    fuzz_bins += fz
+    benchmark('fuzz-campaign-' + name, fuzz_sh, args : ['-C', meson.project_build_root(), name],
+      depends : [fz, client_exes['mocap-feed']], suite : ['fuzz'], env : test_env, timeout : 0)
   endif
 endforeach
+if get_option('fuzz')
+  benchmark('fuzz-campaign', fuzz_sh, args : ['-C', meson.project_build_root()],
+    depends : fuzz_bins + [client_exes['mocap-feed']], suite : ['fuzz'], env : test_env,
+    timeout : 0)
+endif

@@ -12,6 +12,10 @@
 #include <stdint.h>
 #include <stdlib.h>
 
+#ifndef CMPLX /* clang 14 with glibc has no CMPLX (C11 7.3.9.3); finite parts only here */
+#define CMPLX(x, y) ((double complex)((double)(x) + (double)(y) * I))
+#endif
+
 #include "dsp/sdft.h"
 
 static inline long double ref_w(dsp_window win, size_t m, size_t n)

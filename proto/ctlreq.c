@@ -6,6 +6,9 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "dsp/classes.h"
+#include "proto/decode.h"
+
 static json_t *fail(json_t *req, char *err, size_t errlen, const char *fmt, ...)
 	__attribute__((format(printf, 4, 5)));
 
@@ -16,9 +19,26 @@ static json_t *fail(json_t *req, char *err, size_t errlen, const char *fmt, ...)
 		va_start(ap, fmt);
 		vsnprintf(err, errlen, fmt, ap);
 		va_end(ap);
+		/* one line, printable: the text may quote what the client sent */
+		for (char *p = err; *p; p++)
+			if ((unsigned char)*p < 0x20 || *p == 0x7f)
+				*p = '?';
 	}
 	json_decref(req);
 	return NULL;
+}
+
+/* 1..max-1 bytes, no control character: what a marker or class name can be (proto/decode.c,
+ * proto/config.c), so a reply that quotes it stays one line */
+static int name_ok(const char *s, size_t max)
+{
+	size_t n = strlen(s);
+	if (n == 0 || n >= max)
+		return 0;
+	for (size_t i = 0; i < n; i++)
+		if ((unsigned char)s[i] < 0x20 || s[i] == 0x7f)
+			return 0;
+	return 1;
 }
 
 static const struct {
@@ -59,10 +79,15 @@ json_t *proto_ctl_request_parse(const char *data, size_t len, proto_ctl_req *r, 
 	}
 	if (!(r->stream = json_string_value(js)))
 		return fail(req, err, errlen, "stream: missing");
+	if (!proto_stream_name_ok(r->stream))
+		return fail(req, err, errlen, "stream: '%.63s' is not a stream name (1..63 of A-Za-z0-9_-)",
+			    r->stream);
 	if (r->cmd != PROTO_CTL_CONFIG)
 		return req;
 	if (!(r->marker = json_string_value(json_object_get(req, "marker"))))
 		return fail(req, err, errlen, "marker: missing");
+	if (!name_ok(r->marker, PROTO_STREAM_NAME_MAX))
+		return fail(req, err, errlen, "marker: expected a name of 1..63 bytes without control characters");
 	json_t *jc = json_object_get(req, "cutoff_hz");
 	json_t *jk = json_object_get(req, "class");
 	if (jc) {
@@ -73,5 +98,8 @@ json_t *proto_ctl_request_parse(const char *data, size_t len, proto_ctl_req *r, 
 	}
 	if (jk && !(r->cls = json_string_value(jk)))
 		return fail(req, err, errlen, "class: must be a string");
+	if (r->cls && !name_ok(r->cls, DSP_CLASS_NAME_MAX))
+		return fail(req, err, errlen, "class: expected a name of 1..%d bytes without control characters",
+			    DSP_CLASS_NAME_MAX - 1);
 	return req;
 }

@@ -32,9 +32,11 @@ typedef struct proto_ctl_req {
 
 /* Parse one request of len bytes (need not be NUL-terminated): a JSON object (duplicate keys
  * rejected) with "cmd" one of status, streams, config, reset, profile, suggest; "stream" a
- * string for every command but status, streams and the bare config; for config of a marker,
- * "marker" a string, "class" a string and "cutoff_hz" a finite number > 0 when present (either
- * may be left out: a get). Returns a new reference (caller json_decref's it) and fills *r, or
+ * stream name (proto_stream_name_ok) for every command but status, streams and the bare config;
+ * for config of a marker, "marker" a name of 1..63 bytes, "class" one of 1..31 bytes (neither
+ * with control characters, as the stream message and the config file allow) and "cutoff_hz" a
+ * finite number > 0 when present (either may be left out: a get). The error is printable: a
+ * control character it would quote is written '?'. Returns a new reference (caller json_decref's it) and fills *r, or
  * NULL with a one-line error in err (errlen bytes). */
 json_t *proto_ctl_request_parse(const char *data, size_t len, proto_ctl_req *r, char *err,
 				size_t errlen);

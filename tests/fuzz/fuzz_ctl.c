@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "proto/ctlreq.h"
+#include "proto/decode.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -18,14 +19,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	proto_ctl_req r;
 	json_t *req = proto_ctl_request_parse((const char *)data, size, &r, err, sizeof(err));
 	if (!req) {
-		if (!err[0] || strchr(err, '\n'))
-			abort(); /* every refusal: one line, never empty */
+		for (const char *p = err; *p; p++)
+			if ((unsigned char)*p < 0x20 || *p == 0x7f)
+				abort(); /* found by this harness: an unknown command was quoted raw */
+		if (!err[0])
+			abort(); /* every refusal: one printable line, never empty */
 		return 0;
 	}
 	if (r.cmd < PROTO_CTL_STATUS || r.cmd > PROTO_CTL_SUGGEST)
 		abort();
 	int per_stream = r.cmd != PROTO_CTL_STATUS && r.cmd != PROTO_CTL_STREAMS &&
 			 r.cmd != PROTO_CTL_CONFIG_ALL;
+	if (r.stream && !proto_stream_name_ok(r.stream))
+		abort(); /* the daemon quotes it in "no stream '...'" */
 	if (per_stream != (r.stream != NULL) || (r.cmd == PROTO_CTL_CONFIG) != (r.marker != NULL))
 		abort();
 	if (r.has_cutoff && !(r.cutoff_hz > 0 && isfinite(r.cutoff_hz)))

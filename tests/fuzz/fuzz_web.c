@@ -32,7 +32,14 @@ static void one_message(const uint8_t *msg, size_t len, size_t frag)
 	web_origin_parse(tab->rx, &o);
 	web_req r;
 	char err[400];
-	if (web_req_parse(tab->rx, tab->rx_len, &r, err, sizeof(err)) == 0) {
+	err[0] = 0;
+	if (web_req_parse(tab->rx, tab->rx_len, &r, err, sizeof(err)) < 0) {
+		for (const char *p = err; *p; p++)
+			if ((unsigned char)*p < 0x20)
+				abort(); /* the error goes to the tab as one line */
+		if (!err[0])
+			abort();
+	} else {
 		if (r.kind == WEB_REQ_SUB) {
 			memcpy(tab->subs, r.subs, r.n_subs * sizeof(r.subs[0]));
 			tab->n_subs = r.n_subs;

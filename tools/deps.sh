@@ -5,8 +5,12 @@ set -eu
 PKGS="gcc libc6-dev pkg-config meson ninja-build libzmq3-dev libfftw3-dev libjansson-dev
 libsystemd-dev scdoc python3 python3-numpy python3-scipy python3-jsonschema python3-zmq
 libwebsockets-dev chromium"
+# --fuzz: also clang-14 and libFuzzer for the -Dfuzz=true build (tests/fuzz, tools/fuzz.sh); the
+# normal build and the suite do not need them
+FUZZ_PKGS=""
+[ "${1:-}" = "--fuzz" ] && FUZZ_PKGS="clang-14 libfuzzer-14-dev libclang-rt-14-dev"
 missing=""
-for p in $PKGS; do
+for p in $PKGS $FUZZ_PKGS; do
 	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
 		missing="$missing $p"
 	fi

@@ -48,6 +48,13 @@ try:
               d.call({"cmd": "config", "stream": "zz", "marker": "RightHand", "cutoff_hz": 1}),
               d.call({"cmd": "bogus"}), d.call({"nocmd": 1})):
         check(not e["ok"] and e["error"], "error reply: %s" % e["error"])
+    # what an error quotes stays one printable line (a newline in "cmd" once split it: fuzz-ctl)
+    for req, want in (({"cmd": "co\nfig"}, "cmd: unknown command 'co?fig'"),
+                      ({"cmd": "reset", "stream": "a\nb"}, "stream: 'a?b' is not a stream name"),
+                      ({"cmd": "config", "stream": "c1", "marker": "Right\u0007Hand"},
+                       "marker: expected a name of 1..63 bytes without control characters")):
+        e = d.call(req)
+        check(not e["ok"] and e["error"].startswith(want), "one-line error: %r" % e["error"])
     r = d.call({"cmd": "profile", "stream": "c1"})
     check(r["ok"] and len(r["markers"]) == 3 and all(m["region2_rms_mm"] is not None for m in r["markers"]),
           "profile: region-2 RMS per marker %s" % [round(m["region2_rms_mm"] or -1, 6) for m in r["markers"]])

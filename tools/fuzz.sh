@@ -7,6 +7,8 @@
 #   tools/fuzz.sh [-C BUILD] [--runs N] [--max-time S] [--out DIR] [--no-per-file] [HARNESS...]
 #
 # After formats and xdf it prints the edges their final corpus reaches in each formats/ file.
+# FUZZ_RUNS, FUZZ_MAX_TIME and FUZZ_OUT set the defaults of --runs, --max-time and --out (for the
+# meson benchmarks, which pass only -C).
 #
 # Corpora: DIR/<harness> keeps what libFuzzer adds (a second campaign goes on from there); it is
 # seeded at each start from tests/fuzz/corpus/<harness> (committed: hand-made seeds and
@@ -19,9 +21,9 @@
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-fuzz"
-runs=10000000
-maxt=1200
-out=""
+runs=${FUZZ_RUNS:-10000000}
+maxt=${FUZZ_MAX_TIME:-1200}
+out=${FUZZ_OUT:-}
 per_file=1
 while [ $# -gt 0 ]; do
 	case "$1" in
@@ -30,7 +32,7 @@ while [ $# -gt 0 ]; do
 	--max-time) maxt=$2; shift 2 ;;
 	--out) out=$2; shift 2 ;;
 	--no-per-file) per_file=""; shift ;;
-	-h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+	-h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
 	-*) echo "fuzz.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
 	*) break ;;
 	esac

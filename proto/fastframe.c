@@ -66,6 +66,12 @@ static int num(scan *s, double *v)
 	} else {
 		return 0;
 	}
+	/* an integer of more than 18 digits may be beyond jansson's json_int_t, which the full
+	 * decoder refuses ("too big integer"): let it decide (found by fuzz-frame_diff: a "t" of
+	 * 57 digits was accepted here and refused there) */
+	int integer = q >= s->end || (*q != '.' && *q != 'e' && *q != 'E');
+	if (integer && q - b - (*b == '-') > 18)
+		return 0;
 	if (q < s->end && *q == '.') {
 		q++;
 		if (q >= s->end || *q < '0' || *q > '9')

@@ -123,6 +123,9 @@ int main(void)
 		"{\"type\":\"frame\",\"v\":1,\"stream\":\"s1\",\"seq\":0,\"t\":\"a\",\"pos\":[null]}",
 		"{\"type\":\"frame\",\"v\":1,\"stream\":\"\",\"seq\":0,\"pos\":[null]}",
 		"{\"type\":\"frame\",\"v\":1,\"seq\":0,\"pos\":[null]}",
+		/* an integer beyond json_int_t, which jansson refuses (found by fuzz-frame_diff) */
+		"{\"type\":\"frame\",\"v\":1,\"stream\":\"s1\",\"seq\":0,\"t\":4222222222222222222222,\"pos\":[null]}",
+		"{\"type\":\"frame\",\"v\":1,\"stream\":\"s1\",\"seq\":0,\"t\":-9999999999999999999,\"pos\":[null]}",
 	};
 	int wrong = 0;
 	for (size_t i = 0; i < sizeof(decline) / sizeof(decline[0]); i++) {

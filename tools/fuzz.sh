@@ -108,7 +108,7 @@ seed_dir() { # harness -> fills $out/seeds-<harness>
 # are not counted), so that every reader is seen to be reached
 cover() {
 	ASAN_OPTIONS=detect_leaks=0 "$build/tests/fuzz/fuzz-$1" -runs=0 -print_coverage=1 \
-		"$out/$1" > "$out/$1.cov" 2>&1 || true
+		"$out/$1" "$out/seeds-$1" "$root/tests/fuzz/corpus/$1" > "$out/$1.cov" 2>&1 || true
 	grep '^COVERED_FUNC:' "$out/$1.cov" | grep '/formats/' | awk '{
 		split($5, e, "/"); f = $NF; sub(/:[0-9]+$/, "", f); sub(/.*\/formats\//, "formats/", f)
 		cov[f] += e[1]; tot[f] += e[2]; fn[f]++ }

@@ -21,7 +21,7 @@ every marker.
 
 The receive queue is unlimited by default, so a recorder that falls behind for a
 while (a slow disk, a paused pipe) loses nothing as long as the daemon's own queue of
-*limits.publish_hwm* (default 10000) messages per subscriber is not exceeded. Output is flushed whenever no message is
+*limits.publish_hwm* (default 100000) messages per subscriber is not exceeded. Output is flushed whenever no message is
 waiting, so a live reader sees every line at once.
 
 With *-o* _FILE_ (NDJSON or CSV) every line reaches the file as it is written (one

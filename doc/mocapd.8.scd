@@ -79,7 +79,7 @@ Bad input never stops the daemon: a refused message is counted and answered with
 A stream that sends nothing for *idle_timeout_s* seconds (default 10) is ended, as if
 it had sent *end*: the settled tail is flushed and an *end* event published.
 
-The publish socket queues up to *limits.publish_hwm* (default 10000) messages per
+The publish socket queues up to *limits.publish_hwm* (default 100000) messages per
 subscriber; a subscriber that falls further behind loses messages (it sees gaps in *n*).
 Subscribers that stop reading are named, once a second, in the stats message's
 *subscribers* (with an upper bound of what each missed), and each holds at most that many

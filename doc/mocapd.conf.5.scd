@@ -208,7 +208,7 @@ a marker's class: *markers.*_NAME_*.class*, then the ingest stream message's
 	go beyond it is rejected. Engine memory and CPU grow with it (about 41 kB per
 	marker at 120 Hz with the default window).
 
-*limits.publish_hwm* (integer 1 to 2^24; default 10000)
+*limits.publish_hwm* (integer 1 to 2^24; default 100000)
 	Messages queued in the daemon per subscriber; what does not fit is dropped for
 	that subscriber (its "n" counters show the gap). Bounds the daemon's memory under
 	subscribers that stop reading to subscribers x publish_hwm x (largest published

@@ -608,7 +608,7 @@ void proto_config_defaults(proto_config *cfg)
 	cfg->max_message_bytes = 1048576;
 	cfg->max_streams = 64;
 	cfg->max_markers = 1024;
-	cfg->publish_hwm = 10000;
+	cfg->publish_hwm = 100000;
 	cfg->max_marker_rate = 2e6;
 	dsp_engine_config_defaults(&cfg->engine);
 	cfg->engine.n_overrides = 0;

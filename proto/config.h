@@ -31,7 +31,7 @@ typedef struct proto_config {
 	size_t max_streams;         /* concurrent streams (64) */
 	size_t max_markers;         /* markers per stream (1024) */
 	double max_marker_rate;     /* sum of markers x rate (Hz) over open streams (2e6) */
-	size_t publish_hwm;         /* messages queued per subscriber, then dropped for it (10000) */
+	size_t publish_hwm;         /* messages queued per subscriber, then dropped for it (100000) */
 	/* Engine settings (filter, classes, sdft, settled, gaps, output). engine.overrides points
 	 * into markers below and engine.n_overrides == n_markers: valid while this config lives and
 	 * is not reloaded. */

@@ -133,7 +133,8 @@ def wait_connected(d, n, limit=30):
 
 
 def run_stuck(a, n_stuck, log):
-    cfg = {'idle_timeout_s': 600}
+    # publish_hwm 10000 (the default is 100000): the bound below is stated for this value
+    cfg = {'idle_timeout_s': 600, 'limits': {'publish_hwm': 10000}}
     d = Daemon(a.mocapd, cfg, log)
     hwm = d.call({'cmd': 'config'})['config']['limits']['publish_hwm']
     tmp = tempfile.mkdtemp(prefix='overload-stuck-')

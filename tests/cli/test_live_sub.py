@@ -2,7 +2,7 @@
 """mocap-sub against the real mocapd.
 - missed-message report: two recorders of frame.m whose output pipes are not read during a burst
   of 150000 frames (so they cannot keep up; the daemon is told to queue 100000 per subscriber,
-  limits.publish_hwm, the value before publish_hwm existed: a burst of 150000 overflows it only for a reader whose own
+  limits.publish_hwm, its default: a burst of 150000 overflows it only for a reader whose own
   queue is bounded): the default (unlimited receive queue) misses nothing
   and gets all 150100 live frames; --hwm 100 misses some, and its report line
   "mocap-sub: frame.m: M of N messages missed" has N = 150100 and M = N - lines received exactly;
@@ -165,8 +165,7 @@ def small(d):
     C.check(r.returncode == 0 and r.stdout == b"" and el >= 0.5, "--duration 0.5: exit 0 after %.2f s" % el)
 
 
-# the default publish_hwm (10000) could drop for the slow reader on a loaded host before its own
-# unlimited queue takes the messages; this test is about mocap-sub's queue (the daemon's as it was before)
+# this test is about mocap-sub's queue: the daemon's is the default's, stated here
 d = Daemon({"limits": {"publish_hwm": 100000}})
 try:
     missed(d)

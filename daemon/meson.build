@@ -1,8 +1,8 @@
 # daemon/: mocapd.
 mocapd_exe = executable('mocapd',
   files('main.c', 'server.c', 'server_out.c', 'server_ctl.c', 'server_priv.c', 'worker.c', 'stream.c', 'log.c', 'zsend.c', 'recent.c',
-        'notify.c', 'restart.c', 'security.c', 'zap.c'),
+        'notify.c', 'restart.c', 'security.c'),
   include_directories : [root_inc, build_inc],
-  dependencies : [proto_dep, dsp_dep, jansson_dep, zmq_dep, thread_dep, m_dep, systemd_dep],
+  dependencies : [net_dep, proto_dep, dsp_dep, jansson_dep, zmq_dep, thread_dep, m_dep, systemd_dep],
   install : true,
   install_dir : get_option('sbindir'))

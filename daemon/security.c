@@ -1,7 +1,6 @@
-/* daemon/security.c — see security.h. Control roles: `read` may make every request that changes
- * nothing (status, streams, config get, profile, suggest); `config` with `cutoff_hz` or `class`
- * (config set) and `reset` need `admin`. A refused request is answered (a REP socket must answer
- * before it can read the next request), with "ok":false naming the role it needs.
+/* daemon/security.c — see security.h: mocapd's config and sockets over the shared net/curve.h
+ * (the key files, ZAP handler and per-request role rule mocap-hub uses too), logging through
+ * daemon_log.
  */
 #include "daemon/security.h"
 
@@ -15,18 +14,13 @@
 #include "proto/keys.h"
 
 struct daemon_security {
-	daemon_zap *zap;
-	char pub[PROTO_KEY_Z85_LEN + 1], sec[PROTO_KEY_Z85_LEN + 1]; /* the daemon's pair */
-	char upstream[PROTO_KEY_Z85_LEN + 1];                         /* "" = plain upstreams */
+	net_curve *nc;
+	char upstream[PROTO_KEY_Z85_LEN + 1]; /* "" = plain upstreams */
 };
 
 static int check_one(const proto_config *cfg, const char *what, const char *ep)
 {
-	if (proto_endpoint_is_local(ep) || cfg->security || cfg->insecure)
-		return 0;
-	daemon_log(LOG_ERR, "%s endpoint %s is not loopback or ipc: refusing to run it without "
-		   "\"security\" (CURVE keys) in the config, or \"insecure\": true", what, ep);
-	return -1;
+	return net_curve_check_endpoint(what, ep, cfg->security, cfg->insecure, daemon_log);
 }
 
 int daemon_security_check(const proto_config *cfg)
@@ -50,120 +44,46 @@ int daemon_security_check(const proto_config *cfg)
 	return 0;
 }
 
-/* A key path as the daemon reads it: absolute as is; relative against $CREDENTIALS_DIRECTORY
- * when set (systemd LoadCredential=), else against the config file's directory. */
-static void resolve(const char *path, const char *config_path, char *out, size_t cap)
-{
-	const char *cred = getenv("CREDENTIALS_DIRECTORY");
-	const char *slash = config_path ? strrchr(config_path, '/') : NULL;
-	if (path[0] == '/')
-		snprintf(out, cap, "%s", path);
-	else if (cred && cred[0])
-		snprintf(out, cap, "%s/%s", cred, path);
-	else if (slash)
-		snprintf(out, cap, "%.*s/%s", (int)(slash - config_path), config_path, path);
-	else
-		snprintf(out, cap, "%s", path);
-}
-
 int daemon_security_open(void *ctx, const proto_config *cfg, const char *config_path,
 			 daemon_security **out)
 {
 	*out = NULL;
 	if (!cfg->security)
 		return 0;
-	if (!zmq_has("curve")) {
-		daemon_log(LOG_ERR, "security: this libzmq has no CURVE support (zmq_has(\"curve\") is 0)");
-		return -1;
-	}
 	daemon_security *ds = calloc(1, sizeof(*ds));
-	proto_keys keys = { 0, NULL };
-	char path[PROTO_KEYPATH_MAX + 4200], err[1200];
 	if (!ds) {
 		daemon_log(LOG_ERR, "security: out of memory");
 		return -1;
 	}
-	resolve(cfg->server_key, config_path, path, sizeof(path));
-	if (proto_keypair_load(path, ds->pub, ds->sec, err, sizeof(err)) < 0)
-		goto fail;
-	resolve(cfg->clients, config_path, path, sizeof(path));
-	if (proto_keys_load(&keys, path, err, sizeof(err)) < 0)
-		goto fail;
-	if (cfg->upstream_key[0]) {
-		resolve(cfg->upstream_key, config_path, path, sizeof(path));
-		if (proto_keypair_load(path, ds->upstream, NULL, err, sizeof(err)) < 0)
-			goto fail;
-	}
-	size_t n = keys.n;
-	if (!(ds->zap = daemon_zap_create(ctx, &keys))) {
+	if (net_curve_open(ctx, cfg->server_key, cfg->clients, config_path, daemon_log, &ds->nc) < 0 ||
+	    (cfg->upstream_key[0] &&
+	     net_curve_load_public(ds->nc, cfg->upstream_key, config_path, ds->upstream) < 0)) {
 		daemon_security_destroy(&ds);
 		return -1;
 	}
-	daemon_log(LOG_NOTICE, "security: CURVE on every socket, server key %.8s..., %zu client key(s)",
-		   ds->pub, n);
 	*out = ds;
 	return 0;
-fail:
-	daemon_log(LOG_ERR, "security: %s", err);
-	proto_keys_free(&keys);
-	daemon_security_destroy(&ds);
-	return -1;
 }
 
 int daemon_security_server(daemon_security *ds, void *sock, const char *domain)
 {
-	if (!ds)
-		return 0;
-	int one = 1;
-	if (zmq_setsockopt(sock, ZMQ_CURVE_SERVER, &one, sizeof(one)) < 0 ||
-	    zmq_setsockopt(sock, ZMQ_CURVE_SECRETKEY, ds->sec, PROTO_KEY_Z85_LEN) < 0 ||
-	    zmq_setsockopt(sock, ZMQ_ZAP_DOMAIN, domain, strlen(domain)) < 0) {
-		daemon_log(LOG_ERR, "security: %s socket: %s", domain, zmq_strerror(zmq_errno()));
-		return -1;
-	}
-	return daemon_zap_watch(ds->zap, sock, domain);
+	return ds ? net_curve_server(ds->nc, sock, domain) : 0;
 }
 
 int daemon_security_upstream(daemon_security *ds, void *sock)
 {
-	if (!ds || !ds->upstream[0])
-		return 0;
-	if (zmq_setsockopt(sock, ZMQ_CURVE_SERVERKEY, ds->upstream, PROTO_KEY_Z85_LEN) < 0 ||
-	    zmq_setsockopt(sock, ZMQ_CURVE_PUBLICKEY, ds->pub, PROTO_KEY_Z85_LEN) < 0 ||
-	    zmq_setsockopt(sock, ZMQ_CURVE_SECRETKEY, ds->sec, PROTO_KEY_Z85_LEN) < 0) {
-		daemon_log(LOG_ERR, "security: subscribe socket: %s", zmq_strerror(zmq_errno()));
-		return -1;
-	}
-	return 0;
+	return ds ? net_curve_client(ds->nc, sock, ds->upstream, "subscribe") : 0;
 }
 
 int daemon_security_start(daemon_security *ds)
 {
-	return ds ? daemon_zap_start(ds->zap) : 0;
+	return ds ? net_curve_start(ds->nc) : 0;
 }
 
 int daemon_security_ctl_check(daemon_security *ds, zmq_msg_t *m, const json_t *req, char *err,
 			      size_t errlen)
 {
-	if (!ds)
-		return 0;
-	const char *role = zmq_msg_gets(m, "User-Id");
-	const char *cmd = json_string_value(json_object_get(req, "cmd"));
-	if (!cmd || (role && strcmp(role, "admin") == 0))
-		return 0;
-	int writes = strcmp(cmd, "reset") == 0 ||
-		     (strcmp(cmd, "config") == 0 &&
-		      (json_object_get(req, "cutoff_hz") || json_object_get(req, "class")));
-	if (!writes)
-		return 0;
-	const char *what = strcmp(cmd, "reset") == 0 ? "reset" : "config set";
-	snprintf(err, errlen, "cmd: '%s' needs the admin role (this key has the %s role)", what,
-		 role ? role : "no");
-	const char *peer = zmq_msg_gets(m, "Peer-Address"), *key = zmq_msg_gets(m, "X-Key");
-	char d[64];
-	snprintf(d, sizeof(d), "'%s' needs the admin role", what);
-	daemon_zap_refuse(ds->zap, ZAP_REQUEST_ROLE, "control", peer ? peer : "", key ? key : "", d);
-	return -EPERM;
+	return ds ? net_curve_ctl_check(ds->nc, m, req, err, errlen) : 0;
 }
 
 void daemon_security_stats(daemon_security *ds, proto_jsonw *w)
@@ -171,20 +91,20 @@ void daemon_security_stats(daemon_security *ds, proto_jsonw *w)
 	if (!ds || w->len == 0 || w->data[w->len - 1] != '}')
 		return;
 	uint64_t c[ZAP_REASONS];
-	daemon_zap_counts(ds->zap, c);
+	net_curve_counts(ds->nc, c);
 	w->len--;
 	w->comma = true;
 	proto_jsonw_key(w, "refused");
 	proto_jsonw_obj_begin(w);
 	for (int r = 0; r < ZAP_REASONS; r++)
-		proto_jsonw_kv_u64(w, daemon_zap_reason_name((zap_reason)r), c[r]);
+		proto_jsonw_kv_u64(w, net_zap_reason_name((zap_reason)r), c[r]);
 	proto_jsonw_obj_end(w);
 	proto_jsonw_obj_end(w);
 }
 
 void daemon_security_counts(daemon_security *ds, uint64_t out[ZAP_REASONS])
 {
-	daemon_zap_counts(ds ? ds->zap : NULL, out);
+	net_curve_counts(ds ? ds->nc : NULL, out);
 }
 
 void daemon_security_destroy(daemon_security **dsp)
@@ -192,8 +112,7 @@ void daemon_security_destroy(daemon_security **dsp)
 	daemon_security *ds = dsp ? *dsp : NULL;
 	if (!ds)
 		return;
-	daemon_zap_destroy(&ds->zap);
-	memset(ds->sec, 0, sizeof(ds->sec));
+	net_curve_destroy(&ds->nc);
 	free(ds);
 	*dsp = NULL;
 }

@@ -1,4 +1,5 @@
-/* daemon/security.h — CURVE on mocapd's sockets (PROTOCOL.md "Security"): the start-up rule (no
+/* daemon/security.h — CURVE on mocapd's sockets (PROTOCOL.md "Security"), over net/curve.h: the
+ * start-up rule (no
  * non-local endpoint without `security` unless `insecure`), key files (relative paths resolved
  * against $CREDENTIALS_DIRECTORY when systemd set it, else against the config file's directory),
  * the CURVE server options and ZAP domain of each bound socket, CURVE client options of the
@@ -11,7 +12,7 @@
 #include <stdint.h>
 #include <zmq.h>
 
-#include "daemon/zap.h"
+#include "net/curve.h"
 #include "proto/config.h"
 
 typedef struct daemon_security daemon_security;

@@ -22,7 +22,7 @@ def main():
         text = f.read()
     missing, n = [], 0
     code = []
-    for top in ('num', 'dsp', 'formats', 'proto', 'daemon', 'hub', 'client'):
+    for top in ('num', 'dsp', 'formats', 'proto', 'net', 'daemon', 'hub', 'client'):
         for d, _, fs in os.walk(os.path.join(root, top)):
             for f in fs:
                 if f.endswith(('.c', '.h')):

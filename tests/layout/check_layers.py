@@ -2,7 +2,7 @@
 """tests/layout/check_layers.py - the house's floors (DESIGN.md section 2, doc/ARCHITECTURE.md):
 
 1. includes run downward only: a file may include its own folder and the floors below it
-      num (0)  <  dsp, formats (1)  <  proto (2)  <  daemon, hub, client (3)
+      num (0)  <  dsp, formats (1)  <  proto (2)  <  net (3)  <  daemon, hub, client (4)
    (two folders on one floor do not include each other); config.h (generated) anywhere;
 2. no include circle between two files (a header that includes, directly or not, a header that
    includes it);
@@ -16,7 +16,7 @@ import re
 import subprocess
 import sys
 
-FLOOR = {'num': 0, 'dsp': 1, 'formats': 1, 'proto': 2, 'daemon': 3, 'hub': 3, 'client': 3}
+FLOOR = {'num': 0, 'dsp': 1, 'formats': 1, 'proto': 2, 'net': 3, 'daemon': 4, 'hub': 4, 'client': 4}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 

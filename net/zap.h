@@ -1,13 +1,13 @@
-/* daemon/zap.h — mocapd's ZAP handler (ZeroMQ RFC 27) and refusal bookkeeping. A thread answers
- * the requests libzmq sends to inproc://zeromq.zap.01 for every CURVE handshake on a socket with a
+/* net/zap.h — the ZAP handler (ZeroMQ RFC 27) and refusal bookkeeping of mocapd and mocap-hub.
+ * A thread answers the requests libzmq sends to inproc://zeromq.zap.01 for every CURVE handshake on a socket with a
  * ZAP domain: the client's public key must be listed (proto/keys.h) with a role the domain admits
  * (ingest: feed, admin; publish and control: read, admin); the reply's user id is the role, which
  * control requests read back as the "User-Id" message property. The same thread reads socket
  * monitors, so clients that never reach ZAP (plain, non-CURVE clients; a wrong server key) are
  * counted too. Every refusal is counted by reason and logged once per (reason, peer, key).
  */
-#ifndef MOCAP_DAEMON_ZAP_H
-#define MOCAP_DAEMON_ZAP_H
+#ifndef MOCAP_NET_ZAP_H
+#define MOCAP_NET_ZAP_H
 
 #include <stdint.h>
 
@@ -24,30 +24,33 @@ typedef enum zap_reason {
 
 #define ZAP_WATCH_MAX 24 /* monitored sockets */
 
-typedef struct daemon_zap daemon_zap;
+/* The caller's logger (daemon_log, hub_log): net/ itself never writes a log line. */
+typedef void (*net_log_fn)(int prio, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+typedef struct net_zap net_zap;
 
 /* The stats / status name of a reason: "unknown_key", "wrong_role", ... */
-const char *daemon_zap_reason_name(zap_reason r);
+const char *net_zap_reason_name(zap_reason r);
 
-/* Bind the handler on ctx (before any CURVE socket binds). keys is taken (emptied). NULL, with
- * the reason logged, on failure. */
-daemon_zap *daemon_zap_create(void *ctx, proto_keys *keys);
+/* Bind the handler on ctx (before any CURVE socket binds). keys is taken (emptied); log is used
+ * for every line (refusals from the handler thread). NULL, with the reason logged, on failure. */
+net_zap *net_zap_create(void *ctx, proto_keys *keys, net_log_fn log);
 
 /* Watch sock's handshake failures (zmq_socket_monitor), named domain in logs. Call on the thread
- * that owns sock, before daemon_zap_start. 0 or -1 (logged). */
-int daemon_zap_watch(daemon_zap *z, void *sock, const char *domain);
+ * that owns sock, before net_zap_start. 0 or -1 (logged). */
+int net_zap_watch(net_zap *z, void *sock, const char *domain);
 
 /* Start the handler thread. 0 or -1 (logged). */
-int daemon_zap_start(daemon_zap *z);
+int net_zap_start(net_zap *z);
 
 /* Count a refusal and log it unless this (reason, peer, key) was logged before. Thread-safe. */
-void daemon_zap_refuse(daemon_zap *z, zap_reason r, const char *domain, const char *peer,
+void net_zap_refuse(net_zap *z, zap_reason r, const char *domain, const char *peer,
 		       const char *key, const char *detail);
 
 /* The refusal counters so far. Thread-safe. */
-void daemon_zap_counts(daemon_zap *z, uint64_t out[ZAP_REASONS]);
+void net_zap_counts(net_zap *z, uint64_t out[ZAP_REASONS]);
 
 /* Stop the thread, close its sockets (before the context terminates), free. NULL is fine. */
-void daemon_zap_destroy(daemon_zap **z);
+void net_zap_destroy(net_zap **z);
 
 #endif

@@ -1,4 +1,5 @@
-/* daemon/zap.c — the ZAP handler thread and refusal log (see zap.h). One thread polls the ZAP REP
+/* net/zap.c — the ZAP handler thread and refusal log (see zap.h), shared by mocapd and mocap-hub;
+ * every line goes through the caller's net_log_fn. One thread polls the ZAP REP
  * socket, one PAIR per watched socket's monitor, and a quit PAIR. A ZAP request (RFC 27: version,
  * request id, domain, address, identity, mechanism, credentials) is answered 200 with the role as
  * user id and the key's first 8 Z85 characters as the "X-Key" property, or 400. Monitors give
@@ -7,7 +8,7 @@
  * disconnection that follows the failure; a connection closed before that is read counts as
  * peer "?" (logged once per reason and socket, like any other peer).
  */
-#include "daemon/zap.h"
+#include "net/zap.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -21,7 +22,7 @@
 #include <sys/un.h>
 #include <zmq.h>
 
-#include "daemon/log.h"
+#include <syslog.h>
 
 #define ZAP_LOGGED_MAX 1024 /* distinct (reason, peer, key) logged; later ones only counted */
 #define ZAP_FDS 64          /* accepted connections remembered per watched socket */
@@ -38,13 +39,14 @@ typedef struct zap_watch {
 	size_t next_fd;
 } zap_watch;
 
-struct daemon_zap {
+struct net_zap {
 	void *ctx;                   /* borrowed */
 	void *rep;                   /* bound inproc://zeromq.zap.01; the thread's once started */
 	void *quit_rx, *quit_tx;     /* thread side, main side */
 	zap_watch watch[ZAP_WATCH_MAX];
 	size_t n_watch;
 	proto_keys keys;             /* owned */
+	net_log_fn log;              /* the caller's logger */
 	pthread_t thread;
 	int started;
 	atomic_uint_least64_t count[ZAP_REASONS];
@@ -57,7 +59,7 @@ struct daemon_zap {
 static const char *const reason_names[ZAP_REASONS] = { "unknown_key", "wrong_role", "not_curve",
 						       "bad_handshake", "request_role" };
 
-const char *daemon_zap_reason_name(zap_reason r)
+const char *net_zap_reason_name(zap_reason r)
 {
 	return r < ZAP_REASONS ? reason_names[r] : "?";
 }
@@ -71,7 +73,7 @@ static void clean(char *out, size_t cap, const char *s, size_t n)
 	out[k] = 0;
 }
 
-void daemon_zap_refuse(daemon_zap *z, zap_reason r, const char *domain, const char *peer,
+void net_zap_refuse(net_zap *z, zap_reason r, const char *domain, const char *peer,
 		       const char *key, const char *detail)
 {
 	if (!z || r >= ZAP_REASONS)
@@ -91,14 +93,14 @@ void daemon_zap_refuse(daemon_zap *z, zap_reason r, const char *domain, const ch
 		z->told_full = 1;
 	pthread_mutex_unlock(&z->lock);
 	if (fresh)
-		daemon_log(LOG_WARNING, "security: refused %s peer %s key %s: %s (%s)", domain,
+		z->log(LOG_WARNING, "security: refused %s peer %s key %s: %s (%s)", domain,
 			   peer[0] ? peer : "?", key[0] ? key : "-", detail, reason_names[r]);
 	else if (full)
-		daemon_log(LOG_WARNING, "security: more than %d refused peers; further refusals are "
+		z->log(LOG_WARNING, "security: more than %d refused peers; further refusals are "
 			   "counted in stats but not logged", ZAP_LOGGED_MAX);
 }
 
-void daemon_zap_counts(daemon_zap *z, uint64_t out[ZAP_REASONS])
+void net_zap_counts(net_zap *z, uint64_t out[ZAP_REASONS])
 {
 	for (int r = 0; r < ZAP_REASONS; r++)
 		out[r] = z ? atomic_load(&z->count[r]) : 0;
@@ -122,7 +124,7 @@ static void send_part(void *s, const void *p, size_t n, int more)
 	zmq_send(s, p, n, more ? ZMQ_SNDMORE : 0);
 }
 
-static void zap_request(daemon_zap *z)
+static void zap_request(net_zap *z)
 {
 	zmq_msg_t part[8];
 	int n = 0, more = 1;
@@ -152,7 +154,7 @@ static void zap_request(daemon_zap *z)
 	const char *status = "400", *text = "refused";
 	const char *user = "";
 	if (n < 7 || strcmp(mech, "CURVE") != 0 || zmq_msg_size(&part[6]) != PROTO_KEY_BYTES) {
-		daemon_zap_refuse(z, ZAP_NOT_CURVE, domain, peer, "", "not a CURVE client");
+		net_zap_refuse(z, ZAP_NOT_CURVE, domain, peer, "", "not a CURVE client");
 	} else {
 		const uint8_t *k = zmq_msg_data(&part[6]);
 		char z85[PROTO_KEY_Z85_LEN + 1];
@@ -160,12 +162,12 @@ static void zap_request(daemon_zap *z)
 		memcpy(key8, z85, 8);
 		const proto_key_entry *e = proto_keys_find(&z->keys, k);
 		if (!e) {
-			daemon_zap_refuse(z, ZAP_UNKNOWN_KEY, domain, peer, key8, "key not in the client list");
+			net_zap_refuse(z, ZAP_UNKNOWN_KEY, domain, peer, key8, "key not in the client list");
 		} else if (!role_admits(domain, e->role)) {
 			char d[96];
 			snprintf(d, sizeof(d), "role %s may not use the %s socket", proto_role_name(e->role),
 				 domain);
-			daemon_zap_refuse(z, ZAP_WRONG_ROLE, domain, peer, key8, d);
+			net_zap_refuse(z, ZAP_WRONG_ROLE, domain, peer, key8, d);
 		} else {
 			status = "200";
 			text = "OK";
@@ -224,7 +226,7 @@ static void peer_of_fd(int fd, char *out, size_t cap)
 	}
 }
 
-static void monitor_event(daemon_zap *z, zap_watch *w)
+static void monitor_event(net_zap *z, zap_watch *w)
 {
 	zmq_msg_t a, b;
 	zmq_msg_init(&a);
@@ -265,7 +267,7 @@ static void monitor_event(daemon_zap *z, zap_watch *w)
 		if (w->pending) {
 			zap_reason r = (zap_reason)(w->pending - 1);
 			w->pending = 0;
-			daemon_zap_refuse(z, r, w->domain, peer, "",
+			net_zap_refuse(z, r, w->domain, peer, "",
 					  r == ZAP_NOT_CURVE ? "not a CURVE client"
 							     : "CURVE handshake failed (wrong server key?)");
 		}
@@ -277,7 +279,7 @@ out:
 
 static void *zap_main(void *arg)
 {
-	daemon_zap *z = arg;
+	net_zap *z = arg;
 	zmq_pollitem_t items[2 + ZAP_WATCH_MAX];
 	size_t n = 0;
 	items[n++] = (zmq_pollitem_t){ z->quit_rx, 0, ZMQ_POLLIN, 0 };
@@ -301,15 +303,16 @@ static void *zap_main(void *arg)
 	return NULL;
 }
 
-daemon_zap *daemon_zap_create(void *ctx, proto_keys *keys)
+net_zap *net_zap_create(void *ctx, proto_keys *keys, net_log_fn log)
 {
-	daemon_zap *z = calloc(1, sizeof(*z));
+	net_zap *z = calloc(1, sizeof(*z));
 	if (!z || !(z->logged = calloc(ZAP_LOGGED_MAX, sizeof(*z->logged)))) {
-		daemon_log(LOG_ERR, "security: out of memory");
+		log(LOG_ERR, "security: out of memory");
 		free(z);
 		return NULL;
 	}
 	pthread_mutex_init(&z->lock, NULL);
+	z->log = log;
 	z->ctx = ctx;
 	z->keys = *keys;
 	*keys = (proto_keys){ 0, NULL };
@@ -320,8 +323,8 @@ daemon_zap *daemon_zap_create(void *ctx, proto_keys *keys)
 	if (!z->rep || !z->quit_rx || !z->quit_tx || zmq_bind(z->rep, "inproc://zeromq.zap.01") < 0 ||
 	    zmq_bind(z->quit_rx, "inproc://mocapd-zap-quit") < 0 ||
 	    zmq_connect(z->quit_tx, "inproc://mocapd-zap-quit") < 0) {
-		daemon_log(LOG_ERR, "security: cannot start the ZAP handler: %s", zmq_strerror(zmq_errno()));
-		daemon_zap_destroy(&z);
+		z->log(LOG_ERR, "security: cannot start the ZAP handler: %s", zmq_strerror(zmq_errno()));
+		net_zap_destroy(&z);
 		return NULL;
 	}
 	zmq_setsockopt(z->rep, ZMQ_LINGER, &zero, sizeof(zero));
@@ -329,7 +332,7 @@ daemon_zap *daemon_zap_create(void *ctx, proto_keys *keys)
 	return z;
 }
 
-int daemon_zap_watch(daemon_zap *z, void *sock, const char *domain)
+int net_zap_watch(net_zap *z, void *sock, const char *domain)
 {
 	if (z->n_watch == ZAP_WATCH_MAX || z->started)
 		return -1;
@@ -343,7 +346,7 @@ int daemon_zap_watch(daemon_zap *z, void *sock, const char *domain)
 		     ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
 	if (zmq_socket_monitor(sock, ep, events) < 0 || !(w->mon = zmq_socket(z->ctx, ZMQ_PAIR)) ||
 	    zmq_connect(w->mon, ep) < 0) {
-		daemon_log(LOG_ERR, "security: cannot monitor the %s socket: %s", domain,
+		z->log(LOG_ERR, "security: cannot monitor the %s socket: %s", domain,
 			   zmq_strerror(zmq_errno()));
 		if (w->mon)
 			zmq_close(w->mon);
@@ -356,20 +359,20 @@ int daemon_zap_watch(daemon_zap *z, void *sock, const char *domain)
 	return 0;
 }
 
-int daemon_zap_start(daemon_zap *z)
+int net_zap_start(net_zap *z)
 {
 	int r = pthread_create(&z->thread, NULL, zap_main, z);
 	if (r) {
-		daemon_log(LOG_ERR, "security: cannot start the ZAP thread: %s", strerror(r));
+		z->log(LOG_ERR, "security: cannot start the ZAP thread: %s", strerror(r));
 		return -1;
 	}
 	z->started = 1;
 	return 0;
 }
 
-void daemon_zap_destroy(daemon_zap **zp)
+void net_zap_destroy(net_zap **zp)
 {
-	daemon_zap *z = zp ? *zp : NULL;
+	net_zap *z = zp ? *zp : NULL;
 	if (!z)
 		return;
 	if (z->started) {

@@ -54,8 +54,10 @@ static int open_sockets(hub *h)
 		hub_log(LOG_ERR, "cannot create sockets: %s", zmq_strerror(zmq_errno()));
 		return -1;
 	}
-	/* SECURITY (issue 17): CURVE server options on xpub and ctl, client options (the daemons'
-	 * server keys, the hub's own key pair) on xsub and on every member's sockets go here. */
+	/* CURVE (hub/hub_sec.h): server options on xpub and ctl before they bind, client options
+	 * (each daemon's public key, the hub's own pair) before each connection to a daemon: libzmq
+	 * takes a socket's options at zmq_connect, so one XSUB reaches daemons of different keys. */
+	net_curve *nc = h->sec ? h->sec->nc : NULL;
 	zmq_setsockopt(h->xpub, ZMQ_XPUB_VERBOSER, &one, sizeof(one));
 	zmq_setsockopt(h->xpub, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(h->xpub, ZMQ_LINGER, &zero, sizeof(zero));
@@ -73,20 +75,25 @@ static int open_sockets(hub *h)
 		return -1;
 	for (size_t i = 0; i < h->conf->n_daemons; i++) {
 		const hub_daemon_conf *d = &h->conf->daemons[i];
+		const char *key = h->sec ? h->sec->daemon_key[i] : NULL;
+		if (net_curve_client(nc, h->xsub, key, "daemon publish") < 0)
+			return -1;
 		if (zmq_connect(h->xsub, d->publish) < 0) {
 			hub_log(LOG_ERR, "daemon '%s': cannot connect %s: %s", d->name, d->publish,
 				zmq_strerror(zmq_errno()));
 			return -1;
 		}
-		if (hub_member_open(&h->members[i], h->ctx, d) < 0) {
+		if (hub_member_open(&h->members[i], h->ctx, d, nc, key) < 0) {
 			hub_log(LOG_ERR, "daemon '%s': cannot open sockets: %s", d->name,
 				zmq_strerror(zmq_errno()));
 			return -1;
 		}
 		h->n_members++;
 	}
-	if (bind_or_log(h->xpub, h->conf->publish, "publish") < 0 ||
-	    bind_or_log(h->ctl, h->conf->control, "control") < 0)
+	if (net_curve_server(nc, h->xpub, "publish") < 0 ||
+	    bind_or_log(h->xpub, h->conf->publish, "publish") < 0 ||
+	    net_curve_server(nc, h->ctl, "control") < 0 ||
+	    bind_or_log(h->ctl, h->conf->control, "control") < 0 || net_curve_start(nc) < 0)
 		return -1;
 	return 0;
 }
@@ -357,7 +364,8 @@ int hub_run(const hub_conf *conf, const char *config_path)
 		hub_log(LOG_ERR, "out of memory");
 		goto out;
 	}
-	if (open_sockets(h) < 0)
+	if (hub_sec_check(conf) < 0 || hub_sec_open(h->ctx, conf, config_path, &h->sec) < 0 ||
+	    open_sockets(h) < 0)
 		goto out;
 	if (pthread_create(&proxy, NULL, proxy_main, h) != 0) {
 		hub_log(LOG_ERR, "cannot start the proxy thread");
@@ -382,6 +390,7 @@ out:
 	for (size_t i = 0; i < sizeof(socks) / sizeof(socks[0]); i++)
 		if (socks[i])
 			zmq_close(socks[i]);
+	hub_sec_destroy(&h->sec);
 	if (h->ctx)
 		zmq_ctx_term(h->ctx);
 	proto_jsonw_destroy(&h->w);

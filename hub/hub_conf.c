@@ -90,6 +90,13 @@ static int one_daemon(hub_conf *c, const char *name, size_t i, json_t *d, char *
 				return fail(err, errlen, "%s: daemons[%zu].name: expected 1..%d letters, "
 					    "digits, '_', '-' or '.'", name, i, HUB_NAME_MAX - 1);
 			memcpy(dc->name, s, strlen(s) + 1);
+		} else if (strcmp(key, "server_key") == 0) {
+			const char *s = json_string_value(v);
+			if (!s || !s[0] || strlen(s) >= PROTO_KEYPATH_MAX || strlen(s) != json_string_length(v))
+				return fail(err, errlen, "%s: daemons[%zu].server_key: expected a key file "
+					    "path (a non-empty string shorter than %d bytes)", name, i,
+					    PROTO_KEYPATH_MAX);
+			memcpy(dc->server_key, s, strlen(s) + 1);
 		} else if (strcmp(key, "publish") == 0 || strcmp(key, "control") == 0) {
 			snprintf(path, sizeof(path), "daemons[%zu].%s", i, key);
 			if (endpoint(name, path, v, key[0] == 'p' ? dc->publish : dc->control, err,
@@ -97,7 +104,7 @@ static int one_daemon(hub_conf *c, const char *name, size_t i, json_t *d, char *
 				return -EINVAL;
 		} else {
 			return fail(err, errlen, "%s: daemons[%zu]: unknown key \"%.60s\" (name, publish, "
-				    "control)", name, i, key);
+				    "control, server_key)", name, i, key);
 		}
 	}
 	if (!dc->publish[0] || !dc->control[0])
@@ -106,6 +113,44 @@ static int one_daemon(hub_conf *c, const char *name, size_t i, json_t *d, char *
 	if (!dc->name[0])
 		snprintf(dc->name, sizeof(dc->name), "d%zu", c->n_daemons + 1);
 	c->n_daemons++;
+	return 0;
+}
+
+/* "security" and "insecure" through mocapd's parser (proto/config_security.h): same keys, same
+ * messages, on a scratch proto_config whose fields are copied over. */
+static int security(hub_conf *c, const char *name, json_t *root, char *err, size_t errlen)
+{
+	json_t *sec = json_object_get(root, "security");
+	if (sec && !json_is_object(sec))
+		return fail(err, errlen, "%s: 'security' must be an object", name);
+	const char *key;
+	json_t *v;
+	json_object_foreach(sec, key, v) {
+		size_t k = 0;
+		while (proto_config_security_keys[k] && strcmp(proto_config_security_keys[k], key) != 0)
+			k++;
+		if (!proto_config_security_keys[k])
+			return fail(err, errlen, "%s: security: unknown key \"%.60s\" (server_key, clients, "
+				    "upstream_key)", name, key);
+	}
+	proto_config *tmp = calloc(1, sizeof(*tmp));
+	if (!tmp)
+		return fail(err, errlen, "%s: out of memory", name);
+	char m[200];
+	int r = proto_config_security_apply(tmp, sec, json_object_get(root, "insecure"), m, sizeof(m));
+	if (r < 0) {
+		free(tmp);
+		return fail(err, errlen, "%s: %s", name, m);
+	}
+	if (sec) {
+		c->security = tmp->security;
+		memcpy(c->server_key, tmp->server_key, sizeof(c->server_key));
+		memcpy(c->clients, tmp->clients, sizeof(c->clients));
+		memcpy(c->upstream_key, tmp->upstream_key, sizeof(c->upstream_key));
+	}
+	if (json_object_get(root, "insecure"))
+		c->insecure = tmp->insecure;
+	free(tmp);
 	return 0;
 }
 
@@ -136,17 +181,17 @@ static int apply(hub_conf *c, const char *name, json_t *root, char *err, size_t 
 			json_array_foreach(v, i, d)
 				if ((r = one_daemon(c, name, i, d, err, errlen)) < 0)
 					return r;
-		} else if (strcmp(key, "security") == 0) {
-			/* SECURITY (issue 17): parse it here with mocapd's loader once it exists. */
-			return fail(err, errlen, "%s: security: not supported by this mocap-hub yet (the "
-				    "hub runs on loopback or a trusted network only)", name);
+		} else if (strcmp(key, "security") == 0 || strcmp(key, "insecure") == 0) {
+			/* below, with mocapd's parser */
 		} else {
 			return fail(err, errlen, "%s: unknown key \"%.60s\" (publish, control, daemons, "
-				    "poll_ms, timeout_ms)", name, key);
+				    "poll_ms, timeout_ms, security, insecure)", name, key);
 		}
 		if (r < 0)
 			return r;
 	}
+	if (security(c, name, root, err, errlen) < 0)
+		return -EINVAL;
 	if (c->timeout_ms < c->poll_ms / 10)
 		return fail(err, errlen, "%s: timeout_ms: %d is below a tenth of poll_ms %d", name,
 			    c->timeout_ms, c->poll_ms);

@@ -4,6 +4,7 @@
 #ifndef MOCAP_HUB_CONF_H
 #define MOCAP_HUB_CONF_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "proto/config.h"
@@ -17,6 +18,7 @@ typedef struct hub_daemon_conf {
 	char name[HUB_NAME_MAX];              /* unique; shown in events, status, streams */
 	char publish[PROTO_ENDPOINT_MAX];     /* the daemon's XPUB (the hub connects) */
 	char control[PROTO_ENDPOINT_MAX];     /* the daemon's REP (the hub connects) */
+	char server_key[PROTO_KEYPATH_MAX];   /* the daemon's public key file; "" = security.upstream_key */
 } hub_daemon_conf;
 
 typedef struct hub_conf {
@@ -26,18 +28,23 @@ typedef struct hub_conf {
 	size_t n_daemons;
 	int poll_ms;                          /* each daemon's `streams`+`status` every poll_ms */
 	int timeout_ms;                       /* no reply within it: the daemon is down */
-	/* SECURITY (issue 17, CURVE): the "security" object of mocapd.conf — server key, allowed
-	 * client keys with roles — goes here, loaded by the same proto/ code as mocapd's, and is
-	 * applied to the hub's XPUB/REP (as a server) and to its connections to the daemons (as a
-	 * client). Until then hub_conf_load rejects the key. */
+	/* "security" and "insecure" as in mocapd.conf (proto/config_security.h, same parser): the
+	 * hub's key pair (its XPUB and REP are CURVE servers; it is also the hub's CURVE client key
+	 * towards the daemons), the allowed client keys with roles, and upstream_key: the daemons'
+	 * public key for those without their own daemons[].server_key. Paths as written. */
+	bool security;
+	char server_key[PROTO_KEYPATH_MAX];
+	char clients[PROTO_KEYPATH_MAX];
+	char upstream_key[PROTO_KEYPATH_MAX];
+	bool insecure;
 } hub_conf;
 
 /* Defaults: the endpoints above, no daemon, poll_ms 200, timeout_ms 1000. */
 void hub_conf_defaults(hub_conf *c);
 
 /* Load text (name for messages) over c: keys publish, control, daemons (array of
- * {"name","publish","control"}; name optional, default "d<index+1>"), poll_ms (10..60000),
- * timeout_ms (10..60000). 0, or -EINVAL/-ENOMEM with one line in err ("name:line:col: ..." for
+ * {"name","publish","control","server_key"}; name optional, default "d<index+1>"), poll_ms
+ * (10..60000), timeout_ms (10..60000), security, insecure (as mocapd.conf's). 0, or -EINVAL/-ENOMEM with one line in err ("name:line:col: ..." for
  * JSON syntax, "name: daemons[1].publish: ..." for a field); c is unchanged on error. */
 int hub_conf_load_text(hub_conf *c, const char *text, const char *name, char *err, size_t errlen);
 

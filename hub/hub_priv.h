@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "hub/hub_conf.h"
+#include "hub/hub_sec.h"
 #include "hub/member.h"
 #include "proto/jsonw.h"
 
@@ -26,6 +27,7 @@ typedef struct hub {
 	void *evpub;                 /* inproc PUB the xsub connects to: the hub's own events */
 	void *steer, *steer_peer;    /* PAIR pair: main -> proxy "TERMINATE" */
 	void *ctl;                   /* REP on conf->control */
+	hub_sec *sec;                /* CURVE (owned), NULL without security */
 	hub_member members[HUB_DAEMONS_MAX];
 	size_t n_members;
 	hub_conflict *conflicts;     /* reported and still standing (owned) */

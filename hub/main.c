@@ -8,6 +8,7 @@
 #include "hub/hub.h"
 #include "hub/hub_conf.h"
 #include "hub/hub_log.h"
+#include "hub/hub_sec.h"
 
 #define PROG "mocap-hub"
 
@@ -105,6 +106,8 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	if (check) {
+		if (hub_sec_check(&conf) < 0)
+			return 1;
 		printf(PROG ": %s: ok, %zu daemon(s)\n", path ? path : "(command line)", conf.n_daemons);
 		return 0;
 	}

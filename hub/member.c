@@ -23,17 +23,21 @@ static void *req_open(hub_member *m)
 	zmq_setsockopt(s, ZMQ_LINGER, &zero, sizeof(zero));
 	zmq_setsockopt(s, ZMQ_RECONNECT_IVL, &ivl, sizeof(ivl));
 	zmq_setsockopt(s, ZMQ_MAXMSGSIZE, &max, sizeof(max));
-	if (zmq_connect(s, m->conf->control) < 0) {
+	if (net_curve_client(m->curve, s, m->server_key, "daemon control") < 0 ||
+	    zmq_connect(s, m->conf->control) < 0) {
 		zmq_close(s);
 		return NULL;
 	}
 	return s;
 }
 
-int hub_member_open(hub_member *m, void *ctx, const hub_daemon_conf *conf)
+int hub_member_open(hub_member *m, void *ctx, const hub_daemon_conf *conf, const net_curve *curve,
+		    const char *server_key)
 {
 	memset(m, 0, sizeof(*m));
 	m->ctx = ctx;
+	m->curve = curve;
+	m->server_key = server_key;
 	m->conf = conf;
 	m->req = req_open(m);
 	m->sub = zmq_socket(ctx, ZMQ_SUB);
@@ -52,6 +56,7 @@ int hub_member_open(hub_member *m, void *ctx, const hub_daemon_conf *conf)
 	snprintf(mon, sizeof(mon), "inproc://mocap-hub-monitor-%s", conf->name);
 	if (zmq_socket_monitor(m->sub, mon, ZMQ_EVENT_DISCONNECTED) < 0 ||
 	    !(m->mon = zmq_socket(ctx, ZMQ_PAIR)) || zmq_connect(m->mon, mon) < 0 ||
+	    net_curve_client(curve, m->sub, server_key, "daemon publish") < 0 ||
 	    zmq_connect(m->sub, conf->publish) < 0)
 		return -zmq_errno();
 	return 0;

@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "hub/hub_conf.h"
+#include "net/curve.h"
 #include "proto/decode.h"
 
 #define HUB_MEMBER_STREAMS_MAX 4096 /* streams tracked per daemon (mocapd's max_streams caps lower) */
@@ -31,6 +32,8 @@ typedef enum hub_member_pending { HUB_POLL_NONE, HUB_POLL_STREAMS, HUB_POLL_STAT
 typedef struct hub_member {
 	const hub_daemon_conf *conf; /* borrowed from the hub's config */
 	void *ctx;                   /* borrowed */
+	const net_curve *curve;      /* the hub's CURVE (borrowed), NULL: plain */
+	const char *server_key;      /* the daemon's public key (Z85, borrowed), "" or NULL: plain */
 	void *req;                   /* poll REQ (owned) */
 	void *fwd;                   /* REQ for routed requests (owned, made on first use) */
 	void *sub;                   /* SUB "event." on the daemon's publish endpoint (owned) */
@@ -51,8 +54,10 @@ typedef struct hub_member {
 typedef void (*hub_member_end_fn)(void *arg, hub_member *m, const char *stream);
 
 /* Sockets for conf on ctx: connects (never binds), so a daemon that is not there yet is retried
- * by libzmq every 10 ms. 0 or -errno. */
-int hub_member_open(hub_member *m, void *ctx, const hub_daemon_conf *conf);
+ * by libzmq every 10 ms; CURVE clients of server_key (Z85) with curve's pair when both are set
+ * (both borrowed, may be NULL). 0 or -errno. */
+int hub_member_open(hub_member *m, void *ctx, const hub_daemon_conf *conf, const net_curve *curve,
+		    const char *server_key);
 /* Closes the sockets, frees the table. Accepts a zeroed or half-opened member. */
 void hub_member_close(hub_member *m);
 

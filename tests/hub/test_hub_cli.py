@@ -5,7 +5,8 @@
   exit 2 with one line naming it;
 - config errors exit 1 with one line: JSON syntax as FILE:line:column, a bad field by its path
   (daemons[1].publish), an unknown key by name, duplicate names, no daemon at all, security
-  (reserved for CURVE, refused);
+  and insecure (mocapd's parser and messages), a daemon's server_key, and the local-endpoint rule
+  under --check-config;
 - systemd/mocap-hub.json passes --check-config;
 - the generated unit has mocapd's hardening, and systemd-analyze security --offline rates it
   <= 1.0 (when systemd-analyze is installed).
@@ -65,7 +66,14 @@ cases = [
     (json.dumps({"daemons": [D, dict(D, publish="ipc:///o", control="ipc:///o2")]}),
      "daemons[1].name: 'a' is also daemons[0]'s"),
     (json.dumps({}), "no daemon to front"),
-    (json.dumps({"daemons": [D], "security": {}}), "cfg.json: security: not supported by this mocap-hub yet"),
+    (json.dumps({"daemons": [D], "security": {}}), "cfg.json: 'security.server_key' is missing (a key file path)"),
+    (json.dumps({"daemons": [D], "security": {"server_key": "k", "clients": "c", "x": 1}}),
+     "cfg.json: security: unknown key \"x\""),
+    (json.dumps({"daemons": [D], "insecure": 1}), "cfg.json: 'insecure' must be a boolean"),
+    (json.dumps({"daemons": [dict(D, server_key="")]}), "cfg.json: daemons[0].server_key: expected a key file path"),
+    (json.dumps({"daemons": [dict(D, server_key="d.key")]}), "daemons[0].server_key: needs \"security\""),
+    (json.dumps({"daemons": [D], "publish": "tcp://0.0.0.0:5581"}),
+     "publish endpoint tcp://0.0.0.0:5581 is not loopback or ipc: refusing to run it without \"security\""),
     ('[1]', "cfg.json: the top level must be a JSON object"),
 ]
 for text, want in cases:

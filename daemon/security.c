@@ -109,10 +109,9 @@ void daemon_security_counts(daemon_security *ds, uint64_t out[ZAP_REASONS])
 
 void daemon_security_destroy(daemon_security **dsp)
 {
-	daemon_security *ds = dsp ? *dsp : NULL;
-	if (!ds)
+	if (!dsp || !*dsp)
 		return;
-	net_curve_destroy(&ds->nc);
-	free(ds);
+	net_curve_destroy(&(*dsp)->nc);
+	free(*dsp);
 	*dsp = NULL;
 }

@@ -57,7 +57,7 @@ static int open_sockets(hub *h)
 	/* CURVE (hub/hub_sec.h): server options on xpub and ctl before they bind, client options
 	 * (each daemon's public key, the hub's own pair) before each connection to a daemon: libzmq
 	 * takes a socket's options at zmq_connect, so one XSUB reaches daemons of different keys. */
-	net_curve *nc = h->sec ? h->sec->nc : NULL;
+	net_curve *nc = h->sec.nc;
 	zmq_setsockopt(h->xpub, ZMQ_XPUB_VERBOSER, &one, sizeof(one));
 	zmq_setsockopt(h->xpub, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(h->xpub, ZMQ_LINGER, &zero, sizeof(zero));
@@ -75,7 +75,7 @@ static int open_sockets(hub *h)
 		return -1;
 	for (size_t i = 0; i < h->conf->n_daemons; i++) {
 		const hub_daemon_conf *d = &h->conf->daemons[i];
-		const char *key = h->sec ? h->sec->daemon_key[i] : NULL;
+		const char *key = h->sec.daemon_key[i];
 		if (net_curve_client(nc, h->xsub, key, "daemon publish") < 0)
 			return -1;
 		if (zmq_connect(h->xsub, d->publish) < 0) {
@@ -390,7 +390,7 @@ out:
 	for (size_t i = 0; i < sizeof(socks) / sizeof(socks[0]); i++)
 		if (socks[i])
 			zmq_close(socks[i]);
-	hub_sec_destroy(&h->sec);
+	net_curve_destroy(&h->sec.nc);
 	if (h->ctx)
 		zmq_ctx_term(h->ctx);
 	proto_jsonw_destroy(&h->w);

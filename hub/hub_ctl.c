@@ -112,9 +112,9 @@ static void do_status(hub *h)
 			      sum_field(h, "rejected_unrouted"), "daemons", daemons, "conflicts",
 			      conflicts, "hub_events", (json_int_t)h->events, "routed",
 			      (json_int_t)h->ctl_routed, "config", h->config_path);
-	if (r && h->sec) { /* as mocapd's stats: refusals by reason */
+	if (r && h->sec.nc) { /* as mocapd's stats: refusals by reason */
 		uint64_t c[ZAP_REASONS];
-		net_curve_counts(h->sec->nc, c);
+		net_curve_counts(h->sec.nc, c);
 		json_t *ref = json_object();
 		for (int k = 0; k < ZAP_REASONS; k++)
 			json_object_set_new(ref, net_zap_reason_name((zap_reason)k),
@@ -200,7 +200,7 @@ void hub_ctl_handle(hub *h)
 	} else if (!json_is_object(req) || !cmd) {
 		reply_error(h, "cmd: missing or not a string (status, streams, config, reset, profile, "
 			    "suggest)");
-	} else if (net_curve_ctl_check(h->sec ? h->sec->nc : NULL, &msg, req, err, sizeof(err)) < 0) {
+	} else if (net_curve_ctl_check(h->sec.nc, &msg, req, err, sizeof(err)) < 0) {
 		reply_error(h, "%s", err); /* the hub enforces its clients' roles before routing */
 	} else if (strcmp(cmd, "status") == 0) {
 		do_status(h);

@@ -27,7 +27,7 @@ typedef struct hub {
 	void *evpub;                 /* inproc PUB the xsub connects to: the hub's own events */
 	void *steer, *steer_peer;    /* PAIR pair: main -> proxy "TERMINATE" */
 	void *ctl;                   /* REP on conf->control */
-	hub_sec *sec;                /* CURVE (owned), NULL without security */
+	hub_sec sec;                 /* CURVE: sec.nc (owned) NULL without security */
 	hub_member members[HUB_DAEMONS_MAX];
 	size_t n_members;
 	hub_conflict *conflicts;     /* reported and still standing (owned) */

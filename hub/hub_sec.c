@@ -2,7 +2,6 @@
 #include "hub/hub_sec.h"
 
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "hub/hub_log.h"
@@ -39,36 +38,17 @@ int hub_sec_check(const hub_conf *c)
 	return 0;
 }
 
-int hub_sec_open(void *ctx, const hub_conf *c, const char *config_path, hub_sec **out)
+int hub_sec_open(void *ctx, const hub_conf *c, const char *config_path, hub_sec *s)
 {
-	*out = NULL;
+	memset(s, 0, sizeof(*s));
 	if (!c->security)
 		return 0;
-	hub_sec *s = calloc(1, sizeof(*s));
-	if (!s) {
-		hub_log(LOG_ERR, "security: out of memory");
-		return -1;
-	}
 	if (net_curve_open(ctx, c->server_key, c->clients, config_path, hub_log, &s->nc) < 0)
-		goto fail;
+		return -1;
 	for (size_t i = 0; i < c->n_daemons; i++) {
 		const char *k = c->daemons[i].server_key[0] ? c->daemons[i].server_key : c->upstream_key;
 		if (k[0] && net_curve_load_public(s->nc, k, config_path, s->daemon_key[i]) < 0)
-			goto fail;
+			return -1;
 	}
-	*out = s;
 	return 0;
-fail:
-	hub_sec_destroy(&s);
-	return -1;
-}
-
-void hub_sec_destroy(hub_sec **sp)
-{
-	hub_sec *s = sp ? *sp : NULL;
-	if (!s)
-		return;
-	net_curve_destroy(&s->nc);
-	free(s);
-	*sp = NULL;
 }

@@ -20,11 +20,9 @@ typedef struct hub_sec {
  * server_key without `security`; else 0. */
 int hub_sec_check(const hub_conf *c);
 
-/* With c->security: load every key file, bind the ZAP handler on ctx. *out NULL when security is
- * off. 0, or -1 with one line logged. */
-int hub_sec_open(void *ctx, const hub_conf *c, const char *config_path, hub_sec **out);
-
-/* Stop the ZAP thread and free (before the context terminates). NULL is fine. */
-void hub_sec_destroy(hub_sec **s);
+/* With c->security: load every key file, bind the ZAP handler on ctx into s->nc (NULL when
+ * security is off). 0, or -1 with one line logged. s->nc is the caller's to net_curve_destroy
+ * (before the context terminates), also after a failure. */
+int hub_sec_open(void *ctx, const hub_conf *c, const char *config_path, hub_sec *s);
 
 #endif

@@ -78,24 +78,53 @@ error is reported as _FILE_:_line_:_column_, a bad value by its field
 {"publish": "tcp://127.0.0.1:5581",
  "control": "tcp://127.0.0.1:5582",
  "daemons": [
-   {"name": "room1", "publish": "tcp://10.0.0.11:5571", "control": "tcp://10.0.0.11:5572"},
-   {"name": "room2", "publish": "tcp://10.0.0.12:5571", "control": "tcp://10.0.0.12:5572"}],
+   {"name": "room1", "publish": "tcp://10.0.0.11:5571", "control": "tcp://10.0.0.11:5572",
+    "server_key": "room1.pub"},
+   {"name": "room2", "publish": "tcp://10.0.0.12:5571", "control": "tcp://10.0.0.12:5572",
+    "server_key": "room2.pub"}],
+ "security": {"server_key": "hub.key", "clients": "hub-clients.keys"},
  "poll_ms": 200,
  "timeout_ms": 1000}
 ```
 
 *daemons*
-	1 to 64 objects with *publish* and *control* (required) and *name* (1 to 63 letters,
-	digits, underscores, hyphens or dots; default d1, d2, ...). Names and endpoints must
-	be unique.
+	1 to 64 objects with *publish* and *control* (required), *name* (1 to 63 letters,
+	digits, underscores, hyphens or dots; default d1, d2, ...) and *server\_key* (the
+	daemon's public key file, see SECURITY). Names and endpoints must be unique.
 
 *poll\_ms*, *timeout\_ms*
 	Poll period and reply timeout, 10 to 60000 ms (defaults 200 and 1000).
 
-*security*
-	Reserved for CURVE authentication, the same object as in *mocapd.conf*(5) once the
-	daemon has it; this version refuses the key. Run the hub on loopback or a trusted
-	network.
+*security*, *insecure*
+	The same object and flag as in *mocapd.conf*(5), read by the same code (same keys,
+	same messages): see SECURITY.
+
+# SECURITY
+
+Without *security* every endpoint, the hub's and its daemons', must be local (*ipc://*,
+*inproc://*, *tcp://* on 127.x.y.z, [::1] or localhost); otherwise the hub exits 1 at
+start with one line naming it, e.g. "publish endpoint tcp://0.0.0.0:5581 is not loopback or
+ipc: refusing to run it without "security" (CURVE keys) in the config, or "insecure":
+true", before it binds or connects anything. *"insecure": true* allows them in plaintext.
+
+With *security* the hub is a CURVE server as *mocapd* is: *security.server\_key* is its key
+pair, *security.clients* its allowed clients with roles (relative paths against
+*$CREDENTIALS\_DIRECTORY*, else the config file's directory). Its publish socket admits
+*read* and *admin* keys; its control socket *read* (*status*, *streams*, *config* get,
+*profile*, *suggest*) and *admin* (also *config* set and *reset*). The hub checks its
+client's role before routing: a *read* key's *config* set or *reset* gets the same
+*"ok":false* reply as from *mocapd* and never reaches the daemon. Unknown keys, wrong
+roles, plain clients and wrong server keys get no data and no reply; each refusal is
+counted in the hub's *status* (*"refused"*, by reason: unknown\_key, wrong\_role,
+not\_curve, bad\_handshake, request\_role) and logged once per peer.
+
+The hub is also a CURVE client of its daemons, with the same key pair: each daemon's
+public key comes from its *daemons[].server\_key*, else from *security.upstream\_key*
+(as *mocapd*'s for its upstreams: one key for daemons that share it). List the hub's
+public key as *admin* in every daemon's clients file: it subscribes (needs *read*) and
+routes *config* set and *reset* (needs *admin*); the roles of the people behind the hub
+are the hub's to enforce, as above. A daemon that is not local needs a server key (or
+*insecure*); a *server\_key* without *security* is an error.
 
 # FEEDERS
 

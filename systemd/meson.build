@@ -24,3 +24,5 @@ install_data(mocap_hub_unit, install_dir : unit_dir)
 install_data('mocap-hub.json', install_dir : get_option('sysconfdir') / 'mocapd')
 # The unit's LoadCredential= directory for CURVE keys (empty: no security until keys are put in).
 install_emptydir(get_option('sysconfdir') / 'mocapd' / 'keys', install_mode : 'rwx------')
+# mocap-hub's (its own key pair, its clients, the daemons' public keys).
+install_emptydir(get_option('sysconfdir') / 'mocapd' / 'hub-keys', install_mode : 'rwx------')

@@ -118,6 +118,8 @@ C.check(len(hard) > 25 and not missing, "the unit has every hardening line of mo
 C.check("Type=notify" in text and "WatchdogSec=10s" in text and
         re.search(r"^ExecStart=/\S+/mocap-hub --config /\S+/mocapd/mocap-hub.json$", text, re.M),
         "Type=notify, watchdog, ExecStart with the prefix's paths")
+C.check(re.search(r"^LoadCredential=mocap-hub:/\S+/mocapd/hub-keys$", text, re.M),
+        "LoadCredential= hands the hub its CURVE keys directory")
 sa = shutil.which("systemd-analyze")
 if sa:
     d = os.path.join(tmp, "unit")

@@ -143,7 +143,7 @@ The unit *mocap-hub.service* runs it with _Type=notify_, a 10 s watchdog, _Dynam
 and the sandbox of *mocapd.service*, with *--config* _SYSCONFDIR/mocapd/mocap-hub.json_
 (write that file first: the hub refuses to start without a daemon to front). CURVE keys go in
 _SYSCONFDIR/mocapd/hub-keys_ (mode 0700): _LoadCredential=_ hands each file to the hub as
-*$CREDENTIALS\_DIRECTORY*/mocap-hub\__FILE_, where relative key paths of the config resolve.
+*$CREDENTIALS\_DIRECTORY*/mocap-hub\_FILE, where relative key paths of the config resolve.
 
 # EXIT STATUS
 

@@ -26,7 +26,8 @@ waiting, so a live reader sees every line at once.
 
 With *-o* _FILE_ (NDJSON or CSV) every line reaches the file as it is written (one
 write per line): a crash or *kill -9* leaves whole lines and loses at most the message
-being written; a full disk ends the run with "mocap-sub: writing FILE: No space left on
+being written, which may be left torn as the file's last line (Linux ends a write that
+spans pages early when the process is killed); a full disk ends the run with "mocap-sub: writing FILE: No space left on
 device" and exit status 1. *--elan* is crash-safe too: its CSV gets every row as it is
 written, and _STREAM_tsconf.xml_ (and _STREAM.eaf_) are complete from the start and the
 tsconf is rewritten (a temporary file renamed over it) after each second of rows, so after

@@ -11,6 +11,9 @@ A third recorder writes --elan DIR --eaf (live tier) beside them and is killed f
 within 1 s of the last frame the NDJSON recorder (killed just after) got, and the tsconf ranges
 must hold every row but the last second's (the tsconf is rewritten each second). --elan into a
 DIR whose <stream>.csv is a link to /dev/full: exit 1, one line naming that file.
+A line is one write(2), but Linux ends a write that spans pages of the file early when a fatal
+signal is pending, so a kill that lands inside a write may leave its line torn: the checks allow
+one incomplete last line (no newline after it) and read everything before it.
 Waits are on messages and process exits. Usage: test_sub_crash.py"""
 import atexit
 import json
@@ -82,9 +85,17 @@ for p in subs:
     p.send_signal(signal.SIGKILL)
     p.wait()
 
-text = open(nd).read()
+def whole(path):
+    """The file's text up to its last newline, and the length of a torn last line after it."""
+    text = open(path).read()
+    cut = text.rfind("\n") + 1
+    return text[:cut], len(text) - cut
+
+
+text, torn = whole(nd)
 lines = text.split("\n")
-C(text.endswith("\n"), "NDJSON after kill -9: the file ends with a complete line")
+C(len(lines) > 1 and torn < 1 << 20, "NDJSON after kill -9: complete lines (%d), then at most one torn "
+  "by the kill (%d bytes)" % (len(lines) - 1, torn))
 bad = 0
 seqs = []
 for ln in lines[:-1]:
@@ -99,9 +110,10 @@ C(s["seq"] in seqs, "NDJSON after kill -9: frame %d (two seconds before the kill
   "last %r" % seqs[-1:])
 C(seqs == list(range(seqs[0], seqs[-1] + 1)), "NDJSON: frames contiguous up to the last line")
 
-text = open(cs).read()
+text, torn = whole(cs)
 rows = text.split("\n")
-C(text.endswith("\n"), "CSV after kill -9: the file ends with a complete row")
+C(len(rows) > 2 and torn < 1 << 20, "CSV after kill -9: complete rows (%d), then at most one torn by "
+  "the kill (%d bytes)" % (len(rows) - 1, torn))
 hdr = rows[0].split(",")
 body = rows[1:-1]
 C(len(body) > 0 and all(len(r.split(",")) == len(hdr) for r in body),
@@ -121,13 +133,13 @@ for f in ("rec.eaf", "rec_tsconf.xml"):
         root = None
     if f == "rec_tsconf.xml" and root is not None:
         tracks = root.findall("./tracksource/track")
-text = open(os.path.join(ed, "rec.csv")).read()
+text, torn = whole(os.path.join(ed, "rec.csv"))
 rows = text.split("\n")
 hdr = rows[0].split(",")
 body = [r.split(",") for r in rows[1:-1]]
-C(text.endswith("\n") and hdr[0] == "#time" and len(body) > 0 and
+C(torn < 1 << 20 and hdr[0] == "#time" and len(body) > 0 and
   all(len(r) == len(hdr) for r in body),
-  "ELAN CSV after kill -9: ends with a whole row; all %d rows have the header's %d fields" %
+  "ELAN CSV after kill -9: whole rows (then at most one torn); all %d rows have the header's %d fields" %
   (len(body), len(hdr)))
 last_nd = None
 for ln in reversed(lines[:-1]):

@@ -196,6 +196,27 @@ static char *next_word(char **p)
 	return s;
 }
 
+/* The first word of the next line that has one and is not a # comment, *rest just after it,
+ * where = "path:line"; NULL at the end, or with *rc set for a line longer than KEYS_LINE_MAX. */
+static char *next_entry(char **p, const char *path, int *lno, char *where, size_t wlen, char **rest,
+			int *rc, char *err, size_t errlen)
+{
+	char *line;
+	while ((line = next_line(p))) {
+		++*lno;
+		snprintf(where, wlen, "%s:%d", path, *lno);
+		if (strlen(line) > KEYS_LINE_MAX) {
+			*rc = keys_fail(err, errlen, "%s: line longer than %d bytes", where, KEYS_LINE_MAX);
+			return NULL;
+		}
+		*rest = line;
+		char *w = next_word(rest);
+		if (w && w[0] != '#')
+			return w;
+	}
+	return NULL;
+}
+
 /* Check a Z85 key word: length, alphabet, value range. 0 or -EINVAL with "where: ..." in err. */
 static int key_word(const char *where, const char *w, uint8_t out[PROTO_KEY_BYTES], char *err,
 		    size_t errlen)
@@ -231,19 +252,10 @@ int proto_keypair_load(const char *path, char pub[PROTO_KEY_Z85_LEN + 1],
 			  path, (unsigned)(mode & 07777), path);
 		return -EACCES;
 	}
-	char *p = text, *line, where[600];
+	char *p = text, *q, *k, where[600];
 	int lno = 0, have_pub = 0, have_sec = 0;
 	rc = 0;
-	while (rc == 0 && (line = next_line(&p))) {
-		lno++;
-		snprintf(where, sizeof(where), "%s:%d", path, lno);
-		if (strlen(line) > KEYS_LINE_MAX) {
-			rc = keys_fail(err, errlen, "%s: line longer than %d bytes", where, KEYS_LINE_MAX);
-			break;
-		}
-		char *q = line, *k = next_word(&q);
-		if (!k || k[0] == '#')
-			continue;
+	while (rc == 0 && (k = next_entry(&p, path, &lno, where, sizeof(where), &q, &rc, err, errlen))) {
 		char *v = next_word(&q), *extra = next_word(&q);
 		int is_pub = strcmp(k, "public") == 0, is_sec = strcmp(k, "secret") == 0;
 		if (!is_pub && !is_sec)
@@ -300,19 +312,10 @@ static int load_one(proto_keys *ks, keys_origin *org, size_t cap, const char *pa
 	char *text = read_text(path, &mode, &rc, err, errlen);
 	if (!text)
 		return rc;
-	char *p = text, *line, where[600];
+	char *p = text, *q, *r, where[600];
 	int lno = 0;
 	rc = 0;
-	while (rc == 0 && (line = next_line(&p))) {
-		lno++;
-		snprintf(where, sizeof(where), "%s:%d", path, lno);
-		if (strlen(line) > KEYS_LINE_MAX) {
-			rc = keys_fail(err, errlen, "%s: line longer than %d bytes", where, KEYS_LINE_MAX);
-			break;
-		}
-		char *q = line, *r = next_word(&q);
-		if (!r || r[0] == '#')
-			continue;
+	while (rc == 0 && (r = next_entry(&p, path, &lno, where, sizeof(where), &q, &rc, err, errlen))) {
 		char *k = next_word(&q);
 		proto_role role = proto_role_parse(r);
 		if (role == PROTO_ROLE_NONE) {

@@ -189,10 +189,18 @@ try:
     check(redone == ["s2/c.ndjson"], "an input newer than its output is redone", str(redone))
     cfg = os.path.join(tmp, "mocapd.json")
     open(cfg, "w").write("{}\n")
-    for o in good:  # inputs older than outputs, outputs older than the config
-        if by[o]["input"].startswith(tmp):  # (the shared files are old, and never touched)
-            os.utime(by[o]["input"], (past - 100, past - 100))
-        os.utime(os.path.join(out, o), (past, past))
+    # each output 1 ms newer than its own input, the config 1 ms newer than every output: the
+    # times come from the inputs' own mtimes, since a fresh copy of ../shared may be seconds old
+    # (the shared files are never touched), and the outputs redone below must be newer again
+    ms = 1000000
+    latest = 0
+    for o in good:
+        if by[o]["input"].startswith(tmp):
+            os.utime(by[o]["input"], ns=(int(past - 100) * 10**9,) * 2)
+        t = os.stat(by[o]["input"]).st_mtime_ns + ms
+        os.utime(os.path.join(out, o), ns=(t, t))
+        latest = max(latest, t)
+    os.utime(cfg, ns=(latest + ms, latest + ms))
     r = run(*ins, "-o", out, "-q")
     _, rs4 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     check(all(x["status"] != "ok" for x in rs4), "outputs newer than inputs: skipped without --config")

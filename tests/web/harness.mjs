@@ -139,8 +139,12 @@ export function check(ok, what, detail) {
   else { failed++; console.log('FAIL ' + what + (detail !== undefined ? ' (' + detail + ')' : '')); }
   return ok;
 }
+// Polls fn until it returns something truthy, and returns that. Every wait is for an event; the
+// bound only stops a hung test, so it is never under MIN_WAIT_MS whatever the caller says (a
+// loaded 2-core CI box under ASan runs the daemon, chromium and the clients many times slower).
+export const MIN_WAIT_MS = 60000;
 export async function until(fn, ms, step = 100) {
-  const end = Date.now() + ms;
+  const end = Date.now() + Math.max(ms, MIN_WAIT_MS);
   for (;;) {
     const v = await fn();
     if (v || Date.now() > end) return v;

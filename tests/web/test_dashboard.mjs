@@ -63,13 +63,22 @@ m = await M();
 H.check(m.marker === other && m.recv.spectrum > nSpec, 'spectrum rows of the new marker arrive', m.recv.spectrum - nSpec);
 
 // 2b. panel (i): the live body is drawn; a click on a marker's dot chooses it, and the daemon's
-// spectrum subscription moves as with the list (the dot moves with the live data: the click is
-// where it was drawn last, the pick radius is 10 px)
+// spectrum subscription moves as with the list (the dot moves with the live data and the view
+// refits: the click is where it was drawn last, the pick radius is 10 px, so on a slow machine a
+// redraw between reading the place and the mouse-up can move the dot away; the click is then
+// made again at the new place until the page has chosen the marker)
 const b3 = await page.evaluate(() => mocap.body3d());
 H.check(b3.drawn.length === 20 && b3.tier === 'live', 'panel (i) draws all 20 live markers', b3.drawn.length);
 const pick = 'Hips';
-const at = await page.evaluate(n => { const r = document.getElementById('pi-c').getBoundingClientRect(), p = mocap.bodyScreen(n); return p && [r.left + p[0], r.top + p[1]]; }, pick);
-await page.mouse.click(at[0], at[1]);
+let clicks = 0;
+await H.until(async () => {
+  const at = await page.evaluate(n => { const r = document.getElementById('pi-c').getBoundingClientRect(), p = mocap.bodyScreen(n); return p && [r.left + p[0], r.top + p[1]]; }, pick);
+  if (!at) return false;
+  clicks++;
+  await page.mouse.click(at[0], at[1]);
+  return page.evaluate(n => mocap.marker === n, pick);
+}, 30000, 200);
+console.log(`# panel (i): ${clicks} click(s) on ${pick}'s dot`);
 const moved3 = await H.until(() => {
   const s = d.ctl('streams').streams.find(x => x.stream === 'sig');
   return s && s.spectrum.includes(pick) && !s.spectrum.includes(other) ? s : null;

@@ -1,11 +1,15 @@
 /* daemon/server.c — the I/O thread (see server.h): sockets, the poll loop, ingest routing,
  * idle timeouts, signals (signalfd), shutdown; publishing of what engines make is server_out.c.
  * Where streams run: a new stream runs on this thread (WORKER_IO), so its frames are parsed, run
- * through the engine and published without crossing a thread. When ingest outruns this thread (a
- * full batch of messages was waiting), the streams that had several frames in it move to the
- * least loaded worker thread (ingest and publishing here, engines there, in parallel); a stream
- * whose input is back to real time returns once ingest has been quiet for a second (W_RELEASE:
- * its items wait here until the worker answers WO_RELEASED, so their order holds).
+ * through the engine and published without crossing a thread. A big stream (SERVER_OFFLOAD_MARKERS
+ * markers or more) opens on the least loaded worker thread instead, so making its engine and
+ * running it never holds up the small streams here. When ingest outruns this thread (a full batch
+ * of messages was waiting), the streams that had several frames in it and whose input outruns
+ * their declared rate move to the least loaded worker thread (ingest and publishing here, engines
+ * there, in parallel); a stream paced in real time stays, unless the real-time streams here add up
+ * to more than SERVER_IO_LOAD_MAX marker-samples/s. A moved stream whose input is back to real time
+ * returns once ingest has been quiet for a second (W_RELEASE: its items wait here until the worker
+ * answers WO_RELEASED, so their order holds).
  * Backpressure without loss: an item a worker's queue refuses is kept aside and ingest is not read
  * until it is taken, so feeders' PUSH sockets block instead of anything being dropped; the worker
  * output queue is drained on every turn, so workers never wait on us for long.
@@ -221,7 +225,9 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 	s->rate = desc->rate;
 	s->scale = desc->scale;
 	s->last_input = now;
-	s->worker = WORKER_IO; /* until its input outruns this thread (offload) */
+	s->t_open = now;
+	/* small: here until its input outruns this thread (offload); big: on a worker at once */
+	s->worker = s->n_markers >= SERVER_OFFLOAD_MARKERS ? least_loaded(sv) : WORKER_IO;
 	sv->streams[sv->n_streams++] = s;
 	it->desc = desc;
 	it->cfg = cfgref_get(sv->cfg);
@@ -270,6 +276,15 @@ static void sniff_stream(const char *data, size_t len, char *name)
 /* The hot path: a well-formed frame of a known stream, scanned without a JSON tree. Returns 1
  * when it was handled; 0 sends the message through the full decoder (which also words every
  * error). */
+/* A frame for a stream that is not open: rejected, counted, said on event.<name>. */
+static void reject_unknown(server *sv, const char *name)
+{
+	char reason[PROTO_STREAM_NAME_MAX + 64];
+	snprintf(reason, sizeof(reason), "stream: unknown stream '%s' (no stream message, or it ended)",
+		 name);
+	server_reject(sv, name, reason);
+}
+
 static int fast_frame(server *sv, const char *data, size_t len, double now)
 {
 	size_t maxm = sv->cfg->cfg.max_markers;
@@ -289,7 +304,13 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 	if (!proto_fastframe_scan(data, len, name, &seq, &t, sv->scratch, maxm, &n))
 		return 0;
 	dstream *s = server_find(sv, name);
-	if (!s || n != s->n_markers || (s->have_seq && seq <= s->last_seq))
+	if (!s) {
+		/* what the full decoder would say, without parsing the message again (a peer sending
+		 * maximum-size frames to a stream it was refused, bench/overload) */
+		reject_unknown(sv, name);
+		return 1;
+	}
+	if (n != s->n_markers || (s->have_seq && seq <= s->last_seq))
 		return 0;
 	/* scaled and range-checked before anything about the stream changes: a value that
 	 * overflows in mm goes to the full decoder, which rejects it with an event */
@@ -313,6 +334,7 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 		daemon_restart_first_frame(sv, s, seq);
 	s->have_seq = 1;
 	s->last_seq = seq;
+	s->n_accepted++;
 	if (!it) {
 		/* run here and now: the item and its positions live on this stack frame */
 		witem fit = { .kind = W_FRAME, .s = s, .t_ingest = now, .seq = seq, .t = t,
@@ -358,9 +380,7 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 	}
 	dstream *s = server_find(sv, name);
 	if (!s) {
-		snprintf(reason, sizeof(reason), "stream: unknown stream '%s' (no stream message, or it ended)",
-			 name);
-		server_reject(sv, name, reason);
+		reject_unknown(sv, name);
 		json_decref(j);
 		return;
 	}
@@ -397,22 +417,43 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 		daemon_restart_first_frame(sv, s, it->seq);
 	s->have_seq = 1;
 	s->last_seq = it->seq;
+	s->n_accepted++;
 	server_send_item(sv, s->worker, it);
 }
 
-/* Ingest outruns this thread (a full batch was waiting): the streams it runs that had more than
- * one frame in the batch move to worker threads, so parsing and publishing (here) and their
- * engines (there) run in parallel. A stream paced in real time has one frame in a batch or none.
- * A big stream (SERVER_OFFLOAD_MARKERS markers or more) in a full batch moves even with one frame:
- * many of them sent in turn would otherwise keep every engine here (bench/overload). */
-static void offload(server *sv)
+/* 1 when s has taken more frames since it opened than its declared rate allows (25 % and two
+ * seconds of slack: a stream paced in real time that this thread held up arrives in a burst, but
+ * never ahead of its clock). */
+static int outruns_rate(const dstream *s, double now)
 {
+	double el = now - s->t_open;
+	return (double)s->n_accepted > 1.25 * s->rate * (el > 0 ? el : 0) + 2.0 * s->rate + SERVER_BATCH;
+}
+
+/* Ingest outruns this thread (a full batch was waiting): the streams it runs that had more than
+ * one frame in the batch, or a big one with one, move to worker threads, so parsing and
+ * publishing (here) and their engines (there) run in parallel -- but only those whose input
+ * outruns their declared rate. A stream paced in real time has one frame in a batch or none,
+ * unless something else held this thread up (a hostile feeder's big frames, bench/overload): it
+ * stays, so its frames never queue behind other streams' in a worker's queue. When the real-time
+ * streams here alone add up to more than SERVER_IO_LOAD_MAX, they may move too. */
+static void offload(server *sv, double now)
+{
+	double io_load = 0;
+	for (size_t i = 0; i < sv->n_streams; i++) {
+		const dstream *s = sv->streams[i];
+		if (s->worker == WORKER_IO && !s->closing)
+			io_load += (double)s->n_markers * s->rate;
+	}
 	for (size_t i = 0; i < sv->n_streams; i++) {
 		dstream *s = sv->streams[i];
 		if (s->worker != WORKER_IO || s->closing || s->batch != sv->batch ||
 		    (s->batch_n < 2 && s->n_markers < SERVER_OFFLOAD_MARKERS))
 			continue;
+		if (!outruns_rate(s, now) && !(io_load > SERVER_IO_LOAD_MAX))
+			continue;
 		s->worker = least_loaded(sv);
+		io_load -= (double)s->n_markers * s->rate;
 		daemon_log(LOG_INFO, "stream %s: ingest backlog, moved to worker %d", s->name, s->worker);
 	}
 }
@@ -448,7 +489,7 @@ static void read_ingest(server *sv, void *sock)
 	}
 	if (k == SERVER_BATCH) {
 		sv->backlogs++;
-		offload(sv);
+		offload(sv, daemon_now());
 	}
 }
 
@@ -471,7 +512,8 @@ static double thread_cpu_s(void)
 
 /* Once a second: a stream on a worker thread whose input no longer outruns real time comes back
  * to the I/O thread (no thread hops for its frames) when ingest had no backlog for a second and
- * this thread was less than half busy. One stream per second at most. */
+ * this thread was less than half busy. One stream per second at most; a big stream stays where it
+ * opened. */
 static void rebalance(server *sv, double now)
 {
 	double cpu = thread_cpu_s(), dt = now - sv->rebalance_t;
@@ -483,7 +525,7 @@ static void rebalance(server *sv, double now)
 		double rate = dt > 0 ? (double)(fin - s->frames_prev) / dt : 0;
 		s->frames_prev = fin;
 		if (!quiet || s->worker == WORKER_IO || s->closing || s->releasing ||
-		    rate > 1.25 * s->rate + 2)
+		    s->n_markers >= SERVER_OFFLOAD_MARKERS || rate > 1.25 * s->rate + 2)
 			continue;
 		witem *it = item_new(W_RELEASE, s, now);
 		if (!it)

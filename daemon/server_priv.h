@@ -19,7 +19,9 @@
 #define SERVER_EVTOPICS_MAX 256       /* counters of events about unknown streams */
 #define SERVER_POOL_KEEP 1024        /* idle frame items kept for reuse (witem_pool) */
 #define SERVER_BATCH 64               /* ingest messages read per turn; a full one is a backlog */
-#define SERVER_OFFLOAD_MARKERS 256    /* a stream this big leaves at a backlog with one frame */
+#define SERVER_OFFLOAD_MARKERS 256    /* a stream this big runs on a worker from its open */
+#define SERVER_IO_LOAD_MAX 250000.0   /* marker-samples/s of real-time streams this thread runs
+				       * before a backlog moves them out too */
 
 typedef struct sub_entry {
 	char *prefix;

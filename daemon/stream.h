@@ -48,6 +48,8 @@ typedef struct dstream {
 	struct witem *end_item;       /* W_END made at open: ending a stream needs no memory */
 	uint64_t batch;               /* read_ingest batch its batch_n counts frames of */
 	unsigned batch_n;
+	double t_open;                /* monotonic seconds when it opened */
+	uint64_t n_accepted;          /* frames taken at ingest since it opened */
 	uint64_t frames_prev;         /* frames_in at the previous stats */
 	double lat[LAT_KEEP];          /* seconds, ingest -> publish of live frames, this interval */
 	size_t lat_n;                  /* how many of lat[] are used (the newest LAT_KEEP) */

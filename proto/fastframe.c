@@ -4,8 +4,12 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "num/fastfloat.h"
 #include "proto/decode.h"
@@ -14,10 +18,46 @@ typedef struct scan {
 	const char *p, *end;
 } scan;
 
+/* 0x80 in each byte of x that equals the byte of c, 0 in the others (exact: no carry crosses a
+ * byte, since (t & 0x7f) + 0x7f <= 0xfe). */
+static uint64_t eq_bytes(uint64_t x, uint64_t c)
+{
+	const uint64_t lo7 = 0x7f7f7f7f7f7f7f7full;
+	uint64_t t = x ^ c;
+	return ~(((t & lo7) + lo7) | t | lo7);
+}
+
+/* JSON whitespace. Padding is skipped eight bytes at a time (all spaces, or any mix of the four
+ * characters), so a message filled up to max_message_bytes costs this thread a fraction of a
+ * millisecond, not one byte-compare loop per byte (bench/overload's hostile feeder); runs of
+ * spaces, the usual padding, go 64 bytes at a time where SSE2 is there (every x86-64). */
 static void ws(scan *s)
 {
-	while (s->p < s->end && (*s->p == ' ' || *s->p == '\t' || *s->p == '\n' || *s->p == '\r'))
-		s->p++;
+	const uint64_t all = 0x8080808080808080ull, sp = 0x2020202020202020ull;
+	const char *p = s->p, *end = s->end;
+#if defined(__SSE2__)
+	const __m128i sp16 = _mm_set1_epi8(' ');
+	while (end - p >= 64) {
+		__m128i a = _mm_cmpeq_epi8(_mm_loadu_si128((const __m128i *)(const void *)p), sp16);
+		__m128i b = _mm_cmpeq_epi8(_mm_loadu_si128((const __m128i *)(const void *)(p + 16)), sp16);
+		__m128i c = _mm_cmpeq_epi8(_mm_loadu_si128((const __m128i *)(const void *)(p + 32)), sp16);
+		__m128i d = _mm_cmpeq_epi8(_mm_loadu_si128((const __m128i *)(const void *)(p + 48)), sp16);
+		if (_mm_movemask_epi8(_mm_and_si128(_mm_and_si128(a, b), _mm_and_si128(c, d))) != 0xffff)
+			break;
+		p += 64;
+	}
+#endif
+	while (end - p >= 8) {
+		uint64_t w;
+		memcpy(&w, p, 8);
+		if (w != sp && (eq_bytes(w, sp) | eq_bytes(w, 0x0909090909090909ull) |
+				eq_bytes(w, 0x0a0a0a0a0a0a0a0aull) | eq_bytes(w, 0x0d0d0d0d0d0d0d0dull)) != all)
+			break;
+		p += 8;
+	}
+	while (p < end && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r'))
+		p++;
+	s->p = p;
 }
 
 static int lit(scan *s, char c)

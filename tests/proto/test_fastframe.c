@@ -151,6 +151,56 @@ int main(void)
 	size_t n;
 	CHECK(!proto_fastframe_scan(big, strlen(big), name, &seq, &t, fpos, 64, &n),
 	      "71 markers into room for 64: declined");
+	/* whitespace runs of every length 0..140 of each kind (spaces, tabs, newlines, CRs, a mix),
+	 * at every alignment, are skipped (the 64- and eight-bytes-at-a-time skips and the byte
+	 * loop meet at every offset); a non-whitespace byte at any place in a run ends it, so the message is
+	 * declined -- among them bytes that differ from a whitespace byte in one bit only */
+	static const char *const kinds[] = { " ", "\t", "\n", "\r", " \t\n\r \r" };
+	static const unsigned char intruders[] = { 'x', 0x00, 0xa0, 0x21, 0x28, 0x08, 0x0b, 0x2a, 0x89 };
+	long ws_ok = 0, ws_bad = 0, ws_cases = 0, ws_declined = 0;
+	char wmsg[2048];
+	for (size_t k = 0; k < sizeof(kinds) / sizeof(kinds[0]); k++) {
+		size_t kl = strlen(kinds[k]);
+		for (int len = 0; len <= 140; len++) {
+			char pad[160];
+			for (int i = 0; i < len; i++)
+				pad[i] = kinds[k][(size_t)i % kl];
+			pad[len] = 0;
+			for (int align = 0; align < 8; align++) {
+				memset(wmsg, '#', (size_t)align);
+				int m = snprintf(wmsg + align, sizeof(wmsg) - (size_t)align,
+						 "{%s\"type\"%s:\"frame\",\"v\":1,\"stream\":\"s1\",\"seq\":%s7,"
+						 "\"pos\":[[1.5,%s-2,3]%s]%s}%s", pad, pad, pad, pad, pad, pad, pad);
+				seq = 0;
+				t = 0;
+				n = 0;
+				ws_cases++;
+				if (proto_fastframe_scan(wmsg + align, (size_t)m, name, &seq, &t, fpos, 64, &n) &&
+				    seq == 7 && n == 1 && fpos[0] == 1.5 && fpos[1] == -2 && fpos[2] == 3 &&
+				    strcmp(name, "s1") == 0)
+					ws_ok++;
+				for (int at = 0; at < len; at++)
+					for (size_t q = 0; q < sizeof(intruders); q++) {
+						char bad[160];
+						memcpy(bad, pad, (size_t)len + 1);
+						bad[at] = (char)intruders[q];
+						m = snprintf(wmsg + align, sizeof(wmsg) - (size_t)align,
+							     "{\"type\":\"frame\",\"v\":1,\"stream\":\"s1\",\"seq\":7,"
+							     "\"pos\":[[1.5,-2,3]]%s", pad);
+						memcpy(wmsg + align + m, bad, (size_t)len); /* may hold a NUL */
+						wmsg[align + m + len] = '}';
+						ws_declined++;
+						if (proto_fastframe_scan(wmsg + align, (size_t)(m + len + 1), name, &seq, &t,
+									 fpos, 64, &n))
+							ws_bad++;
+					}
+			}
+		}
+	}
+	CHECK(ws_ok == ws_cases, "whitespace runs 0..140 of 5 kinds at 8 alignments: %ld of %ld taken", ws_ok,
+	      ws_cases);
+	CHECK(ws_bad == 0, "a non-whitespace byte anywhere in a run declines: %ld of %ld accepted", ws_bad,
+	      ws_declined);
 	fprintf(stderr, "fastframe: %ld/%ld valid frames taken, 0 differ\n", accepted, cases);
 	return test_done("test_fastframe");
 }

@@ -46,9 +46,12 @@ identical messages.
 *--workers* _N_
 	Engine threads, 1 to 8 (default: the number of CPUs, at most 8). A stream starts on
 	the I/O thread, so its frames are parsed, cleaned and published without a thread
-	hop; when its input outruns that thread (a backlog of 64 messages), it moves to the
-	least loaded engine thread, and comes back after a second of input at real time.
-	*mocap-ctl streams* shows where each stream runs (-1: the I/O thread).
+	hop; when its input outruns that thread (a backlog of 64 messages) and its own
+	declared rate, it moves to the least loaded engine thread, and comes back after a
+	second of input at real time. A stream paced in real time stays where it is even when
+	other input holds the I/O thread up. A stream of 256 markers or more starts on an
+	engine thread and stays there. *mocap-ctl streams* shows where each stream runs (-1:
+	the I/O thread).
 
 *--check-config*
 	Load the config, print "mocapd: FILE: ok" or the first problem (naming file:line or

@@ -9,7 +9,8 @@ one's live frames: the point here is the counting, not the load), then their end
 on messages only:
 - the normal subscriber misses nothing: every seq of both tiers of both streams, contiguous,
   and no gap in any topic's n counter; the daemon took every frame (frames_in, rejected 0);
-- stats lists exactly the 3 stuck peers, each stalled (by pid), the normal one never;
+- stats lists the 3 stuck peers, each stalled (by pid), the normal one not stalled at the end
+  (on a loaded machine it may have been slow for a second: listed, with a stall in its past);
 - then the stuck ones read what they have until a stats message newer than the go: each got
   fewer frame/settled/bands messages than the normal one (some were dropped) and the messages it
   lacks are at most its missed_max (the upper bound holds).
@@ -134,7 +135,14 @@ try:
         return len(ended) == len(STREAMS)
     wait(both_ended, "the end events of both streams")
     # the stats after the end: every stuck peer stalled, named by pid
-    st = wait(lambda t, m: t == "stats" and m["subscribers"]["stalled"] >= 3, "3 stalled peers")
+    pids = ["ipc pid %d" % p.pid for p in stuck]
+
+    def settled_stats(t, m):  # the 3 stuck ones stalled, and this one (which reads) not
+        if t != "stats" or m["subscribers"]["stalled"] < 3:
+            return False
+        ps = {p["peer"]: p["stalled"] for p in m["subscribers"]["peers"]}
+        return all(ps.get(k) for k in pids) and not any(v for k, v in ps.items() if k not in pids)
+    st = wait(settled_stats, "a stats message with the 3 stuck peers stalled and no other")
     sb = st["subscribers"]
     import jsonschema
     sch = json.load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
@@ -146,11 +154,17 @@ try:
         C(False, "the stats message with subscribers matches proto/schema/stats.json", e.message)
     peers = {p["peer"]: p for p in sb["peers"]}
     pids = ["ipc pid %d" % p.pid for p in stuck]
-    C(sorted(peers) == sorted(pids) and all(peers[k]["stalled"] for k in pids),
-      "stats.subscribers lists exactly the 3 stuck subscribers, stalled (by pid)",
-      "%r vs %r" % (sorted(peers), sorted(pids)))
-    C(sb["stalled"] == 3 and sb["ever_stalled"] == 3 and sb["hwm"] == HWM,
-      "stats.subscribers: stalled 3, ever_stalled 3, hwm %d" % HWM, json.dumps(sb)[:300])
+    # this process may itself have been slow for a second on a loaded machine (ASan, a shared
+    # CI box): then it is listed too, with a stall in its past, but it has read everything, so
+    # it is not stalled now; the 3 stuck ones are, and nothing else is listed
+    others = [k for k in peers if k not in pids]
+    C(all(k in peers and peers[k]["stalled"] for k in pids) and len(others) <= 1 and
+      not any(peers[k]["stalled"] for k in others),
+      "stats.subscribers lists the 3 stuck subscribers, stalled (by pid); the normal one, if at "
+      "all, not stalled now", "%r vs %r" % (sorted(peers), sorted(pids)))
+    C(sb["stalled"] == 3 and 3 <= sb["ever_stalled"] <= 4 and sb["hwm"] == HWM,
+      "stats.subscribers: stalled 3, ever_stalled 3 (4 if the normal one was slow once), hwm %d" % HWM,
+      json.dumps(sb)[:300])
 
     # the normal subscriber: every seq, every n
     for s in STREAMS:

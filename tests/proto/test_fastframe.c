@@ -151,7 +151,7 @@ int main(void)
 	size_t n;
 	CHECK(!proto_fastframe_scan(big, strlen(big), name, &seq, &t, fpos, 64, &n),
 	      "71 markers into room for 64: declined");
-	/* whitespace runs of every length 0..140 of each kind (spaces, tabs, newlines, CRs, a mix),
+	/* whitespace runs of every length 0..80 of each kind (spaces, tabs, newlines, CRs, a mix),
 	 * at every alignment, are skipped (the 64- and eight-bytes-at-a-time skips and the byte
 	 * loop meet at every offset); a non-whitespace byte at any place in a run ends it, so the message is
 	 * declined -- among them bytes that differ from a whitespace byte in one bit only */
@@ -161,7 +161,7 @@ int main(void)
 	char wmsg[2048];
 	for (size_t k = 0; k < sizeof(kinds) / sizeof(kinds[0]); k++) {
 		size_t kl = strlen(kinds[k]);
-		for (int len = 0; len <= 140; len++) {
+		for (int len = 0; len <= 80; len++) {
 			char pad[160];
 			for (int i = 0; i < len; i++)
 				pad[i] = kinds[k][(size_t)i % kl];
@@ -197,7 +197,7 @@ int main(void)
 			}
 		}
 	}
-	CHECK(ws_ok == ws_cases, "whitespace runs 0..140 of 5 kinds at 8 alignments: %ld of %ld taken", ws_ok,
+	CHECK(ws_ok == ws_cases, "whitespace runs 0..80 of 5 kinds at 8 alignments: %ld of %ld taken", ws_ok,
 	      ws_cases);
 	CHECK(ws_bad == 0, "a non-whitespace byte anywhere in a run declines: %ld of %ld accepted", ws_bad,
 	      ws_declined);

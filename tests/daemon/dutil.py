@@ -43,8 +43,9 @@ class Daemon:
         self.req = None
         self._wait_ready()
 
-    def _wait_ready(self):
-        for _ in range(200):
+    def _wait_ready(self, timeout=120.0):
+        deadline = time.monotonic() + timeout  # only a hung start gets there
+        while time.monotonic() < deadline:
             try:
                 if self.call({"cmd": "status"}, timeout=200).get("ok"):
                     return
@@ -99,7 +100,7 @@ class Daemon:
     def signal(self, sig):
         self.proc.send_signal(sig)
 
-    def stop(self, timeout=5.0):
+    def stop(self, timeout=60.0):  # a flush under ASan on a loaded box may take seconds
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
             try:
@@ -150,6 +151,31 @@ def collect(sub, until, timeout=10.0, idle=None):
         elif idle is not None and time.time() - last > idle:
             return out
     return out
+
+
+def wait_subscribed(sub, timeout=60.0):
+    """Wait until the daemon has applied every subscription sub made so far (an event, not a
+    sleep): subscribe to "stats" too, wait for one (the daemon sends it every second), then drop
+    that subscription again. ZeroMQ carries one connection's subscriptions in order, so the daemon
+    sending us a stats message means it had the earlier ones too. Returns what else arrived
+    meanwhile; raises TimeoutError after timeout (only a hung daemon gets there)."""
+    sub.setsockopt_string(zmq.SUBSCRIBE, "stats")
+    got = collect(sub, lambda out: any(t == "stats" for t, _ in out), timeout=timeout)
+    sub.setsockopt_string(zmq.UNSUBSCRIBE, "stats")
+    if not any(t == "stats" for t, _ in got):
+        raise TimeoutError("no stats message within %g s: subscription not confirmed" % timeout)
+    return [(t, b) for t, b in got if t != "stats"]
+
+
+def until(cond, timeout=60.0, step=0.02):
+    """Poll cond() until it returns a true value (returned) or timeout s pass (returns the last
+    value). The bound only stops a hung test; it is never reached when things work."""
+    deadline = time.monotonic() + timeout
+    while True:
+        v = cond()
+        if v or time.monotonic() > deadline:
+            return v
+        time.sleep(step)
 
 
 def signal_pos(seq, n, k=0):

@@ -60,7 +60,7 @@ class Daemon:
         with open(self.log.name) as f:
             return f.read()
 
-    def call(self, req, timeout=3000):
+    def call(self, req, timeout=60000):  # ms; a reply that must come (only a hung daemon waits it out)
         if self.req is None:
             self.req = self.ctx.socket(zmq.REQ)
             self.req.setsockopt(zmq.LINGER, 0)

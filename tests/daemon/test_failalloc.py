@@ -78,7 +78,7 @@ def run(nth):
         ok = alive and len(after) == NF and all(all(p is not None for p in f["pos"]) for f in after)
         st = d.call({"cmd": "status"}).get("ok") if alive else False
     finally:
-        rc = d.stop(timeout=30)
+        rc = d.stop(timeout=60)
     log = d.logtext()
     C(ok, "N=%d: daemon alive, the next stream publishes all %d frames" % (nth, NF),
       "alive %s, frames %d; log: %s" % (alive, len(after) if alive else -1, log[-400:]))

@@ -48,10 +48,10 @@ def run(msgs, burst):
     d = dutil.Daemon()
     try:
         sub = d.subscriber("frame.p1", "settled.p1", "bands.p1", "event.p1")
-        time.sleep(0.3)
+        dutil.wait_subscribed(sub)
         push = d.pusher()
         push.send_string(dutil.stream_msg("p1", MARKERS))
-        time.sleep(0.3)
+        dutil.until(lambda: worker_of(d) is not None)  # the daemon has the stream
         w_start = worker_of(d)
         got = []
         w_burst = None
@@ -61,20 +61,18 @@ def run(msgs, burst):
             got += dutil.collect(sub, lambda o: sum(t == "frame.p1" for t, _ in o) >= BURST - 2,
                                  timeout=60)
             w_burst = worker_of(d)
-            for m in msgs[BURST:]:
+            for m in msgs[BURST:]:  # pacing, not a wait: input at (at most) real time again
                 push.send(m)
                 time.sleep(1 / 120.0)
-            deadline = time.time() + 5
-            while worker_of(d) != -1 and time.time() < deadline:
-                time.sleep(0.1)
+            dutil.until(lambda: worker_of(d) == -1, step=0.1)
         else:
-            for m in msgs:
+            for m in msgs:  # pacing at ~1 kHz (the outcome is only printed for this run)
                 push.send(m)
                 time.sleep(0.001)
         w_end = worker_of(d)
         push.send_string(dutil.end_msg("p1"))
         got += dutil.collect(sub, lambda o: any(t == "event.p1" and '"kind":"end"' in b for t, b in o),
-                             timeout=30)
+                             timeout=60)
         push.close()
         sub.close()
         return got, d.logtext(), w_start, w_burst, w_end

@@ -6,7 +6,6 @@ publishes in a run without any bad input."""
 import json
 import os
 import sys
-import time
 
 import dutil
 
@@ -67,7 +66,7 @@ def run(with_bad):
     d = dutil.Daemon(CFG)
     try:
         sub = d.subscriber()
-        time.sleep(0.3)
+        dutil.wait_subscribed(sub)
         push = d.pusher()
         push.send_string(dutil.stream_msg("good", GOOD))
         push.send_string(dutil.stream_msg("bad", BAD))
@@ -81,16 +80,19 @@ def run(with_bad):
                 bads.pop(0)
             if with_bad and i == 200:
                 push.send_string(dutil.stream_msg("x1", ["a"]))  # third stream: at the limit
-        # a stats message while both streams are open, then the ends
-        got = dutil.collect(sub, lambda out: any(t == "stats" and '"bad"' in b and
-                                                 json.loads(b)["streams"][0]["frames_in"] > 0 for t, b in out[-3:]),
-                            timeout=5)
+        # a stats message while both streams are open, made after the daemon took every frame of
+        # 'bad' (one ingest socket, in order: the bad inputs sent between them are counted too),
+        # then the ends
+        def all_in(out):
+            return any(t == "stats" and any(x["stream"] == "bad" and x["frames_in"] == NF
+                                            for x in json.loads(b)["streams"]) for t, b in out)
+        got = dutil.collect(sub, all_in, timeout=60)
         push.send_string(dutil.end_msg("good"))
         push.send_string(dutil.end_msg("bad"))
         got += dutil.collect(sub, lambda out: sum(1 for t, b in out if t.startswith("event.good")
                                                  and '"kind":"end"' in b) >= 1
                             and sum(1 for t, b in out if t.startswith("event.bad") and '"kind":"end"' in b) >= 1,
-                            timeout=20)
+                            timeout=60)
         streams = d.call({"cmd": "streams"})
         stats = [json.loads(b) for t, b in got if t == "stats"]
         return got, streams, stats

@@ -80,8 +80,13 @@ def wait_control():
     d._wait_ready()
 
 
-# the subscriber is connected before the feeder starts: wait for the stats ticks to reach it
-wait_for(lambda t, m: t == "stats", "a stats message before feeding")
+def subscribers_back(what):
+    """watch and mocap-sub are connected to the (new) daemon: its stats count both connections."""
+    wait_for(lambda t, m: t == "stats" and m.get("subscribers", {}).get("connected", 0) >= 2, what)
+
+
+# the subscribers are connected before the feeder starts
+subscribers_back("a stats message counting both subscribers before feeding")
 feed = subprocess.Popen([FEED, "-e", d.ingest, "-s", "rec", "--loop", "--rate", "120", DATA],
                         stderr=feed_err)
 procs.append(feed)
@@ -90,6 +95,12 @@ restarts = []
 for k in range(RESTARTS):
     seen = wait_for(lambda t, m: t == "settled.rec" and m["seq"] >= first["seq"] + 10,
                     "settled frames before restart %d" % (k + 1))
+    # The feeder is held (SIGSTOP) across the restart until both subscribers are back on the
+    # new daemon: mocap-feed re-announces 100 ms after it reconnects, and what the daemon
+    # publishes before a subscriber re-subscribed is dropped. On a loaded machine 100 ms is no
+    # promise; the test waits for the event instead. What the daemon had taken but not yet
+    # published still dies with it, so each restart still leaves a gap.
+    feed.send_signal(signal.SIGSTOP)
     d.proc.send_signal(signal.SIGKILL)
     d.proc.wait()
     d.log.write("---- killed (SIGKILL), restarting ----\n")
@@ -97,6 +108,8 @@ for k in range(RESTARTS):
     t_start = time.time()
     d.proc = subprocess.Popen(args, stderr=d.log)
     wait_control()
+    subscribers_back("both subscribers back after restart %d" % (k + 1))
+    feed.send_signal(signal.SIGCONT)
     ev = wait_for(lambda t, m: t == "event.rec" and m.get("kind") == "restart",
                   "the restart event after restart %d" % (k + 1))
     t_resumed = time.time() - t_start

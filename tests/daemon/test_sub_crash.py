@@ -74,7 +74,9 @@ subs = [subprocess.Popen([SUB, "-e", d.publish, "-t", "frame.rec", "-t", "event.
                           "-o", nd]),
         subprocess.Popen([SUB, "-e", d.publish, "--csv", "--tier", "live", "-o", cs])]
 procs += subs
-wait_for(lambda t, m: t == "stats", "a stats message (the subscribers are connected)")
+# the three mocap-sub and watch are connected (the daemon counts its publish connections)
+wait_for(lambda t, m: t == "stats" and m.get("subscribers", {}).get("connected", 0) >= 1 + len(subs) + 1,
+         "a stats message counting the subscribers connected")
 feed = subprocess.Popen([FEED, "-e", d.ingest, "-s", "rec", "--loop", "--rate", "120", DATA])
 procs.append(feed)
 s = wait_for(lambda t, m: t == "frame.rec" and m["seq"] >= 300, "frame 300")

@@ -66,7 +66,7 @@ try:
     # the last 3 frames are still inside the spike stage; the spikes are further back
     check(last and last[0]["spikes"] == len(spikes), "stats: spikes counts the %d injected spikes" % len(spikes),
           str(last[0].get("spikes") if last else None))
-    r = d.call({"cmd": "suggest", "stream": "sg"}, timeout=30000)
+    r = d.call({"cmd": "suggest", "stream": "sg"}, timeout=120000)
     check(r.get("ok") is True and r.get("type") == "suggest" and r.get("frames") == 1200,
           "suggest: ok, over the last 1200 frames (10 s at 120 Hz)", str({k: r.get(k) for k in ("ok", "frames", "error")}))
     win = frames[n - 1200:].reshape(1200, 3 * nm)

@@ -28,7 +28,7 @@ try:
     m["units"] = "m"
     push.send_string(json.dumps(m))
     # the stream message reaches us on start or when our subscription joins: no sleep
-    dutil.collect(sub, lambda out: any(t == "stream.met" for t, _ in out), timeout=30)
+    dutil.collect(sub, lambda out: any(t == "stream.met" for t, _ in out), timeout=60)
     for i in range(NF):
         p = pos(i)
         if i == BAD_SEQ:

@@ -132,8 +132,9 @@ def end_msg(name):
     return json.dumps({"type": "end", "v": 1, "stream": name})
 
 
-def collect(sub, until, timeout=10.0, idle=None):
-    """Receive [topic, msg] pairs until until(list) is true or timeout; returns the list."""
+def collect(sub, until, timeout=60.0, idle=None):
+    """Receive [topic, msg] pairs until until(list) is true or timeout; returns the list. For a
+    wait on what must come, the timeout only stops a hung test (keep it >= 60 s)."""
     out = []
     t0 = time.time()
     last = time.time()

@@ -61,7 +61,7 @@ def frames(name, seq0, n):
     return [dutil.frame_msg(name, s, dutil.signal_pos(s, len(MARKERS))) for s in range(seq0, seq0 + n)]
 
 
-def stats_until(sub, cond, timeout=15.0):
+def stats_until(sub, cond, timeout=60.0):
     """The first stats message (parsed) for which cond(msg) holds, or None."""
     got = dutil.collect(sub, lambda out: any(t == "stats" and cond(json.loads(b)) for t, b in out),
                         timeout=timeout)
@@ -112,7 +112,7 @@ def test_roles(keydir, srv, roles):
 
         def rcall(req):
             rreq.send_string(json.dumps(req))
-            if not rreq.poll(5000):
+            if not rreq.poll(60000):
                 return None
             return json.loads(rreq.recv_string())
 
@@ -219,20 +219,18 @@ def test_upstream(keydir, srv, roles):
     d = dutil.Daemon(config=cfg, curve=(srv[0],) + roles["admin"])
     try:
         sub = d.subscriber("frame.up1")
-        stats = d.subscriber("stats")
-        stats_until(stats, lambda m: True)
+        dutil.wait_subscribed(sub)
         # a PUB drops what no one has subscribed to yet: repeat the stream message until the
         # daemon has the stream open (event-driven: each round waits for a control reply)
-        for _ in range(200):
+        def up1_open():
             pub.send_string(dutil.stream_msg("up1", MARKERS))
-            if any(s["stream"] == "up1" for s in d.call({"cmd": "streams"})["streams"]):
-                break
+            return any(s["stream"] == "up1" for s in d.call({"cmd": "streams"})["streams"])
+        check(dutil.until(up1_open, step=0.01), "the daemon opened the upstream's stream")
         for f in frames("up1", 0, 30):
             pub.send_string(f)
         got = dutil.collect(sub, lambda out: len(out) >= 28)
         check(len(got) >= 28, "upstream over CURVE (security.upstream_key): %d frames published" % len(got))
         sub.close(0)
-        stats.close(0)
     finally:
         check(d.stop() == 0, "daemon exits 0 (upstream)")
         ctx.destroy(0)

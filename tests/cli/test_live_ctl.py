@@ -14,7 +14,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "live"))
-from liveutil import Checks, Daemon, exe, ndjson_lines, synth, topic_of, wait_for_line  # noqa: E402
+from liveutil import Checks, Daemon, exe, ndjson_lines, synth, topic_of, until, wait_for_line  # noqa: E402
 
 C = Checks("live-ctl")
 CTL = exe("mocap-ctl")
@@ -39,7 +39,7 @@ def err_run(d, args, code, text, endpoint=None, timeout=None):
     cmd = [CTL, "--endpoint", endpoint or d.control]
     if timeout:
         cmd += ["--timeout", str(timeout)]
-    r = subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=30)
+    r = subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=60)
     lines = r.stderr.splitlines()
     C.check(r.returncode == code and len(lines) == 1 and lines[0].startswith("mocap-ctl: ")
             and text in lines[0] and (code != 2 or r.stdout == ""),
@@ -51,15 +51,14 @@ def run(d):
     rec = synth(d.path("c.csv"), "--duration", "6", "--markers", "6")
     out = d.path("stream.ndjson")
     sub = d.sub(out, "--ndjson", "--topic", "stream.c", "--topic", "stats")
-    wait_for_line(out, '"topic":"stats"')
+    C.check(wait_for_line(out, '"topic":"stats"'), "recorder subscribed")
     feed = d.feed(rec, "--stream", "c", "--speed", "4", "--loop", wait=False)
-    deadline = time.time() + 10
-    while time.time() < deadline:
-        s = d.ctl_json("streams")
-        if s and s["streams"]:
-            break
-        time.sleep(0.05)
-    time.sleep(1.2)  # > one 4 s window at 4x: bands, hence a profile, exist
+
+    def profiled():  # a full 4 s window went by: bands, hence a profile, exist
+        p = d.ctl_json("profile", "c")
+        return p and p.get("ok") and any(isinstance(m.get("region2_rms_mm"), float) and m["region2_rms_mm"] > 0
+                                         for m in p.get("markers", []))
+    C.check(until(profiled, step=0.1), "stream c has a profile")
     out_s, rep = ok_run(d, ["status"], "version")
     C.check(rep and rep["streams"] == 1 and rep["control"] == d.control, "status: 1 stream, our endpoint")
     out_s, rep = ok_run(d, ["streams"], "frames_in")
@@ -75,12 +74,16 @@ def run(d):
     out_s, rep = ok_run(d, ["config", "get", "c", "Neck"], "cutoff_hz 3.5")
     out_s, rep = ok_run(d, ["config", "set", "c", "Head", "class", "hand"], "class hand")
     C.check(rep and rep.get("class") == "hand" and rep.get("cutoff_hz") == 4, "config set class: Head is hand, 4 Hz")
-    time.sleep(0.3)
-    streams = [json.loads(ln)["msg"] for ln in ndjson_lines(out) if topic_of(ln) == "stream.c"]
-    last = streams[-1] if streams else {}
-    mk = last.get("markers", [])
-    C.check("Neck" in mk and last["cutoff_hz"][mk.index("Neck")] == 3.5
-            and last["classes"][mk.index("Head")] == "hand",
+
+    def republished():
+        streams = [json.loads(ln)["msg"] for ln in ndjson_lines(out) if topic_of(ln) == "stream.c"]
+        last = streams[-1] if streams else {}
+        mk = last.get("markers", [])
+        return ("Neck" in mk and "Head" in mk and last["cutoff_hz"][mk.index("Neck")] == 3.5
+                and last["classes"][mk.index("Head")] == "hand"), streams
+    until(lambda: republished()[0])  # the recorder wrote the stream message of the last change
+    ok, streams = republished()
+    C.check(ok,
             "the re-published stream message shows both changes (%d stream messages)" % len(streams))
     ok_run(d, ["reset", "c"], "stream c")
     out_s, rep = ok_run(d, ["profile", "c"], "region2_rms_mm")
@@ -113,9 +116,9 @@ def run(d):
                        (["--bogus", "status"], "unknown option '--bogus'"), (["--timeout"], "needs a value")]:
         err_run(d, args, 2, text)
     feed.terminate()
-    feed.wait(10)
+    feed.wait(60)
     sub.terminate()
-    sub.wait(10)
+    sub.wait(60)
 
 
 d = Daemon()

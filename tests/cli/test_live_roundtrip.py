@@ -99,7 +99,7 @@ def run(d):
             "C": d.sub(outs["C"], "--ndjson", "--until-end"),
         }
         for k in "ABC":
-            C.check(wait_for_line(outs[k], '"topic":"stats"', timeout=5),
+            C.check(wait_for_line(outs[k], '"topic":"stats"'),
                     "recorder %s subscribed (got the daemon's first stats message)" % k)
         f = d.feed(rec, "--fast")
         C.check(f.returncode == 0 and f.stderr == "", "mocap-feed --fast exit 0, quiet",

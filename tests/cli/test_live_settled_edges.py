@@ -96,7 +96,7 @@ def main():
             out = d.path(name + ".sub")
             s = d.sub(out, "--ndjson", "--until-end", "--topic", "stream.", "--topic", "settled.",
                       "--topic", "event.", "--topic", "stats")
-            C.check(wait_for_line(out, '"topic":"stats"', timeout=5), "%s: recorder subscribed" % name)
+            C.check(wait_for_line(out, '"topic":"stats"'), "%s: recorder subscribed" % name)
             f = d.feed(rec, "--fast")
             C.check(f.returncode == 0, "%s: mocap-feed --fast exit 0" % name, f.stderr[:200])
             s.wait(120)
@@ -114,7 +114,7 @@ def main():
         out = d.path("idle.sub")
         s = d.sub(out, "--ndjson", "--until-end", "--topic", "settled.idle", "--topic", "event.idle",
                   "--topic", "stats")
-        C.check(wait_for_line(out, '"topic":"stats"', timeout=5), "idle: recorder subscribed")
+        C.check(wait_for_line(out, '"topic":"stats"'), "idle: recorder subscribed")
         import zmq
         ctx = zmq.Context()
         push = ctx.socket(zmq.PUSH)
@@ -138,7 +138,7 @@ def main():
             out = d2.path("term.sub")
             s = d2.sub(out, "--ndjson", "--until-end", "--topic", "settled.term", "--topic",
                        "event.term", "--topic", "frame.term", "--topic", "stats")
-            C.check(wait_for_line(out, '"topic":"stats"', timeout=5), "sigterm: recorder subscribed")
+            C.check(wait_for_line(out, '"topic":"stats"'), "sigterm: recorder subscribed")
             ctx = zmq.Context()
             push = ctx.socket(zmq.PUSH)
             push.setsockopt(zmq.LINGER, 5000)

@@ -40,7 +40,7 @@ class Daemon:
             [exe("mocapd"), "--config", self.config_path, "--ingest", self.ingest, "--publish",
              self.publish, "--control", self.control, "--workers", str(workers)],
             stderr=self.log)
-        deadline = time.time() + 10
+        deadline = time.time() + 120  # only a hung start gets there
         while time.time() < deadline:
             r = self.ctl("status", timeout=300)
             if r.returncode == 0:
@@ -64,7 +64,7 @@ class Daemon:
         with open(self.log.name) as f:
             return f.read()
 
-    def ctl(self, *args, timeout=3000, json_out=False):
+    def ctl(self, *args, timeout=60000, json_out=False):  # ms: a reply that must come
         cmd = [exe("mocap-ctl"), "--endpoint", self.control, "--timeout", str(timeout)]
         if json_out:
             cmd.append("--json")
@@ -89,7 +89,7 @@ class Daemon:
             cmd += ["-o", out]
         return subprocess.Popen(cmd, stdout=stdout, stderr=subprocess.PIPE)
 
-    def stop(self, timeout=10.0):
+    def stop(self, timeout=60.0):
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
             try:
@@ -104,8 +104,9 @@ class Daemon:
         return rc
 
 
-def wait_for_line(path, needle, timeout=5.0):
-    """Wait until the file at path contains needle (the recorder flushes whenever it is idle)."""
+def wait_for_line(path, needle, timeout=60.0):
+    """Wait until the file at path contains needle (the recorder flushes whenever it is idle).
+    The bound only stops a hung test: keep it >= 60 s for what must come."""
     deadline = time.time() + timeout
     while time.time() < deadline:
         try:
@@ -116,6 +117,17 @@ def wait_for_line(path, needle, timeout=5.0):
             pass
         time.sleep(0.02)
     return False
+
+
+def until(cond, timeout=60.0, step=0.05):
+    """Poll cond() until it returns a true value (returned) or timeout s pass (returns the last
+    value). The bound only stops a hung test; it is never reached when things work."""
+    deadline = time.monotonic() + timeout
+    while True:
+        v = cond()
+        if v or time.monotonic() > deadline:
+            return v
+        time.sleep(step)
 
 
 def synth(path, *args):

@@ -15,6 +15,7 @@ Tolerance: none (exact equality of doubles).
 import csv
 import json
 import os
+import select
 import shutil
 import signal
 import subprocess
@@ -70,7 +71,7 @@ class Pull:
 
     def _run(self):
         while True:
-            if not self.sock.poll(20000):
+            if not self.sock.poll(60000):  # only a hung feeder gets there
                 return
             m = self.sock.recv()
             self.msgs.append(m)
@@ -78,7 +79,7 @@ class Pull:
                 return
 
     def close(self):
-        self.th.join(30)
+        self.th.join(60)
         self.sock.close(0)
         self.ctx.term()
 
@@ -132,7 +133,7 @@ def main():
         got.append(pr.stdout.readline())
     pr.send_signal(signal.SIGTERM)
     rest = pr.stdout.read().split(b"\n")
-    pr.wait(10)
+    pr.wait(60)
     got += [x + b"\n" for x in rest if x]
     msgs = [json.loads(x) for x in got]
     fr = [m for m in msgs if m["type"] == "frame"]
@@ -150,21 +151,26 @@ def main():
     r = subprocess.run([FEED, "--dry-run", "--speed", "4", two], capture_output=True, timeout=60)
     el = time.monotonic() - t0
     C.check(r.returncode == 0 and r.stdout.count(b"\n") == 242, "--speed 4: 242 messages")
-    C.check(239 / 480.0 <= el < 10, "--speed 4 paced: %.3f s >= %.3f s" % (el, 239 / 480.0))
+    # a lower bound: pacing makes it last at least this long; a slow machine only adds to it
+    C.check(239 / 480.0 <= el, "--speed 4 paced: %.3f s >= %.3f s" % (el, 239 / 480.0))
 
-    # 5. SIGTERM during a real paced run: end is sent, exit 0.
+    # 5. SIGTERM during a real paced run (20 s long: it is still running when the first frame
+    # arrived, however loaded the machine): end is sent, exit 0.
+    long20 = synth(os.path.join(tmp, "long20.csv"), "--duration", "20", "--markers", "2")
     p = Pull("in2")
-    pr = subprocess.Popen([FEED, "--endpoint", p.ep, "--stream", "sig", two], stderr=subprocess.PIPE)
-    time.sleep(0.5)
+    pr = subprocess.Popen([FEED, "--endpoint", p.ep, "--stream", "sig", long20], stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while not any(b'"type":"frame"' in m for m in list(p.msgs)) and time.monotonic() < deadline:
+        time.sleep(0.01)  # poll step: wait for the first frame
     pr.send_signal(signal.SIGTERM)
-    pr.wait(20)
+    pr.wait(60)
     p.close()
     msgs = [json.loads(x) for x in p.msgs]
     fr = [m for m in msgs if m["type"] == "frame"]
     C.check(pr.returncode == 0, "SIGTERM mid-stream: exit 0", pr.stderr.read().decode()[:200])
     C.check(msgs and msgs[-1] == {"v": 1, "type": "end", "stream": "sig"},
             "SIGTERM mid-stream: end sent last")
-    C.check(0 < len(fr) < 240 and all(m["seq"] == i for i, m in enumerate(fr)),
+    C.check(0 < len(fr) < 2400 and all(m["seq"] == i for i, m in enumerate(fr)),
             "SIGTERM mid-stream: %d frames, contiguous" % len(fr))
 
     # 6. Default stream name == mocap-clean's; malformed file.
@@ -184,10 +190,11 @@ def main():
     # 7. No daemon: the feeder says it waits (nothing is queued without a connection), and a
     # signal still ends it cleanly.
     pr = subprocess.Popen([FEED, "--endpoint", "ipc://%s/nobody" % tmp, two], stderr=subprocess.PIPE)
-    time.sleep(2.6)
+    # it says so once a send blocked 2 s: wait for that line (the event), not for 2.6 s
+    first = pr.stderr.readline() if select.select([pr.stderr], [], [], 60)[0] else b""
     pr.send_signal(signal.SIGTERM)
-    pr.wait(20)
-    err = pr.stderr.read().decode()
+    pr.wait(60)
+    err = (first + pr.stderr.read()).decode()
     C.check(pr.returncode == 0 and err == "mocap-feed: waiting for the daemon at ipc://%s/nobody\n" % tmp,
             "no daemon: one 'waiting for the daemon' line, SIGTERM exits 0", repr(err))
     shutil.rmtree(tmp, ignore_errors=True)

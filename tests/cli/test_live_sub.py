@@ -21,7 +21,7 @@ import time
 import zmq
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "live"))
-from liveutil import Checks, Daemon, exe, ndjson_lines, synth, topic_of, wait_for_line  # noqa: E402
+from liveutil import Checks, Daemon, exe, ndjson_lines, synth, topic_of, until, wait_for_line  # noqa: E402
 
 C = Checks("live-sub")
 BURST, TAIL = 150000, 100
@@ -78,11 +78,38 @@ def missed(d):
     ths = [threading.Thread(target=drain, args=kv) for kv in subs.items()]
     for t in ths:
         t.start()
-    # Send the tail only once both recorders have caught up (no output for 1 s): otherwise the
-    # daemon's queue for the small-HWM one may still be full and drop the tail and the end event.
+    # Send the tail only once both recorders have caught up: otherwise the daemon's queue for
+    # the small-HWM one may still be full and drop the tail and the end event. Caught up: no
+    # output for 1 s, and a stats message made after that shows no connection with bytes
+    # queued in the kernel (a recorder descheduled for a second on a loaded machine still has
+    # them). The bound only stops a hung run.
+    st = ctx.socket(zmq.SUB)
+    st.setsockopt(zmq.RCVHWM, 0)
+    st.connect(d.publish)
+    st.setsockopt_string(zmq.SUBSCRIBE, "stats")
+
+    def nothing_queued():
+        """Drop the stats already queued, then read two more (the second made after this call
+        began); true if it lists no peer with queued bytes."""
+        while st.poll(0):
+            st.recv_multipart()
+        seen = 0
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            if st.poll(500):
+                m = json.loads(st.recv_multipart()[1])
+                seen += 1
+                if seen == 2:
+                    peers = m.get("subscribers", {}).get("peers", [])
+                    return all(p.get("queued_bytes", 0) == 0 for p in peers)
+        return False
     deadline = time.time() + 240
-    while time.time() < deadline and not (len(last) == 2 and time.time() - max(last.values()) > 1.0):
+    while time.time() < deadline:
+        if len(last) == 2 and time.time() - max(last.values()) > 1.0 and nothing_queued() \
+                and time.time() - max(last.values()) > 1.0:
+            break
         time.sleep(0.1)
+    st.close(0)
     for i in range(BURST, BURST + TAIL):
         push.send(frame(i))
     push.send(b'{"v":1,"type":"end","stream":"m"}')
@@ -121,13 +148,18 @@ def sigint(d):
     rec = synth(d.path("s.csv"), "--duration", "6", "--markers", "4")
     out = d.path("sig.ndjson")
     sub = d.sub(out, "--ndjson")
-    wait_for_line(out, '"topic":"stats"')
+    C.check(wait_for_line(out, '"topic":"stats"'), "SIGINT: recorder subscribed")
     feed = d.feed(rec, "--stream", "s", wait=False)
-    time.sleep(1.5)
+
+    def lines_so_far():
+        with open(out, "rb") as f:
+            return f.read().count(b"\n")
+    # interrupted once it recorded more than 100 lines (an event, not 1.5 s of recording)
+    until(lambda: lines_so_far() > 100)
     sub.send_signal(signal.SIGINT)
-    sub.wait(10)
+    sub.wait(60)
     feed.terminate()
-    feed.wait(10)
+    feed.wait(60)
     with open(out, "rb") as f:
         data = f.read()
     ok = True
@@ -146,10 +178,13 @@ def small(d):
     outc, outh = d.path("count.ndjson"), d.path("human.txt")
     pc = d.sub(outc, "--ndjson", "--count", "5", "--topic", "frame.h")
     ph = d.sub(outh, "--human", "--count", "4", "--topic", "frame.h")
-    time.sleep(0.7)
-    f = d.feed(rec, "--fast")
-    pc.wait(20)
-    ph.wait(20)
+    # a looping paced feed: each recorder counts the frames that come once it is subscribed,
+    # however long subscribing takes (no sleep), then the feed is stopped (SIGTERM: exit 0)
+    f = d.feed(rec, "--loop", wait=False)
+    pc.wait(60)
+    ph.wait(60)
+    f.terminate()
+    f.wait(60)
     lines = ndjson_lines(outc)
     C.check(f.returncode == 0 and pc.returncode == 0 and len(lines) == 5 and
             all(topic_of(ln) == "frame.h" for ln in lines), "--count 5: 5 frame.h lines, exit 0")
@@ -160,7 +195,7 @@ def small(d):
         "--human: 4 lines 'frame.h  seq N  t T  Hips x y z mm  speed S mm/s'", human[0] if human else "")
     t0 = time.monotonic()
     r = subprocess.run([exe("mocap-sub"), "--endpoint", d.publish, "--ndjson", "--duration", "0.5",
-                        "--topic", "nothing."], capture_output=True, timeout=20)
+                        "--topic", "nothing."], capture_output=True, timeout=60)
     el = time.monotonic() - t0
     C.check(r.returncode == 0 and r.stdout == b"" and el >= 0.5, "--duration 0.5: exit 0 after %.2f s" % el)
 

@@ -31,7 +31,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "live"))
-from liveutil import Checks, Daemon, exe, ndjson_lines, synth, topic_of, wait_for_line  # noqa: E402
+from liveutil import Checks, Daemon, exe, ndjson_lines, synth, topic_of, until, wait_for_line  # noqa: E402
 
 C = Checks("live-roundtrip")
 MARKER = "RightHand"
@@ -101,6 +101,12 @@ def run(d):
         for k in "ABC":
             C.check(wait_for_line(outs[k], '"topic":"stats"'),
                     "recorder %s subscribed (got the daemon's first stats message)" % k)
+
+        def all_connected():  # D, E, F write no stats: the daemon counts their connections
+            return any(topic_of(ln) == "stats" and
+                       json.loads(ln)["msg"].get("subscribers", {}).get("connected", 0) >= len(subs)
+                       for ln in ndjson_lines(outs["A"]))
+        C.check(until(all_connected, step=0.1), "the daemon counts all %d recorders connected" % len(subs))
         f = d.feed(rec, "--fast")
         C.check(f.returncode == 0 and f.stderr == "", "mocap-feed --fast exit 0, quiet",
                 "rc %d %s" % (f.returncode, f.stderr.strip()))

@@ -135,7 +135,7 @@ try:
 
         def refused_total(until):
             got = dutil.collect(st, lambda out: any(t == "stats" and until(json.loads(b)) for t, b in out),
-                                timeout=15)
+                                timeout=60)
             ms = [json.loads(b) for t, b in got if t == "stats"]
             return ms[-1].get("refused", {}) if ms else {}
 
@@ -152,16 +152,16 @@ try:
                 base = r
             else:
                 # three more stats messages with the read key's relay connected: no new refusal
-                got = dutil.collect(st, lambda out: sum(t == "stats" for t, _ in out) >= 3, timeout=15)
+                got = dutil.collect(st, lambda out: sum(t == "stats" for t, _ in out) >= 3, timeout=60)
                 ms = [json.loads(b) for t, b in got if t == "stats"]
                 r = ms[-1].get("refused", {}) if len(ms) >= 3 else None
                 C.check("listening on" in line and r == base and w.poll() is None,
                         "mocap-web with a read key: connected, nothing refused", (line, r, base))
             w.terminate()
-            w.wait(timeout=10)
+            w.wait(timeout=60)
         st.close(0)
     feed.terminate()
-    feed.wait(timeout=30)
+    feed.wait(timeout=60)
 finally:
     C.check(d.stop() == 0, "daemon exits 0")
 

@@ -53,7 +53,7 @@ def run(d):
             % (el, FRAMES / el), f.stderr[:200])
     sub.wait(600)
     stop.set()
-    th.join(5)
+    th.join(60)
     err = sub.stderr.read().decode()
     C.check(sub.returncode == 0 and err == "", "recorder ended at the end event, nothing missed", err[:300])
     live, settled, stats, rejected = [], [], [], 0

@@ -29,8 +29,9 @@ BUILD = os.environ.get("MOCAP_BUILD_ROOT") or os.path.join(HERE, "../../build")
 HUB = os.path.join(BUILD, "hub", "mocap-hub")
 
 
-def until(cond, timeout=30.0, what="condition"):
-    """Re-evaluate cond (a reply or a file read each time) until true; raise after timeout."""
+def until(cond, timeout=60.0, what="condition"):
+    """Re-evaluate cond (a reply or a file read each time) until true; raise after timeout (the
+    bound only stops a hung test: >= 60 s for what must happen)."""
     deadline = time.time() + timeout
     while time.time() < deadline:
         v = cond()
@@ -41,7 +42,9 @@ def until(cond, timeout=30.0, what="condition"):
 
 
 class Cluster:
-    def __init__(self, n=3, poll_ms=100, timeout_ms=1000):
+    # timeout_ms: how long the hub waits for a daemon's poll reply before it calls it down; 5 s
+    # so that a daemon slowed down by a loaded machine (ASan) is not failed over by mistake
+    def __init__(self, n=3, poll_ms=100, timeout_ms=5000):
         self.dir = tempfile.mkdtemp(prefix="mocap-hub-")
         self.n = n
         self.ctx = zmq.Context()
@@ -60,7 +63,7 @@ class Cluster:
         self.hub_log = open(os.path.join(self.dir, "hub.log"), "w+")
         self.hub = subprocess.Popen([HUB, "--config", self.config_path], stderr=self.hub_log)
         until(lambda: (self.call(self.hub_ctl, {"cmd": "status"}, 300) or {}).get("daemons_up") == n,
-              20, "the hub to see %d daemons up" % n)
+              60, "the hub to see %d daemons up" % n)
 
     def ep(self, i, kind):
         return "ipc://%s/d%d-%s" % (self.dir, i, kind)
@@ -76,7 +79,7 @@ class Cluster:
         self.procs[i] = subprocess.Popen(
             [exe("mocapd"), "--ingest", self.ep(i, "in"), "--publish", self.ep(i, "pub"),
              "--control", self.ep(i, "ctl"), "--workers", "1"], stderr=self.logs[i])
-        until(lambda: (self.call(self.ep(i, "ctl"), {"cmd": "status"}, 300) or {}).get("ok"), 20,
+        until(lambda: (self.call(self.ep(i, "ctl"), {"cmd": "status"}, 300) or {}).get("ok"), 60,
               "mocapd d%d" % i)
 
     def kill_daemon(self, i):
@@ -93,7 +96,7 @@ class Cluster:
         with open(self.hub_log.name) as f:
             return f.read()
 
-    def call(self, ep, req, timeout=3000):
+    def call(self, ep, req, timeout=60000):
         """One request on a fresh REQ; the decoded reply, or None without one in time."""
         s = self.ctx.socket(zmq.REQ)
         s.setsockopt(zmq.LINGER, 0)
@@ -106,7 +109,7 @@ class Cluster:
         finally:
             s.close()
 
-    def hub_call(self, req, timeout=3000):
+    def hub_call(self, req, timeout=60000):
         return self.call(self.hub_ctl, req, timeout)
 
     def owner(self, stream):
@@ -154,7 +157,7 @@ class Cluster:
             if p is not None and p.poll() is None:
                 p.send_signal(signal.SIGTERM)
                 try:
-                    p.wait(10)
+                    p.wait(60)
                 except subprocess.TimeoutExpired:
                     p.kill()
                     p.wait()

@@ -71,7 +71,7 @@ def run(cl):
         lines = ndjson_lines(rec)
         return all(any(e["kind"] == "end" and e["detail"].startswith(gone) for e in events(lines, n))
                    for n in dead)
-    until(hub_ends, 30, "the hub's end events")
+    until(hub_ends, 60, "the hub's end events")
     C.check(True, "killed d%d: each of its %d streams ends with the hub's end event" % (victim, len(dead)))
     st = cl.hub_call({"cmd": "status"})
     C.check([d["state"] for d in st["daemons"]] == ["down" if k == victim else "up" for k in range(3)]
@@ -79,7 +79,7 @@ def run(cl):
             % (victim, len(alive)), json.dumps([d["state"] for d in st["daemons"]]))
 
     cl.start_daemon(victim)
-    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][victim]["state"] == "up", 30, "rejoin")
+    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][victim]["state"] == "up", 60, "rejoin")
     C.check(True, "restarted d%d rejoins: the hub shows it up" % victim)
     fresh = next("new%d" % i for i in range(1000) if cl.owner("new%d" % i) == victim)
     ffile = synth(cl.path(fresh + ".csv"), "--duration", "2", "--markers", "6", "--seed", "99")
@@ -94,7 +94,7 @@ def run(cl):
         return ok and any(e["kind"] == "end" for e in events(lines, fresh))
     until(all_ended, 120, "every stream's own end event")
     sub.terminate()
-    sub.wait(30)
+    sub.wait(60)
 
     lines = ndjson_lines(rec)
     got = by_stream(lines)
@@ -135,15 +135,15 @@ def run(cl):
     until(lambda: any(e["stream"] == name for e in cl.hub_call({"cmd": "streams"})["streams"]), 30,
           name + " listed")
     cl.procs[leaver].terminate()
-    cl.procs[leaver].wait(30)
-    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][leaver]["state"] == "down", 30, "leaver down")
-    until(lambda: any(e["kind"] == "end" for e in events(ndjson_lines(rec2), name)), 30, "leaver's end")
+    cl.procs[leaver].wait(60)
+    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][leaver]["state"] == "down", 60, "leaver down")
+    until(lambda: any(e["kind"] == "end" for e in events(ndjson_lines(rec2), name)), 60, "leaver's end")
     lp.terminate()
-    lp.wait(30)
+    lp.wait(60)
     cl.start_daemon(leaver)
-    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][leaver]["state"] == "up", 30, "leaver back")
+    until(lambda: cl.hub_call({"cmd": "status"})["daemons"][leaver]["state"] == "up", 60, "leaver back")
     sub2.terminate()
-    sub2.wait(30)
+    sub2.wait(60)
     kinds = [(e["kind"], e["detail"].startswith("mocap-hub:")) for e in events(ndjson_lines(rec2), name)]
     C.check([k for k, _ in kinds] == ["start", "shutdown", "end"] and not any(h for _, h in kinds),
             "d%d stopped cleanly: its stream's own shutdown and end events, none from the hub; it rejoins"

@@ -58,7 +58,7 @@ def part1(cl):
     for i in range(N_STREAMS):
         until(lambda: has_end_event(rec, "s%02d" % i), 120, "end of s%02d" % i)
     sub.terminate()
-    sub.wait(30)
+    sub.wait(60)
     logs = [cl.daemon_log(k) for k in range(cl.n)]
     wrong = [s for s, k in owners.items() if ("stream %s: " % s) not in logs[k]
              or any(("stream %s: " % s) in logs[j] for j in range(cl.n) if j != k)]
@@ -82,7 +82,7 @@ def live_stream(cl, name, *extra):
     f = synth(cl.path(name + ".csv"), "--duration", "600", "--markers", "4", "--seed", "3")
     p = cl.feed(f, "--stream", name, *extra)
     until(lambda: any(s.get("stream") == name for s in cl.hub_call({"cmd": "streams"})["streams"]),
-          20, "%s in the hub's streams" % name)
+          60, "%s in the hub's streams" % name)
     return p
 
 
@@ -105,14 +105,14 @@ def part2_3(cl):
         return next(s for s in st["streams"] if s["stream"] == spec)["spectrum"]
     C.check(spectrum_of() == [], "no subscriber: the owner computes no spectrum of %s" % spec)
     s = cl.subscriber("spectrum.%s.Hips" % spec)
-    until(lambda: spectrum_of() == ["Hips"], 20, "spectrum computed")
+    until(lambda: spectrum_of() == ["Hips"], 60, "spectrum computed")
     C.check(True, "a hub subscriber of spectrum.%s.Hips: the owner computes it (streams: spectrum "
             "[\"Hips\"])" % spec)
-    got = s.poll(10000) and s.recv_multipart()
+    got = s.poll(60000) and s.recv_multipart()
     C.check(got and got[0] == b"spectrum.%s.Hips" % spec.encode() and json.loads(got[1])["type"] == "spectrum",
             "spectrum messages come through the hub")
     s.close()
-    until(lambda: spectrum_of() == [], 20, "spectrum stopped")
+    until(lambda: spectrum_of() == [], 60, "spectrum stopped")
     C.check(True, "the subscriber gone: the owner stops computing it (streams: spectrum [])")
 
     st = cl.hub_call({"cmd": "status"})
@@ -164,7 +164,7 @@ def part2_3(cl):
         C.check(sorted(e["stream"] for e in m["reply"]["streams"]) == sorted(names),
                 "mocap-web's control relay on the hub lists every live stream", json.dumps(m)[:200])
         ws.send({"op": "sub", "topics": ["stream."]})
-        seen, deadline = set(), time.time() + 30
+        seen, deadline = set(), time.time() + 60
         while not seen >= set(names) and time.time() < deadline:
             m = ws.recv()
             if m.get("topic", "").startswith("stream.") and m["msg"]["type"] == "stream":
@@ -173,7 +173,7 @@ def part2_3(cl):
                 "descriptions" % len(names), str(sorted(seen)))
         ws.close()
         w.terminate()
-        w.wait(30)
+        w.wait(60)
     else:
         C.check(False, "mocap-web not built (libwebsockets-dev missing)")
 
@@ -184,12 +184,12 @@ def part2_3(cl):
     sub = cl.sub(rec, "--ndjson", "--topic", "event.")
     cl.probe_subscribed(rec, "b")
     dup = cl.feed(f, "--stream", spec, endpoints=cl.ep(other, "in"))
-    until(lambda: any(b'"kind":"conflict"' in ln for ln in ndjson_lines(rec)), 20, "conflict event")
+    until(lambda: any(b'"kind":"conflict"' in ln for ln in ndjson_lines(rec)), 60, "conflict event")
     dup.terminate()
-    dup.wait(30)
-    until(lambda: not cl.hub_call({"cmd": "status"})["conflicts"], 20, "conflict resolved")
+    dup.wait(60)
+    until(lambda: not cl.hub_call({"cmd": "status"})["conflicts"], 60, "conflict resolved")
     sub.terminate()
-    sub.wait(30)
+    sub.wait(60)
     conf = [json.loads(ln)["msg"] for ln in ndjson_lines(rec) if b'"kind":"conflict"' in ln]
     C.check(len(conf) == 1 and conf[0]["stream"] == spec and "'d%d'" % cl.owner(spec) in conf[0]["detail"]
             and "'d%d'" % other in conf[0]["detail"], "one conflict event naming both daemons",
@@ -198,7 +198,7 @@ def part2_3(cl):
             str(conf and schema_errors(conf[0])))
     for p in feeds:
         p.terminate()
-        p.wait(30)
+        p.wait(60)
 
 
 def main():

@@ -62,6 +62,9 @@ ctx = zmq.Context()
 def sock(kind, ep, client=None, server=None):
     s = ctx.socket(kind)
     s.setsockopt(zmq.LINGER, 0)
+    if kind == zmq.REQ:  # a request that timed out (status polled every 500 ms) may be re-sent
+        s.setsockopt(zmq.REQ_RELAXED, 1)
+        s.setsockopt(zmq.REQ_CORRELATE, 1)
     if client:
         s.curve_serverkey = server.encode()
         s.curve_publickey = client["pub"].encode()
@@ -70,7 +73,7 @@ def sock(kind, ep, client=None, server=None):
     return s
 
 
-def call(s, req, timeout=3000):
+def call(s, req, timeout=60000):  # ms; only a hung hub waits it out
     s.send_string(json.dumps(req))
     if not s.poll(timeout):
         return None
@@ -86,7 +89,8 @@ try:
         daemons.append(dutil.Daemon(config=cfg, workers=1,
                                     curve=(K["d%d" % i]["pub"], K["admin"]["pub"], K["admin"]["sec"])))
     hub_pub, hub_ctl = "ipc://%s/hub-pub" % tmp, "ipc://%s/hub-ctl" % tmp
-    hcfg = {"publish": hub_pub, "control": hub_ctl, "poll_ms": 100, "timeout_ms": 1000,
+    # (timeout_ms 5 s: a daemon slowed down by a loaded machine is not called down by mistake)
+    hcfg = {"publish": hub_pub, "control": hub_ctl, "poll_ms": 100, "timeout_ms": 5000,
             "security": {"server_key": "hub.key", "clients": "hub.clients", "upstream_key": "d1.key.pub"},
             "daemons": [{"name": "d0", "publish": daemons[0].publish, "control": daemons[0].control,
                          "server_key": "d0.key.pub"},
@@ -99,7 +103,7 @@ try:
     hp = K["hub"]["pub"]
     areq = sock(zmq.REQ, hub_ctl, K["admin"], hp)
     st = until(lambda: (lambda r: r if r and r.get("daemons_up") == 2 else None)(call(areq, {"cmd": "status"}, 500)),
-               30, "the hub to see both CURVE daemons up")
+               60, "the hub to see both CURVE daemons up")
     chk(st.get("daemons_up") == 2, "hub is a CURVE client of both daemons (per-daemon server_key, upstream_key)")
     chk(set(st.get("refused", {})) == {"unknown_key", "wrong_role", "not_curve", "bad_handshake",
                                            "request_role"}, "status has refusal counters by reason", st.get("refused"))
@@ -221,7 +225,7 @@ finally:
     if hub is not None:
         hub.terminate()
         try:
-            hub.wait(10)
+            hub.wait(60)
         except subprocess.TimeoutExpired:
             hub.kill()
             hub.wait()

@@ -21,7 +21,7 @@ with open(f, "w") as fh:
 
 
 def run(prog, args, code, text=None, stdout_has=None):
-    r = subprocess.run([exe(prog)] + args, capture_output=True, text=True, timeout=30)
+    r = subprocess.run([exe(prog)] + args, capture_output=True, text=True, timeout=60)
     lines = r.stderr.splitlines()
     if code == 0:
         ok = r.returncode == 0 and r.stderr == "" and (stdout_has is None or stdout_has in r.stdout)

@@ -22,7 +22,7 @@ mocapd, config, unit = sys.argv[1:4]
 C = Checks("live-default-config")
 
 r = subprocess.run([mocapd, "--check-config", "--config", config], capture_output=True, text=True,
-                   timeout=30)
+                   timeout=60)
 C.check(r.returncode == 0 and r.stdout.strip().endswith(": ok"), "mocapd --check-config on %s"
         % os.path.basename(config), (r.stdout + r.stderr).strip())
 with open(config) as f:

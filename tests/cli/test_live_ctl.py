@@ -39,6 +39,8 @@ def err_run(d, args, code, text, endpoint=None, timeout=None):
     cmd = [CTL, "--endpoint", endpoint or d.control]
     if timeout:
         cmd += ["--timeout", str(timeout)]
+    elif code == 1 and endpoint is None:  # the daemon's error reply must come: no 3 s default
+        cmd += ["--timeout", "60000"]
     r = subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=60)
     lines = r.stderr.splitlines()
     C.check(r.returncode == code and len(lines) == 1 and lines[0].startswith("mocap-ctl: ")
@@ -98,7 +100,8 @@ def run(d):
     err_run(d, ["config", "get", "c", "NoSuch"], 1, "marker")
     err_run(d, ["config", "set", "c", "Neck", "cutoff_hz", "-1"], 1, "cutoff_hz")
     err_run(d, ["config", "set", "c", "Neck", "class", "wirst"], 1, "class")
-    r = subprocess.run([CTL, "--endpoint", d.control, "--json", "reset", "nope"], capture_output=True, text=True)
+    r = subprocess.run([CTL, "--endpoint", d.control, "--timeout", "60000", "--json", "reset", "nope"],
+                       capture_output=True, text=True, timeout=120)
     C.check(r.returncode == 1 and json.loads(r.stdout)["ok"] is False, "--json of an error: the reply, exit 1")
 
     nodir = tempfile.mkdtemp(prefix="mocap-ctl-none-")

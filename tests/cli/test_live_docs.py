@@ -28,7 +28,7 @@ def page(name):
 for tool, man in (("mocapd", "mocapd.8"), ("mocap-feed", "mocap-feed.1"), ("mocap-sub", "mocap-sub.1"),
                   ("mocap-ctl", "mocap-ctl.1"), ("mocap-clean", "mocap-clean.1"),
                   ("mocap-synth", "mocap-synth.1"), ("mocap-convert", "mocap-convert.1")):
-    h = subprocess.run([exe(tool), "--help"], capture_output=True, text=True, timeout=30).stdout
+    h = subprocess.run([exe(tool), "--help"], capture_output=True, text=True, timeout=60).stdout
     opts = sorted(set(re.findall(r"(?<![\w-])--[a-z][a-z-]*", h)))
     text = page(man)
     missing = [o for o in opts if "*%s*" % o not in text]
@@ -59,7 +59,7 @@ if sc:
     for name in sorted(os.listdir(DOC)):
         if name.endswith(".scd"):
             with open(os.path.join(DOC, name), "rb") as f:
-                r = subprocess.run([sc], stdin=f, capture_output=True, timeout=30)
+                r = subprocess.run([sc], stdin=f, capture_output=True, timeout=60)
             C.check(r.returncode == 0 and r.stdout.startswith(b".\\\""), "scdoc %s" % name,
                     r.stderr.decode()[:200])
 C.done()

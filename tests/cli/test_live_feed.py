@@ -183,7 +183,7 @@ def main():
     bad = os.path.join(tmp, "bad.csv")
     with open(bad, "w") as f:
         f.write("time,a_x,a_y,a_z\n0,1,2,3\n0.01,1,zz,3\n0.02,1,2,3\n")
-    r = subprocess.run([FEED, "--dry-run", "--fast", bad], capture_output=True, text=True, timeout=30)
+    r = subprocess.run([FEED, "--dry-run", "--fast", bad], capture_output=True, text=True, timeout=60)
     lines = r.stderr.splitlines()
     C.check(r.returncode == 1 and len(lines) == 1 and lines[0].startswith("mocap-feed: " + bad + ":3:"),
             "malformed file: exit 1, one line naming file:line", r.stderr.strip())

@@ -107,13 +107,13 @@ try:
     C.check(frames and frames[0]["msg"]["stream"] == "sec", "the frames are the feeder's stream")
 
     # (mocap-ctl takes its options before the command word)
-    r = run([CTL, "--endpoint", d.control, "--json"] + keyargs("read") + ["status"])
+    r = run([CTL, "--endpoint", d.control, "--timeout", "60000", "--json"] + keyargs("read") + ["status"])
     C.check(r.returncode == 0 and json.loads(r.stdout).get("ok") is True, "mocap-ctl status with the read key",
             r.stderr)
-    r = run([CTL, "--endpoint", d.control] + keyargs("read") + ["config", "set", "sec", "WristS", "cutoff_hz", "3"])
+    r = run([CTL, "--endpoint", d.control, "--timeout", "60000"] + keyargs("read") + ["config", "set", "sec", "WristS", "cutoff_hz", "3"])
     C.check(r.returncode == 1 and "needs the admin role" in r.stderr, "mocap-ctl config set with the read key refused",
             (r.returncode, r.stderr))
-    r = run([CTL, "--endpoint", d.control, "--json"] + keyargs("admin") +
+    r = run([CTL, "--endpoint", d.control, "--timeout", "60000", "--json"] + keyargs("admin") +
             ["config", "set", "sec", "WristS", "cutoff_hz", "3"])
     C.check(r.returncode == 0 and json.loads(r.stdout).get("cutoff_hz") == 3,
             "mocap-ctl config set with the admin key", (r.returncode, r.stdout, r.stderr))

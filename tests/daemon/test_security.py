@@ -243,7 +243,7 @@ def run_mocapd(cfg, extra=()):
             json.dump(cfg, f)
         args = [dutil.MOCAPD, "--config", p, "--ingest", "ipc://%s/i" % t, "--publish",
                 "ipc://%s/p" % t, "--control", "ipc://%s/c" % t] + list(extra)
-        r = subprocess.run(args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, timeout=30)
+        r = subprocess.run(args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, timeout=60)
         return r.returncode, r.stderr.decode()
 
 

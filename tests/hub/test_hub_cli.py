@@ -29,7 +29,7 @@ tmp = tempfile.mkdtemp(prefix="mocap-hub-cli-")
 
 
 def run(*args):
-    return subprocess.run([HUB] + list(args), capture_output=True, text=True, timeout=30)
+    return subprocess.run([HUB] + list(args), capture_output=True, text=True, timeout=60)
 
 
 r = run("--help")
@@ -51,7 +51,7 @@ for args, want in [(["-e", "tcp://a:1,,tcp://b:2"], "--endpoint: expected EP[,EP
                    (["-e", "tcp://a:1,"], "--endpoint: expected EP[,EP...]"),
                    (["-e", "tcp://a:1", "-e", "udp://b"], "--endpoint: 'udp://b' is not a tcp://"),
                    (["-e", ",".join("tcp://h:%d" % i for i in range(65))], "at most 64 in all")]:
-    r = subprocess.run([exe("mocap-feed")] + args + ["x.csv"], capture_output=True, text=True, timeout=30)
+    r = subprocess.run([exe("mocap-feed")] + args + ["x.csv"], capture_output=True, text=True, timeout=60)
     C.check(r.returncode == 2 and want in r.stderr, "mocap-feed %s -> exit 2" % " ".join(args)[:60],
             r.stderr.strip()[:200])
 

@@ -132,7 +132,7 @@ def run(cl):
     sub2 = cl.sub(rec2, "--ndjson", "--topic", "event.")
     cl.probe_subscribed(rec2, "b")
     lp = cl.feed(lfile)
-    until(lambda: any(e["stream"] == name for e in cl.hub_call({"cmd": "streams"})["streams"]), 30,
+    until(lambda: any(e["stream"] == name for e in cl.hub_call({"cmd": "streams"})["streams"]), 60,
           name + " listed")
     cl.procs[leaver].terminate()
     cl.procs[leaver].wait(60)

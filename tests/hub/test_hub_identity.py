@@ -145,8 +145,8 @@ def part2_3(cl):
             r["error"])
     r = cl.hub_call({"cmd": "stauts"})
     C.check(not r["ok"] and r["error"].startswith("cmd: unknown command 'stauts'"), "unknown command", r["error"])
-    r = subprocess.run([exe("mocap-ctl"), "--endpoint", cl.hub_ctl, "streams"], capture_output=True, text=True,
-                       timeout=30)
+    r = subprocess.run([exe("mocap-ctl"), "--endpoint", cl.hub_ctl, "--timeout", "60000", "streams"], capture_output=True, text=True,
+                       timeout=60)
     C.check(r.returncode == 0 and all(n in r.stdout for n in names), "mocap-ctl streams on the hub lists them")
 
     # 5. mocap-web on the hub

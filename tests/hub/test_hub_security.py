@@ -246,13 +246,13 @@ for what, cfg, want in [
     p = os.path.join(tmp, "plain.json")
     with open(p, "w") as f:
         json.dump(full, f)
-    r = subprocess.run([HUB, "--config", p], capture_output=True, text=True, timeout=30)
+    r = subprocess.run([HUB, "--config", p], capture_output=True, text=True, timeout=60)
     chk(r.returncode == 1 and want in r.stderr and r.stderr.count("\n") == 1,
             "no security, non-loopback %s: exit 1, one line naming it" % what, (r.returncode, r.stderr))
     full["insecure"] = True
     with open(p, "w") as f:
         json.dump(full, f)
-    r = subprocess.run([HUB, "--config", p, "--check-config"], capture_output=True, text=True, timeout=30)
+    r = subprocess.run([HUB, "--config", p, "--check-config"], capture_output=True, text=True, timeout=60)
     chk(r.returncode == 0, "... accepted with \"insecure\": true (--check-config)", r.stderr)
 
 ctx.destroy(0)

@@ -88,7 +88,9 @@ def check_reference(name, lines):
 
 
 def main():
-    with Daemon(config={"idle_timeout_s": 1.0}) as d:
+    # 3 s: the idle case below needs it, and a --fast feeder descheduled for a second on a
+    # loaded machine must not end its stream early
+    with Daemon(config={"idle_timeout_s": 3.0}) as d:
         clip = synth(d.path("clip.csv"), "--duration", "3.2", "--seed", "5")
         gaps = synth(d.path("gaps.csv"), "--duration", "20", "--gaps", "--seed", "7")
         for rec in (clip, gaps):

@@ -22,7 +22,9 @@ check = pyutil.Checks()
 
 MK = ["Hips", "RightForeArm", "RightHand"]
 
-d = dutil.Daemon({"idle_timeout_s": 1.0})
+# no idle timeout in this part: c1 and c2 must stay open through every control call, however
+# slowly a loaded machine makes them (1 s once closed c1 between two calls)
+d = dutil.Daemon({"idle_timeout_s": 600})
 try:
     sub = d.subscriber("stream.", "frame.c1", "event.")
     dutil.wait_subscribed(sub)
@@ -76,7 +78,7 @@ try:
 
     # SIGHUP: a new config for new streams only
     with open(d.config_path, "w") as f:
-        json.dump({"filter": {"order": 4}, "idle_timeout_s": 1.0}, f)
+        json.dump({"filter": {"order": 4}, "idle_timeout_s": 600}, f)
     d.signal(signal.SIGHUP)
     # reloaded once the effective config says order 4 (new streams made before that keep 2)
     dutil.until(lambda: d.call({"cmd": "config"})["config"]["filter"]["order"] == 4)
@@ -125,7 +127,8 @@ finally:
     d.stop()
 
 # zero loss at full speed, and a feeder killed with kill -9
-d = dutil.Daemon({"idle_timeout_s": 2.0})
+# 5 s: the killed feeder's stream must time out, the fast one must not on a feeder stall
+d = dutil.Daemon({"idle_timeout_s": 5.0})
 try:
     sub = d.subscriber("frame.fast", "event.")
     dutil.wait_subscribed(sub)

@@ -119,8 +119,10 @@ for nstreams in (2, 8):
     check(same == nstreams, "%d concurrent streams: every frame/settled/bands/event message equals "
           "mocap-clean's for the same input (%d of %d streams identical)" % (nstreams, same, nstreams))
 
-# end vs idle timeout, mid-stream join, spectrum subscriptions
-d = dutil.Daemon(CFG)
+# end vs idle timeout, mid-stream join, spectrum subscriptions; idle timeout 5 s: byidle must
+# end by it, byend must not between its two runs of frames (the spectrum checks between them
+# take well under a second, but not on every loaded machine)
+d = dutil.Daemon(dict(CFG, idle_timeout_s=5.0))
 try:
     sub = d.subscriber("event.", "settled.")
     dutil.wait_subscribed(sub)

@@ -25,7 +25,10 @@ from hubutil import (Checks, Cluster, by_stream, clean_lines, compare_stream, nd
                      schema_errors, synth, topic_of, until)
 
 C = Checks("hub-failover")
-FRAMES = 6 * 120
+# 12 s: the dead daemon's feeders must still be running when it is killed, once the recording
+# shows 60 frames of every stream; a lagging recorder on a loaded machine eats into that margin
+SECONDS = 12
+FRAMES = SECONDS * 120
 
 
 def events(lines, name):
@@ -48,7 +51,7 @@ def run(cl):
     victim = per.index(max(per))
     dead = [n for n in names if owners[n] == victim]
     alive = [n for n in names if owners[n] != victim]
-    files = {n: synth(cl.path(n + ".csv"), "--duration", "6", "--markers", "6", "--seed", str(i + 1))
+    files = {n: synth(cl.path(n + ".csv"), "--duration", str(SECONDS), "--markers", "6", "--seed", str(i + 1))
              for i, n in enumerate(names)}
     rec = cl.path("rec.ndjson")
     sub = cl.sub(rec, "--ndjson", "--topic", "stream.", "--topic", "frame.", "--topic", "settled.",

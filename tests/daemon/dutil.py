@@ -87,6 +87,7 @@ class Daemon:
         s.connect(self.publish)
         for p in prefixes or ("",):
             s.setsockopt_string(zmq.SUBSCRIBE, p)
+        _PREFIXES[id(s)] = tuple(prefixes or ("",))
         return s
 
     def secure(self, s, curve=None):
@@ -132,6 +133,10 @@ def end_msg(name):
     return json.dumps({"type": "end", "v": 1, "stream": name})
 
 
+_PREFIXES = {}      # id(SUB socket made by Daemon.subscriber) -> its prefixes
+_DROP_STATS = set()  # id(SUB socket) whose stats came only from wait_subscribed
+
+
 def collect(sub, until, timeout=60.0, idle=None):
     """Receive [topic, msg] pairs until until(list) is true or timeout; returns the list. For a
     wait on what must come, the timeout only stops a hung test (keep it >= 60 s)."""
@@ -145,6 +150,8 @@ def collect(sub, until, timeout=60.0, idle=None):
                     topic, body = sub.recv_multipart(zmq.NOBLOCK)
                 except zmq.Again:
                     break
+                if id(sub) in _DROP_STATS and topic == b"stats":
+                    continue  # still on the way after wait_subscribed dropped its subscription
                 out.append((topic.decode(), body.decode()))
                 last = time.time()
             if until(out):
@@ -160,9 +167,13 @@ def wait_subscribed(sub, timeout=60.0):
     that subscription again. ZeroMQ carries one connection's subscriptions in order, so the daemon
     sending us a stats message means it had the earlier ones too. Returns what else arrived
     meanwhile; raises TimeoutError after timeout (only a hung daemon gets there)."""
+    prefixes = _PREFIXES.get(id(sub))
     sub.setsockopt_string(zmq.SUBSCRIBE, "stats")
+    _DROP_STATS.discard(id(sub))
     got = collect(sub, lambda out: any(t == "stats" for t, _ in out), timeout=timeout)
     sub.setsockopt_string(zmq.UNSUBSCRIBE, "stats")
+    if prefixes is not None and not any("stats".startswith(p) for p in prefixes):
+        _DROP_STATS.add(id(sub))  # the test did not ask for stats: later collects skip them
     if not any(t == "stats" for t, _ in got):
         raise TimeoutError("no stats message within %g s: subscription not confirmed" % timeout)
     return [(t, b) for t, b in got if t != "stats"]

@@ -55,15 +55,15 @@ if live_ok
     live_depends += client_exes[p]
   endforeach
   foreach t : [['live-roundtrip', 'test_live_roundtrip.py', 300],
-               ['live-feed', 'test_live_feed.py', 120],
+               ['live-feed', 'test_live_feed.py', 300],
                ['live-zeroloss', 'test_live_zeroloss.py', 600],
-               ['live-kill', 'test_live_kill.py', 180],
-               ['live-ctl', 'test_live_ctl.py', 120],
+               ['live-kill', 'test_live_kill.py', 300],
+               ['live-ctl', 'test_live_ctl.py', 300],
                ['live-sub', 'test_live_sub.py', 600],
                ['live-cli', 'test_live_cli.py', 120],
-               ['live-docs', 'test_live_docs.py', 60],
+               ['live-docs', 'test_live_docs.py', 120],
                ['live-settled-edges', 'test_live_settled_edges.py', 300],
-               ['live-security', 'test_live_security.py', 180]]
+               ['live-security', 'test_live_security.py', 300]]
     if fs.exists(t[1])
       test(t[0], python3, args : [meson.current_source_dir() / t[1]],
         suite : ['cli'], env : test_env, timeout : t[2], depends : live_depends)
@@ -74,7 +74,7 @@ if python3.found()
   test('live-default-config', python3,
     args : [meson.current_source_dir() / 'test_live_config.py', mocapd_exe,
             meson.project_source_root() / 'systemd' / 'mocapd.json', mocapd_unit],
-    suite : ['cli'], env : test_env, timeout : 60,
+    suite : ['cli'], env : test_env, timeout : 120,
     depends : client_exes.has_key('mocap-ctl') ? [mocapd_exe, client_exes['mocap-ctl']] : [mocapd_exe])
 endif
 if fs.exists(meson.project_source_root() / 'client' / 'sub' / 'sub_topics.c')

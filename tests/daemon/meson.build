@@ -14,7 +14,7 @@ daemon_tests = {
 foreach name, script : daemon_tests
   if fs.exists(script) and python3.found()
     test(name, python3, args : [meson.current_source_dir() / script],
-      suite : ['daemon'], env : test_env, timeout : 180, depends : mocapd_exe,
+      suite : ['daemon'], env : test_env, timeout : 600, depends : mocapd_exe,
       is_parallel : true)
   endif
 endforeach

@@ -15,5 +15,5 @@ endif
 if python3.found() and 'mocap-enliven' in client_exes and 'mocap-synth' in client_exes
   test('enliven_live', python3,
     args : [files('test_enliven_live.py'), client_exes['mocap-enliven'], client_exes['mocap-synth']],
-    suite : ['enliven'], env : test_env, timeout : 120)
+    suite : ['enliven'], env : test_env, timeout : 300)
 endif

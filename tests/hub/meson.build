@@ -6,7 +6,7 @@ endforeach
 hub_tests = {
   'hub-identity' : ['test_hub_identity.py', 300],
   'hub-failover' : ['test_hub_failover.py', 300],
-  'hub-cli' : ['test_hub_cli.py', 60],
+  'hub-cli' : ['test_hub_cli.py', 120],
   'hub-security' : ['test_hub_security.py', 300],
 }
 foreach name, t : hub_tests

@@ -107,13 +107,13 @@ try:
     C.check(frames and frames[0]["msg"]["stream"] == "sec", "the frames are the feeder's stream")
 
     # (mocap-ctl takes its options before the command word)
-    r = run([CTL, "--endpoint", d.control, "--json"] + keyargs("read") + ["status"])
+    r = run([CTL, "--endpoint", d.control, "--timeout", "60000", "--json"] + keyargs("read") + ["status"])
     C.check(r.returncode == 0 and json.loads(r.stdout).get("ok") is True, "mocap-ctl status with the read key",
             r.stderr)
-    r = run([CTL, "--endpoint", d.control] + keyargs("read") + ["config", "set", "sec", "WristS", "cutoff_hz", "3"])
+    r = run([CTL, "--endpoint", d.control, "--timeout", "60000"] + keyargs("read") + ["config", "set", "sec", "WristS", "cutoff_hz", "3"])
     C.check(r.returncode == 1 and "needs the admin role" in r.stderr, "mocap-ctl config set with the read key refused",
             (r.returncode, r.stderr))
-    r = run([CTL, "--endpoint", d.control, "--json"] + keyargs("admin") +
+    r = run([CTL, "--endpoint", d.control, "--timeout", "60000", "--json"] + keyargs("admin") +
             ["config", "set", "sec", "WristS", "cutoff_hz", "3"])
     C.check(r.returncode == 0 and json.loads(r.stdout).get("cutoff_hz") == 3,
             "mocap-ctl config set with the admin key", (r.returncode, r.stdout, r.stderr))
@@ -135,7 +135,7 @@ try:
 
         def refused_total(until):
             got = dutil.collect(st, lambda out: any(t == "stats" and until(json.loads(b)) for t, b in out),
-                                timeout=15)
+                                timeout=60)
             ms = [json.loads(b) for t, b in got if t == "stats"]
             return ms[-1].get("refused", {}) if ms else {}
 
@@ -152,16 +152,16 @@ try:
                 base = r
             else:
                 # three more stats messages with the read key's relay connected: no new refusal
-                got = dutil.collect(st, lambda out: sum(t == "stats" for t, _ in out) >= 3, timeout=15)
+                got = dutil.collect(st, lambda out: sum(t == "stats" for t, _ in out) >= 3, timeout=60)
                 ms = [json.loads(b) for t, b in got if t == "stats"]
                 r = ms[-1].get("refused", {}) if len(ms) >= 3 else None
                 C.check("listening on" in line and r == base and w.poll() is None,
                         "mocap-web with a read key: connected, nothing refused", (line, r, base))
             w.terminate()
-            w.wait(timeout=10)
+            w.wait(timeout=60)
         st.close(0)
     feed.terminate()
-    feed.wait(timeout=30)
+    feed.wait(timeout=60)
 finally:
     C.check(d.stop() == 0, "daemon exits 0")
 

@@ -88,7 +88,9 @@ def check_reference(name, lines):
 
 
 def main():
-    with Daemon(config={"idle_timeout_s": 1.0}) as d:
+    # 3 s: the idle case below needs it, and a --fast feeder descheduled for a second on a
+    # loaded machine must not end its stream early
+    with Daemon(config={"idle_timeout_s": 3.0}) as d:
         clip = synth(d.path("clip.csv"), "--duration", "3.2", "--seed", "5")
         gaps = synth(d.path("gaps.csv"), "--duration", "20", "--gaps", "--seed", "7")
         for rec in (clip, gaps):
@@ -96,7 +98,7 @@ def main():
             out = d.path(name + ".sub")
             s = d.sub(out, "--ndjson", "--until-end", "--topic", "stream.", "--topic", "settled.",
                       "--topic", "event.", "--topic", "stats")
-            C.check(wait_for_line(out, '"topic":"stats"', timeout=5), "%s: recorder subscribed" % name)
+            C.check(wait_for_line(out, '"topic":"stats"'), "%s: recorder subscribed" % name)
             f = d.feed(rec, "--fast")
             C.check(f.returncode == 0, "%s: mocap-feed --fast exit 0" % name, f.stderr[:200])
             s.wait(120)
@@ -114,7 +116,7 @@ def main():
         out = d.path("idle.sub")
         s = d.sub(out, "--ndjson", "--until-end", "--topic", "settled.idle", "--topic", "event.idle",
                   "--topic", "stats")
-        C.check(wait_for_line(out, '"topic":"stats"', timeout=5), "idle: recorder subscribed")
+        C.check(wait_for_line(out, '"topic":"stats"'), "idle: recorder subscribed")
         import zmq
         ctx = zmq.Context()
         push = ctx.socket(zmq.PUSH)
@@ -138,7 +140,7 @@ def main():
             out = d2.path("term.sub")
             s = d2.sub(out, "--ndjson", "--until-end", "--topic", "settled.term", "--topic",
                        "event.term", "--topic", "frame.term", "--topic", "stats")
-            C.check(wait_for_line(out, '"topic":"stats"', timeout=5), "sigterm: recorder subscribed")
+            C.check(wait_for_line(out, '"topic":"stats"'), "sigterm: recorder subscribed")
             ctx = zmq.Context()
             push = ctx.socket(zmq.PUSH)
             push.setsockopt(zmq.LINGER, 5000)

@@ -43,8 +43,9 @@ class Daemon:
         self.req = None
         self._wait_ready()
 
-    def _wait_ready(self):
-        for _ in range(200):
+    def _wait_ready(self, timeout=120.0):
+        deadline = time.monotonic() + timeout  # only a hung start gets there
+        while time.monotonic() < deadline:
             try:
                 if self.call({"cmd": "status"}, timeout=200).get("ok"):
                     return
@@ -59,7 +60,7 @@ class Daemon:
         with open(self.log.name) as f:
             return f.read()
 
-    def call(self, req, timeout=3000):
+    def call(self, req, timeout=60000):  # ms; a reply that must come (only a hung daemon waits it out)
         if self.req is None:
             self.req = self.ctx.socket(zmq.REQ)
             self.req.setsockopt(zmq.LINGER, 0)
@@ -86,6 +87,7 @@ class Daemon:
         s.connect(self.publish)
         for p in prefixes or ("",):
             s.setsockopt_string(zmq.SUBSCRIBE, p)
+        _PREFIXES[id(s)] = tuple(prefixes or ("",))
         return s
 
     def secure(self, s, curve=None):
@@ -99,7 +101,7 @@ class Daemon:
     def signal(self, sig):
         self.proc.send_signal(sig)
 
-    def stop(self, timeout=5.0):
+    def stop(self, timeout=60.0):  # a flush under ASan on a loaded box may take seconds
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
             try:
@@ -131,8 +133,13 @@ def end_msg(name):
     return json.dumps({"type": "end", "v": 1, "stream": name})
 
 
-def collect(sub, until, timeout=10.0, idle=None):
-    """Receive [topic, msg] pairs until until(list) is true or timeout; returns the list."""
+_PREFIXES = {}      # id(SUB socket made by Daemon.subscriber) -> its prefixes
+_DROP_STATS = set()  # id(SUB socket) whose stats came only from wait_subscribed
+
+
+def collect(sub, until, timeout=60.0, idle=None):
+    """Receive [topic, msg] pairs until until(list) is true or timeout; returns the list. For a
+    wait on what must come, the timeout only stops a hung test (keep it >= 60 s)."""
     out = []
     t0 = time.time()
     last = time.time()
@@ -143,6 +150,8 @@ def collect(sub, until, timeout=10.0, idle=None):
                     topic, body = sub.recv_multipart(zmq.NOBLOCK)
                 except zmq.Again:
                     break
+                if id(sub) in _DROP_STATS and topic == b"stats":
+                    continue  # still on the way after wait_subscribed dropped its subscription
                 out.append((topic.decode(), body.decode()))
                 last = time.time()
             if until(out):
@@ -150,6 +159,35 @@ def collect(sub, until, timeout=10.0, idle=None):
         elif idle is not None and time.time() - last > idle:
             return out
     return out
+
+
+def wait_subscribed(sub, timeout=60.0):
+    """Wait until the daemon has applied every subscription sub made so far (an event, not a
+    sleep): subscribe to "stats" too, wait for one (the daemon sends it every second), then drop
+    that subscription again. ZeroMQ carries one connection's subscriptions in order, so the daemon
+    sending us a stats message means it had the earlier ones too. Returns what else arrived
+    meanwhile; raises TimeoutError after timeout (only a hung daemon gets there)."""
+    prefixes = _PREFIXES.get(id(sub))
+    sub.setsockopt_string(zmq.SUBSCRIBE, "stats")
+    _DROP_STATS.discard(id(sub))
+    got = collect(sub, lambda out: any(t == "stats" for t, _ in out), timeout=timeout)
+    sub.setsockopt_string(zmq.UNSUBSCRIBE, "stats")
+    if prefixes is not None and not any("stats".startswith(p) for p in prefixes):
+        _DROP_STATS.add(id(sub))  # the test did not ask for stats: later collects skip them
+    if not any(t == "stats" for t, _ in got):
+        raise TimeoutError("no stats message within %g s: subscription not confirmed" % timeout)
+    return [(t, b) for t, b in got if t != "stats"]
+
+
+def until(cond, timeout=60.0, step=0.02):
+    """Poll cond() until it returns a true value (returned) or timeout s pass (returns the last
+    value). The bound only stops a hung test; it is never reached when things work."""
+    deadline = time.monotonic() + timeout
+    while True:
+        v = cond()
+        if v or time.monotonic() > deadline:
+            return v
+        time.sleep(step)
 
 
 def signal_pos(seq, n, k=0):

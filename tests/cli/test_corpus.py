@@ -215,10 +215,12 @@ try:
     _, rs6 = rows(os.path.join(out, "mocap-clean-summary.csv"))
     check(sorted(x["output"] for x in rs6 if x["status"] == "ok") == good, "--force redoes all")
 
-    # interruption: SIGINT once the first output exists
+    # interruption: SIGINT once the first output exists (20 files of ~0.2 s each: the signal lands
+    # while the later ones are still to do however slowly this process notices the first)
+    NBIG = 20
     big = os.path.join(tmp, "big")
     os.mkdir(big)
-    for i in range(6):
+    for i in range(NBIG):
         subprocess.run([synth, "--duration", "60", "--seed", str(i + 10), "-o",
                         os.path.join(big, "t%d.csv" % i)], check=True)
     outi = os.path.join(tmp, "outi")
@@ -235,7 +237,7 @@ try:
     left = tree(outi)
     check(not any(".tmp." in f for f in left), "no temporary file left", str(sorted(left)))
     done = sorted(f for f in left if f.endswith(".ndjson"))
-    check(0 < len(done) < 6, "some files done, not all", str(done))
+    check(0 < len(done) < NBIG, "some files done, not all", str(done))
     check(all(same_as_single(os.path.join(big, f[:-7] + ".csv"), os.path.join(outi, f)) for f in done),
           "every output left is complete (identical to a single run)")
     _, ri = rows(os.path.join(outi, "mocap-clean-summary.csv"))
@@ -244,7 +246,7 @@ try:
     r = run(big, "-o", outi, "--jobs", "2", "-q")
     _, ri2 = rows(os.path.join(outi, "mocap-clean-summary.csv"))
     check(r.returncode == 0 and sorted(x["status"] for x in ri2) ==
-          sorted(["skipped"] * len(done) + ["ok"] * (6 - len(done))),
+          sorted(["skipped"] * len(done) + ["ok"] * (NBIG - len(done))),
           "a second run completes it, skipping what was done")
 
     # Ctrl-C on a terminal: SIGINT to the whole process group, the workers die of it directly

@@ -30,8 +30,9 @@ static void usage(FILE *f)
 		"  -v, --verbose       debug messages (each rejected message)\n"
 		"  -h, --help, -V, --version\n"
 		"\n"
-		"Signals: SIGHUP reloads the config (new streams use it); SIGTERM/SIGINT flush every\n"
-		"stream and exit. Exit status: 0 ok, 1 runtime error, 2 usage error.\n");
+		"Signals: SIGHUP reloads the config (new streams use it) and the security.clients\n"
+		"list (new connections use it; a new server key pair needs a restart); SIGTERM/SIGINT\n"
+		"flush every stream and exit. Exit status: 0 ok, 1 runtime error, 2 usage error.\n");
 }
 
 int main(int argc, char **argv)

@@ -65,6 +65,13 @@ int daemon_security_open(void *ctx, const proto_config *cfg, const char *config_
 	return 0;
 }
 
+int daemon_security_reload(daemon_security *ds, const proto_config *cfg, const char *config_path)
+{
+	if (!ds || !cfg->security)
+		return 0;
+	return net_curve_reload(ds->nc, cfg->server_key, cfg->clients, config_path);
+}
+
 int daemon_security_server(daemon_security *ds, void *sock, const char *domain)
 {
 	return ds ? net_curve_server(ds->nc, sock, domain) : 0;

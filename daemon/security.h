@@ -26,6 +26,9 @@ int daemon_security_check(const proto_config *cfg);
 int daemon_security_open(void *ctx, const proto_config *cfg, const char *config_path,
 			 daemon_security **out);
 
+/* SIGHUP with the reloaded cfg: reread the client list (net_curve_reload). ds NULL: 0. */
+int daemon_security_reload(daemon_security *ds, const proto_config *cfg, const char *config_path);
+
 /* Before binding sock: make it a CURVE server with the ZAP domain (ingest, publish, control) and
  * watch its handshake failures. ds NULL: nothing. 0 or -1 (logged). */
 int daemon_security_server(daemon_security *ds, void *sock, const char *domain);

@@ -578,9 +578,11 @@ static void reload(server *sv)
 	}
 	if (strcmp(c->cfg.publish, sv->cfg->cfg.publish) || strcmp(c->cfg.control, sv->cfg->cfg.control))
 		daemon_log(LOG_WARNING, "SIGHUP: endpoint changes need a restart; kept the bound ones");
-	if (c->cfg.security != sv->cfg->cfg.security || strcmp(c->cfg.server_key, sv->cfg->cfg.server_key) ||
-	    strcmp(c->cfg.clients, sv->cfg->cfg.clients) || strcmp(c->cfg.upstream_key, sv->cfg->cfg.upstream_key))
-		daemon_log(LOG_WARNING, "SIGHUP: security changes need a restart; the keys read at start stay");
+	if (c->cfg.security != sv->cfg->cfg.security || strcmp(c->cfg.upstream_key, sv->cfg->cfg.upstream_key))
+		daemon_log(LOG_WARNING, "SIGHUP: turning security on or off or a new upstream_key needs a "
+			   "restart; the keys read at start stay");
+	else
+		daemon_security_reload(sv->sec, &c->cfg, sv->opts->config_path);
 	cfgref_put(&sv->cfg);
 	sv->cfg = c;
 	daemon_log(LOG_NOTICE, "SIGHUP: config reloaded; new streams use it");

@@ -93,7 +93,11 @@ messages of the daemon's memory.
 *SIGHUP*
 	Reload the config file. New streams use the new settings; running streams keep
 	theirs; endpoint changes need a restart. A config that fails to load is reported
-	and the old one kept.
+	and the old one kept. With *security*, the *clients* list is reread: new
+	connections use it, connections already made keep their role until they close
+	(CURVE is checked at the handshake only); a list that fails to load is reported
+	(file:line) and the old one kept. A new server key pair needs a restart (the log
+	line says so).
 
 *SIGTERM*, *SIGINT*
 	Flush every stream (settled tails and *end* events are published) and exit.

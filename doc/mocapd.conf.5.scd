@@ -234,7 +234,10 @@ PROTOCOL.md ("Security"); *mocap-ctl keygen* _OUT_ writes a key pair.
 	peer. Relative paths below resolve against *$CREDENTIALS_DIRECTORY* when it is set
 	(the systemd unit's *LoadCredential=*: its keys directory's file server.key is
 	mocapd\_server.key there), else against
-	the config file's directory. Keys are read at start only.
+	the config file's directory. The server key pair is read at start only; the
+	*clients* list is reread on *SIGHUP* (see mocapd(8)). Under systemd
+	*LoadCredential=* copies the files when the service starts, so a SIGHUP rereads
+	that copy: after editing the credential, restart.
 
 *security.server_key* (string; required in *security*)
 	The daemon's key pair file: lines "public _KEY_" and "secret _KEY_" (Z85, 40
@@ -243,8 +246,9 @@ PROTOCOL.md ("Security"); *mocap-ctl keygen* _OUT_ writes a key pair.
 *security.clients* (string; required in *security*)
 	The allowed clients: a file of lines "_ROLE_ _KEY_ [_comment_]" (_ROLE_ feed, read
 	or admin; # starts a comment line), or a directory whose files (in name order, names
-	starting with . skipped) are such files. At most 4096 keys, each listed once. Errors
-	name _file_:_line_.
+	starting with . skipped) are such files. At most 4096 keys, each listed once, lines
+	of at most 1024 bytes. Errors name _file_:_line_. Reread on *SIGHUP*: new
+	connections use the new list, connections already made keep going.
 
 *security.upstream_key* (string; default none)
 	A file with the public key of the *subscribe* upstreams: the daemon connects to them

@@ -80,6 +80,31 @@ fail:
 	return -1;
 }
 
+int net_curve_reload(net_curve *c, const char *server_key, const char *clients,
+		     const char *config_path)
+{
+	if (!c)
+		return 0;
+	char path[PROTO_KEYPATH_MAX + 4200], err[1200], pub[PROTO_KEY_Z85_LEN + 1];
+	net_curve_resolve(server_key, config_path, path, sizeof(path));
+	if (proto_keypair_load(path, pub, NULL, err, sizeof(err)) < 0)
+		c->log(LOG_WARNING, "security: SIGHUP: %s; the key pair read at start stays", err);
+	else if (strcmp(pub, c->pub) != 0)
+		c->log(LOG_WARNING, "security: SIGHUP: the server key pair in %s changed (public %.8s..., "
+		       "running %.8s...): a new pair needs a restart; the pair read at start stays",
+		       path, pub, c->pub);
+	proto_keys keys = { 0, NULL };
+	net_curve_resolve(clients, config_path, path, sizeof(path));
+	if (proto_keys_load(&keys, path, err, sizeof(err)) < 0) {
+		c->log(LOG_ERR, "security: SIGHUP: %s; keeping the client list read before", err);
+		return -1;
+	}
+	size_t n = keys.n, was = net_zap_set_keys(c->zap, &keys);
+	c->log(LOG_NOTICE, "security: SIGHUP: client list %s reloaded: %zu client key(s), was %zu; "
+	       "connections already made keep their role until they close", path, n, was);
+	return 0;
+}
+
 int net_curve_load_public(const net_curve *c, const char *path, const char *config_path,
 			  char z85[PROTO_KEY_Z85_LEN + 1])
 {

@@ -31,6 +31,14 @@ void net_curve_resolve(const char *path, const char *config_path, char *out, siz
 int net_curve_open(void *ctx, const char *server_key, const char *clients, const char *config_path,
 		   net_log_fn log, net_curve **out);
 
+/* SIGHUP: reread the client list (clients, resolved as above) and hand it to the ZAP handler, one
+ * line logged with the counts. A list that does not load keeps the old one (one line naming
+ * file:line). The key pair is not reloaded (the bound sockets keep the secret key they got):
+ * when server_key's file now holds another public key, one line says it needs a restart. Existing
+ * connections are not touched (libzmq authenticates at the handshake only). c NULL: 0. 0 or -1. */
+int net_curve_reload(net_curve *c, const char *server_key, const char *clients,
+		     const char *config_path);
+
 /* Load the public key of another server (key file path, resolved) into z85. 0 or -1 (logged). */
 int net_curve_load_public(const net_curve *c, const char *path, const char *config_path,
 			  char z85[PROTO_KEY_Z85_LEN + 1]);

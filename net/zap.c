@@ -45,7 +45,8 @@ struct net_zap {
 	void *quit_rx, *quit_tx;     /* thread side, main side */
 	zap_watch watch[ZAP_WATCH_MAX];
 	size_t n_watch;
-	proto_keys keys;             /* owned */
+	proto_keys keys;             /* owned; replaced by net_zap_set_keys (SIGHUP) */
+	pthread_mutex_t keys_lock;   /* guards keys: the handler thread reads, the main one swaps */
 	net_log_fn log;              /* the caller's logger */
 	pthread_t thread;
 	int started;
@@ -160,18 +161,21 @@ static void zap_request(net_zap *z)
 		char z85[PROTO_KEY_Z85_LEN + 1];
 		proto_key_z85_encode(k, z85);
 		memcpy(key8, z85, 8);
+		pthread_mutex_lock(&z->keys_lock);
 		const proto_key_entry *e = proto_keys_find(&z->keys, k);
-		if (!e) {
+		proto_role role = e ? e->role : PROTO_ROLE_NONE;
+		pthread_mutex_unlock(&z->keys_lock);
+		if (role == PROTO_ROLE_NONE) {
 			net_zap_refuse(z, ZAP_UNKNOWN_KEY, domain, peer, key8, "key not in the client list");
-		} else if (!role_admits(domain, e->role)) {
+		} else if (!role_admits(domain, role)) {
 			char d[96];
-			snprintf(d, sizeof(d), "role %s may not use the %s socket", proto_role_name(e->role),
+			snprintf(d, sizeof(d), "role %s may not use the %s socket", proto_role_name(role),
 				 domain);
 			net_zap_refuse(z, ZAP_WRONG_ROLE, domain, peer, key8, d);
 		} else {
 			status = "200";
 			text = "OK";
-			user = proto_role_name(e->role);
+			user = proto_role_name(role);
 		}
 	}
 	/* reply: version, request id, status code, status text, user id, metadata */
@@ -312,6 +316,7 @@ net_zap *net_zap_create(void *ctx, proto_keys *keys, net_log_fn log)
 		return NULL;
 	}
 	pthread_mutex_init(&z->lock, NULL);
+	pthread_mutex_init(&z->keys_lock, NULL);
 	z->log = log;
 	z->ctx = ctx;
 	z->keys = *keys;
@@ -359,6 +364,19 @@ int net_zap_watch(net_zap *z, void *sock, const char *domain)
 	return 0;
 }
 
+size_t net_zap_set_keys(net_zap *z, proto_keys *keys)
+{
+	proto_keys old;
+	pthread_mutex_lock(&z->keys_lock);
+	old = z->keys;
+	z->keys = *keys;
+	pthread_mutex_unlock(&z->keys_lock);
+	*keys = (proto_keys){ 0, NULL };
+	size_t n = old.n;
+	proto_keys_free(&old);
+	return n;
+}
+
 int net_zap_start(net_zap *z)
 {
 	int r = pthread_create(&z->thread, NULL, zap_main, z);
@@ -389,6 +407,7 @@ void net_zap_destroy(net_zap **zp)
 	if (z->quit_tx)
 		zmq_close(z->quit_tx);
 	pthread_mutex_destroy(&z->lock);
+	pthread_mutex_destroy(&z->keys_lock);
 	proto_keys_free(&z->keys);
 	free(z->logged);
 	free(z);

@@ -36,6 +36,11 @@ const char *net_zap_reason_name(zap_reason r);
  * for every line (refusals from the handler thread). NULL, with the reason logged, on failure. */
 net_zap *net_zap_create(void *ctx, proto_keys *keys, net_log_fn log);
 
+/* Replace the client list with keys (taken, emptied): new handshakes use it from the next ZAP
+ * request on; connections already authenticated are not touched (libzmq asks ZAP once, at the
+ * handshake). Thread-safe against the handler thread. Returns the number of keys replaced. */
+size_t net_zap_set_keys(net_zap *z, proto_keys *keys);
+
 /* Watch sock's handshake failures (zmq_socket_monitor), named domain in logs. Call on the thread
  * that owns sock, before net_zap_start. 0 or -1 (logged). */
 int net_zap_watch(net_zap *z, void *sock, const char *domain);

@@ -9,6 +9,7 @@ daemon_tests = {
   'daemon-restart' : 'test_restart.py',
   'daemon-sub-crash' : 'test_sub_crash.py',
   'daemon-security' : 'test_security.py',
+  'daemon-security-reload' : 'test_security_reload.py',
   'daemon-stuck' : 'test_stuck.py',
 }
 foreach name, script : daemon_tests

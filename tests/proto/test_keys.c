@@ -127,12 +127,64 @@ static void test_endpoints(void)
 		CHECK(proto_endpoint_is_local(remote[i]) == 0, "%s is not local", remote[i]);
 }
 
+/* A line longer than the 1024-byte limit (keys.c KEYS_LINE_MAX), in either kind of file and
+ * wherever it is (a comment, the last line without a newline, a file of a clients directory), is
+ * refused with its path:line; exactly 1024 bytes (CR LF not counted) is read. */
+static void test_long_lines(void)
+{
+	const char *k1 = "009c61o!#m2NH?C3>iWS5d]J*6CRx17-skh9337x";
+	const char *k2 = "%nI#{}$*c-{XapL]yzCv[9YPf(*0-#>Jp)!<kP4Q";
+	char pub[41], sec[41], err[1200], pad[1100], text[2400];
+	proto_keys ks = { 0, NULL };
+	int pre = (int)strlen("read ") + 40 + 1; /* "read KEY " */
+	memset(pad, 'y', sizeof(pad) - 1);
+	pad[sizeof(pad) - 1] = 0;
+	snprintf(text, sizeof(text), "# c\r\nread %s %.*s\r\n", k1, 1024 - pre, pad);
+	CHECK(proto_keys_load(&ks, put("l1024.keys", text, 0644), err, sizeof(err)) == 0 && ks.n == 1 &&
+		      strlen(ks.e[0].comment) == PROTO_KEYS_COMMENT_MAX - 1,
+	      "a 1024-byte line with CR LF is read, its comment cut to %d: %s", PROTO_KEYS_COMMENT_MAX - 1,
+	      err);
+	snprintf(text, sizeof(text), "# c\nread %s %.*s\n", k2, 1025 - pre, pad);
+	expect_err(proto_keys_load(&ks, put("l1025.keys", text, 0644), err, sizeof(err)), err,
+		   "l1025.keys:2: line longer than 1024 bytes", "1025-byte client line");
+	CHECK(ks.n == 1 && strcmp(ks.e[0].z85, k1) == 0, "... the keys loaded before are kept");
+	snprintf(text, sizeof(text), "feed %s\nadmin %s %.*s", k2, k1, 1025 - pre, pad);
+	expect_err(proto_keys_load(&ks, put("last.keys", text, 0644), err, sizeof(err)), err,
+		   "last.keys:2: line longer than 1024 bytes", "over-long last line without a newline");
+	snprintf(text, sizeof(text), "feed %s\n#%.1030s\n", k2, pad);
+	expect_err(proto_keys_load(&ks, put("comment.keys", text, 0644), err, sizeof(err)), err,
+		   "comment.keys:2: line longer than 1024 bytes", "over-long comment line");
+	char kd[300], f1[400], f2[400];
+	snprintf(kd, sizeof(kd), "%s/long.d", dir);
+	mkdir(kd, 0755);
+	snprintf(f1, sizeof(f1), "long.d/a.keys");
+	snprintf(text, sizeof(text), "read %s\n", k1);
+	put(f1, text, 0644);
+	snprintf(f2, sizeof(f2), "long.d/b.keys");
+	snprintf(text, sizeof(text), "\n\n%.1025s\n", pad);
+	put(f2, text, 0644);
+	expect_err(proto_keys_load(&ks, kd, err, sizeof(err)), err, "long.d/b.keys:3: line longer than 1024 bytes",
+		   "over-long line in a clients directory's file");
+	proto_keys_free(&ks);
+
+	snprintf(text, sizeof(text), "public %s\n# %.1023s\nsecret %s\n", k1, pad, k2);
+	expect_err(proto_keypair_load(put("long.key", text, 0600), pub, sec, err, sizeof(err)), err,
+		   "long.key:2: line longer than 1024 bytes", "1025-byte line in a key pair file");
+	snprintf(text, sizeof(text), "public %s\n# %.1022s\nsecret %s\n", k1, pad, k2);
+	CHECK(proto_keypair_load(put("ok.key", text, 0600), pub, sec, err, sizeof(err)) == 0 &&
+		      strcmp(pub, k1) == 0 && strcmp(sec, k2) == 0, "a 1024-byte comment line is fine: %s", err);
+	snprintf(text, sizeof(text), "public %s %.1000s\n", k1, pad);
+	expect_err(proto_keypair_load(put("long.pub", text, 0644), pub, NULL, err, sizeof(err)), err,
+		   "long.pub:1: line longer than 1024 bytes", "over-long public line");
+}
+
 int main(void)
 {
 	if (test_tmpdir(dir, sizeof(dir), "keys") < 0)
 		return 1;
 	test_z85();
 	test_files();
+	test_long_lines();
 	test_endpoints();
 	return test_done("proto_keys");
 }

@@ -135,7 +135,8 @@ stream to one daemon, picked by rendezvous hashing of the stream name (*PROTOCOL
 # SIGNALS
 
 *SIGTERM*, *SIGINT* stop the hub. *SIGHUP* is logged and ignored (restart to change the
-daemons).
+daemons or the keys: unlike *mocapd*, the hub does not reread *security.clients* on
+SIGHUP).
 
 # SYSTEMD
 

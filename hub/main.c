@@ -24,7 +24,8 @@ static void usage(FILE *f)
 		"control requests go to the daemon running the stream; a daemon that dies shows as its\n"
 		"streams ending and rejoins by itself. See mocap-hub(8), PROTOCOL.md.\n"
 		"\n"
-		"  -c, --config FILE   JSON config: publish, control, daemons, poll_ms, timeout_ms\n"
+		"  -c, --config FILE   JSON config: publish, control, daemons, poll_ms, timeout_ms,\n"
+		"                      security, insecure (CURVE: below)\n"
 		"  -d, --daemon SPEC   a daemon to front, [NAME=]PUBLISH,CONTROL (after the config's)\n"
 		"  --publish EP        the hub's publish endpoint (default " HUB_DEFAULT_PUBLISH ")\n"
 		"  --control EP        the hub's control endpoint (default " HUB_DEFAULT_CONTROL ")\n"
@@ -32,7 +33,17 @@ static void usage(FILE *f)
 		"  -v, --verbose       debug messages\n"
 		"  -h, --help, -V, --version\n"
 		"\n"
-		"SIGTERM/SIGINT stop it. Exit status: 0 ok, 1 runtime or config error, 2 usage error.\n");
+		"CURVE (config only, as mocapd's; keys from mocap-ctl keygen):\n"
+		"  \"security\": {\"server_key\": PAIR, \"clients\": FILE|DIR, \"upstream_key\": PUB}\n"
+		"                      the hub's key pair; its clients, lines \"ROLE KEY [comment]\",\n"
+		"                      ROLE feed|read|admin; the daemons' public key (or per daemon:\n"
+		"                      daemons[].server_key). The hub is their CURVE client with its\n"
+		"                      pair: list its public key as admin in each daemon's clients.\n"
+		"  \"insecure\": true    allow non-local endpoints without security (plaintext);\n"
+		"                      else a non-local endpoint without security is refused at start\n"
+		"\n"
+		"SIGTERM/SIGINT stop it; SIGHUP reloads nothing (restart to change daemons or keys).\n"
+		"Exit status: 0 ok, 1 runtime or config error, 2 usage error.\n");
 }
 
 int main(int argc, char **argv)

@@ -34,6 +34,9 @@ def run(*args):
 
 r = run("--help")
 C.check(r.returncode == 0 and "--daemon" in r.stdout and "--config" in r.stdout, "--help exits 0")
+C.check(all(k in r.stdout for k in ('"security"', '"server_key"', '"clients"', '"upstream_key"',
+                                    'daemons[].server_key', '"insecure"', "feed|read|admin")),
+        "--help names the CURVE config keys and roles", r.stdout)
 r = run("--version")
 C.check(r.returncode == 0 and re.match(r"^mocap-hub \d+\.\d+", r.stdout), "--version", r.stdout.strip())
 for args, want in [(["--bogus"], "unknown option '--bogus'"), (["--config"], "option '--config' needs a value"),

@@ -14,7 +14,8 @@ client_progs = {
   'mocap-sub' : ['sub/sub.c', 'sub/sub_out.c', 'sub/sub_topics.c'],
   'mocap-ctl' : ['ctl/ctl.c'],
   'mocap-enliven' : ['enliven/enliven.c', 'enliven/enliven_profile.c'],
-  'mocap-web' : ['web/web.c', 'web/web_client.c', 'web/web_origin.c', 'web/web_relay.c'],
+  'mocap-web' : ['web/web.c', 'web/web_client.c', 'web/web_origin.c', 'web/web_relay.c',
+    'web/web_hswatch.c'],
 }
 # mocap-web: only with libwebsockets. The page assets install to datadir/mocapd/web
 websockets_dep = dependency('libwebsockets', required : false)

@@ -47,7 +47,10 @@ one self-contained HTML file.
 	This client's key pair (lines "public _KEY_" and "secret _KEY_", mode 0600 or
 	stricter: a file group or others may read is refused). Its public key must be listed
 	in the daemon's *security.clients* with a role that admits the publish and control sockets (*read*; *admin* for changes from the page). Without one, or
-	with the wrong server key, the daemon answers nothing.
+	with the wrong server key, the daemon answers nothing: mocap-web then says so in one
+	stderr line naming the endpoint ("... refused this client's CURVE key ..." or "the
+	CURVE handshake with ... failed: wrong --server-key ..."; once, until a handshake
+	succeeds) and counts the failed handshakes as "handshake_failed" in the bridge message.
 
 *-c*, *--control* _EP_
 	The daemon's control endpoint (default tcp://127.0.0.1:5572).
@@ -86,7 +89,8 @@ A tab sends {"op":"sub","topics":[...]} (its whole topic set), {"op":"ctl","id":
 error, pong and a bridge counters message each second. Bad input (not JSON, binary frames,
 unknown op or command, an unknown topic, more than 32 topics, a message over 256 KiB) is answered
 with {"type":"error",...} to that tab only. The bridge message counts, besides the tab's own
-figures, "refused_origins": WebSocket upgrades refused for their Origin.
+figures, "refused_origins": WebSocket upgrades refused for their Origin, and
+"handshake_failed": CURVE handshakes the daemon refused (see *--key*).
 
 # EXIT STATUS
 

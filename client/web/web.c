@@ -243,11 +243,13 @@ static void on_tick(lws_sorted_usec_list_t *sul)
 				 "{\"type\":\"bridge\",\"tab\":%llu,\"tabs\":%zu,\"sent\":%llu,"
 				 "\"dropped\":%llu,\"queued\":%zu,\"rejected\":%llu,\"relayed\":%llu,"
 				 "\"relay_dropped\":%llu,\"ctl_timeouts\":%llu,\"daemon_topics\":%zu,"
-				 "\"dropped_all_tabs\":%llu,\"refused_origins\":%llu}",
+				 "\"dropped_all_tabs\":%llu,\"refused_origins\":%llu,"
+				 "\"handshake_failed\":%llu}",
 				 (unsigned long long)c->id, B.n_tabs, (unsigned long long)c->sent,
 				 (unsigned long long)c->dropped, c->count, (unsigned long long)c->rejected,
 				 (unsigned long long)st.received, (unsigned long long)st.dropped,
-				 (unsigned long long)st.ctl_timeouts, B.n_topics, all, B.refused);
+				 (unsigned long long)st.ctl_timeouts, B.n_topics, all, B.refused,
+				 (unsigned long long)st.handshake_failed);
 		}
 	}
 	lws_sul_schedule(B.ctx, 0, &B.tick, on_tick, 200 * LWS_US_PER_MS);

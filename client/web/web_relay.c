@@ -14,6 +14,7 @@
 #include <zmq.h>
 
 #include "client/common/cli_curve.h"
+#include "client/web/web_hswatch.h"
 #include "client/web/web_relay.h"
 #include "proto/seqgap.h"
 
@@ -47,6 +48,7 @@ struct web_relay {
 	cmd *ctl_busy;             /* the one in flight */
 	double ctl_deadline;
 	proto_seqgap *gaps;        /* frame seq per frame./settled. topic (a daemon restart's gap) */
+	web_hswatch *hs;           /* the SUB socket's CURVE handshakes (NULL without CURVE) */
 };
 
 /* A jump in a frame topic's seq (e.g. across a daemon restart): said on stderr, counted. */
@@ -300,12 +302,13 @@ static void *relay_main(void *arg)
 	web_relay *r = arg;
 	bool go = true;
 	while (go) {
-		zmq_pollitem_t it[3] = {
+		zmq_pollitem_t it[4] = {
 			{ NULL, r->efd, ZMQ_POLLIN, 0 },
 			{ r->sub, 0, ZMQ_POLLIN, 0 },
+			{ r->hs ? web_hswatch_socket(r->hs) : NULL, -1, r->hs ? ZMQ_POLLIN : 0, 0 },
 			{ r->req, 0, ZMQ_POLLIN, 0 },
 		};
-		int n = r->req ? 3 : 2;
+		int n = r->req ? 4 : 3;
 		long wait = 200;
 		if (r->ctl_busy) {
 			double left = r->ctl_deadline - now_s();
@@ -319,7 +322,13 @@ static void *relay_main(void *arg)
 			go = run_cmds(r);
 		if (it[1].revents & ZMQ_POLLIN)
 			recv_sub(r);
-		if (n == 3 && (it[2].revents & ZMQ_POLLIN))
+		if (it[2].revents & ZMQ_POLLIN) {
+			uint64_t f = web_hswatch_read(r->hs);
+			pthread_mutex_lock(&r->lock);
+			r->st.handshake_failed = f;
+			pthread_mutex_unlock(&r->lock);
+		}
+		if (n == 4 && (it[3].revents & ZMQ_POLLIN))
 			recv_req(r);
 		if (r->ctl_busy && now_s() > r->ctl_deadline) {
 			/* a REQ socket without its reply is stuck: replace it */
@@ -372,6 +381,10 @@ web_relay *web_relay_create(const char *pub_ep, const char *ctl_ep, web_relay_no
 		snprintf(err, errlen, "%s", "CURVE keys could not be set");
 		goto fail;
 	}
+	if (cli_curve_on() && !(r->hs = web_hswatch_create(r->zctx, r->sub, pub_ep))) {
+		snprintf(err, errlen, "%s", "cannot watch the CURVE handshake");
+		goto fail;
+	}
 	if (zmq_connect(r->sub, pub_ep) < 0) {
 		snprintf(err, errlen, "--endpoint: cannot connect to '%s': %s", pub_ep,
 			 zmq_strerror(zmq_errno()));
@@ -412,6 +425,7 @@ void web_relay_destroy(web_relay **rp)
 		post(r, CMD_STOP, 0, 0, NULL);
 		pthread_join(r->thread, NULL);
 	}
+	web_hswatch_destroy(&r->hs);
 	if (r->sub)
 		zmq_close(r->sub);
 	if (r->req)

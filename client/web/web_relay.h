@@ -46,6 +46,7 @@ typedef struct web_relay_stats {
 	uint64_t dropped;           /* hand-off queue overflows */
 	uint64_t ctl_timeouts;      /* control requests the daemon did not answer in time */
 	uint64_t missing;           /* frames missing from seq jumps (a daemon restart) */
+	uint64_t handshake_failed;  /* CURVE handshakes the daemon refused (web_hswatch.h) */
 } web_relay_stats;
 void web_relay_stats_get(web_relay *r, web_relay_stats *s);
 

@@ -13,6 +13,14 @@ if python3.found() and client_exes.has_key('mocap-web')
     client_exes['mocap-web']], suite : ['web'], env : test_env, timeout : 120)
 endif
 
+# CURVE end to end: mocap-feed (feed key) -> mocapd -> mocap-web (read key) -> a WebSocket; a
+# wrong key or server key gets nothing and one stderr line (no browser needed).
+if python3.found() and client_exes.has_key('mocap-web')
+  test('web-curve', python3, args : [meson.current_source_dir() / 'test_web_curve.py',
+    client_exes['mocap-web'], client_exes['mocap-feed'], client_exes['mocap-ctl']],
+    suite : ['web'], env : test_env, timeout : 180, depends : [mocapd_exe])
+endif
+
 node = find_program('node', required : false)
 web_tests = {
   'web-dashboard' : 'test_dashboard.mjs',

@@ -33,6 +33,7 @@
 #include "daemon/restart.h"
 #include "daemon/security.h"
 #include "daemon/server_priv.h"
+#include "daemon/server_raw.h"
 #include "daemon/zsend.h"
 #include "formats/units.h"
 #include "proto/fastframe.h"
@@ -237,45 +238,6 @@ static void open_stream(server *sv, const char *name, proto_stream_desc *desc, d
 	server_spectrum_refresh(sv, s);
 }
 
-/* Find "stream" : "<name>" in the first 4 KiB of a message that could not be decoded, so its
- * rejection can still go to event.<name>. name[PROTO_STREAM_NAME_MAX] is "" when none is found. */
-static void sniff_stream(const char *data, size_t len, char *name)
-{
-	name[0] = 0;
-	size_t lim = len < 4096 ? len : 4096;
-	const char *end = data + lim, *q = data;
-	/* the first "stream" followed by ':' is the key; an earlier one can be the value of
-	 * "type" ({"type":"stream","stream":"s1",...}) */
-	while (q < end) {
-		const char *p = memmem(q, (size_t)(end - q), "\"stream\"", 8);
-		if (!p)
-			return;
-		q = p + 8;
-		p += 8;
-		while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
-			p++;
-		if (p >= end || *p++ != ':')
-			continue;
-		while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
-			p++;
-		if (p >= end || *p++ != '"')
-			return;
-		size_t k = 0;
-		while (k + 1 < PROTO_STREAM_NAME_MAX && p + k < end && p[k] != '"')
-			k++;
-		if (p + k >= end || p[k] != '"')
-			return;
-		memcpy(name, p, k);
-		name[k] = 0;
-		if (!proto_stream_name_ok(name))
-			name[0] = 0;
-		return;
-	}
-}
-
-/* The hot path: a well-formed frame of a known stream, scanned without a JSON tree. Returns 1
- * when it was handled; 0 sends the message through the full decoder (which also words every
- * error). */
 /* A frame for a stream that is not open: rejected, counted, said on event.<name>. */
 static void reject_unknown(server *sv, const char *name)
 {
@@ -310,7 +272,8 @@ static int fast_frame(server *sv, const char *data, size_t len, double now)
 		reject_unknown(sv, name);
 		return 1;
 	}
-	if (n != s->n_markers || (s->have_seq && seq <= s->last_seq))
+	if (n != s->n_markers ||
+	    (!server_worker_checks_seq(s) && s->have_seq && seq <= s->last_seq))
 		return 0;
 	/* scaled and range-checked before anything about the stream changes: a value that
 	 * overflows in mm goes to the full decoder, which rejects it with an event */
@@ -358,7 +321,7 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 	json_t *j = proto_ingest_parse(data, len, sv->cfg->cfg.max_message_bytes, &type, name, reason,
 				       sizeof(reason));
 	if (!j) {
-		sniff_stream(data, len, name);
+		server_sniff_stream(data, len, name);
 		server_reject(sv, name, reason);
 		return;
 	}
@@ -406,7 +369,7 @@ static void on_ingest(server *sv, const char *data, size_t len, double now)
 		server_reject(sv, s->name, reason);
 		return;
 	}
-	if (s->have_seq && it->seq <= s->last_seq) {
+	if (!server_worker_checks_seq(s) && s->have_seq && it->seq <= s->last_seq) {
 		snprintf(reason, sizeof(reason), "seq: %llu is not after the previous frame's %llu",
 			 (unsigned long long)it->seq, (unsigned long long)s->last_seq);
 		witem_free(&it);
@@ -477,7 +440,9 @@ static void read_ingest(server *sv, void *sock)
 			if (zmq_msg_recv(&msg, sock, 0) < 0)
 				break;
 		}
-		on_ingest(sv, zmq_msg_data(&msg), zmq_msg_size(&msg), daemon_now());
+		double now = daemon_now();
+		if (!server_raw_route(sv, &msg, now))
+			on_ingest(sv, zmq_msg_data(&msg), zmq_msg_size(&msg), now);
 		zmq_msg_close(&msg);
 		int full = 0;
 		for (int w = 0; w < sv->n_workers; w++)

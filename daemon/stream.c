@@ -50,6 +50,9 @@ void witem_free(witem **itp)
 	cfgref_put(&it->cfg);
 	free(it->want);
 	json_decref(it->ctl);
+	if (it->has_raw)
+		zmq_msg_close(&it->raw);
+	it->has_raw = 0;
 	it->desc = NULL;
 	it->cfg = NULL;
 	it->want = NULL;

@@ -12,6 +12,7 @@
 #include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <zmq.h>
 
 #include "proto/clock.h"
 #include "proto/decode.h"
@@ -68,6 +69,7 @@ typedef struct dstream {
 typedef enum witem_kind {
 	W_OPEN = 1,     /* desc: the stream message; cfg: the config snapshot */
 	W_FRAME,        /* seq, t, pos: a frame (positions in mm) */
+	W_RAW,          /* raw: a big frame message as received, parsed by the worker into pos */
 	W_END,          /* end of stream (detail: why) */
 	W_REJECT,       /* publish a "rejected" event with detail ("restart": see restart.h) */
 	W_STREAMMSG,    /* publish stream.<s> again (a subscriber joined) */
@@ -94,6 +96,8 @@ typedef struct witem {
 	struct witem *next;           /* I/O thread: next held item; the pool: next idle item */
 	struct witem_pool *pool;      /* the pool it goes back to (witem_pool_frame), or NULL */
 	size_t pos_cap;               /* doubles pos can hold (pooled items) */
+	zmq_msg_t raw;                /* W_RAW, owned when has_raw: the message (server_raw.h) */
+	int has_raw;
 } witem;
 
 /* Frees an item and what it owns; a pooled item goes back to its pool (whichever thread frees

@@ -17,6 +17,7 @@
 #include "daemon/zsend.h"
 #include "dsp/engine.h"
 #include "daemon/recent.h"
+#include "daemon/worker_raw.h"
 #include "dsp/profile.h"
 #include "proto/jsonw.h"
 #include "proto/msg.h"
@@ -34,6 +35,8 @@ typedef struct wstream {
 	dsp_profile_lever *lever;     /* mean parent distance per marker, for profile's rms_deg */
 	cfgref *cfg;                  /* the config the stream was opened with (class table) */
 	daemon_recent *recent;        /* the last seconds of raw input, for `suggest` */
+	int have_seq;                 /* the last frame taken, whichever thread parsed it */
+	uint64_t last_seq;
 } wstream;
 
 struct worker_exec {
@@ -299,6 +302,39 @@ static json_t *do_ctl(wctx *c, wstream *ws, json_t *req)
 			 "delay_s", in->delay_s[m]);
 }
 
+/* A frame refused here: counted and said, as the I/O thread's server_reject does. */
+static void reject(wctx *c, wstream *ws, const char *reason)
+{
+	atomic_fetch_add(&ws->s->rejected, 1);
+	daemon_log(LOG_DEBUG, "rejected (%s): %s", ws->s->name, reason);
+	event(c, ws, "rejected", -1, reason);
+}
+
+/* A parsed frame: its seq must follow the last one taken (the I/O thread checks it too for a
+ * small stream; a big one's frames may come parsed here, so this is where its order is kept). */
+static void do_frame(wctx *c, wstream *ws, witem *it)
+{
+	dstream *s = ws->s;
+	if (ws->have_seq && it->seq <= ws->last_seq) {
+		char reason[96];
+		snprintf(reason, sizeof(reason), "seq: %llu is not after the previous frame's %llu",
+			 (unsigned long long)it->seq, (unsigned long long)ws->last_seq);
+		reject(c, ws, reason);
+		return;
+	}
+	ws->have_seq = 1;
+	ws->last_seq = it->seq;
+	if (ws->lever)
+		dsp_profile_lever_push(ws->lever, it->pos);
+	if (dsp_engine_push(ws->e, it->seq, it->t, it->pos) < 0) {
+		atomic_fetch_add(&s->rejected, 1);
+		event(c, ws, "rejected", (int64_t)it->seq, "seq: not after the previous frame");
+	} else if (ws->recent) {
+		daemon_recent_push(ws->recent, it->seq, it->pos);
+	}
+	sync_counters(ws);
+}
+
 void worker_exec_handle(worker_exec *c, witem *it)
 {
 	dstream *s = it->s;
@@ -312,17 +348,17 @@ void worker_exec_handle(worker_exec *c, witem *it)
 		do_open(c, it);
 		break;
 	case W_FRAME:
-		if (!ws)
-			break;
-		if (ws->lever)
-			dsp_profile_lever_push(ws->lever, it->pos);
-		if (dsp_engine_push(ws->e, it->seq, it->t, it->pos) < 0) {
-			atomic_fetch_add(&s->rejected, 1);
-			event(c, ws, "rejected", (int64_t)it->seq, "seq: not after the previous frame");
-		} else if (ws->recent) {
-			daemon_recent_push(ws->recent, it->seq, it->pos);
+		if (ws)
+			do_frame(c, ws, it);
+		break;
+	case W_RAW:
+		if (ws) {
+			char reason[512];
+			if (worker_raw_parse(s, it, reason, sizeof(reason)) < 0)
+				reject(c, ws, reason);
+			else
+				do_frame(c, ws, it);
 		}
-		sync_counters(ws);
 		break;
 	case W_END:
 		if (ws) {

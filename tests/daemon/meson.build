@@ -4,6 +4,7 @@ daemon_tests = {
   'daemon-streams' : 'test_streams.py',
   'daemon-control' : 'test_control.py',
   'daemon-placement' : 'test_placement.py',
+  'daemon-bigframes' : 'test_bigframes.py',
   'daemon-units' : 'test_units.py',
   'daemon-suggest' : 'test_suggest.py',
   'daemon-restart' : 'test_restart.py',
@@ -34,5 +35,5 @@ endif
 test('daemon-witem-pool', executable('test_witem_pool', 'test_witem_pool.c',
   meson.project_source_root() / 'daemon/stream.c',
   include_directories : [root_inc, build_inc],
-  dependencies : [proto_dep, jansson_dep, thread_dep]),
+  dependencies : [proto_dep, jansson_dep, thread_dep, zmq_dep]),
   suite : ['daemon'])

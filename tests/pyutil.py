@@ -1,6 +1,18 @@
 """Shared by the Python tests: a check counter that prints each result and ends the run with the
 "N passed, M failed" line tools/test.sh and meson read, exiting 1 when anything failed."""
 import sys
+import time
+
+
+def until(cond, timeout=60.0, step=0.02):
+    """Poll cond() until it returns a true value (returned) or timeout s pass (returns the last
+    value). The bound only stops a hung test; it is never reached when things work."""
+    deadline = time.monotonic() + timeout
+    while True:
+        v = cond()
+        if v or time.monotonic() > deadline:
+            return v
+        time.sleep(step)
 
 
 class Checks:

@@ -11,6 +11,10 @@ import time
 
 import zmq
 
+import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from pyutil import until  # noqa: E402,F401  (re-exported for the daemon tests)
+
 BUILD = os.environ.get("MOCAP_BUILD_ROOT", os.path.join(os.path.dirname(__file__), "../../build"))
 MOCAPD = os.path.join(BUILD, "daemon", "mocapd")
 
@@ -115,6 +119,12 @@ class Daemon:
         return self.proc.returncode
 
 
+def curve_keypair():
+    """A fresh CURVE key pair, Z85 text: (public, secret)."""
+    pub, sec = zmq.curve_keypair()
+    return pub.decode(), sec.decode()
+
+
 def stream_msg(name, markers, rate=120.0, classes=None):
     m = {"type": "stream", "v": 1, "stream": name, "rate": rate, "units": "mm", "markers": markers}
     if classes:
@@ -177,17 +187,6 @@ def wait_subscribed(sub, timeout=60.0):
     if not any(t == "stats" for t, _ in got):
         raise TimeoutError("no stats message within %g s: subscription not confirmed" % timeout)
     return [(t, b) for t, b in got if t != "stats"]
-
-
-def until(cond, timeout=60.0, step=0.02):
-    """Poll cond() until it returns a true value (returned) or timeout s pass (returns the last
-    value). The bound only stops a hung test; it is never reached when things work."""
-    deadline = time.monotonic() + timeout
-    while True:
-        v = cond()
-        if v or time.monotonic() > deadline:
-            return v
-        time.sleep(step)
 
 
 def signal_pos(seq, n, k=0):

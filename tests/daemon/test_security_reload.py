@@ -30,19 +30,17 @@ import zmq
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dutil  # noqa: E402
 
-FAILS = []
+import pyutil  # noqa: E402  (on the path dutil set)
+
 LIMIT = float(os.environ.get("WAIT_LIMIT", "60"))  # only stops a hung test
+C = pyutil.Checks("daemon-security-reload")
 
 
 def check(cond, what, detail=""):
-    print(("ok   " if cond else "FAIL ") + what + ("" if cond else "  " + str(detail)[:800]))
-    if not cond:
-        FAILS.append(what)
+    return C(cond, what, "" if cond else str(detail)[:800])
 
 
-def keypair():
-    pub, sec = zmq.curve_keypair()
-    return pub.decode(), sec.decode()
+keypair = dutil.curve_keypair
 
 
 def write_clients(path, entries, extra=""):
@@ -270,5 +268,4 @@ def test_long_lines():
 if __name__ == "__main__":
     test_reload()
     test_long_lines()
-    print("%d failure(s)" % len(FAILS))
-    sys.exit(1 if FAILS else 0)
+    C.finish()

@@ -16,7 +16,7 @@ BUILD = os.environ.get("MOCAP_BUILD_ROOT") or os.path.join(os.path.dirname(__fil
 SOURCE = os.environ.get("MOCAP_SOURCE_ROOT") or os.path.join(os.path.dirname(__file__), "../../..")
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-from pyutil import Checks  # noqa: E402,F401  (re-exported for the live tests)
+from pyutil import Checks, until  # noqa: E402,F401  (re-exported for the live tests)
 
 
 def exe(name):
@@ -117,17 +117,6 @@ def wait_for_line(path, needle, timeout=60.0):
             pass
         time.sleep(0.02)
     return False
-
-
-def until(cond, timeout=60.0, step=0.05):
-    """Poll cond() until it returns a true value (returned) or timeout s pass (returns the last
-    value). The bound only stops a hung test; it is never reached when things work."""
-    deadline = time.monotonic() + timeout
-    while True:
-        v = cond()
-        if v or time.monotonic() > deadline:
-            return v
-        time.sleep(step)
 
 
 def synth(path, *args):

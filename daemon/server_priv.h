@@ -41,6 +41,7 @@ typedef struct server {
 	worker workers[SERVER_WORKERS_MAX];
 	int n_workers;
 	witem *pending[SERVER_WORKERS_MAX]; /* item a full worker queue refused: sent first */
+	atomic_size_t raw_bytes[SERVER_WORKERS_MAX]; /* W_RAW message bytes queued to each worker */
 	witem_pool *frames;           /* worker-bound frame items, reused */
 	worker_exec *io_exec;         /* runs the streams of worker WORKER_IO on this thread */
 	int sigfd;

@@ -64,7 +64,8 @@ int server_raw_route(server *sv, zmq_msg_t *msg, double now)
 	server_sniff_stream(data, len, name);
 	dstream *s = name[0] ? server_find(sv, name) : NULL;
 	/* a stream resumed after a daemon restart has its first frame seen here (restart.h) */
-	if (!s || !server_worker_checks_seq(s) || s->worker == WORKER_IO || s->resuming)
+	if (!s || !server_worker_checks_seq(s) || s->worker == WORKER_IO || s->resuming ||
+	    atomic_load(&sv->raw_bytes[s->worker]) + len > SERVER_RAW_INFLIGHT)
 		return 0;
 	witem *it = witem_pool_frame(sv->frames, s, now, 3 * s->n_markers);
 	if (!it)
@@ -76,6 +77,8 @@ int server_raw_route(server *sv, zmq_msg_t *msg, double now)
 		witem_free(&it);
 		return 0;
 	}
+	atomic_fetch_add(&sv->raw_bytes[s->worker], len);
+	it->raw_acct = &sv->raw_bytes[s->worker];
 	s->last_input = now;
 	server_send_item(sv, s->worker, it);
 	return 1;

@@ -16,6 +16,10 @@
 #include "daemon/server_priv.h"
 
 #define SERVER_RAW_BYTES 16384 /* smaller messages are cheap enough to parse on the I/O thread */
+/* at most this many message bytes queued unparsed to one worker: beyond, the I/O thread parses
+ * (a queued item then holds positions only), so the worker queues hold what they held before
+ * plus this, whatever a peer sends (the RSS bound of bench/overload) */
+#define SERVER_RAW_INFLIGHT (64u << 20)
 
 /* Find "stream" : "<name>" in the first 4 KiB of a message. name[PROTO_STREAM_NAME_MAX] is ""
  * when none is found or the name is not a valid stream name. */

@@ -50,9 +50,13 @@ void witem_free(witem **itp)
 	cfgref_put(&it->cfg);
 	free(it->want);
 	json_decref(it->ctl);
-	if (it->has_raw)
+	if (it->has_raw) {
+		if (it->raw_acct)
+			atomic_fetch_sub(it->raw_acct, zmq_msg_size(&it->raw));
 		zmq_msg_close(&it->raw);
+	}
 	it->has_raw = 0;
+	it->raw_acct = NULL;
 	it->desc = NULL;
 	it->cfg = NULL;
 	it->want = NULL;

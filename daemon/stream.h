@@ -98,6 +98,7 @@ typedef struct witem {
 	size_t pos_cap;               /* doubles pos can hold (pooled items) */
 	zmq_msg_t raw;                /* W_RAW, owned when has_raw: the message (server_raw.h) */
 	int has_raw;
+	atomic_size_t *raw_acct;      /* W_RAW: bytes in flight to its worker, less raw's on free */
 } witem;
 
 /* Frees an item and what it owns; a pooled item goes back to its pool (whichever thread frees

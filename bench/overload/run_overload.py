@@ -22,7 +22,8 @@ Modes:
            the bound
            base + markers x (per-marker engine memory, measured with one 1024-marker stream)
            x 1.25 + the hostile connection's ingest queue (1000 x max_message_bytes) + the
-           worker queues (2 x 4096 frames of max_markers) + 64 MB.
+           worker queues (2 x 4096 frames of max_markers) + the big frames queued unparsed
+           to the 2 workers (2 x 64 MiB, daemon/server_raw.h) + 64 MB.
 Prints a table with the target and met/MISSED per line; exit status 0 (benchmarks do not fail).
 """
 import argparse
@@ -429,10 +430,12 @@ def hostile(a):
     p_un, p_lo = p99(un), p99(lo)
     markers = sum(s['n_markers'] for s in opened)
     # engines (+25 %), the ingest queue of the hostile connection (libzmq's RCVHWM 1000 x the
-    # largest message), the worker queues (2 x 4096 frame items of max_markers), 64 MB slack
+    # largest message), the worker queues (2 x 4096 frame items of max_markers), the big frames
+    # queued unparsed (SERVER_RAW_INFLIGHT, 64 MiB per worker), 64 MB slack
     bound_kb = (base_kb + (markers + MARKERS) * per_marker_kb * 1.25 +
                 1000 * lim['max_message_bytes'] / 1024 +
-                2 * 4096 * 3 * 8 * lim['max_markers'] / 1024 + 64 * 1024)
+                2 * 4096 * 3 * 8 * lim['max_markers'] / 1024 +
+                2 * 64 * 1024 + 64 * 1024)  # + big frames queued unparsed: 64 MiB per worker
     nrm = [s for s in streams if s['stream'] == 'norm']
     print('overload-hostile: limits max_streams %d, max_markers %d, max_message_bytes %d, '
           'max_marker_rate %g' % (lim['max_streams'], lim['max_markers'], lim['max_message_bytes'],
@@ -463,7 +466,7 @@ def hostile(a):
                  p_lo <= 2 * p_un, '%.2f ms vs %.2f ms (%.2fx)' % (1e3 * p_lo, 1e3 * p_un,
                                                                    p_lo / p_un)))
     rows.append(('mocapd peak RSS under the bound base + markers x per-marker x 1.25 + ingest '
-                 'queue 1000 x max msg + worker queues + 64 MB',
+                 'queue 1000 x max msg + worker queues (+ 64 MiB unparsed each) + 64 MB',
                  hwm_kb <= bound_kb, '%.1f MB <= %.1f MB' % (hwm_kb / 1024, bound_kb / 1024)))
     table(rows)
 

@@ -120,11 +120,13 @@ def main():
         for s in ("c", "p"):
             push.send_string(dutil.end_msg(s))
         ends = set()
+        seen = [0]
 
-        def done(out):
-            for t, b in out[-50:]:
+        def done(out):  # every message once, however many arrive between two calls
+            for t, b in out[seen[0]:]:
                 if t.startswith("event.") and '"kind":"end"' in b:
                     ends.add(t)
+            seen[0] = len(out)
             return len(ends) == 2
         got = dutil.collect(sub, done)
         check(len(ends) == 2, "both streams ended")

@@ -14,31 +14,12 @@ static json_t *fail(json_t *req, char *err, size_t errlen, const char *fmt, ...)
 
 static json_t *fail(json_t *req, char *err, size_t errlen, const char *fmt, ...)
 {
-	if (err && errlen) {
-		va_list ap;
-		va_start(ap, fmt);
-		vsnprintf(err, errlen, fmt, ap);
-		va_end(ap);
-		/* one line, printable: the text may quote what the client sent */
-		for (char *p = err; *p; p++)
-			if ((unsigned char)*p < 0x20 || *p == 0x7f)
-				*p = '?';
-	}
+	va_list ap;
+	va_start(ap, fmt);
+	proto_verrf(err, errlen, fmt, ap); /* one line: the text may quote what the client sent */
+	va_end(ap);
 	json_decref(req);
 	return NULL;
-}
-
-/* 1..max-1 bytes, no control character: what a marker or class name can be (proto/decode.c,
- * proto/config.c), so a reply that quotes it stays one line */
-static int name_ok(const char *s, size_t max)
-{
-	size_t n = strlen(s);
-	if (n == 0 || n >= max)
-		return 0;
-	for (size_t i = 0; i < n; i++)
-		if ((unsigned char)s[i] < 0x20 || s[i] == 0x7f)
-			return 0;
-	return 1;
 }
 
 static const struct {
@@ -86,7 +67,7 @@ json_t *proto_ctl_request_parse(const char *data, size_t len, proto_ctl_req *r, 
 		return req;
 	if (!(r->marker = json_string_value(json_object_get(req, "marker"))))
 		return fail(req, err, errlen, "marker: missing");
-	if (!name_ok(r->marker, PROTO_STREAM_NAME_MAX))
+	if (!proto_name_ok(r->marker, PROTO_STREAM_NAME_MAX))
 		return fail(req, err, errlen, "marker: expected a name of 1..63 bytes without control characters");
 	json_t *jc = json_object_get(req, "cutoff_hz");
 	json_t *jk = json_object_get(req, "class");
@@ -98,7 +79,7 @@ json_t *proto_ctl_request_parse(const char *data, size_t len, proto_ctl_req *r, 
 	}
 	if (jk && !(r->cls = json_string_value(jk)))
 		return fail(req, err, errlen, "class: must be a string");
-	if (r->cls && !name_ok(r->cls, DSP_CLASS_NAME_MAX))
+	if (r->cls && !proto_name_ok(r->cls, DSP_CLASS_NAME_MAX))
 		return fail(req, err, errlen, "class: expected a name of 1..%d bytes without control characters",
 			    DSP_CLASS_NAME_MAX - 1);
 	return req;

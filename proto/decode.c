@@ -13,22 +13,25 @@
 #include <stdlib.h>
 #include <string.h>
 
-__attribute__((format(printf, 3, 4)))
-static void dec_err(char *err, size_t errlen, const char *fmt, ...)
+void proto_verrf(char *err, size_t errlen, const char *fmt, va_list ap)
 {
 	if (!err || !errlen)
 		return;
-	va_list ap;
-	va_start(ap, fmt);
 	vsnprintf(err, errlen, fmt, ap);
-	va_end(ap);
 	for (char *s = err; *s; s++) /* names quoted from the message: keep it one line */
 		if ((unsigned char)*s < 0x20 || *s == 0x7f)
 			*s = '?';
 }
 
-/* 1..max-1 bytes, no control characters. */
-static int dec_name_ok(const char *s, size_t max)
+void proto_errf(char *err, size_t errlen, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	proto_verrf(err, errlen, fmt, ap);
+	va_end(ap);
+}
+
+int proto_name_ok(const char *s, size_t max)
 {
 	size_t n = strlen(s);
 	if (n == 0 || n >= max)
@@ -60,16 +63,16 @@ json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
 			   proto_ingest_type *type, char *stream, char *err, size_t errlen)
 {
 	if (max_bytes && len > max_bytes) {
-		dec_err(err, errlen, "message of %zu bytes exceeds the limit of %zu", len, max_bytes);
+		proto_errf(err, errlen, "message of %zu bytes exceeds the limit of %zu", len, max_bytes);
 		return NULL;
 	}
 	json_error_t je;
 	json_t *root = json_loadb(data, len, JSON_REJECT_DUPLICATES, &je);
 	if (!root) {
 		if (json_error_code(&je) == json_error_out_of_memory || !je.text[0])
-			dec_err(err, errlen, "message: out of memory while parsing it");
+			proto_errf(err, errlen, "message: out of memory while parsing it");
 		else
-			dec_err(err, errlen, "invalid JSON at %d:%d: %s", je.line, je.column, je.text);
+			proto_errf(err, errlen, "invalid JSON at %d:%d: %s", je.line, je.column, je.text);
 		return NULL;
 	}
 	const char *what = NULL;
@@ -88,13 +91,13 @@ json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
 		what = "stream: expected a string";
 	if (!what && !proto_stream_name_ok(json_string_value(st))) {
 		/* the text mocapd gave when it checked the name after decoding */
-		dec_err(err, errlen, "stream: '%.63s' is not 1..63 of [A-Za-z0-9_-]",
+		proto_errf(err, errlen, "stream: '%.63s' is not 1..63 of [A-Za-z0-9_-]",
 			json_string_value(st));
 		json_decref(root);
 		return NULL;
 	}
 	if (what) {
-		dec_err(err, errlen, "%s", what);
+		proto_errf(err, errlen, "%s", what);
 		json_decref(root);
 		return NULL;
 	}
@@ -106,7 +109,7 @@ json_t *proto_ingest_parse(const char *data, size_t len, size_t max_bytes,
 	} else if (strcmp(t, "end") == 0) {
 		*type = PROTO_INGEST_END;
 	} else {
-		dec_err(err, errlen, "type: unknown message type \"%.40s\"", t);
+		proto_errf(err, errlen, "type: unknown message type \"%.40s\"", t);
 		json_decref(root);
 		return NULL;
 	}
@@ -151,7 +154,7 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 	json_t *pa = json_object_get(msg, "parents");
 	if (!json_is_number(rate) || !(json_number_value(rate) > 0) ||
 	    !(json_number_value(rate) <= PROTO_RATE_MAX)) {
-		dec_err(err, errlen, "rate: expected a number in (0, %g] Hz", PROTO_RATE_MAX);
+		proto_errf(err, errlen, "rate: expected a number in (0, %g] Hz", PROTO_RATE_MAX);
 		return NULL;
 	}
 	double scale = 1.0;
@@ -164,25 +167,25 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 		else if (strcmp(u, "m") == 0)
 			scale = 1000.0;
 		else {
-			dec_err(err, errlen, "units: expected \"mm\", \"cm\" or \"m\"");
+			proto_errf(err, errlen, "units: expected \"mm\", \"cm\" or \"m\"");
 			return NULL;
 		}
 	}
 	if (!json_is_array(mk) || json_array_size(mk) == 0) {
-		dec_err(err, errlen, "markers: expected a non-empty array of names");
+		proto_errf(err, errlen, "markers: expected a non-empty array of names");
 		return NULL;
 	}
 	size_t n = json_array_size(mk);
 	if (max_markers && n > max_markers) {
-		dec_err(err, errlen, "markers: %zu markers exceed the limit of %zu", n, max_markers);
+		proto_errf(err, errlen, "markers: %zu markers exceed the limit of %zu", n, max_markers);
 		return NULL;
 	}
 	if (cl && !json_is_object(cl)) {
-		dec_err(err, errlen, "classes: expected an object {marker: class}");
+		proto_errf(err, errlen, "classes: expected an object {marker: class}");
 		return NULL;
 	}
 	if (pa && !json_is_object(pa)) {
-		dec_err(err, errlen, "parents: expected an object {marker: parent marker}");
+		proto_errf(err, errlen, "parents: expected an object {marker: parent marker}");
 		return NULL;
 	}
 	proto_stream_desc *d = calloc(1, sizeof *d);
@@ -197,14 +200,14 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 		goto oom;
 	for (size_t i = 0; i < n; i++) {
 		json_t *m = json_array_get(mk, i);
-		if (!json_is_string(m) || !dec_name_ok(json_string_value(m), 64)) {
-			dec_err(err, errlen, "markers[%zu]: expected a name of 1..63 bytes without "
+		if (!json_is_string(m) || !proto_name_ok(json_string_value(m), 64)) {
+			proto_errf(err, errlen, "markers[%zu]: expected a name of 1..63 bytes without "
 				"control characters", i);
 			goto fail;
 		}
 		d->n_markers = i; /* names before i are unique */
 		if (dec_find(d, json_string_value(m)) >= 0) {
-			dec_err(err, errlen, "markers[%zu]: duplicate name \"%s\"", i,
+			proto_errf(err, errlen, "markers[%zu]: duplicate name \"%s\"", i,
 				json_string_value(m));
 			goto fail;
 		}
@@ -219,11 +222,11 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 	json_object_foreach((json_t *)cl, key, val) {
 		long k = dec_find(d, key);
 		if (k < 0) {
-			dec_err(err, errlen, "classes.%.63s: not a marker of this stream", key);
+			proto_errf(err, errlen, "classes.%.63s: not a marker of this stream", key);
 			goto fail;
 		}
-		if (!json_is_string(val) || !dec_name_ok(json_string_value(val), 32)) {
-			dec_err(err, errlen, "classes.%.63s: expected a class name of 1..31 bytes", key);
+		if (!json_is_string(val) || !proto_name_ok(json_string_value(val), 32)) {
+			proto_errf(err, errlen, "classes.%.63s: expected a class name of 1..31 bytes", key);
 			goto fail;
 		}
 		d->classes[k] = strdup(json_string_value(val));
@@ -233,19 +236,19 @@ proto_stream_desc *proto_stream_desc_decode(const json_t *msg, size_t max_marker
 	json_object_foreach((json_t *)pa, key, val) {
 		long k = dec_find(d, key);
 		if (k < 0) {
-			dec_err(err, errlen, "parents.%.63s: not a marker of this stream", key);
+			proto_errf(err, errlen, "parents.%.63s: not a marker of this stream", key);
 			goto fail;
 		}
 		long p = json_is_string(val) ? dec_find(d, json_string_value(val)) : -1;
 		if (p < 0 || p == k) {
-			dec_err(err, errlen, "parents.%.63s: expected the name of another marker", key);
+			proto_errf(err, errlen, "parents.%.63s: expected the name of another marker", key);
 			goto fail;
 		}
 		d->parents[k] = (int)p;
 	}
 	return d;
 oom:
-	dec_err(err, errlen, "out of memory");
+	proto_errf(err, errlen, "out of memory");
 fail:
 	proto_stream_desc_destroy(&d);
 	return NULL;
@@ -256,21 +259,21 @@ int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, double scale,
 {
 	json_t *s = json_object_get(msg, "seq");
 	if (!json_is_integer(s) || json_integer_value(s) < 0) {
-		dec_err(err, errlen, "seq: expected a non-negative integer");
+		proto_errf(err, errlen, "seq: expected a non-negative integer");
 		return -EINVAL;
 	}
 	json_t *tt = json_object_get(msg, "t");
 	if (tt && !json_is_null(tt) && !json_is_number(tt)) {
-		dec_err(err, errlen, "t: expected a number (seconds)");
+		proto_errf(err, errlen, "t: expected a number (seconds)");
 		return -EINVAL;
 	}
 	json_t *p = json_object_get(msg, "pos");
 	if (!json_is_array(p)) {
-		dec_err(err, errlen, "pos: expected an array of [x,y,z] or null");
+		proto_errf(err, errlen, "pos: expected an array of [x,y,z] or null");
 		return -EINVAL;
 	}
 	if (json_array_size(p) != n_markers) {
-		dec_err(err, errlen, "pos: %zu entries for a stream of %zu markers",
+		proto_errf(err, errlen, "pos: %zu entries for a stream of %zu markers",
 			json_array_size(p), n_markers);
 		return -EINVAL;
 	}
@@ -282,20 +285,20 @@ int proto_ingest_frame_decode(const json_t *msg, size_t n_markers, double scale,
 			continue;
 		}
 		if (!json_is_array(m) || json_array_size(m) != 3) {
-			dec_err(err, errlen, "pos[%zu]: expected [x,y,z] or null", i);
+			proto_errf(err, errlen, "pos[%zu]: expected [x,y,z] or null", i);
 			return -EINVAL;
 		}
 		for (size_t c = 0; c < 3; c++) {
 			json_t *x = json_array_get(m, c);
 			if (!json_is_number(x) || !isfinite(json_number_value(x))) {
-				dec_err(err, errlen, "pos[%zu][%zu]: expected a finite number (mm)", i, c);
+				proto_errf(err, errlen, "pos[%zu][%zu]: expected a finite number (mm)", i, c);
 				return -EINVAL;
 			}
 			o[c] = json_number_value(x);
 		}
 		long bad = fmt_units_to_mm(o, 3, scale);
 		if (bad >= 0) {
-			dec_err(err, errlen, "pos[%zu][%ld]: %.17g x %g mm per unit is outside +-%g mm",
+			proto_errf(err, errlen, "pos[%zu][%ld]: %.17g x %g mm per unit is outside +-%g mm",
 				i, bad, json_number_value(json_array_get(m, (size_t)bad)), scale,
 				FMT_MAX_ABS_MM);
 			return -ERANGE;

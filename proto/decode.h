@@ -8,6 +8,7 @@
 #define MOCAP_PROTO_DECODE_H
 
 #include <jansson.h>
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -26,6 +27,17 @@ typedef enum proto_ingest_type {
 int proto_stream_name_ok(const char *s);
 /* 1 when c is one of the characters a stream name may hold. */
 int proto_stream_name_char_ok(int c);
+
+/* 1 when s is 1..max-1 bytes without a control character: a marker or class name, so a reply or
+ * an error that quotes it stays one line. */
+int proto_name_ok(const char *s, size_t max);
+
+/* printf into err[errlen] (nothing when err is NULL or errlen 0), then every control character
+ * replaced by '?': an error that quotes what a peer or a file sent stays one printable line. */
+void proto_verrf(char *err, size_t errlen, const char *fmt, va_list ap)
+	__attribute__((format(printf, 3, 0)));
+void proto_errf(char *err, size_t errlen, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
 
 /* Parse one ingest message of len bytes (need not be NUL-terminated). Rejects messages longer
  * than max_bytes (0 = no limit), invalid JSON (with line:column), a top level that is not an

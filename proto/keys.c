@@ -15,6 +15,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "proto/decode.h"
+
 #define KEYS_LINE_MAX 1024
 
 static const char z85_chars[] =
@@ -23,15 +25,10 @@ static const char z85_chars[] =
 __attribute__((format(printf, 3, 4)))
 static int keys_fail(char *err, size_t errlen, const char *fmt, ...)
 {
-	if (err && errlen) {
-		va_list ap;
-		va_start(ap, fmt);
-		vsnprintf(err, errlen, fmt, ap);
-		va_end(ap);
-		for (char *p = err; *p; p++)
-			if ((unsigned char)*p < 0x20 || *p == 0x7f)
-				*p = '?';
-	}
+	va_list ap;
+	va_start(ap, fmt);
+	proto_verrf(err, errlen, fmt, ap);
+	va_end(ap);
 	return -EINVAL;
 }
 

@@ -16,7 +16,6 @@ import argparse
 import json
 import os
 import signal
-import socket
 import statistics
 import subprocess
 import sys
@@ -25,21 +24,8 @@ import time
 
 import zmq
 
-MARKERS = 58
-PRIME = 480  # untimed frames per stream before a throughput run: one 4-s window at 120 Hz
-SUB_TOPICS = ['frame.', 'settled.', 'bands.', 'stats', 'event.', 'stream.']  # all but spectra
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(('127.0.0.1', 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
-
-def ep(port):
-    return 'tcp://127.0.0.1:%d' % port
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+from benchutil import MARKERS, PRIME, SUB_TOPICS, free_port, ep  # noqa: E402,F401
 
 
 def curve_files(tmp):

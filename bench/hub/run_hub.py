@@ -18,7 +18,6 @@ import array
 import json
 import os
 import signal
-import socket
 import statistics
 import subprocess
 import sys
@@ -27,17 +26,8 @@ import time
 
 import zmq
 
-MARKERS = 58
-PRIME = 480
-SUB_TOPICS = ['frame.', 'settled.', 'bands.', 'stats', 'event.', 'stream.']
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(('127.0.0.1', 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+from benchutil import MARKERS, PRIME, SUB_TOPICS, free_port  # noqa: E402,F401
 
 
 TRANSPORT = {'kind': 'tcp', 'dir': None}

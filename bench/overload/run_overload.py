@@ -29,7 +29,6 @@ Prints a table with the target and met/MISSED per line; exit status 0 (benchmark
 import argparse
 import json
 import os
-import socket
 import subprocess
 import sys
 import tempfile
@@ -38,20 +37,8 @@ import time
 
 import zmq
 
-MARKERS = 58
-SUB_TOPICS = ['frame.', 'settled.', 'bands.', 'stats', 'event.', 'stream.']  # all but spectra
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(('127.0.0.1', 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
-
-def ep(port):
-    return 'tcp://127.0.0.1:%d' % port
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+from benchutil import MARKERS, SUB_TOPICS, free_port, ep  # noqa: E402,F401
 
 
 class Daemon:
@@ -398,7 +385,6 @@ def hostile(a):
         hout = json.loads(h.stdout.readline())
         h.wait(30)
         time.sleep(phase)
-        t3 = time.monotonic()
         norm.finish()
         hwm_kb = d.status_kb('VmHWM')
         streams = d.call({'cmd': 'streams'})['streams']

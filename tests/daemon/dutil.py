@@ -119,6 +119,19 @@ class Daemon:
         return self.proc.returncode
 
 
+def run_mocapd(cfg, extra=(), timeout=60):
+    """mocapd run to its end with config cfg (a dict) on ipc:// endpoints in a temp dir, for the
+    cases where it must refuse to start or only check its config: (exit status, stderr)."""
+    with tempfile.TemporaryDirectory(prefix="mocapd-run-") as t:
+        p = os.path.join(t, "c.json")
+        with open(p, "w") as f:
+            json.dump(cfg, f)
+        args = [MOCAPD, "--config", p, "--ingest", "ipc://%s/i" % t, "--publish",
+                "ipc://%s/p" % t, "--control", "ipc://%s/c" % t] + list(extra)
+        r = subprocess.run(args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, timeout=timeout)
+        return r.returncode, r.stderr.decode()
+
+
 def curve_keypair():
     """A fresh CURVE key pair, Z85 text: (public, secret)."""
     pub, sec = zmq.curve_keypair()

@@ -242,15 +242,7 @@ def test_upstream(keydir, srv, roles):
         ctx.destroy(0)
 
 
-def run_mocapd(cfg, extra=()):
-    with tempfile.TemporaryDirectory(prefix="mocapd-sec-") as t:
-        p = os.path.join(t, "c.json")
-        with open(p, "w") as f:
-            json.dump(cfg, f)
-        args = [dutil.MOCAPD, "--config", p, "--ingest", "ipc://%s/i" % t, "--publish",
-                "ipc://%s/p" % t, "--control", "ipc://%s/c" % t] + list(extra)
-        r = subprocess.run(args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, timeout=60)
-        return r.returncode, r.stderr.decode()
+run_mocapd = dutil.run_mocapd
 
 
 def test_bad_files(keydir, srv, roles):

@@ -20,7 +20,6 @@ fails the test instead of hanging it).
 import json
 import os
 import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -228,15 +227,7 @@ def test_reload():
         check(d.stop() == 0, "daemon exits 0")
 
 
-def run_mocapd(cfg, extra=()):
-    with tempfile.TemporaryDirectory(prefix="mocapd-longline-") as t:
-        p = os.path.join(t, "c.json")
-        with open(p, "w") as f:
-            json.dump(cfg, f)
-        args = [dutil.MOCAPD, "--config", p, "--ingest", "ipc://%s/i" % t, "--publish",
-                "ipc://%s/p" % t, "--control", "ipc://%s/c" % t] + list(extra)
-        r = subprocess.run(args, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, timeout=30)
-        return r.returncode, r.stderr.decode()
+run_mocapd = dutil.run_mocapd
 
 
 def test_long_lines():

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "formats/reader.h"
+#include "tests/fuzz/fuzz_drain.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -27,15 +28,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	fmt_error err;
 	fmt_options fo = { 0 };
 	fmt_reader *r = fmt_reader_open(path, (fmt_format)(data[0] % 8), &fo, &err);
-	if (r) {
-		const fmt_info *in = fmt_reader_info(r);
-		double *pos = malloc(3 * (in->n_markers ? in->n_markers : 1) * sizeof(double));
-		double t;
-		for (int k = 0; pos && k < 100000 && fmt_reader_next(r, pos, &t, &err) > 0; k++)
-			;
-		free(pos);
-		fmt_reader_destroy(&r);
-	}
+	if (r)
+		fuzz_drain(&r, &err);
 	close(fd);
 	return 0;
 }

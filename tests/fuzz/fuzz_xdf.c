@@ -10,6 +10,7 @@
 
 #include "formats/reader.h"
 #include "formats/xdf.h"
+#include "tests/fuzz/fuzz_drain.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -33,15 +34,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		fmt_xdf_destroy(&x);
 		fmt_options fo = { .dejitter = xo.dejitter };
 		fmt_reader *r = fmt_reader_open(path, FMT_XDF, &fo, &err);
-		if (r) {
-			const fmt_info *in = fmt_reader_info(r);
-			double *pos = malloc(3 * (in->n_markers ? in->n_markers : 1) * sizeof(double));
-			double t;
-			for (int k = 0; pos && k < 100000 && fmt_reader_next(r, pos, &t, &err) > 0; k++)
-				;
-			free(pos);
-			fmt_reader_destroy(&r);
-		}
+		if (r)
+			fuzz_drain(&r, &err);
 	}
 	close(fd);
 	return 0;

@@ -140,8 +140,8 @@ static void fuzz_ingest(int iters)
 		"{\"v\":1,\"type\":\"stream\",\"stream\":\"s1\",\"rate\":120,\"units\":\"mm\","
 		"\"markers\":[\"Hips\",\"RightHand\",\"M3\"],\"classes\":{\"RightHand\":\"wrist\"},"
 		"\"parents\":{\"RightHand\":\"Hips\"}}",
-		"{\"v\":1,\"type\":\"frame\",\"stream\":\"s1\",\"seq\":7,\"t\":0.05,"
-		"\"pos\":[[1.5,-2.25,1000.125],null,[3,4,5]]}",
+		("{\"v\":1,\"type\":\"frame\",\"stream\":\"s1\",\"seq\":7,\"t\":0.05,"
+		 "\"pos\":[[1.5,-2.25,1000.125],null,[3,4,5]]}"),
 		"{\"v\":1,\"type\":\"end\",\"stream\":\"s1\"}",
 	};
 	static char buf[2048];

@@ -7,7 +7,10 @@ the machine's load (shared, 2 cores) weighs on both alike. Modes:
   latency     one stream of 58 markers paced at 120 Hz (the session), both subscribers to every
               topic but spectra: per live frame, hub receive time - direct receive time (both
               CLOCK_MONOTONIC, bench_sub --recv-out): p50/p99 of that difference = the hub's
-              added latency (target p99 <= 100 us); plus each path's feeder->subscriber p50/p99
+              added latency (target p99 <= 100 us); plus each path's feeder->subscriber p50/p99.
+              With --proxy (bench/hub/bare_proxy: libzmq's zmq_proxy with the hub's socket
+              options and nothing else) a third subscriber goes through it, side by side: what
+              libzmq's proxy itself adds on this machine, the floor under the hub's figure
   throughput  20 streams x 58 markers at full speed (primed with 480 untimed frames each, as
               bench/daemon's throughput), both subscribers: marker-frames/s each received, the
               ratio hub / direct per repetition and its median (target >= 0.8), messages missed
@@ -70,8 +73,9 @@ def pct(v, q):
 class Rig:
     """mocapd and mocap-hub on free loopback ports, stopped by stop()."""
 
-    def __init__(self, a, log):
+    def __init__(self, a, log, proxy=False):
         self.ing, self.pub, self.ctl = ep(free_port()), ep(free_port()), ep(free_port())
+        self.proxy = self.ppub = None
         self.hpub, self.hctl = ep(free_port()), ep(free_port())
         self.d = subprocess.Popen([a.mocapd, '--ingest', self.ing, '--publish', self.pub, '--control',
                                    self.ctl], stderr=log)
@@ -80,6 +84,9 @@ class Rig:
                                    self.hpub, '--control', self.hctl], stderr=log)
         wait_for(lambda: (call(self.hctl, {'cmd': 'status'}, 300) or {}).get('daemons_up') == 1, 20,
                  'mocap-hub')
+        if proxy:
+            self.ppub = ep(free_port())
+            self.proxy = subprocess.Popen([a.proxy, self.pub, self.ppub], stderr=log)
 
     def cpu_s(self, p):
         with open('/proc/%d/stat' % p.pid) as f:
@@ -87,7 +94,7 @@ class Rig:
         return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
     def stop(self):
-        for p in (self.h, self.d):
+        for p in ([self.proxy] if self.proxy else []) + [self.h, self.d]:
             p.send_signal(signal.SIGTERM)
             try:
                 p.wait(10)
@@ -96,15 +103,16 @@ class Rig:
                 p.wait()
 
 
-def run_once(a, log, streams, frames, pace, prime, timeout):
+def run_once(a, log, streams, frames, pace, prime, timeout, proxy=False):
     tmp = tempfile.mkdtemp(prefix='mocap-bench-hub-')
     st = os.path.join(tmp, 'stamps')
     with open(st, 'wb') as f:
         f.truncate(streams * frames * 8)
-    rig = Rig(a, log)
+    rig = Rig(a, log, proxy)
     try:
         subs = {}
-        for name, endpoint in (('direct', rig.pub), ('hub', rig.hpub)):
+        paths = [('direct', rig.pub), ('hub', rig.hpub)] + ([('proxy', rig.ppub)] if proxy else [])
+        for name, endpoint in paths:
             cmd = [a.sub, '--endpoint', endpoint, '--expect',
                    str(streams * (frames - 2 + (prime if prime > 2 else 0))), '--prime', str(prime),
                    '--streams', str(streams), '--frames', str(frames), '--timeout', str(timeout),
@@ -135,12 +143,18 @@ def run_once(a, log, streams, frames, pace, prime, timeout):
                 r.frombytes(f.read())
             recv[name] = r
         res['added_us'] = [1e6 * (h - d) for h, d in zip(recv['hub'], recv['direct']) if h > 0 and d > 0]
+        if proxy:
+            res['proxy_added_us'] = [1e6 * (p - d) for p, d in zip(recv['proxy'], recv['direct'])
+                                     if p > 0 and d > 0]
+            res['hub_minus_proxy_us'] = [1e6 * (h - p) for h, p, d in
+                                         zip(recv['hub'], recv['proxy'], recv['direct'])
+                                         if h > 0 and p > 0 and d > 0]
     finally:
         rig.stop()
         for f in os.listdir(tmp):
             os.unlink(os.path.join(tmp, f))
         os.rmdir(tmp)
-    for name in ('direct', 'hub'):
+    for name in [n for n, _ in paths]:
         r = res[name]
         el = r['t_last_frame'] - r['t_first_frame']
         r['mfps'] = (r['frame'] - streams * max(0, prime - 2)) * MARKERS / el if el > 0 else float('nan')
@@ -154,12 +168,12 @@ def mark(ok):
 
 def latency(a, log):
     frames = int(a.seconds * 120)
-    res = run_once(a, log, 1, frames, 120.0, 0, a.seconds + 60)
+    res = run_once(a, log, 1, frames, 120.0, 0, a.seconds + 60, proxy=bool(a.proxy))
     add = res['added_us']
     print('session load: 1 stream x 58 markers at 120 Hz, %d frames (%.0f s); both subscribers to '
           'frame. settled. bands. event. stream. stats' % (frames, a.seconds))
     print('%-52s %10s %10s %10s' % ('measure (us)', 'p50', 'p99', 'target'))
-    for name in ('direct', 'hub'):
+    for name in ('direct', 'hub', 'proxy') if a.proxy else ('direct', 'hub'):
         r = res[name]
         print('%-52s %10.0f %10.0f' % ('feeder send -> %s subscriber receive' % name, r['lat_p50_us'],
                                        r['lat_p99_us']))
@@ -167,6 +181,13 @@ def latency(a, log):
     print('%-52s %10.0f %10.0f %10s %s' % ('added by the hub, per frame (hub - direct recv)', p50, p99,
                                            'p99<=100', mark(p99 <= 100)))
     print('%-52s %10.0f' % ('added by the hub, worst frame', max(add) if add else float('nan')))
+    if a.proxy:
+        pa = res['proxy_added_us']
+        print('%-52s %10.0f %10.0f %10s' % ('added by bare zmq_proxy, per frame (proxy - direct)',
+                                            pct(pa, 0.5), pct(pa, 0.99), '(floor)'))
+        both = res['hub_minus_proxy_us']
+        print('%-52s %10.0f %10.0f' % ('hub - bare zmq_proxy, per frame', pct(both, 0.5),
+                                       pct(both, 0.99)))
     print('frames compared %d of %d; missed: direct %d, hub %d; hub CPU %.2f s over the run'
           % (len(add), frames - 2, res['direct']['missed'], res['hub']['missed'], res['hub_cpu_s']))
 
@@ -198,6 +219,8 @@ def main():
     ap = argparse.ArgumentParser()
     for k in ('mocapd', 'hub', 'feeder', 'sub'):
         ap.add_argument('--' + k, required=True)
+    ap.add_argument('--proxy', default=None,
+                    help='latency: bench/hub/bare_proxy, run beside the hub (libzmq\'s floor)')
     ap.add_argument('--repeat', type=int, default=0)
     ap.add_argument('--seconds', type=float, default=30.0, help='latency: session length')
     ap.add_argument('--transport', choices=['tcp', 'ipc'], default='tcp',

@@ -24,6 +24,9 @@ Modes:
            x 1.25 + the hostile connection's ingest queue (1000 x max_message_bytes) + the
            worker queues (2 x 4096 frames of max_markers) + the big frames queued unparsed
            to the 2 workers (2 x 64 MiB, daemon/server_raw.h) + 64 MB.
+           --hostile-idle runs the hostile feeder under SCHED_IDLE: it then takes only CPU time
+           nothing else wants, as a peer on another machine would; on this 2-core box its
+           Python loop building 1 MiB strings otherwise takes one of the two cores.
 Prints a table with the target and met/MISSED per line; exit status 0 (benchmarks do not fail).
 """
 import argparse
@@ -340,6 +343,10 @@ def p99(v):
     return v[min(len(v) - 1, int(0.99 * len(v)))] if v else float('nan')
 
 
+def idle_sched():
+    os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+
+
 def hostile(a):
     log = open(os.environ.get('OVERLOAD_LOG', os.devnull), 'w')
     d = Daemon(a.mocapd, {'idle_timeout_s': 600}, log)
@@ -360,7 +367,8 @@ def hostile(a):
         size = lim['max_message_bytes'] - 16
         h = subprocess.Popen([sys.executable, '-c', HOSTILE_HELPER, ep(d.ing), str(lim['max_streams']),
                               str(lim['max_markers']), str(size), str(rate)],
-                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                             preexec_fn=idle_sched if a.hostile_idle else None)
         h.stdout.readline()
         peak = 0
         # set-up: until every stream the daemon opened for it has taken a frame (engines made)
@@ -424,8 +432,10 @@ def hostile(a):
                 2 * 64 * 1024 + 64 * 1024)  # + big frames queued unparsed: 64 MiB per worker
     nrm = [s for s in streams if s['stream'] == 'norm']
     print('overload-hostile: limits max_streams %d, max_markers %d, max_message_bytes %d, '
-          'max_marker_rate %g' % (lim['max_streams'], lim['max_markers'], lim['max_message_bytes'],
-                                  lim['max_marker_rate']))
+          'max_marker_rate %g; hostile feeder %s' % (
+              lim['max_streams'], lim['max_markers'], lim['max_message_bytes'],
+              lim['max_marker_rate'], 'under SCHED_IDLE (as if on another machine)' if a.hostile_idle
+              else 'at normal priority, on the same 2 cores'))
     print('  hostile feeder: %d streams tried at %g Hz, %d opened (%d markers), %d frames of %d B '
           'sent in %.1f s (%.1f MB/s)' % (lim['max_streams'], rate, len(opened), markers,
                                           hout['frames'], hout['bytes'], t2 - t1,
@@ -466,6 +476,8 @@ def main():
     ap.add_argument('--streams', type=int, default=20)
     ap.add_argument('--frames', type=int, default=2400)
     ap.add_argument('--phase', type=float, default=15.0)
+    ap.add_argument('--hostile-idle', action='store_true',
+                    help='hostile: run the hostile feeder under SCHED_IDLE (a peer elsewhere)')
     a = ap.parse_args()
     stuck(a) if a.mode == 'stuck' else hostile(a)
 

@@ -190,6 +190,9 @@ def latency(a, log):
                                        pct(both, 0.99)))
     print('frames compared %d of %d; missed: direct %d, hub %d; hub CPU %.2f s over the run'
           % (len(add), frames - 2, res['direct']['missed'], res['hub']['missed'], res['hub_cpu_s']))
+    if a.proxy:
+        print('bare zmq_proxy: frames compared %d of %d, missed %d'
+              % (len(res['proxy_added_us']), frames - 2, res['proxy']['missed']))
 
 
 def throughput(a, log):

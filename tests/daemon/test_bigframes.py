@@ -57,21 +57,14 @@ def frame(name, seq, pad, **kw):
 
 def plan():
     """(seq, kind) in sending order: the same for both streams."""
+    # after the good frame of seq k, a bad one: (its seq, what is wrong with it)
+    bad_after = {100: (100, "repeat"), 200: (150, "back"), 250: (251, "markers"),
+                 300: (301, "string"), 350: (351, "overflow"), 400: (401, "truncate")}
     out = []
     for seq in range(N):
         out.append((seq, None))
-        if seq == 100:
-            out.append((100, "repeat"))
-        if seq == 200:
-            out.append((150, "back"))
-        if seq == 250:
-            out.append((251, "markers"))
-        if seq == 300:
-            out.append((301, "string"))
-        if seq == 350:
-            out.append((351, "overflow"))
-        if seq == 400:
-            out.append((401, "truncate"))
+        if seq in bad_after:
+            out.append(bad_after[seq])
     return out
 
 

@@ -21,7 +21,6 @@
 
 #define PEERS_MAX 4096   /* connections tracked; more are counted as untracked */
 #define PEERS_LISTED 32  /* stalled peers listed in a stats message */
-#define MONITOR_EP "inproc://mocapd-publish-monitor"
 
 typedef struct peer {
 	int fd;
@@ -41,6 +40,7 @@ typedef struct peer {
 
 struct daemon_peers {
 	void *pub, *mon;
+	int teed;               /* the events come from the ZAP handler; no monitor of our own */
 	uint64_t hwm;
 	peer *tab;
 	size_t n;
@@ -51,16 +51,18 @@ struct daemon_peers {
 	double last_t;
 };
 
-daemon_peers *daemon_peers_create(void *ctx, void *pub, uint64_t hwm)
+daemon_peers *daemon_peers_create(void *ctx, void *pub, uint64_t hwm, int teed)
 {
 	daemon_peers *p = calloc(1, sizeof(*p));
 	if (!p)
 		return NULL;
 	p->pub = pub;
 	p->hwm = hwm;
+	p->teed = teed;
 	p->tab = calloc(PEERS_MAX, sizeof(peer));
 	if (!p->tab ||
-	    zmq_socket_monitor(pub, MONITOR_EP, ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_DISCONNECTED) < 0 ||
+	    (!teed &&
+	     zmq_socket_monitor(pub, DAEMON_PEERS_EP, ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_DISCONNECTED) < 0) ||
 	    !(p->mon = zmq_socket(ctx, ZMQ_PAIR))) {
 		daemon_log(LOG_WARNING, "publish: no connection monitor (%s): no per-subscriber counts",
 			   zmq_strerror(zmq_errno()));
@@ -70,7 +72,7 @@ daemon_peers *daemon_peers_create(void *ctx, void *pub, uint64_t hwm)
 	int zero = 0, big = 100000; /* events queued between stats ticks */
 	zmq_setsockopt(p->mon, ZMQ_LINGER, &zero, sizeof(zero));
 	zmq_setsockopt(p->mon, ZMQ_RCVHWM, &big, sizeof(big));
-	if (zmq_connect(p->mon, MONITOR_EP) < 0) {
+	if (zmq_connect(p->mon, DAEMON_PEERS_EP) < 0) {
 		daemon_log(LOG_WARNING, "publish: connection monitor: %s", zmq_strerror(zmq_errno()));
 		daemon_peers_destroy(&p);
 		return NULL;
@@ -84,7 +86,8 @@ void daemon_peers_destroy(daemon_peers **pp)
 		return;
 	daemon_peers *p = *pp;
 	if (p->mon) {
-		zmq_socket_monitor(p->pub, NULL, 0);
+		if (!p->teed)
+			zmq_socket_monitor(p->pub, NULL, 0);
 		zmq_close(p->mon);
 	}
 	free(p->tab);

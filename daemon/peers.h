@@ -33,10 +33,16 @@
 
 typedef struct daemon_peers daemon_peers;
 
-/* Monitor pub (a bound XPUB of context ctx) for accepted and closed connections. hwm: the
- * socket's SNDHWM (reported). NULL when the monitor cannot be made (then there are no per-peer
- * counts). Caller owns the result; destroy it before closing pub. */
-daemon_peers *daemon_peers_create(void *ctx, void *pub, uint64_t hwm);
+/* Where the connection events are read (a PAIR connects here). */
+#define DAEMON_PEERS_EP "inproc://mocapd-publish-monitor"
+
+/* Monitor pub (an XPUB of context ctx; before it binds, so that no early connection is missed)
+ * for accepted and closed connections. hwm: the socket's SNDHWM (reported). teed: pub is
+ * monitored already (libzmq allows one monitor per socket) by the ZAP handler, which passes these
+ * events on to DAEMON_PEERS_EP (net/zap.h), so no monitor is started here. NULL when the monitor
+ * cannot be made (then there are no per-peer counts). Caller owns the result; destroy it before
+ * closing pub. */
+daemon_peers *daemon_peers_create(void *ctx, void *pub, uint64_t hwm, int teed);
 
 /* Accepts NULL and *p == NULL; sets *p to NULL. */
 void daemon_peers_destroy(daemon_peers **p);

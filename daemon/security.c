@@ -72,9 +72,15 @@ int daemon_security_reload(daemon_security *ds, const proto_config *cfg, const c
 	return net_curve_reload(ds->nc, cfg->server_key, cfg->clients, config_path);
 }
 
-int daemon_security_server(daemon_security *ds, void *sock, const char *domain)
+int daemon_security_server(daemon_security *ds, void *sock, const char *domain, const char *tee)
 {
-	return ds ? net_curve_server(ds->nc, sock, domain) : 0;
+	return ds ? net_curve_server(ds->nc, sock, domain, tee) : 0;
+}
+
+void daemon_security_unwatch(daemon_security *ds)
+{
+	if (ds)
+		net_curve_unwatch(ds->nc);
 }
 
 int daemon_security_upstream(daemon_security *ds, void *sock)

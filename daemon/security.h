@@ -30,8 +30,13 @@ int daemon_security_open(void *ctx, const proto_config *cfg, const char *config_
 int daemon_security_reload(daemon_security *ds, const proto_config *cfg, const char *config_path);
 
 /* Before binding sock: make it a CURVE server with the ZAP domain (ingest, publish, control) and
- * watch its handshake failures. ds NULL: nothing. 0 or -1 (logged). */
-int daemon_security_server(daemon_security *ds, void *sock, const char *domain);
+ * watch its handshake failures; tee NULL, or the endpoint its connection events are passed on to
+ * (the publish socket's for daemon/peers.h: libzmq has one monitor per socket). ds NULL: nothing.
+ * 0 or -1 (logged). */
+int daemon_security_server(daemon_security *ds, void *sock, const char *domain, const char *tee);
+
+/* Before closing the sockets given to daemon_security_server: stop their monitors. NULL: nothing. */
+void daemon_security_unwatch(daemon_security *ds);
 
 /* Before connecting a `subscribe` socket: CURVE client of the upstream's key, when
  * security.upstream_key is set. ds NULL: nothing. 0 or -1 (logged). */

@@ -575,7 +575,7 @@ static int setup(server *sv)
 		sv->n_ingest++; /* counted before binding, so teardown closes it even if binding fails */
 		zmq_setsockopt(sv->ingest[i], ZMQ_MAXMSGSIZE, &maxmsg, sizeof(maxmsg));
 		zmq_setsockopt(sv->ingest[i], ZMQ_LINGER, &zero, sizeof(zero));
-		if (daemon_security_server(sv->sec, sv->ingest[i], "ingest") < 0 ||
+		if (daemon_security_server(sv->sec, sv->ingest[i], "ingest", NULL) < 0 ||
 		    bind_sock(sv->ingest[i], cfg->ingest[i], "ingest") < 0)
 			return -1;
 	}
@@ -598,15 +598,19 @@ static int setup(server *sv)
 	int hwm = (int)cfg->publish_hwm; /* bounds a stuck subscriber's queue (peers.h) */
 	zmq_setsockopt(sv->pub, ZMQ_SNDHWM, &hwm, sizeof(hwm));
 	zmq_setsockopt(sv->pub, ZMQ_LINGER, &zero, sizeof(zero));
-	if (daemon_security_server(sv->sec, sv->pub, "publish") < 0 ||
-	    bind_sock(sv->pub, cfg->publish, "publish") < 0)
+	/* With security the ZAP handler monitors pub and passes the connection events on to peers.
+	 * Both monitors start before the bind: a subscriber that connects at once (one reconnecting
+	 * to a restarted daemon) must be seen accepted, or it is never counted. */
+	if (daemon_security_server(sv->sec, sv->pub, "publish", DAEMON_PEERS_EP) < 0)
 		return -1;
-	sv->peers = daemon_peers_create(sv->ctx, sv->pub, cfg->publish_hwm);
+	sv->peers = daemon_peers_create(sv->ctx, sv->pub, cfg->publish_hwm, sv->sec != NULL);
+	if (bind_sock(sv->pub, cfg->publish, "publish") < 0)
+		return -1;
 	sv->ctl = zmq_socket(sv->ctx, ZMQ_REP);
 	zmq_setsockopt(sv->ctl, ZMQ_LINGER, &zero, sizeof(zero));
 	int64_t ctlmax = 1 << 20;
 	zmq_setsockopt(sv->ctl, ZMQ_MAXMSGSIZE, &ctlmax, sizeof(ctlmax));
-	if (daemon_security_server(sv->sec, sv->ctl, "control") < 0 ||
+	if (daemon_security_server(sv->sec, sv->ctl, "control", NULL) < 0 ||
 	    bind_sock(sv->ctl, cfg->control, "control") < 0 || daemon_security_start(sv->sec) < 0)
 		return -1;
 	sv->out = zmq_socket(sv->ctx, ZMQ_PULL);
@@ -813,6 +817,7 @@ static void teardown(server *sv)
 		if (sv->work[w])
 			zmq_close(sv->work[w]);
 	}
+	daemon_security_unwatch(sv->sec); /* no socket monitor may outlive its reader (net/zap.h) */
 	for (size_t i = 0; i < sv->n_ingest; i++)
 		zmq_close(sv->ingest[i]);
 	for (size_t i = 0; i < sv->n_subs; i++)

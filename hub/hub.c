@@ -90,9 +90,9 @@ static int open_sockets(hub *h)
 		}
 		h->n_members++;
 	}
-	if (net_curve_server(nc, h->xpub, "publish") < 0 ||
+	if (net_curve_server(nc, h->xpub, "publish", NULL) < 0 ||
 	    bind_or_log(h->xpub, h->conf->publish, "publish") < 0 ||
-	    net_curve_server(nc, h->ctl, "control") < 0 ||
+	    net_curve_server(nc, h->ctl, "control", NULL) < 0 ||
 	    bind_or_log(h->ctl, h->conf->control, "control") < 0 || net_curve_start(nc) < 0)
 		return -1;
 	return 0;
@@ -384,6 +384,7 @@ out:
 		zmq_send(h->steer, "TERMINATE", 9, 0);
 		pthread_join(proxy, NULL);
 	}
+	net_curve_unwatch(h->sec.nc); /* no socket monitor may outlive its reader (net/zap.h) */
 	for (size_t i = 0; i < h->n_members; i++)
 		hub_member_close(&h->members[i]);
 	void *socks[] = { h->xsub, h->xpub, h->evpub, h->steer, h->steer_peer, h->ctl };

@@ -122,7 +122,7 @@ const char *net_curve_public(const net_curve *c)
 	return c->pub;
 }
 
-int net_curve_server(net_curve *c, void *sock, const char *domain)
+int net_curve_server(net_curve *c, void *sock, const char *domain, const char *tee)
 {
 	if (!c)
 		return 0;
@@ -133,7 +133,12 @@ int net_curve_server(net_curve *c, void *sock, const char *domain)
 		c->log(LOG_ERR, "security: %s socket: %s", domain, zmq_strerror(zmq_errno()));
 		return -1;
 	}
-	return net_zap_watch(c->zap, sock, domain);
+	return net_zap_watch(c->zap, sock, domain, tee);
+}
+
+void net_curve_unwatch(net_curve *c)
+{
+	net_zap_unwatch(c ? c->zap : NULL);
 }
 
 int net_curve_client(const net_curve *c, void *sock, const char *server_pub, const char *what)

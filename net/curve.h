@@ -47,8 +47,12 @@ int net_curve_load_public(const net_curve *c, const char *path, const char *conf
 const char *net_curve_public(const net_curve *c);
 
 /* Before binding sock: CURVE server with the ZAP domain (ingest, publish, control), its handshake
- * failures watched. c NULL: nothing. 0 or -1 (logged). */
-int net_curve_server(net_curve *c, void *sock, const char *domain);
+ * failures watched; tee NULL, or where its connection events go too (net_zap_watch). c NULL:
+ * nothing. 0 or -1 (logged). */
+int net_curve_server(net_curve *c, void *sock, const char *domain, const char *tee);
+
+/* Before closing the server sockets: stop their monitors (net_zap_unwatch). c NULL: nothing. */
+void net_curve_unwatch(net_curve *c);
 
 /* Before connecting sock: CURVE client of server_pub (Z85) with this server's own pair; what names
  * the socket in the log. c NULL or server_pub "": nothing. 0 or -1 (logged). */

@@ -6,7 +6,11 @@
  * handshake failures without the peer; the peer's address is taken when its connection is
  * accepted (getpeername, or SO_PEERCRED on ipc) and matched by file descriptor at the
  * disconnection that follows the failure; a connection closed before that is read counts as
- * peer "?" (logged once per reason and socket, like any other peer).
+ * peer "?" (logged once per reason and socket, like any other peer). libzmq keeps one monitor
+ * per socket, so a watch can pass its socket's ACCEPTED and DISCONNECTED events on to a second
+ * reader (the "tee", a PAIR this handler binds). Before the watched sockets close, net_zap_unwatch
+ * stops their monitors: libzmq 4.3 drops, without freeing it, an event it cannot deliver (for
+ * instance once our reading PAIR is gone), so no monitor may outlive its reader.
  */
 #include "net/zap.h"
 
@@ -29,7 +33,9 @@
 #define ZAP_PEER_MAX 64
 
 typedef struct zap_watch {
+	void *sock;                  /* the watched socket (the caller's; only unwatch touches it) */
 	void *mon;                   /* PAIR connected to the socket's monitor */
+	void *tee;                   /* NULL, or a bound PAIR the connection events are passed to */
 	char domain[16];
 	int pending;                 /* a handshake failure waits for its disconnection: reason + 1 */
 	struct {
@@ -250,6 +256,8 @@ static void monitor_event(net_zap *z, zap_watch *w)
 	uint32_t val;
 	memcpy(&ev, d, 2);
 	memcpy(&val, d + 2, 4);
+	if (w->tee && (ev == ZMQ_EVENT_ACCEPTED || ev == ZMQ_EVENT_DISCONNECTED))
+		zmq_send(w->tee, d, 6, ZMQ_DONTWAIT); /* the event frame alone; a full queue drops it */
 	if (ev == ZMQ_EVENT_ACCEPTED) {
 		size_t i = w->next_fd++ % ZAP_FDS;
 		w->fds[i].fd = (int)val;
@@ -337,7 +345,7 @@ net_zap *net_zap_create(void *ctx, proto_keys *keys, net_log_fn log)
 	return z;
 }
 
-int net_zap_watch(net_zap *z, void *sock, const char *domain)
+int net_zap_watch(net_zap *z, void *sock, const char *domain, const char *tee)
 {
 	if (z->n_watch == ZAP_WATCH_MAX || z->started)
 		return -1;
@@ -349,19 +357,40 @@ int net_zap_watch(net_zap *z, void *sock, const char *domain)
 		w->fds[i].fd = -1;
 	int events = ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_DISCONNECTED | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
 		     ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
-	if (zmq_socket_monitor(sock, ep, events) < 0 || !(w->mon = zmq_socket(z->ctx, ZMQ_PAIR)) ||
-	    zmq_connect(w->mon, ep) < 0) {
-		z->log(LOG_ERR, "security: cannot monitor the %s socket: %s", domain,
-			   zmq_strerror(zmq_errno()));
-		if (w->mon)
-			zmq_close(w->mon);
-		w->mon = NULL;
-		return -1;
-	}
-	int zero = 0;
+	int zero = 0, big = 100000; /* the tee's reader takes its events once a stats interval */
+	if (tee && (!(w->tee = zmq_socket(z->ctx, ZMQ_PAIR)) ||
+		    zmq_setsockopt(w->tee, ZMQ_LINGER, &zero, sizeof(zero)) < 0 ||
+		    zmq_setsockopt(w->tee, ZMQ_SNDHWM, &big, sizeof(big)) < 0 || zmq_bind(w->tee, tee) < 0))
+		goto fail;
+	if (zmq_socket_monitor(sock, ep, events) < 0)
+		goto fail;
+	w->sock = sock;
+	if (!(w->mon = zmq_socket(z->ctx, ZMQ_PAIR)) || zmq_connect(w->mon, ep) < 0)
+		goto fail;
 	zmq_setsockopt(w->mon, ZMQ_LINGER, &zero, sizeof(zero));
 	z->n_watch++;
 	return 0;
+fail:
+	z->log(LOG_ERR, "security: cannot monitor the %s socket: %s", domain, zmq_strerror(zmq_errno()));
+	if (w->sock)
+		zmq_socket_monitor(w->sock, NULL, 0);
+	if (w->mon)
+		zmq_close(w->mon);
+	if (w->tee)
+		zmq_close(w->tee);
+	w->sock = w->mon = w->tee = NULL;
+	return -1;
+}
+
+void net_zap_unwatch(net_zap *z)
+{
+	if (!z)
+		return;
+	for (size_t i = 0; i < z->n_watch; i++)
+		if (z->watch[i].sock) {
+			zmq_socket_monitor(z->watch[i].sock, NULL, 0);
+			z->watch[i].sock = NULL;
+		}
 }
 
 size_t net_zap_set_keys(net_zap *z, proto_keys *keys)
@@ -397,9 +426,13 @@ void net_zap_destroy(net_zap **zp)
 		zmq_send(z->quit_tx, "q", 1, ZMQ_DONTWAIT);
 		pthread_join(z->thread, NULL);
 	}
-	for (size_t i = 0; i < z->n_watch; i++)
+	net_zap_unwatch(z); /* normally done already, before the sockets closed */
+	for (size_t i = 0; i < z->n_watch; i++) {
 		if (z->watch[i].mon)
 			zmq_close(z->watch[i].mon);
+		if (z->watch[i].tee)
+			zmq_close(z->watch[i].tee);
+	}
 	if (z->rep)
 		zmq_close(z->rep);
 	if (z->quit_rx)

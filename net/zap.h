@@ -42,8 +42,15 @@ net_zap *net_zap_create(void *ctx, proto_keys *keys, net_log_fn log);
 size_t net_zap_set_keys(net_zap *z, proto_keys *keys);
 
 /* Watch sock's handshake failures (zmq_socket_monitor), named domain in logs. Call on the thread
- * that owns sock, before net_zap_start. 0 or -1 (logged). */
-int net_zap_watch(net_zap *z, void *sock, const char *domain);
+ * that owns sock, before net_zap_start. libzmq allows one monitor per socket: with tee (an
+ * inproc:// endpoint, else NULL) the handler binds a PAIR there and passes each ACCEPTED and
+ * DISCONNECTED event of sock on to it as a one-frame message (the 6-byte event frame: uint16
+ * event, uint32 file descriptor), dropped when 100000 wait. 0 or -1 (logged). */
+int net_zap_watch(net_zap *z, void *sock, const char *domain, const char *tee);
+
+/* Stop the watched sockets' monitors. Call on the thread that owns them, before closing any of
+ * them (libzmq leaks an event it cannot deliver to a closed reader). z NULL: nothing. */
+void net_zap_unwatch(net_zap *z);
 
 /* Start the handler thread. 0 or -1 (logged). */
 int net_zap_start(net_zap *z);

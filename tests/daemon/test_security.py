@@ -6,7 +6,9 @@ with pyzmq as an independent client against the real mocapd:
    marker and resets; a read key's config set / reset is refused with a reply naming the role;
    a feed key on the publish or control socket, a read key on ingest, an unknown key, a plain
    client and a wrong server key get nothing (no data, no reply); every refusal is counted in
-   `stats.refused` by reason and logged once per peer;
+   `stats.refused` by reason and logged once per peer (on the publish socket too, whose one
+   monitor the ZAP handler shares with the subscriber counts); 20 stops right as 30 refused
+   clients let go exit 0 (under ASan: no event leaked by a monitor that outlived its reader);
 2. bad key files stop the daemon with one line naming file:line; a `subscribe` upstream that is
    a CURVE server is read through security.upstream_key;
 3. the bytes on the wire (a TCP relay between clients and daemon) hold no marker name and no
@@ -20,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 
 import zmq
 
@@ -59,14 +62,41 @@ def frames(name, seq0, n):
     return [dutil.frame_msg(name, s, dutil.signal_pos(s, len(MARKERS))) for s in range(seq0, seq0 + n)]
 
 
+LAST_STATS = {}
+
+
 def stats_until(sub, cond, timeout=60.0):
-    """The first stats message (parsed) for which cond(msg) holds, or None."""
+    """The first stats message (parsed) for which cond(msg) holds, or None; the last stats
+    message seen is kept in LAST_STATS["m"] for the failure report."""
     got = dutil.collect(sub, lambda out: any(t == "stats" and cond(json.loads(b)) for t, b in out),
                         timeout=timeout)
     for t, b in got:
-        if t == "stats" and cond(json.loads(b)):
-            return json.loads(b)
+        if t == "stats":
+            LAST_STATS["m"] = json.loads(b)
+            if cond(LAST_STATS["m"]):
+                return LAST_STATS["m"]
     return None
+
+
+def null_greeting(ep):
+    """A raw ZMTP 3.0 client on ipc endpoint ep offering the NULL mechanism: it sends its whole
+    64-byte greeting (signature, version 3.0, "NULL", as-server 0, filler) and then waits, so the
+    daemon always reads the mechanism and refuses it as not_curve."""
+    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    s.connect(ep[len("ipc://"):])
+    s.sendall(b"\xff" + b"\0" * 8 + b"\x7f" + b"\x03\x00" + b"NULL".ljust(20, b"\0") + b"\0" * 32)
+    return s
+
+
+def wait_log(d, pred, timeout=60.0):
+    """The daemon's log lines for which pred holds, once there is one (or [] after timeout,
+    which only a hung daemon reaches)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        got = [ln for ln in d.logtext().splitlines() if pred(ln)]
+        if got or time.monotonic() > deadline:
+            return got
+        time.sleep(0.05)
 
 
 def refused(m, reason):
@@ -155,16 +185,25 @@ def test_roles(keydir, srv, roles):
         ppush.send_string(dutil.stream_msg("plain", MARKERS))
         wreq = client(zmq.REQ, roles["admin"], d.control, server=wrong_server)
         wreq.send_string('{"cmd":"status"}')
+        raw = null_greeting(d.control)
 
         # plain clients are not_curve, the wrong server key bad_handshake; libzmq may report a
         # plain client's attempt as a failed handshake too (it tells a mechanism mismatch only
-        # when it had read the peer's greeting), so those two are counted together
+        # when it had read the peer's greeting; a pyzmq client that read the daemon's greeting
+        # first may hang up before: under load every one did), so those two are counted
+        # together, and the raw client (whole greeting sent, then waiting) is the not_curve one
         want = {"wrong_role": 3, "unknown_key": 2, "request_role": 2}
         m = stats_until(rsub, lambda m: all(refused(m, k) >= v for k, v in want.items()) and
                         refused(m, "not_curve") >= 1 and
                         refused(m, "not_curve") + refused(m, "bad_handshake") >= 9)
+        # with security the ZAP handler holds the publish socket's one monitor and passes its
+        # connection events on to the subscriber counts (daemon/peers.h): rsub is counted
+        check(m is not None and m.get("subscribers", {}).get("connected", 0) >= 1,
+              "with security the publish socket's connections are counted",
+              m and m.get("subscribers"))
         check(m is not None, "every refusal counted in stats.refused by reason (%s, not_curve >= 1, "
-              "not_curve + bad_handshake >= 9)" % want, m and m.get("refused"))
+              "not_curve + bad_handshake >= 9)" % want,
+              "last stats' refused: %s" % LAST_STATS.get("m", {}).get("refused"))
         # more good data after the refusals: the refused peers still have nothing
         for f in frames("s1", 40, 20):
             push.send_string(f)
@@ -182,6 +221,12 @@ def test_roles(keydir, srv, roles):
         streams = [x["stream"] for x in d.call({"cmd": "streams"})["streams"]]
         check(streams == ["s1"], "only the feed key's stream is open", streams)
 
+        # the plain subscriber reconnects all along; its refusal on the publish socket (seen by
+        # the monitor that socket shares with the subscriber counts) is logged
+        pub_plain = wait_log(d, lambda ln: "refused publish" in ln and
+                             ("not_curve" in ln or "bad_handshake" in ln))
+        check(len(pub_plain) >= 1, "log: the plain client on the publish socket is refused and logged",
+              pub_plain)
         log = d.logtext()
         lines = [ln for ln in log.splitlines() if "security: refused" in ln]
         check(any("unknown_key" in ln and stranger[0][:8] in ln for ln in lines),
@@ -200,8 +245,10 @@ def test_roles(keydir, srv, roles):
               "log: the read key's refused request names the key", lines)
         for s in (rsub, push, rreq, fsub, freq, rpush, ureq, usub, preq, psub, ppush, wreq):
             s.close(0)
+        raw.close()
     finally:
-        check(d.stop() == 0, "daemon exits 0")
+        rc = d.stop()
+        check(rc == 0, "daemon exits 0", "exit %s; log tail: %s" % (rc, d.logtext()[-500:]))
 
 
 def test_upstream(keydir, srv, roles):
@@ -238,7 +285,8 @@ def test_upstream(keydir, srv, roles):
         check(len(got) >= 28, "upstream over CURVE (security.upstream_key): %d frames published" % len(got))
         sub.close(0)
     finally:
-        check(d.stop() == 0, "daemon exits 0 (upstream)")
+        rc = d.stop()
+        check(rc == 0, "daemon exits 0 (upstream)", "exit %s; log tail: %s" % (rc, d.logtext()[-500:]))
         ctx.destroy(0)
 
 
@@ -378,7 +426,9 @@ def test_wire(keydir, srv, roles, secure):
         sub.close(0)
         push.close(0)
     finally:
-        check(d.stop() == 0, "daemon exits 0 (%s)" % ("secure" if secure else "plain"))
+        rc = d.stop()
+        check(rc == 0, "daemon exits 0 (%s)" % ("secure" if secure else "plain"),
+              "exit %s; log tail: %s" % (rc, d.logtext()[-500:]))
 
 
 def test_refuse_start():
@@ -434,10 +484,40 @@ def test_refuse_start():
               "loopback endpoint accepted: %s" % (ep or cfg["subscribe"]), d.logtext())
 
 
+def test_stop_amid_refusals(keydir, srv, roles, rounds=20):
+    """Stop the daemon right as refused clients let go: libzmq 4.3 leaks an event its monitor
+    cannot deliver, so a monitor must not outlive the daemon's reader (net_zap_unwatch). Before
+    that was so, ASan reported a leak at exit in ~1 round of 13 here."""
+    cfg = {"security": {"server_key": "server.key", "clients": "clients.keys"}, "idle_timeout_s": 0}
+    stranger = keypair()
+    bad = []
+    for k in range(rounds):
+        d = dutil.Daemon(config=cfg, curve=(srv[0],) + roles["admin"],
+                         env={"CREDENTIALS_DIRECTORY": keydir})
+        socks = []
+        for ep, kind in ((d.ingest, zmq.PUSH), (d.control, zmq.REQ), (d.publish, zmq.SUB)) * 5:
+            for keys in (None, stranger):  # plain (monitor events), unknown key (ZAP as well)
+                s = d.ctx.socket(kind)
+                s.setsockopt(zmq.LINGER, 0)
+                s.setsockopt(zmq.RECONNECT_IVL, 1)
+                d.secure(s, keys and (srv[0],) + keys)
+                s.connect(ep)
+                socks.append(s)
+        logged = wait_log(d, lambda ln: "security: refused" in ln)
+        for s in socks:
+            s.close(0)
+        rc = d.stop()
+        if rc != 0 or not logged:
+            bad.append((k, rc, len(logged), d.logtext()[-300:]))
+    check(not bad, "%d stops, each right as 30 refused clients let go: exit 0 every time" % rounds,
+          bad[:2])
+
+
 def main():
     keydir = tempfile.mkdtemp(prefix="mocapd-keys-")
     srv, roles = write_keyfiles(keydir)
     test_roles(keydir, srv, roles)
+    test_stop_amid_refusals(keydir, srv, roles)
     test_bad_files(keydir, srv, roles)
     test_upstream(keydir, srv, roles)
     test_wire(keydir, srv, roles, secure=True)

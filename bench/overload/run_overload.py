@@ -27,6 +27,9 @@ Modes:
            --hostile-idle runs the hostile feeder under SCHED_IDLE: it then takes only CPU time
            nothing else wants, as a peer on another machine would; on this 2-core box its
            Python loop building 1 MiB strings otherwise takes one of the two cores.
+           --normal c feeds and receives the normal stream with bench_feeder (paced) and
+           bench_sub (per-frame stamps) instead of two threads of this Python process, so that
+           no interpreter lock is in the path measured.
 Prints a table with the target and met/MISSED per line; exit status 0 (benchmarks do not fail).
 """
 import argparse
@@ -310,6 +313,56 @@ class Normal:
         self.ctx.destroy(linger=0)
 
 
+class CNormal:
+    """The same 58-marker stream at 120 Hz, fed and received by our C clients (bench_feeder
+    paced, bench_sub with per-frame send and receive stamps): no Python interpreter, whose one
+    lock the feeding and receiving threads share, in the path measured. Same .lat and .seq."""
+
+    def __init__(self, d, a, seconds, name='norm'):
+        self.d, self.a = d, a
+        self.frames = int(seconds * 120)
+        self.tmp = tempfile.mkdtemp(prefix='mocap-overload-')
+        self.st = os.path.join(self.tmp, 'stamps')
+        self.ro = os.path.join(self.tmp, 'recv')
+        with open(self.st, 'wb') as f:
+            f.truncate(self.frames * 8)
+        self.name = name
+        self.lat = []
+        self.seq = 0
+
+    def start(self):
+        self.sub = subprocess.Popen([self.a.sub, '--endpoint', ep(self.d.pub), '--topic',
+                                     'frame.' + self.name + '0', '--stamps', self.st, '--streams',
+                                     '1', '--frames', str(self.frames), '--recv-out', self.ro,
+                                     '--expect', str(self.frames - 2), '--idle', '3',
+                                     '--timeout', str(self.frames / 120.0 + 600)],
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.sub.stderr.readline()  # "ready"
+        self.feed = subprocess.Popen([self.a.feeder, '--endpoint', ep(self.d.ing), '--streams', '1',
+                                      '--markers', str(MARKERS), '--frames', str(self.frames),
+                                      '--pace', '120', '--prefix', self.name, '--stamps', self.st],
+                                     stdout=subprocess.PIPE, text=True)
+
+    def finish(self):
+        """Stop feeding now; the latencies of every frame sent so far."""
+        self.feed.kill()
+        self.feed.wait()
+        self.sub.communicate()
+        import array
+        sent, recv = array.array('d'), array.array('d')
+        with open(self.st, 'rb') as f:
+            sent.frombytes(f.read())
+        with open(self.ro, 'rb') as f:
+            recv.frombytes(f.read())
+        self.seq = sum(1 for x in sent if x > 0)
+        for k in range(len(recv)):  # recv[k]: the live frame that input k completes (seq k - 2)
+            if recv[k] > 0 and sent[k] > 0:
+                self.lat.append((recv[k], recv[k] - sent[k]))
+        for f in (self.st, self.ro):
+            os.unlink(f)
+        os.rmdir(self.tmp)
+
+
 HOSTILE_HELPER = r'''
 import json, sys, zmq
 ep, n_streams, n_markers, size, rate = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5])
@@ -354,7 +407,7 @@ def hostile(a):
     rows = []
     try:
         base_kb = d.status_kb('VmRSS')
-        norm = Normal(d)
+        norm = CNormal(d, a, 6 * a.phase + 60) if a.normal == 'c' else Normal(d)
         norm.start()
         phase = a.phase
         time.sleep(phase)
@@ -430,7 +483,7 @@ def hostile(a):
                 1000 * lim['max_message_bytes'] / 1024 +
                 2 * 4096 * 3 * 8 * lim['max_markers'] / 1024 +
                 2 * 64 * 1024 + 64 * 1024)  # + big frames queued unparsed: 64 MiB per worker
-    nrm = [s for s in streams if s['stream'] == 'norm']
+    nrm = [s for s in streams if s['stream'] == norm.name + ('0' if a.normal == 'c' else '')]
     print('overload-hostile: limits max_streams %d, max_markers %d, max_message_bytes %d, '
           'max_marker_rate %g; hostile feeder %s' % (
               lim['max_streams'], lim['max_markers'], lim['max_message_bytes'],
@@ -473,6 +526,9 @@ def main():
     ap.add_argument('--mocapd', required=True)
     ap.add_argument('--feeder')
     ap.add_argument('--sub')
+    ap.add_argument('--normal', choices=['python', 'c'], default='python',
+                    help='hostile: the normal stream\'s feeder and subscriber: threads of this '
+                    'Python process (default) or bench_feeder + bench_sub')
     ap.add_argument('--streams', type=int, default=20)
     ap.add_argument('--frames', type=int, default=2400)
     ap.add_argument('--phase', type=float, default=15.0)

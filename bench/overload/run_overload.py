@@ -33,6 +33,7 @@ Modes:
 Prints a table with the target and met/MISSED per line; exit status 0 (benchmarks do not fail).
 """
 import argparse
+import array
 import json
 import os
 import subprocess
@@ -348,7 +349,6 @@ class CNormal:
         self.feed.kill()
         self.feed.wait()
         self.sub.communicate()
-        import array
         sent, recv = array.array('d'), array.array('d')
         with open(self.st, 'rb') as f:
             sent.frombytes(f.read())

@@ -6,6 +6,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -452,6 +453,9 @@ static void *worker_main(void *arg)
 	worker *w = arg;
 	wthread t = { .w = w };
 	char ep[64];
+	char name[16]; /* "mocapd-w0" in top -H, perf and /proc/PID/task/TID/comm */
+	snprintf(name, sizeof(name), "mocapd-w%d", w->index);
+	pthread_setname_np(pthread_self(), name);
 	t.in = zmq_socket(w->ctx, ZMQ_PULL);
 	t.out = zmq_socket(w->ctx, ZMQ_PUSH);
 	worker_exec *x = worker_exec_create(w->index, thread_out, &t);

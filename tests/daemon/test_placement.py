@@ -42,6 +42,20 @@ def worker_of(d):
     return next((s["worker"] for s in st["streams"] if s["stream"] == "p1"), None)
 
 
+threads = []  # the daemon's thread names, both runs
+
+
+def thread_names(pid):
+    out = []
+    for t in os.listdir("/proc/%d/task" % pid):
+        try:
+            with open("/proc/%d/task/%s/comm" % (pid, t)) as f:
+                out.append(f.read().strip())
+        except OSError:
+            pass
+    return out
+
+
 def run(msgs, burst):
     """Feed msgs to a fresh daemon; returns (messages received, log, worker after the burst,
     worker at the end)."""
@@ -70,6 +84,7 @@ def run(msgs, burst):
                 push.send(m)
                 time.sleep(0.001)
         w_end = worker_of(d)
+        threads.extend(thread_names(d.proc.pid))
         push.send_string(dutil.end_msg("p1"))
         got += dutil.collect(sub, lambda o: any(t == "event.p1" and '"kind":"end"' in b for t, b in o),
                              timeout=60)
@@ -104,6 +119,8 @@ def main():
     check("back on the I/O thread" in log and w1 == -1,
           "paced at 120 Hz again it comes back (worker %s at the end)" % w1)
     n_frames = sum(t == "frame.p1" for t, _ in got)
+    check("mocapd-w0" in threads and "mocapd-w1" in threads,
+          "the worker threads are named mocapd-w0, mocapd-w1 (top -H, perf)", " ".join(sorted(set(threads))))
     check(n_frames == BURST + PACED, "every input completed a frame message (%d of %d)"
           % (n_frames, BURST + PACED))
     bad = counters_ok(got)

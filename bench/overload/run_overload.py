@@ -30,6 +30,12 @@ Modes:
            --normal c feeds and receives the normal stream with bench_feeder (paced) and
            bench_sub (per-frame stamps) instead of two threads of this Python process, so that
            no interpreter lock is in the path measured.
+           --hostile-mbs M paces the hostile feeder at M MB/s (118: a 1 Gb/s link's payload
+           rate, the most a peer elsewhere on a gigabit lab network can send); 0, the default:
+           as fast as the daemon takes them (loopback).
+           Beside the wall latency, mocapd's own ingest -> publish p99 of the normal stream (its
+           stats messages, one per second) is reported per phase: the part of the latency spent
+           between the daemon's I/O thread taking a frame and handing its live frame to ZeroMQ.
 Prints a table with the target and met/MISSED per line; exit status 0 (benchmarks do not fail).
 """
 import argparse
@@ -364,8 +370,9 @@ class CNormal:
 
 
 HOSTILE_HELPER = r'''
-import json, sys, zmq
+import json, sys, time, zmq
 ep, n_streams, n_markers, size, rate = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5])
+mbs = float(sys.argv[6])  # > 0: paced at that many MB/s
 ctx = zmq.Context()
 push = ctx.socket(zmq.PUSH)
 push.setsockopt(zmq.SNDHWM, 4)
@@ -378,17 +385,59 @@ pos = ",".join("[%d.25,%d.5,-%d.75]" % (m, m + 1, m + 2) for m in range(n_marker
 print("opened", flush=True)
 seq = 0
 sent = 0
+t0 = time.monotonic()
 import select
 while True:
     for s in names:
         head = '{"type":"frame","v":1,"stream":"%s","seq":%d,"pos":[%s]' % (s, seq, pos)
         push.send_string(head + " " * (size - len(head) - 1) + "}")
         sent += 1
+        if mbs > 0:
+            dt = t0 + sent * size / (mbs * 1e6) - time.monotonic()
+            if dt > 0:
+                time.sleep(dt)
     seq += 1
     if select.select([sys.stdin], [], [], 0)[0]:
         break
 print(json.dumps({"frames": sent, "bytes": size}), flush=True)
 '''
+
+
+class StatsWatch:
+    """mocapd's stats messages (one a second): (receive time, the named stream's
+    latency_p99_ms) — the daemon's own ingest -> publish p99 over the second before."""
+
+    def __init__(self, d):
+        self.ctx = zmq.Context()
+        self.sub = self.ctx.socket(zmq.SUB)
+        self.sub.setsockopt(zmq.SUBSCRIBE, b'stats')
+        self.sub.connect(ep(d.pub))
+        self.msgs = []
+        self.stop = False
+        self.thread = threading.Thread(target=self.run)
+        self.thread.start()
+
+    def run(self):
+        while not self.stop:
+            if self.sub.poll(200):
+                _, body = self.sub.recv_multipart()
+                self.msgs.append((time.monotonic(), json.loads(body)))
+
+    def finish(self):
+        self.stop = True
+        self.thread.join()
+        self.ctx.destroy(linger=0)
+
+    def p99s(self, name, t_from, t_to):
+        """Per-second p99s (ms) of stream name from the messages whose whole second lies in
+        [t_from, t_to)."""
+        return [x['latency_p99_ms'] for t, m in self.msgs if t_from + 1.0 <= t < t_to
+                for x in m.get('streams', []) if x.get('stream') == name and
+                x.get('latency_p99_ms') is not None]
+
+
+def med(v):
+    return sorted(v)[len(v) // 2] if v else float('nan')
 
 
 def p99(v):
@@ -409,6 +458,7 @@ def hostile(a):
         base_kb = d.status_kb('VmRSS')
         norm = CNormal(d, a, 6 * a.phase + 60) if a.normal == 'c' else Normal(d)
         norm.start()
+        watch = StatsWatch(d)
         phase = a.phase
         time.sleep(phase)
         t1 = time.monotonic()
@@ -419,7 +469,7 @@ def hostile(a):
         rate = max(1.0, float(int(per / (n_h * lim['max_markers']))))
         size = lim['max_message_bytes'] - 16
         h = subprocess.Popen([sys.executable, '-c', HOSTILE_HELPER, ep(d.ing), str(lim['max_streams']),
-                              str(lim['max_markers']), str(size), str(rate)],
+                              str(lim['max_markers']), str(size), str(rate), str(a.hostile_mbs)],
                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                              preexec_fn=idle_sched if a.hostile_idle else None)
         h.stdout.readline()
@@ -447,6 +497,7 @@ def hostile(a):
         h.wait(30)
         time.sleep(phase)
         norm.finish()
+        watch.finish()
         hwm_kb = d.status_kb('VmHWM')
         streams = d.call({'cmd': 'streams'})['streams']
     finally:
@@ -475,6 +526,9 @@ def hostile(a):
     rc = [x for t, x in norm.lat if t_ready <= t < t_meas]      # its backlog from that drains
     lo = [x for t, x in norm.lat if t_meas <= t < t2]           # beside the hostile feeder
     p_un, p_lo = p99(un), p99(lo)
+    wname = norm.name + ('0' if a.normal == 'c' else '')
+    w_un = watch.p99s(wname, 0, t1) + watch.p99s(wname, t2 + 1.0, float('inf'))
+    w_lo = watch.p99s(wname, t_meas, t2)
     markers = sum(s['n_markers'] for s in opened)
     # engines (+25 %), the ingest queue of the hostile connection (libzmq's RCVHWM 1000 x the
     # largest message), the worker queues (2 x 4096 frame items of max_markers), the big frames
@@ -485,10 +539,11 @@ def hostile(a):
                 2 * 64 * 1024 + 64 * 1024)  # + big frames queued unparsed: 64 MiB per worker
     nrm = [s for s in streams if s['stream'] == norm.name + ('0' if a.normal == 'c' else '')]
     print('overload-hostile: limits max_streams %d, max_markers %d, max_message_bytes %d, '
-          'max_marker_rate %g; hostile feeder %s' % (
+          'max_marker_rate %g; hostile feeder %s, %s' % (
               lim['max_streams'], lim['max_markers'], lim['max_message_bytes'],
               lim['max_marker_rate'], 'under SCHED_IDLE (as if on another machine)' if a.hostile_idle
-              else 'at normal priority, on the same 2 cores'))
+              else 'at normal priority, on the same 2 cores',
+              'paced at %g MB/s' % a.hostile_mbs if a.hostile_mbs > 0 else 'unpaced'))
     print('  hostile feeder: %d streams tried at %g Hz, %d opened (%d markers), %d frames of %d B '
           'sent in %.1f s (%.1f MB/s)' % (lim['max_streams'], rate, len(opened), markers,
                                           hout['frames'], hout['bytes'], t2 - t1,
@@ -506,6 +561,10 @@ def hostile(a):
                                                 1e3 * p_un, len(un),
                                                 1e3 * sorted(lo)[len(lo) // 2] if lo else 0,
                                                 1e3 * p_lo, len(lo)))
+    print('  mocapd\'s own ingest -> publish p99 of the normal stream (stats, per second): alone '
+          'median %.3f max %.3f ms (%d s), beside the hostile feeder median %.3f max %.3f ms (%d s)'
+          % (med(w_un), max(w_un, default=float('nan')), len(w_un), med(w_lo),
+             max(w_lo, default=float('nan')), len(w_lo)))
     print('  mocapd RSS: base %.1f MB, peak %.1f MB (VmHWM %.1f MB); engine memory %.1f kB per '
           'marker at %g Hz' % (base_kb / 1024, peak / 1024, hwm_kb / 1024, per_marker_kb, rate))
     rows.append(('normal stream: nothing lost', bool(nrm) and nrm[0]['rejected'] == 0 and
@@ -514,6 +573,9 @@ def hostile(a):
     rows.append(('normal stream latency p99 beside the hostile feeder <= 2x alone',
                  p_lo <= 2 * p_un, '%.2f ms vs %.2f ms (%.2fx)' % (1e3 * p_lo, 1e3 * p_un,
                                                                    p_lo / p_un)))
+    rows.append(('(not the target) mocapd\'s own ingest -> publish p99, median of the per-second '
+                 'p99s, beside <= 2x alone', med(w_lo) <= 2 * med(w_un),
+                 '%.3f ms vs %.3f ms (%.2fx)' % (med(w_lo), med(w_un), med(w_lo) / med(w_un))))
     rows.append(('mocapd peak RSS under the bound base + markers x per-marker x 1.25 + ingest '
                  'queue 1000 x max msg + worker queues (+ 64 MiB unparsed each) + 64 MB',
                  hwm_kb <= bound_kb, '%.1f MB <= %.1f MB' % (hwm_kb / 1024, bound_kb / 1024)))
@@ -534,6 +596,9 @@ def main():
     ap.add_argument('--phase', type=float, default=15.0)
     ap.add_argument('--hostile-idle', action='store_true',
                     help='hostile: run the hostile feeder under SCHED_IDLE (a peer elsewhere)')
+    ap.add_argument('--hostile-mbs', type=float, default=0.0,
+                    help='hostile: pace the hostile feeder at this many MB/s (118: a 1 Gb/s '
+                    'link); 0 (default): unpaced')
     a = ap.parse_args()
     stuck(a) if a.mode == 'stuck' else hostile(a)
 

@@ -414,7 +414,8 @@ class StatsWatch:
         self.sub.connect(ep(d.pub))
         self.msgs = []
         self.stop = False
-        self.thread = threading.Thread(target=self.run)
+        # a daemon thread: an exception in the run before finish() does not hang the exit
+        self.thread = threading.Thread(target=self.run, daemon=True)
         self.thread.start()
 
     def run(self):

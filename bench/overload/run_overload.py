@@ -527,7 +527,7 @@ def hostile(a):
     rc = [x for t, x in norm.lat if t_ready <= t < t_meas]      # its backlog from that drains
     lo = [x for t, x in norm.lat if t_meas <= t < t2]           # beside the hostile feeder
     p_un, p_lo = p99(un), p99(lo)
-    wname = norm.name + ('0' if a.normal == 'c' else '')
+    wname = norm.name + ('0' if a.normal == 'c' else '')  # bench_feeder numbers its streams
     w_un = watch.p99s(wname, 0, t1) + watch.p99s(wname, t2 + 1.0, float('inf'))
     w_lo = watch.p99s(wname, t_meas, t2)
     markers = sum(s['n_markers'] for s in opened)
@@ -538,7 +538,7 @@ def hostile(a):
                 1000 * lim['max_message_bytes'] / 1024 +
                 2 * 4096 * 3 * 8 * lim['max_markers'] / 1024 +
                 2 * 64 * 1024 + 64 * 1024)  # + big frames queued unparsed: 64 MiB per worker
-    nrm = [s for s in streams if s['stream'] == norm.name + ('0' if a.normal == 'c' else '')]
+    nrm = [s for s in streams if s['stream'] == wname]
     print('overload-hostile: limits max_streams %d, max_markers %d, max_message_bytes %d, '
           'max_marker_rate %g; hostile feeder %s, %s' % (
               lim['max_streams'], lim['max_markers'], lim['max_message_bytes'],
